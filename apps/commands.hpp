@@ -1,0 +1,19 @@
+#pragma once
+/// @file commands.hpp
+/// Subcommands of the `tubewalk` CLI. Each register function adds one subcommand to the app and
+/// sets `exit_code` when it runs. Exit codes: 0 success, 2 bad input, 3 reported infeasibility or
+/// unreachable goal, 1 internal error.
+#include <CLI/CLI.hpp>
+
+namespace tubewalk::apps {
+
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitInternal = 1;
+inline constexpr int kExitBadInput = 2;
+inline constexpr int kExitInfeasible = 3;
+
+struct CommandContext {
+  int exit_code = kExitOk;
+};
+
+}  // namespace tubewalk::apps

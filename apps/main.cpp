@@ -1,0 +1,27 @@
+// tubewalk: certified gain-scheduled tube MPC along reference walks. See README.md.
+#include <exception>
+#include <iostream>
+
+#include "commands.hpp"
+#include "tubewalk/core/error.hpp"
+
+int main(int argc, char** argv) {
+  using namespace tubewalk::apps;
+  CLI::App app{"tubewalk: certified gain-scheduled tube MPC along reference walks"};
+  app.set_version_flag("--version", std::string("tubewalk ") + TUBEWALK_VERSION);
+  app.require_subcommand(1);
+  CommandContext ctx;
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : kExitBadInput;
+  } catch (const tubewalk::InputError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "internal error: " << e.what() << "\n";
+    return kExitInternal;
+  }
+  return ctx.exit_code;
+}

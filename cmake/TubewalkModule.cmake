@@ -1,0 +1,47 @@
+# tubewalk_add_module(NAME
+#   SOURCES  a.cpp b.cpp         (may be empty: the module is then a header-only INTERFACE target)
+#   PUBLIC_DEPS   ...            (targets whose types appear in the public headers)
+#   PRIVATE_DEPS  ...)           (everything else: third-party solvers, parsers)
+# Creates target tubewalk_<NAME> with alias tubewalk::<NAME>, include dir <NAME>/include, and
+# installs it into the tubewalkTargets export set.
+function(tubewalk_add_module name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
+  set(target tubewalk_${name})
+  if(ARG_SOURCES)
+    add_library(${target} ${ARG_SOURCES})
+    target_include_directories(${target}
+      PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+             $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+      PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+    target_link_libraries(${target} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS}
+                          $<BUILD_INTERFACE:tubewalk_warnings>)
+    target_compile_features(${target} PUBLIC cxx_std_20)
+    set_target_properties(${target} PROPERTIES OUTPUT_NAME tubewalk_${name}
+                          VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+  else()
+    add_library(${target} INTERFACE)
+    target_include_directories(${target}
+      INTERFACE $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+    target_link_libraries(${target} INTERFACE ${ARG_PUBLIC_DEPS})
+    target_compile_features(${target} INTERFACE cxx_std_20)
+  endif()
+  add_library(tubewalk::${name} ALIAS ${target})
+  set_target_properties(${target} PROPERTIES EXPORT_NAME ${name})
+  install(TARGETS ${target} EXPORT tubewalkTargets
+          LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+endfunction()
+
+# tubewalk_add_test(NAME SOURCES ... LIBS ... LABELS ...): a GoogleTest executable registered
+# with ctest through gtest_discover_tests; LABELS are ctest labels (quick, slow, module names).
+function(tubewalk_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} tubewalk_test_support GTest::gtest_main
+                        tubewalk_warnings)
+  gtest_discover_tests(${name} PROPERTIES LABELS "${ARG_LABELS}"
+                       DISCOVERY_TIMEOUT 60 WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+endfunction()

@@ -1,0 +1,13 @@
+tubewalk_add_module(core
+  SOURCES
+    src/crazyflie.cpp
+    src/design_artifact.cpp
+    src/discretization.cpp
+    src/error.cpp
+    src/hash.cpp
+    src/model.cpp
+    src/model_registry.cpp
+    src/pendulum.cpp
+    src/sets.cpp
+  PUBLIC_DEPS Eigen3::Eigen
+  PRIVATE_DEPS nlohmann_json::nlohmann_json)

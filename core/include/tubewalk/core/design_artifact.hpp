@@ -1,0 +1,123 @@
+#pragma once
+/// @file design_artifact.hpp
+/// The design artifact (DESIGN.json, docs/design-format.md): everything the online half needs,
+/// as plain data. Written by the design module, read by runtime, planning and the apps. All
+/// matrices are in physical units, row-major nested lists in JSON.
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "tubewalk/core/sets.hpp"
+#include "tubewalk/core/types.hpp"
+
+namespace tubewalk::core {
+
+inline constexpr int kDesignFormatVersion = 1;
+
+/// How problem (10) treats x̄_{N_H}.
+enum class TerminalMode { kSet, kSoft, kNone };
+/// How problem (10) treats x̄_0: tube start Δx − x̄_0 ∈ Z_x, or x̄_0 = Δx.
+enum class TubeStart { kPolytope, kFixed };
+[[nodiscard]] std::string toString(TerminalMode m);
+[[nodiscard]] std::string toString(TubeStart s);
+[[nodiscard]] TerminalMode parseTerminalMode(const std::string& s);  ///< "set" | "soft" | "none"
+[[nodiscard]] TubeStart parseTubeStart(const std::string& s);        ///< "polytope" | "fixed"
+
+/// Online-problem settings (problem file section `mpc`).
+struct MpcSettings {
+  int horizon = 6;                          ///< N_H ≥ 1
+  TerminalMode terminal = TerminalMode::kSet;
+  TubeStart tube_start = TubeStart::kPolytope;
+  double soft_l1 = 1e3;                     ///< ρ₁ of the soft terminal equality
+  double soft_l2 = 1e4;                     ///< ρ₂
+  int max_iterations = 30;                  ///< QP iteration budget
+  double tolerance = 1e-6;                  ///< QP KKT tolerance
+};
+
+struct SolverInfo {
+  std::string name;    ///< e.g. "csdp"
+  std::string status;  ///< solver's own status word
+  int iterations = 0;
+  double seconds = 0.0;
+};
+
+/// Worst margin of the decrease certificate and where it occurs.
+struct CertificateInfo {
+  bool holds = false;
+  double worst_margin = 0.0;  ///< min over (k, j, vertex) of λ_min(P_k − ΦᵀP_jΦ − L_k − K_kᵀR_kK_k)
+  int node = -1;
+  int successor = -1;
+  int vertex = -1;
+};
+
+struct NodeDesign {
+  int id = 0;
+  VectorXd theta;               ///< Θ_i, scheduling coordinates of the linearisation centre
+  Box cell;                     ///< cell C_i in scheduling coordinates
+  std::vector<int> successors;  ///< N⁺(i), ids
+  Box region;                   ///< state box the Jacobian polytope covers
+  Box input_region;             ///< input box the Jacobian polytope covers
+  VectorXd x_center;            ///< linearisation centre x̄_i (size n)
+  VectorXd u_center;            ///< ū_i (size m)
+  MatrixXd K;                   ///< m×n, u = u_ref − K Δx
+  MatrixXd P;                   ///< n×n terminal penalty
+  MatrixXd A, B;                ///< nominal Jacobians of the discrete map at the centre
+  MatrixXd L, R;                ///< stage weights (n×n, m×m)
+  int vertex_count = 0;
+  double margin = 0.0;          ///< worst certificate margin of this node
+  // Tube sets of this node (empty matrices when not computed).
+  Box disturbance;              ///< W_i = D ⊕ W_mm,i (outer box)
+  HPolytope terminal_set;       ///< X_f(i) in error coordinates
+  VectorXd input_tightening;    ///< 2m: [lower margins; upper margins], max over K_i Z_x rows
+};
+
+/// Sets shared by all nodes (SPEC §5). Empty when the design ran with --no-sets.
+struct TubeSets {
+  bool computed = false;
+  bool certified = false;
+  HPolytope rpi;                ///< Z_x, error tube
+  HPolytope state_constraints;  ///< ΔX
+  HPolytope tightened_state;    ///< ΔX₋ = ΔX ⊖ Z_x
+  Box input_limits;             ///< absolute U (not relative to u_ref)
+  VectorXd input_tightening;    ///< 2m: [lower; upper] margins, max over all nodes
+  double seconds = 0.0;
+  std::string message;          ///< why not certified / which constraint is empty
+};
+
+struct DesignArtifact {
+  int format_version = kDesignFormatVersion;
+  std::string problem_hash;
+  std::string problem_file;
+  std::string model;                       ///< registry name
+  std::vector<std::pair<std::string, double>> model_parameters;
+  double sample_time = 0.04;
+  std::string discretization = "euler";   ///< design map: "euler" | "rk4"
+  int substeps = 1;
+  std::vector<std::string> state_names, input_names;
+  std::vector<bool> angle_states;          ///< per state: on S¹
+  std::vector<int> scheduling_states;      ///< state indices of the scheduling coordinates
+  std::vector<bool> scheduling_wrap;       ///< per scheduling coordinate: S¹
+  bool feasible = false;
+  double objective = 0.0;
+  SolverInfo solver;
+  CertificateInfo certificate;
+  std::vector<int> infeasible_nodes;
+  std::vector<std::pair<int, int>> infeasible_edges;
+  std::string diagnosis;                   ///< human-readable reasons for infeasibility
+  MpcSettings mpc;
+  std::vector<NodeDesign> nodes;
+  TubeSets sets;
+
+  /// Node by id; nullptr when absent.
+  [[nodiscard]] const NodeDesign* node(int id) const;
+};
+
+/// Serialises to JSON text (pretty-printed).
+[[nodiscard]] std::string toJson(const DesignArtifact& d);
+/// Parses JSON text; throws InputError naming `source`, the key and the rule.
+[[nodiscard]] DesignArtifact designFromJson(const std::string& text, const std::string& source = "DESIGN.json");
+void writeDesignArtifact(const DesignArtifact& d, const std::string& path);
+[[nodiscard]] DesignArtifact readDesignArtifact(const std::string& path);
+
+}  // namespace tubewalk::core

@@ -1,0 +1,2 @@
+tubewalk_add_module(design
+  PUBLIC_DEPS tubewalk::graph tubewalk::core)

@@ -1,0 +1,2 @@
+tubewalk_add_module(graph
+  PUBLIC_DEPS tubewalk::core)

@@ -1,0 +1,78 @@
+#pragma once
+/// @file problem.hpp
+/// A problem file (docs/problem-format.md) loaded and validated: model, discretisation,
+/// partition graph with per-node regions and weights, bounds, design, set and MPC options.
+/// All data is plain; the design module interprets the design options.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "tubewalk/core/design_artifact.hpp"
+#include "tubewalk/core/discretization.hpp"
+#include "tubewalk/core/model.hpp"
+#include "tubewalk/core/sets.hpp"
+#include "tubewalk/graph/partition_graph.hpp"
+
+namespace tubewalk::graph {
+
+/// Bounds of section `bounds` (error coordinates unless noted).
+struct Bounds {
+  VectorXd state_error;   ///< ΔX half-widths (n): |Δx_i| ≤ state_error_i
+  VectorXd input_error;   ///< ΔU half-widths (m) used for the Jacobian region
+  core::Box disturbance;  ///< D, per-sample additive disturbance box (n)
+  core::Box input_limits; ///< U, absolute input limits (m)
+  core::Box jacobian_ranges;  ///< explicit ranges of every state for the Jacobian region (n);
+                              ///< ±inf where the cell ⊕ state_error defines it
+};
+
+enum class EnclosureMethod { kAuto, kParametric, kInterval };
+enum class DesignObjective { kTrace, kMinEigenvalue };
+
+/// Section `design`.
+struct DesignOptions {
+  double epsilon = 1e-6;           ///< strictness margin ε of the LMI
+  double gamma = 1.0;              ///< γ_k, in (0, 1]
+  bool common_q = false;           ///< Q_k = Q for all k
+  DesignObjective objective = DesignObjective::kTrace;
+  EnclosureMethod enclosure = EnclosureMethod::kAuto;
+  double polygon_piece_deg = 30.0; ///< max arc piece of the (cos, sin) polygon enclosure
+  bool scaling = true;             ///< scale states and inputs before solving
+  VectorXd state_scale;            ///< explicit T_x diagonal (empty: automatic)
+  VectorXd input_scale;            ///< explicit T_u diagonal (empty: automatic)
+  int sample_check = 10000;        ///< Jacobian samples per node for the polytope check
+  bool diagnose = true;            ///< on infeasibility, find the nodes and edges
+  int vertex_warning = 256;        ///< warn above this many vertices per node
+  int max_iterations = 100;        ///< SDP iteration limit
+};
+
+/// Section `sets`.
+struct SetOptions {
+  bool compute = true;
+  int max_iterations = 200;        ///< RPI template iterations
+  int terminal_row_cap = 400;      ///< X_f row cap
+  bool terminal_all_vertices = false;  ///< X_f for all vertices (else nominal closed loops)
+  bool terminal_per_node = true;   ///< graph variant: one X_f per node
+  int disturbance_samples = 2000;  ///< samples of the discretisation error vs the RK4 plant
+  std::vector<VectorXd> extra_directions;  ///< user template directions (n each)
+};
+
+struct Problem {
+  std::string file;                ///< path as given
+  std::string hash;                ///< problem_hash (FNV-1a of the file bytes)
+  std::string name;
+  std::shared_ptr<const core::ContinuousModel> model;
+  core::Discretization discretization;
+  PartitionGraph graph;
+  Bounds bounds;
+  DesignOptions design;
+  SetOptions sets;
+  core::MpcSettings mpc;
+};
+
+/// Loads and validates a problem file. Every error is an InputError whose what() is the one
+/// line `FILE:LINE: field: value: rule`.
+[[nodiscard]] Problem loadProblem(const std::string& path);
+/// Same from text (source names the file in messages).
+[[nodiscard]] Problem parseProblem(const std::string& text, const std::string& source);
+
+}  // namespace tubewalk::graph

@@ -1,0 +1,2 @@
+tubewalk_add_module(planning
+  PUBLIC_DEPS tubewalk::graph tubewalk::core)

@@ -1,0 +1,2 @@
+tubewalk_add_module(runtime
+  PUBLIC_DEPS tubewalk::core)

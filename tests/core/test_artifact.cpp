@@ -1,0 +1,74 @@
+#include <gtest/gtest.h>
+
+#include "matrix_compare.hpp"
+#include "tubewalk/core/design_artifact.hpp"
+#include "tubewalk/core/error.hpp"
+
+namespace tubewalk::core {
+namespace {
+
+DesignArtifact sample() {
+  DesignArtifact d;
+  d.problem_hash = "0123456789abcdef";
+  d.model = "pendulum";
+  d.model_parameters = {{"mass", 1.0}};
+  d.state_names = {"phi", "phi_dot"};
+  d.input_names = {"tau"};
+  d.angle_states = {true, false};
+  d.scheduling_states = {0};
+  d.scheduling_wrap = {true};
+  d.feasible = true;
+  NodeDesign n;
+  n.id = 4;
+  n.theta = VectorXd::Constant(1, 0.5);
+  n.cell = Box(VectorXd::Constant(1, 0.2), VectorXd::Constant(1, 0.8));
+  n.successors = {4};
+  n.region = Box::symmetric(VectorXd::Ones(2));
+  n.input_region = Box::symmetric(VectorXd::Ones(1));
+  n.K = (MatrixXd(1, 2) << 1.5, 0.25).finished();
+  n.P = (MatrixXd(2, 2) << 2, 0.1, 0.1, 3).finished();
+  n.A = MatrixXd::Identity(2, 2);
+  n.B = MatrixXd::Ones(2, 1);
+  n.L = MatrixXd::Identity(2, 2);
+  n.R = MatrixXd::Identity(1, 1);
+  n.terminal_set = HPolytope::fromBox(Box::symmetric(VectorXd::Ones(2)));
+  d.nodes.push_back(n);
+  d.sets.computed = true;
+  d.sets.rpi = HPolytope::fromBox(Box::symmetric(VectorXd::Constant(2, 0.1)));
+  return d;
+}
+
+TEST(DesignArtifact, RoundTripsThroughJson) {
+  const DesignArtifact d = sample();
+  const DesignArtifact e = designFromJson(toJson(d));
+  ASSERT_EQ(e.nodes.size(), 1u);
+  EXPECT_EQ(e.nodes[0].id, 4);
+  EXPECT_TRUE(test::matricesNear(e.nodes[0].K, d.nodes[0].K, 0.0));
+  EXPECT_TRUE(test::matricesNear(e.nodes[0].P, d.nodes[0].P, 0.0));
+  EXPECT_TRUE(test::matricesNear(e.nodes[0].terminal_set.H, d.nodes[0].terminal_set.H, 0.0));
+  EXPECT_TRUE(test::matricesNear(e.sets.rpi.h, d.sets.rpi.h, 0.0));
+  EXPECT_EQ(e.angle_states, d.angle_states);
+  EXPECT_EQ(e.problem_hash, d.problem_hash);
+}
+
+TEST(DesignArtifact, BadFilesNameTheKey) {
+  EXPECT_THROW((void)designFromJson("{ not json"), InputError);
+  std::string txt = toJson(sample());
+  const auto pos = txt.find("\"successors\"");
+  ASSERT_NE(pos, std::string::npos);
+  std::string bad = txt;
+  bad.replace(txt.find('4', pos), 1, "9");  // successor 9 does not exist
+  try {
+    (void)designFromJson(bad, "d.json");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("d.json"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("not a node"), std::string::npos);
+  }
+  std::string wrong_version = txt;
+  wrong_version.replace(txt.find("\"format_version\": 1"), 19, "\"format_version\": 7");
+  EXPECT_THROW((void)designFromJson(wrong_version), InputError);
+}
+
+}  // namespace
+}  // namespace tubewalk::core
