@@ -8,6 +8,7 @@ tubewalk_add_module(core
     src/model.cpp
     src/model_registry.cpp
     src/pendulum.cpp
+    src/reference.cpp
     src/sets.cpp
   PUBLIC_DEPS Eigen3::Eigen
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
