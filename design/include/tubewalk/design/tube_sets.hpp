@@ -1,0 +1,209 @@
+#pragma once
+/// @file tube_sets.hpp
+/// Tube sets of SPEC §5 for the linear difference inclusions of the nodes under their gains:
+/// effective disturbance W_i = D ⊕ W_mm,i, the RPI error tube Z_x (template polyhedra with the
+/// certified multiplicative inflation; ellipsoidal tube; Raković et al. 2005 for LTI), the
+/// tightened constraints ΔX₋, ΔU₋ by support functions, and the terminal sets X_f (maximal
+/// admissible invariant sets by pruned row growing, per node on the graph).
+///
+/// Error coordinates throughout: Δx = x − x_ref, the auxiliary law is Δu = ū − K e with
+/// e = Δx − x̄ the deviation of the true error from the nominal one, so the closed loop of vertex
+/// v of node i is Φ_{i,v} = A_{i,v} − B_{i,v} K_i and e⁺ ∈ Φ_{i,v} e ⊕ W_i.
+///
+/// All functions take an LP solver (core::LpSolver); a GlpkLpSolver (lp_glpk.hpp) is used for
+/// batched LPs that share their constraints when it is the one passed in.
+#include <string>
+#include <vector>
+
+#include "tubewalk/core/design_artifact.hpp"
+#include "tubewalk/core/discretization.hpp"
+#include "tubewalk/core/lp.hpp"
+#include "tubewalk/core/sets.hpp"
+#include "tubewalk/design/ldi.hpp"
+#include "tubewalk/graph/problem.hpp"
+
+namespace tubewalk::design {
+
+/// One node as the tube sets see it.
+struct TubeNodeInput {
+  NodeLdi ldi;                  ///< vertices (A_v, B_v) and nominal (A_i, B_i)
+  MatrixXd K;                   ///< m×n gain, Δu = −K Δx
+  MatrixXd P;                   ///< n×n terminal penalty (principal axes give template rows)
+  std::vector<int> successors;  ///< N⁺(i), node ids (self-loop included)
+  core::Box u_ref_range;        ///< range of u_ref(k) while the walk is at this node (m), absolute
+  core::Box region;             ///< state box of the Jacobian polytope (absolute), for sampling
+  core::Box input_region;       ///< input box of the Jacobian polytope (absolute), for sampling
+};
+
+/// Plain-data input of computeTubeSets.
+struct TubeSetInput {
+  std::vector<TubeNodeInput> nodes;
+  core::Box state_error;      ///< ΔX, error box (n)
+  core::Box input_error;      ///< nominal input deviation box ū ∈ ΔU_nom for W_mm (m)
+  core::Box input_limits;     ///< U, absolute input limits (m)
+  core::Box disturbance;      ///< D, user box (n)
+  std::vector<bool> angle_states;  ///< per state: wrap differences (may be empty)
+  /// Design map and simulation plant for the sampled discretisation error; both null: skipped.
+  const core::DiscreteModel* design_map = nullptr;
+  const core::DiscreteModel* plant = nullptr;
+  unsigned seed = 12345;      ///< sampling seed
+};
+
+/// Per-node result besides what goes into core::NodeDesign.
+struct NodeTubeReport {
+  int id = 0;
+  core::Box disturbance_user;      ///< D
+  core::Box disturbance_sampled;   ///< sampled discretisation error box (design map vs plant), SAMPLED
+  core::Box model_mismatch;        ///< W_mm,i, exact bound over the vertices
+  core::Box effective;             ///< W_i = D ⊕ sampled ⊕ W_mm,i
+  VectorXd input_tightening;       ///< 2m [lower; upper] margins h_Z(∓K_iᵀ e_j)
+  core::Box input_set;             ///< ΔU₋,i for X_f: ū with u_ref + ū ∈ U ⊖ K_i Z_x ∀ u_ref in range
+  core::HPolytope terminal_set;    ///< X_f(i), error coordinates
+  int terminal_rows = 0;
+  bool terminal_invariant = false;  ///< LP check Φ X_f(i) ⊆ X_f(j) ∀ j, v
+  bool terminal_admissible = false; ///< X_f(i) ⊆ ΔX₋ and −K_i X_f(i) ⊆ ΔU₋,i
+  double terminal_worst_violation = 0.0;
+  bool terminal_nonempty = false;
+  bool terminal_bounded = false;
+  core::Box terminal_box;          ///< bounding box of X_f(i)
+};
+
+enum class TubeSetStatus { kCertified, kNotCertified, kInfeasible };
+[[nodiscard]] std::string toString(TubeSetStatus s);
+
+struct TubeSetResult {
+  TubeSetStatus status = TubeSetStatus::kNotCertified;
+  core::TubeSets sets;             ///< to store in DesignArtifact::sets
+  std::vector<NodeTubeReport> nodes;
+  // RPI facts
+  int rpi_iterations = 0;
+  double rpi_tau = 0.0;            ///< max(F(c) − c) at the last iterate
+  double rpi_mu = 0.0;             ///< inflation factor applied
+  double rpi_worst_violation = 0.0;  ///< max(F(c*) − c*) of the certified set (≤ 0: RPI)
+  bool rpi_certified = false;
+  core::Box rpi_box;               ///< bounding box of Z_x
+  double ellipsoid_rho = 0.0;      ///< ellipsoidal tube {eᵀ P e ≤ ρ}, common over nodes (0: none)
+  bool ellipsoid_valid = false;
+  double seconds = 0.0;
+  std::string message;             ///< offending constraint / reason when not certified
+};
+
+/// Computes W_i, Z_x, ΔX₋, ΔU₋ and X_f(i) and checks every one of them.
+/// Fills result.sets and, through applyTubeSets, the per-node fields of the artifact.
+/// Never throws for an infeasible or uncertifiable design: the status says it.
+[[nodiscard]] TubeSetResult computeTubeSets(const TubeSetInput& in, const graph::SetOptions& opt,
+                                            core::LpSolver& lp);
+
+/// Writes the per-node set fields (disturbance, terminal_set, input_tightening) into
+/// artifact.nodes (matched by id) and `r.sets` into `artifact.sets`.
+void applyTubeSets(const TubeSetResult& r, core::DesignArtifact& artifact);
+
+/// Rows, widths per coordinate, certification results: the lines `tubewalk design` prints.
+[[nodiscard]] std::string summarizeTubeSets(const TubeSetResult& r, const std::vector<std::string>& state_names);
+
+// ---------------------------------------------------------------------------------------------
+// Building blocks (public for tests and the CLI).
+
+/// Closed loops Φ_{i,v} = A_v − B_v K (all vertices of one node).
+[[nodiscard]] std::vector<MatrixXd> closedLoops(const NodeLdi& ldi, const MatrixXd& K);
+
+/// Exact box bound of (A_v − A_i) x̄ + (B_v − B_i) ū over the vertices v and x̄ ∈ X, ū ∈ U.
+[[nodiscard]] core::Box modelMismatchBox(const NodeLdi& ldi, const core::Box& X, const core::Box& U);
+
+/// Sampled box of f_design(x, u) − f_plant(x, u) over x ∈ X, u ∈ U (NOT sound: a sample bound).
+[[nodiscard]] core::Box sampledDiscretizationError(const core::DiscreteModel& design_map,
+                                                   const core::DiscreteModel& plant, const core::Box& X,
+                                                   const core::Box& U, int samples, unsigned seed,
+                                                   const std::vector<bool>& angle_states);
+
+/// Template directions: ±e_i, ± rows of each K, ± principal axes of each P, ± user directions
+/// (normalised, duplicates removed). Rows of the returned matrix.
+[[nodiscard]] MatrixXd templateDirections(Index n, const std::vector<MatrixXd>& gains,
+                                          const std::vector<MatrixXd>& penalties,
+                                          const std::vector<VectorXd>& extra);
+
+/// Result of the template RPI iteration.
+struct RpiResult {
+  core::HPolytope set;        ///< {T e ≤ c*}
+  bool certified = false;     ///< F(c*) ≤ c* checked by LP for every Φ
+  int iterations = 0;
+  double tau = 0.0;
+  double mu = 0.0;
+  double worst_violation = 0.0;  ///< max_j F(c*)_j − c*_j
+  std::string message;
+};
+
+/// Template RPI set for e⁺ ∈ Φ_v e ⊕ W: c ← max_v max_{Te≤c} t_jᵀ Φ_v e + h_W(t_j) from
+/// c⁰ = h_W(T), stopped when the inflation μ = τ / (min_j h_W(t_j) − τ) is ≤ `mu_target` or after
+/// `max_iterations`; c* = (1 + μ) c, then F(c*) ≤ c* is verified by LP. `w_support` gives h_W(t_j)
+/// for each template row (max over the nodes' W_i).
+[[nodiscard]] RpiResult templateRpi(const MatrixXd& T, const std::vector<MatrixXd>& closed_loops,
+                                    const VectorXd& w_support, int max_iterations, double mu_target,
+                                    core::LpSolver& lp);
+
+/// max_j (max_v max_{e∈S} t_jᵀ Φ_v e + w_j − c_j): ≤ 0 means S = {Te ≤ c} is RPI.
+[[nodiscard]] double rpiViolation(const core::HPolytope& S, const std::vector<MatrixXd>& closed_loops,
+                                  const VectorXd& w_support, core::LpSolver& lp);
+
+/// Raković et al. 2005 outer ε-approximation of the minimal RPI set of e⁺ = Φ e + w, w ∈ W
+/// (W a polytope containing 0 in its interior): F = (1 − α)⁻¹ ⊕_{k<s} Φ^k W. The set itself is
+/// returned implicitly by its support function.
+struct RakovicResult {
+  int s = 0;
+  double alpha = 0.0;
+  bool converged = false;
+  MatrixXd Phi;
+  core::HPolytope W;
+  /// h_F(d) = (1 − α)⁻¹ Σ_{k<s} h_W((Φ^k)ᵀ d).
+  [[nodiscard]] double support(const VectorXd& d, core::LpSolver& lp) const;
+};
+[[nodiscard]] RakovicResult rakovicRpi(const MatrixXd& Phi, const core::HPolytope& W, double epsilon,
+                                       core::LpSolver& lp, int max_s = 1000);
+
+/// Ellipsoidal tube: the smallest ρ with {eᵀ P_j e ≤ ρ} ⊇ Φ_{i,v}{eᵀ P_i e ≤ ρ} ⊕ W_i for every node
+/// i, successor j and vertex v, using the contraction λ = max ‖P_j^½ Φ P_i^-½‖ and
+/// ρ^½ = w / (1 − λ), w = max over W_i corners of the P_j norm. valid = false when λ ≥ 1.
+struct EllipsoidTube {
+  bool valid = false;
+  double rho = 0.0;
+  double contraction = 0.0;
+};
+[[nodiscard]] EllipsoidTube ellipsoidalTube(const std::vector<TubeNodeInput>& nodes,
+                                            const std::vector<core::Box>& w_boxes);
+
+/// Options of the maximal admissible invariant set computation.
+struct MoasOptions {
+  int row_cap = 400;
+  double redundancy_tol = 1e-9;  ///< a row is redundant if max over the set ≤ its bound + tol
+  int max_rounds = 1000;
+};
+
+/// Result of the graph MOAS: one set per node.
+struct MoasResult {
+  std::vector<core::HPolytope> sets;  ///< same order as the node list given
+  bool converged = false;             ///< growth stopped before the cap
+  bool invariant = false;             ///< final LP check
+  double worst_violation = 0.0;       ///< max over i, j, v, rows of h_{X(i)}(Φᵀ f_j) − g_j
+  int rounds = 0;
+  std::string message;
+};
+
+/// Graph MOAS: largest family X(i) ⊆ C(i) (C(i) = {G_i x ≤ g_i}) with Φ_{i,v} X(i) ⊆ X(j) for all
+/// vertices v of node i and successors j (indices into the given lists). Pruned row growing: each
+/// new row (f, γ) of X(j) proposes (Φ_{i,v}ᵀ f, γ) to every predecessor i, kept when an LP shows
+/// it is not redundant; at the end redundant rows are removed and invariance is checked by LP.
+/// For one node with a self-loop this is the MOAS of the LDI {Φ_v} (Gilbert–Tan / Pluymers).
+[[nodiscard]] MoasResult graphMoas(const std::vector<core::HPolytope>& constraints,
+                                   const std::vector<std::vector<MatrixXd>>& closed_loops,
+                                   const std::vector<std::vector<int>>& successors, const MoasOptions& opt,
+                                   core::LpSolver& lp);
+
+/// Removes rows that an LP shows redundant (keeps the first of duplicates). Empty set: unchanged.
+[[nodiscard]] core::HPolytope removeRedundantRows(const core::HPolytope& S, core::LpSolver& lp,
+                                                  double tol = 1e-9);
+
+/// Support function of {H x ≤ h} in each row of D (rows are directions). Unbounded: +inf,
+/// empty: −inf.
+[[nodiscard]] VectorXd supportRows(const core::HPolytope& S, const MatrixXd& D, core::LpSolver& lp);
+
+}  // namespace tubewalk::design
