@@ -1,2 +1,3 @@
 tubewalk_add_module(runtime
+  SOURCES src/scheduler.cpp src/plant.cpp
   PUBLIC_DEPS tubewalk::core)

@@ -6,3 +6,4 @@ target_compile_definitions(tubewalk_test_support INTERFACE
   TUBEWALK_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
 
 add_subdirectory(core)
+add_subdirectory(runtime)
