@@ -1,2 +1,6 @@
 tubewalk_add_module(graph
-  PUBLIC_DEPS tubewalk::core)
+  SOURCES
+    src/partition_graph.cpp
+    src/problem.cpp
+  PUBLIC_DEPS tubewalk::core
+  PRIVATE_DEPS yaml-cpp Boost::headers Boost::graph)
