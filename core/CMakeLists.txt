@@ -5,6 +5,7 @@ tubewalk_add_module(core
     src/discretization.cpp
     src/error.cpp
     src/hash.cpp
+    src/interval.cpp
     src/model.cpp
     src/model_registry.cpp
     src/pendulum.cpp

@@ -1,5 +1,7 @@
 #include "tubewalk/core/model.hpp"
 
+#include <stdexcept>
+
 namespace tubewalk::core {
 
 std::vector<bool> ContinuousModel::angleMask() const {
@@ -21,6 +23,15 @@ std::vector<std::string> ContinuousModel::inputNames() const {
 }
 
 std::optional<VectorXd> ContinuousModel::steadyStateInput(const VectorXd& /*x*/) const { return std::nullopt; }
+
+void ContinuousModel::rhs(const VectorX<Interval>& /*x*/, const VectorX<Interval>& /*u*/, VectorX<Interval>& /*xdot*/) const {
+  throw std::logic_error("model " + name() + " has no interval evaluation");
+}
+void ContinuousModel::rhs(const VectorX<IntervalDual>& /*x*/, const VectorX<IntervalDual>& /*u*/,
+                          VectorX<IntervalDual>& /*xdot*/) const {
+  throw std::logic_error("model " + name() + " has no interval evaluation");
+}
+std::optional<AffineJacobianParametrization> ContinuousModel::affineJacobian() const { return std::nullopt; }
 
 void ContinuousModel::jacobians(const VectorXd& x, const VectorXd& u, MatrixXd& A, MatrixXd& B) const {
   const Index n = x.size();

@@ -33,6 +33,10 @@ class CrazyflieLongitudinal final : public ModelBase<CrazyflieLongitudinal> {
   [[nodiscard]] const std::vector<VariableInfo>& inputs() const override { return inputs_; }
   [[nodiscard]] std::map<std::string, double> parameters() const override;
   [[nodiscard]] std::optional<VectorXd> steadyStateInput(const VectorXd& x) const override;
+  /// θ = (cos θ, sin θ, −v_f sin θ + v_u cos θ, −v_f cos θ − v_u sin θ) and, with Coriolis, also
+  /// (ω, v_f, v_u). Joint enclosures: (cos, sin) by the arc polygon, the rotated velocity pair
+  /// by the disk of radius max ‖(v_f, v_u)‖ clipped by its interval box.
+  [[nodiscard]] std::optional<AffineJacobianParametrization> affineJacobian() const override;
   [[nodiscard]] const Parameters& params() const { return p_; }
   [[nodiscard]] double hoverThrust() const { return p_.mass * p_.gravity; }
 

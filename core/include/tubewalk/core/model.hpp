@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "tubewalk/core/interval.hpp"
+#include "tubewalk/core/jacobian_parametrization.hpp"
 #include "tubewalk/core/types.hpp"
 
 namespace tubewalk::core {
@@ -44,6 +46,14 @@ class ContinuousModel {
   virtual void rhs(const VectorX<double>& x, const VectorX<double>& u, VectorX<double>& xdot) const = 0;
   virtual void rhs(const VectorX<float>& x, const VectorX<float>& u, VectorX<float>& xdot) const = 0;
   virtual void rhs(const VectorX<AutoDiff>& x, const VectorX<AutoDiff>& u, VectorX<AutoDiff>& xdot) const = 0;
+  /// Interval enclosure of F over a box, and of F with its partial derivatives (interval.hpp).
+  /// ModelBase provides both; the defaults throw std::logic_error.
+  virtual void rhs(const VectorX<Interval>& x, const VectorX<Interval>& u, VectorX<Interval>& xdot) const;
+  virtual void rhs(const VectorX<IntervalDual>& x, const VectorX<IntervalDual>& u, VectorX<IntervalDual>& xdot) const;
+
+  /// Model-supplied affine parametrisation of ∂F/∂x, ∂F/∂u with sound parameter ranges
+  /// (jacobian_parametrization.hpp, SPEC §3.1); nullopt when the model has none.
+  [[nodiscard]] virtual std::optional<AffineJacobianParametrization> affineJacobian() const;
 
   /// Input that holds state x at rest (ẋ = 0), if the model knows one (e.g. hover thrust).
   [[nodiscard]] virtual std::optional<VectorXd> steadyStateInput(const VectorXd& x) const;
@@ -68,6 +78,12 @@ class ModelBase : public ContinuousModel {
     self().dynamics(x, u, xdot);
   }
   void rhs(const VectorX<AutoDiff>& x, const VectorX<AutoDiff>& u, VectorX<AutoDiff>& xdot) const final {
+    self().dynamics(x, u, xdot);
+  }
+  void rhs(const VectorX<Interval>& x, const VectorX<Interval>& u, VectorX<Interval>& xdot) const final {
+    self().dynamics(x, u, xdot);
+  }
+  void rhs(const VectorX<IntervalDual>& x, const VectorX<IntervalDual>& u, VectorX<IntervalDual>& xdot) const final {
     self().dynamics(x, u, xdot);
   }
   [[nodiscard]] std::unique_ptr<ContinuousModel> clone() const final {

@@ -1,0 +1,110 @@
+#pragma once
+/// @file interval.hpp
+/// Interval arithmetic with outward rounding, and forward-mode derivatives over intervals.
+///
+/// `Interval` [lo, hi] encloses a real number. Every operation computes its end points in
+/// round-to-nearest and then moves each end one ulp outward (two for the libm functions sin, cos,
+/// four ulps), so the exact result of the real operation on any points of the operands lies in the
+/// returned interval. Division by an interval that contains 0 gives (−∞, ∞).
+///
+/// `IntervalDual` is a value interval plus a gradient of intervals (forward-mode automatic
+/// differentiation evaluated in interval arithmetic): evaluating a function f on IntervalDual
+/// seeds over a box X gives an interval enclosure of f(X) and of every partial derivative of f
+/// over X (the interval extension of the chain rule). That is what the generic Jacobian enclosure
+/// of SPEC §3.2 needs. Both types are Eigen scalars (NumTraits below), so the templated models
+/// and DiscreteModel::step run on them unchanged.
+#include <cmath>
+#include <iosfwd>
+#include <limits>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace tubewalk::core {
+
+struct Interval {
+  double lo = 0.0;
+  double hi = 0.0;
+
+  Interval() = default;
+  /// The degenerate interval [v, v] (exact: v is representable). Implicit so that models can
+  /// write S(2.0) and mix constants.
+  Interval(double v) : lo(v), hi(v) {}  // NOLINT(google-explicit-constructor)
+  Interval(double l, double h) : lo(l), hi(h) {}
+
+  [[nodiscard]] double mid() const { return 0.5 * (lo + hi); }
+  [[nodiscard]] double width() const { return hi - lo; }
+  [[nodiscard]] bool contains(double v) const { return lo <= v && v <= hi; }
+  [[nodiscard]] bool contains(const Interval& o) const { return lo <= o.lo && o.hi <= hi; }
+  [[nodiscard]] bool degenerate() const { return lo == hi; }
+  /// Smallest interval containing both.
+  [[nodiscard]] static Interval hull(const Interval& a, const Interval& b);
+
+  Interval& operator+=(const Interval& o);
+  Interval& operator-=(const Interval& o);
+  Interval& operator*=(const Interval& o);
+  Interval& operator/=(const Interval& o);
+};
+
+[[nodiscard]] Interval operator+(const Interval& a, const Interval& b);
+[[nodiscard]] Interval operator-(const Interval& a, const Interval& b);
+[[nodiscard]] Interval operator*(const Interval& a, const Interval& b);
+[[nodiscard]] Interval operator/(const Interval& a, const Interval& b);
+[[nodiscard]] Interval operator-(const Interval& a);
+[[nodiscard]] inline Interval operator+(const Interval& a) { return a; }
+[[nodiscard]] Interval sin(const Interval& a);
+[[nodiscard]] Interval cos(const Interval& a);
+[[nodiscard]] Interval sqrt(const Interval& a);  ///< of the non-negative part; throws if hi < 0
+[[nodiscard]] Interval sqr(const Interval& a);   ///< tight square (non-negative)
+[[nodiscard]] Interval abs(const Interval& a);
+[[nodiscard]] bool operator==(const Interval& a, const Interval& b);
+std::ostream& operator<<(std::ostream& os, const Interval& a);
+
+/// Interval value with an interval gradient (size fixed at seeding; empty = constant).
+struct IntervalDual {
+  Interval v;
+  std::vector<Interval> d;
+
+  IntervalDual() = default;
+  IntervalDual(double c) : v(c) {}  // NOLINT(google-explicit-constructor)
+  IntervalDual(Interval c) : v(c) {}  // NOLINT(google-explicit-constructor)
+  /// Independent variable number `index` of `size`, ranging over `value`.
+  IntervalDual(Interval value, int size, int index);
+
+  IntervalDual& operator+=(const IntervalDual& o);
+  IntervalDual& operator-=(const IntervalDual& o);
+  IntervalDual& operator*=(const IntervalDual& o);
+  IntervalDual& operator/=(const IntervalDual& o);
+};
+
+[[nodiscard]] IntervalDual operator+(const IntervalDual& a, const IntervalDual& b);
+[[nodiscard]] IntervalDual operator-(const IntervalDual& a, const IntervalDual& b);
+[[nodiscard]] IntervalDual operator*(const IntervalDual& a, const IntervalDual& b);
+[[nodiscard]] IntervalDual operator/(const IntervalDual& a, const IntervalDual& b);
+[[nodiscard]] IntervalDual operator-(const IntervalDual& a);
+[[nodiscard]] inline IntervalDual operator+(const IntervalDual& a) { return a; }
+[[nodiscard]] IntervalDual sin(const IntervalDual& a);
+[[nodiscard]] IntervalDual cos(const IntervalDual& a);
+[[nodiscard]] IntervalDual sqrt(const IntervalDual& a);
+[[nodiscard]] bool operator==(const IntervalDual& a, const IntervalDual& b);
+
+}  // namespace tubewalk::core
+
+namespace Eigen {
+template <>
+struct NumTraits<tubewalk::core::Interval> : GenericNumTraits<double> {
+  using Real = tubewalk::core::Interval;
+  using NonInteger = tubewalk::core::Interval;
+  using Nested = tubewalk::core::Interval;
+  using Literal = tubewalk::core::Interval;
+  enum { IsComplex = 0, IsInteger = 0, IsSigned = 1, RequireInitialization = 1, ReadCost = 2, AddCost = 4, MulCost = 16 };
+};
+template <>
+struct NumTraits<tubewalk::core::IntervalDual> : GenericNumTraits<double> {
+  using Real = tubewalk::core::IntervalDual;
+  using NonInteger = tubewalk::core::IntervalDual;
+  using Nested = tubewalk::core::IntervalDual;
+  using Literal = tubewalk::core::IntervalDual;
+  enum { IsComplex = 0, IsInteger = 0, IsSigned = 1, RequireInitialization = 1, ReadCost = 8, AddCost = 32, MulCost = 64 };
+};
+}  // namespace Eigen

@@ -1,0 +1,192 @@
+#include "tubewalk/core/interval.hpp"
+
+#include <algorithm>
+#include <numbers>
+#include <ostream>
+#include <stdexcept>
+
+namespace tubewalk::core {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+double down(double v, int ulps = 1) {
+  for (int i = 0; i < ulps; ++i) v = std::nextafter(v, -kInf);
+  return v;
+}
+double up(double v, int ulps = 1) {
+  for (int i = 0; i < ulps; ++i) v = std::nextafter(v, kInf);
+  return v;
+}
+/// Does [a, b] contain c + 2kπ for some integer k? Conservative: near misses count as hits.
+bool containsPeriodicPoint(double a, double b, double c) {
+  const double two_pi = 2.0 * std::numbers::pi;
+  const double tol = 1e-9 * (1.0 + std::abs(a) + std::abs(b));
+  const double k = std::ceil((a - c - tol) / two_pi);
+  return c + k * two_pi <= b + tol;
+}
+constexpr int kLibmUlps = 4;
+
+}  // namespace
+
+Interval Interval::hull(const Interval& a, const Interval& b) {
+  return {std::min(a.lo, b.lo), std::max(a.hi, b.hi)};
+}
+
+Interval operator+(const Interval& a, const Interval& b) { return {down(a.lo + b.lo), up(a.hi + b.hi)}; }
+Interval operator-(const Interval& a, const Interval& b) { return {down(a.lo - b.hi), up(a.hi - b.lo)}; }
+Interval operator-(const Interval& a) { return {-a.hi, -a.lo}; }
+
+Interval operator*(const Interval& a, const Interval& b) {
+  if (a.degenerate() && a.lo == 0.0) return {0.0, 0.0};
+  if (b.degenerate() && b.lo == 0.0) return {0.0, 0.0};
+  const double p[4] = {a.lo * b.lo, a.lo * b.hi, a.hi * b.lo, a.hi * b.hi};
+  double lo = p[0], hi = p[0];
+  for (double v : p) {
+    if (std::isnan(v)) return {-kInf, kInf};
+    lo = std::min(lo, v);
+    hi = std::max(hi, v);
+  }
+  // Exact products (e.g. by 0 or powers of two) are still widened: simple and sound.
+  return {down(lo), up(hi)};
+}
+
+Interval operator/(const Interval& a, const Interval& b) {
+  if (b.lo <= 0.0 && b.hi >= 0.0) return {-kInf, kInf};
+  const double q[4] = {a.lo / b.lo, a.lo / b.hi, a.hi / b.lo, a.hi / b.hi};
+  double lo = q[0], hi = q[0];
+  for (double v : q) {
+    lo = std::min(lo, v);
+    hi = std::max(hi, v);
+  }
+  return {down(lo), up(hi)};
+}
+
+Interval& Interval::operator+=(const Interval& o) { return *this = *this + o; }
+Interval& Interval::operator-=(const Interval& o) { return *this = *this - o; }
+Interval& Interval::operator*=(const Interval& o) { return *this = *this * o; }
+Interval& Interval::operator/=(const Interval& o) { return *this = *this / o; }
+
+Interval sin(const Interval& a) {
+  if (!std::isfinite(a.lo) || !std::isfinite(a.hi) || a.hi - a.lo >= 2.0 * std::numbers::pi) return {-1.0, 1.0};
+  const double s1 = std::sin(a.lo), s2 = std::sin(a.hi);
+  double lo = std::max(-1.0, down(std::min(s1, s2), kLibmUlps));
+  double hi = std::min(1.0, up(std::max(s1, s2), kLibmUlps));
+  if (containsPeriodicPoint(a.lo, a.hi, 0.5 * std::numbers::pi)) hi = 1.0;
+  if (containsPeriodicPoint(a.lo, a.hi, -0.5 * std::numbers::pi)) lo = -1.0;
+  return {lo, hi};
+}
+
+Interval cos(const Interval& a) {
+  if (!std::isfinite(a.lo) || !std::isfinite(a.hi) || a.hi - a.lo >= 2.0 * std::numbers::pi) return {-1.0, 1.0};
+  const double c1 = std::cos(a.lo), c2 = std::cos(a.hi);
+  double lo = std::max(-1.0, down(std::min(c1, c2), kLibmUlps));
+  double hi = std::min(1.0, up(std::max(c1, c2), kLibmUlps));
+  if (containsPeriodicPoint(a.lo, a.hi, 0.0)) hi = 1.0;
+  if (containsPeriodicPoint(a.lo, a.hi, std::numbers::pi)) lo = -1.0;
+  return {lo, hi};
+}
+
+Interval sqrt(const Interval& a) {
+  if (a.hi < 0.0) throw std::domain_error("interval sqrt of a negative interval");
+  const double lo = a.lo <= 0.0 ? 0.0 : std::max(0.0, down(std::sqrt(a.lo)));
+  return {lo, up(std::sqrt(a.hi))};
+}
+
+Interval sqr(const Interval& a) {
+  const double l2 = a.lo * a.lo, h2 = a.hi * a.hi;
+  if (a.lo <= 0.0 && a.hi >= 0.0) return {0.0, up(std::max(l2, h2))};
+  return {std::max(0.0, down(std::min(l2, h2))), up(std::max(l2, h2))};
+}
+
+Interval abs(const Interval& a) {
+  if (a.lo >= 0.0) return a;
+  if (a.hi <= 0.0) return -a;
+  return {0.0, std::max(-a.lo, a.hi)};
+}
+
+bool operator==(const Interval& a, const Interval& b) { return a.lo == b.lo && a.hi == b.hi; }
+
+std::ostream& operator<<(std::ostream& os, const Interval& a) { return os << '[' << a.lo << ", " << a.hi << ']'; }
+
+// ---------------------------------------------------------------------------------------------
+namespace {
+/// Gradients of a and b with a common size (a constant has an empty gradient).
+std::size_t commonSize(const IntervalDual& a, const IntervalDual& b) {
+  if (!a.d.empty() && !b.d.empty() && a.d.size() != b.d.size())
+    throw std::invalid_argument("IntervalDual: gradients of different sizes");
+  return std::max(a.d.size(), b.d.size());
+}
+Interval grad(const IntervalDual& a, std::size_t i) { return a.d.empty() ? Interval(0.0) : a.d[i]; }
+}  // namespace
+
+IntervalDual::IntervalDual(Interval value, int size, int index) : v(value), d(static_cast<std::size_t>(size), Interval(0.0)) {
+  d.at(static_cast<std::size_t>(index)) = Interval(1.0);
+}
+
+IntervalDual operator+(const IntervalDual& a, const IntervalDual& b) {
+  IntervalDual r(a.v + b.v);
+  const std::size_t n = commonSize(a, b);
+  r.d.resize(n);
+  for (std::size_t i = 0; i < n; ++i) r.d[i] = grad(a, i) + grad(b, i);
+  return r;
+}
+IntervalDual operator-(const IntervalDual& a, const IntervalDual& b) {
+  IntervalDual r(a.v - b.v);
+  const std::size_t n = commonSize(a, b);
+  r.d.resize(n);
+  for (std::size_t i = 0; i < n; ++i) r.d[i] = grad(a, i) - grad(b, i);
+  return r;
+}
+IntervalDual operator-(const IntervalDual& a) {
+  IntervalDual r(-a.v);
+  r.d.resize(a.d.size());
+  for (std::size_t i = 0; i < a.d.size(); ++i) r.d[i] = -a.d[i];
+  return r;
+}
+IntervalDual operator*(const IntervalDual& a, const IntervalDual& b) {
+  IntervalDual r(a.v * b.v);
+  const std::size_t n = commonSize(a, b);
+  r.d.resize(n);
+  for (std::size_t i = 0; i < n; ++i) r.d[i] = grad(a, i) * b.v + a.v * grad(b, i);
+  return r;
+}
+IntervalDual operator/(const IntervalDual& a, const IntervalDual& b) {
+  IntervalDual r(a.v / b.v);
+  const std::size_t n = commonSize(a, b);
+  r.d.resize(n);
+  const Interval b2 = sqr(b.v);
+  // (a/b)' = (a' b − a b') / b², evaluated as an interval extension over the whole box.
+  for (std::size_t i = 0; i < n; ++i) r.d[i] = (grad(a, i) * b.v - a.v * grad(b, i)) / b2;
+  return r;
+}
+IntervalDual sin(const IntervalDual& a) {
+  IntervalDual r(sin(a.v));
+  const Interval c = cos(a.v);
+  r.d.resize(a.d.size());
+  for (std::size_t i = 0; i < a.d.size(); ++i) r.d[i] = c * a.d[i];
+  return r;
+}
+IntervalDual cos(const IntervalDual& a) {
+  IntervalDual r(cos(a.v));
+  const Interval ms = -sin(a.v);
+  r.d.resize(a.d.size());
+  for (std::size_t i = 0; i < a.d.size(); ++i) r.d[i] = ms * a.d[i];
+  return r;
+}
+IntervalDual sqrt(const IntervalDual& a) {
+  IntervalDual r(sqrt(a.v));
+  r.d.resize(a.d.size());
+  const Interval den = Interval(2.0) * r.v;
+  for (std::size_t i = 0; i < a.d.size(); ++i) r.d[i] = a.d[i] / den;
+  return r;
+}
+
+IntervalDual& IntervalDual::operator+=(const IntervalDual& o) { return *this = *this + o; }
+IntervalDual& IntervalDual::operator-=(const IntervalDual& o) { return *this = *this - o; }
+IntervalDual& IntervalDual::operator*=(const IntervalDual& o) { return *this = *this * o; }
+IntervalDual& IntervalDual::operator/=(const IntervalDual& o) { return *this = *this / o; }
+
+bool operator==(const IntervalDual& a, const IntervalDual& b) { return a.v == b.v && a.d == b.d; }
+
+}  // namespace tubewalk::core
