@@ -1,2 +1,7 @@
 tubewalk_add_module(planning
-  PUBLIC_DEPS tubewalk::graph tubewalk::core)
+  SOURCES
+    src/obstacles.cpp
+    src/trajectory.cpp
+    src/trajectory_optimizer.cpp
+  PUBLIC_DEPS tubewalk::graph tubewalk::core
+  PRIVATE_DEPS PkgConfig::IPOPT tubewalk_ext_ompl yaml-cpp)

@@ -7,3 +7,4 @@ target_compile_definitions(tubewalk_test_support INTERFACE
 
 add_subdirectory(core)
 add_subdirectory(runtime)
+add_subdirectory(planning)

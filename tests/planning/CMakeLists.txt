@@ -1,0 +1,4 @@
+tubewalk_add_test(tubewalk_planning_tests
+  SOURCES test_trajectory_optimizer.cpp
+  LIBS tubewalk::planning
+  LABELS "planning;quick")
