@@ -6,5 +6,8 @@ target_compile_definitions(tubewalk_test_support INTERFACE
   TUBEWALK_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
 
 add_subdirectory(core)
+add_subdirectory(graph)
+add_subdirectory(design)
+add_subdirectory(sets)
 add_subdirectory(runtime)
 add_subdirectory(planning)
