@@ -48,6 +48,10 @@ struct Field {
   int line = 1;
   const std::string* file = nullptr;
 
+  // YAML::Node assignment writes through to the document (and throws for a missing key), so a
+  // Field is never assigned, only constructed.
+  Field& operator=(const Field&) = delete;
+
   [[nodiscard]] bool present() const { return node.IsDefined() && !node.IsNull(); }
 
   [[nodiscard]] std::string text() const {
@@ -64,11 +68,7 @@ struct Field {
   }
 
   [[nodiscard]] Field child(const YAML::Node& n, const std::string& sub) const {
-    Field f;
-    f.node = n;
-    f.path = path.empty() ? sub : path + "." + sub;
-    f.file = file;
-    f.line = line;
+    Field f{n, path.empty() ? sub : path + "." + sub, line, file};
     if (n.IsDefined()) {
       const YAML::Mark m = n.Mark();
       if (!m.is_null() && m.line >= 0) f.line = m.line + 1;
@@ -110,9 +110,7 @@ struct Field {
       const std::string k = it->first.Scalar();
       Field value = child(it->second, k);
       value.line = key.line;  // report at the key's line
-      if (!seen.insert(k).second) {
-        value.fail(k, "duplicate key");
-      }
+      if (!seen.insert(k).second) value.fail("duplicate key");
       out.emplace_back(k, value);
     }
     return out;
@@ -278,9 +276,8 @@ struct PartitionSpec {
   std::vector<int> use;
   bool rate = false;
   double rate_bound = 0.0;
-  Field rate_field;
+  int rate_line = 0;
   std::vector<std::pair<int, int>> edges;
-  Field edges_field;
 };
 
 PartitionSpec readPartition(const Field& p, const core::ContinuousModel& model, double sample_time) {
@@ -366,14 +363,13 @@ PartitionSpec readPartition(const Field& p, const core::ContinuousModel& model, 
   }
 
   const Field fe = p["edges"];
-  ps.edges_field = fe;
   if (!fe.present()) fe.fail("required: {rate_bound: r} or a list of [from, to] pairs");
   if (fe.node.IsMap()) {
     fe.checkKeys({"rate_bound"});
     const Field fr2 = fe["rate_bound"];
     ps.rate = true;
     ps.rate_bound = fr2.numberIn(0.0, kInf, false, false);
-    ps.rate_field = fr2;
+    ps.rate_line = fr2.line;
     if (!std::isfinite(ps.rate_bound * sample_time)) fr2.fail("rate_bound * sample_time must be finite");
   } else if (fe.node.IsSequence()) {
     const std::set<int> used(ps.use.begin(), ps.use.end());
@@ -400,17 +396,15 @@ PartitionSpec readPartition(const Field& p, const core::ContinuousModel& model, 
 }  // namespace
 
 Problem parseProblem(const std::string& text, const std::string& source) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    const int line = e.mark.is_null() ? 0 : e.mark.line + 1;
-    throw InputError("", "malformed YAML", e.msg, source, line);
-  }
-  Field top;
-  top.node = root;
-  top.file = &source;
-  top.line = 1;
+  const YAML::Node root = [&] {
+    try {
+      return YAML::Load(text);
+    } catch (const YAML::Exception& e) {
+      const int line = e.mark.is_null() ? 0 : e.mark.line + 1;
+      throw InputError("", "malformed YAML", e.msg, source, line);
+    }
+  }();
+  const Field top{root, "", 1, &source};
   if (!root.IsDefined() || root.IsNull()) top.fail("empty file", "a problem file must be a YAML mapping (see docs/problem-format.md)");
   if (!root.IsMap()) top.fail("must be a YAML mapping of sections (name, model, sample_time, ...)");
 
@@ -636,7 +630,7 @@ Problem parseProblem(const std::string& text, const std::string& source) {
       try {
         edges = PartitionGraph::edgesFromRateBound(coords, nodes, {ps.rate_bound}, pr.discretization.sample_time);
       } catch (const InputError& e) {
-        throw e.at(source, ps.rate_field.line);
+        throw e.at(source, ps.rate_line);
       }
     }
     try {
