@@ -1,5 +1,6 @@
 tubewalk_add_module(planning
   SOURCES
+    src/kinodynamic.cpp
     src/obstacles.cpp
     src/trajectory.cpp
     src/trajectory_optimizer.cpp
