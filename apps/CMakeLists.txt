@@ -2,6 +2,7 @@
 # commands.hpp.
 add_executable(tubewalk_cli
   main.cpp
+  cmd_graph.cpp
 )
 set_target_properties(tubewalk_cli PROPERTIES OUTPUT_NAME tubewalk)
 target_compile_definitions(tubewalk_cli PRIVATE TUBEWALK_VERSION="${PROJECT_VERSION}")

@@ -16,4 +16,7 @@ struct CommandContext {
   int exit_code = kExitOk;
 };
 
+/// `tubewalk graph PROBLEM.yaml [--dot FILE] [--json]` (apps/cmd_graph.cpp).
+void registerGraphCommand(CLI::App& app, CommandContext& ctx);
+
 }  // namespace tubewalk::apps
