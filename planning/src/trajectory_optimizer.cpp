@@ -217,7 +217,7 @@ class ShootingNlp final : public Ipopt::TNLP {
     return true;
   }
 
-  bool eval_h(Ipopt::Index, const Ipopt::Number* z, bool, Ipopt::Number obj_factor, Ipopt::Index,
+  bool eval_h(Ipopt::Index, const Ipopt::Number* z, bool new_x, Ipopt::Number obj_factor, Ipopt::Index,
               const Ipopt::Number* lambda, bool, Ipopt::Index, Ipopt::Index* iRow, Ipopt::Index* jCol,
               Ipopt::Number* values) override {
     if (!exact_hessian_) return false;
@@ -242,6 +242,7 @@ class ShootingNlp final : public Ipopt::TNLP {
       }
       return true;
     }
+    if (new_x) jac_valid_ = false;
     const double h = step(z);
     const int obs_row0 = N_ * n_;
     double tt = 0.0;
@@ -333,20 +334,21 @@ class ShootingNlp final : public Ipopt::TNLP {
       if (fa[i].derivatives().size() == nd_) g += lam[i] * fa[i].derivatives();
   }
 
-  /// H = ∇²_w (λᵀ f_k), central differences of the exact gradient, symmetrised.
-  void dynamicsHessian(const double* z, int k, const Eigen::Ref<const VectorXd>& lam, MatrixXd& H) const {
+  /// H = ∇²_w (λᵀ f_k): forward differences of the exact gradient Jᵀλ (the Jacobian at z is
+  /// the one cached by eval_jac_g), symmetrised. Error O(ε), ε = 1e-7 (1 + |w_j|).
+  void dynamicsHessian(const double* z, int k, const Eigen::Ref<const VectorXd>& lam, MatrixXd& H) {
+    if (!jac_valid_) stepJacobians(z);
     VectorXd w(nd_);
     for (int i = 0; i < n_ + m_; ++i) w[i] = z[ix(k) + i];
     if (free_) w[n_ + m_] = z[iT()];
-    VectorXd gp(nd_), gm(nd_);
+    const VectorXd g0 = fjac_[static_cast<std::size_t>(k)].transpose() * lam;
+    VectorXd gp(nd_);
     for (int j = 0; j < nd_; ++j) {
-      const double eps = 1e-5 * (1.0 + std::abs(w[j]));
-      VectorXd wp = w, wm = w;
+      const double eps = 1e-7 * (1.0 + std::abs(w[j]));
+      VectorXd wp = w;
       wp[j] += eps;
-      wm[j] -= eps;
       lagrangianGradient(wp, lam, gp);
-      lagrangianGradient(wm, lam, gm);
-      H.col(j) = (gp - gm) / (2.0 * eps);
+      H.col(j) = (gp - g0) / eps;
     }
     const MatrixXd sym = 0.5 * (H + H.transpose());
     H = sym;
@@ -431,7 +433,8 @@ struct PhaseResult {
 };
 
 PhaseResult solvePhase(const OcpProblem& p, const OcpOptions& o, int intervals, bool free_time, double fixed_step,
-                       int substeps, const Trajectory& guess, double guess_duration, std::ostringstream& log) {
+                       int substeps, const Trajectory& guess, double guess_duration, bool warm_phase,
+                       std::ostringstream& log) {
   const int n = p.model->stateDim(), m = p.model->inputDim();
   std::vector<double> z;
   z.reserve(static_cast<std::size_t>(intervals * (n + m) + n + 1));
@@ -469,6 +472,7 @@ PhaseResult solvePhase(const OcpProblem& p, const OcpOptions& o, int intervals, 
   opt.SetStringValue("linear_solver", o.linear_solver);
   opt.SetStringValue("mu_strategy", "adaptive");
   opt.SetIntegerValue("limited_memory_max_history", 20);
+  (void)warm_phase;
   if (app->Initialize() != Ipopt::Solve_Succeeded) {
     out.ipopt_status = "Ipopt initialisation failed";
     return out;
@@ -588,7 +592,7 @@ OcpResult optimizeTrajectory(const OcpProblem& p, const OcpOptions& o, const Tra
 
   if (p.freeTime()) {
     log << "== phase 1: free final time, " << o.coarse_intervals << " coarse intervals\n";
-    PhaseResult ph1 = solvePhase(p, o, o.coarse_intervals, true, p.sample_time, o.coarse_substeps, guess, duration, log);
+    PhaseResult ph1 = solvePhase(p, o, o.coarse_intervals, true, p.sample_time, o.coarse_substeps, guess, duration, false, log);
     res.iterations += ph1.iterations;
     if (!isUsable(ph1.status)) {
       res.status = ph1.status;
@@ -606,7 +610,7 @@ OcpResult optimizeTrajectory(const OcpProblem& p, const OcpOptions& o, const Tra
   if (N * p.sample_time > p.max_duration + 1e-9) N = static_cast<int>(std::floor(p.max_duration / p.sample_time + 1e-9));
   N = std::max(N, 1);
   log << "== phase 2: fixed grid, " << N << " intervals of " << p.sample_time << " s\n";
-  PhaseResult ph2 = solvePhase(p, o, N, false, p.sample_time, p.substeps, guess, duration, log);
+  PhaseResult ph2 = solvePhase(p, o, N, false, p.sample_time, p.substeps, guess, duration, p.freeTime(), log);
   res.iterations += ph2.iterations;
   res.status = ph2.status;
   res.trajectory = ph2.trajectory;

@@ -16,8 +16,9 @@ class GlpkLpSolver final : public core::LpSolver {
   core::LpResult maximize(const VectorXd& c, const MatrixXd& A, const VectorXd& b) override;
   /// max c_kᵀx s.t. A x ≤ b for every row c_k of C (k×n), sharing the constraint matrix and
   /// warm-starting each solve from the previous basis. values(k) = optimum, +inf unbounded,
-  /// −inf infeasible, NaN solver error. Returns values.
-  VectorXd maximizeBatch(const MatrixXd& C, const MatrixXd& A, const VectorXd& b);
+  /// −inf infeasible, NaN solver error. Returns values. With `duals`, row k of *duals (k×r) holds
+  /// the optimal multipliers λ ≥ 0 of the constraints (Aᵀλ = c_k, λᵀb = value) when optimal.
+  VectorXd maximizeBatch(const MatrixXd& C, const MatrixXd& A, const VectorXd& b, MatrixXd* duals = nullptr);
   [[nodiscard]] std::string name() const override { return "glpk"; }
   /// LPs solved so far by this object.
   [[nodiscard]] long solves() const { return solves_; }

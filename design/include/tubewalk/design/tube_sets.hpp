@@ -107,8 +107,12 @@ void applyTubeSets(const TubeSetResult& r, core::DesignArtifact& artifact);
 /// Closed loops Φ_{i,v} = A_v − B_v K (all vertices of one node).
 [[nodiscard]] std::vector<MatrixXd> closedLoops(const NodeLdi& ldi, const MatrixXd& K);
 
-/// Exact box bound of (A_v − A_i) x̄ + (B_v − B_i) ū over the vertices v and x̄ ∈ X, ū ∈ U.
-[[nodiscard]] core::Box modelMismatchBox(const NodeLdi& ldi, const core::Box& X, const core::Box& U);
+/// Exact box bound of (A − A') x̄ + (B − B') ū over x̄ ∈ X, ū ∈ U, (A, B) in the polytope and
+/// (A', B') the Jacobian the prediction uses: any point of the polytope (the QP linearises at the
+/// reference, SPEC §3) unless `nominal_only`, then the nominal (A_i, B_i). The bound is a max of
+/// convex functions over vertices (pairs), hence exact for the box.
+[[nodiscard]] core::Box modelMismatchBox(const NodeLdi& ldi, const core::Box& X, const core::Box& U,
+                                         bool nominal_only = false);
 
 /// Sampled box of f_design(x, u) − f_plant(x, u) over x ∈ X, u ∈ U (NOT sound: a sample bound).
 [[nodiscard]] core::Box sampledDiscretizationError(const core::DiscreteModel& design_map,
@@ -130,20 +134,25 @@ struct RpiResult {
   double tau = 0.0;
   double mu = 0.0;
   double worst_violation = 0.0;  ///< max_j F(c*)_j − c*_j
+  std::string method;            ///< which scheme produced the certified set
   std::string message;
 };
 
-/// Template RPI set for e⁺ ∈ Φ_v e ⊕ W: c ← max_v max_{Te≤c} t_jᵀ Φ_v e + h_W(t_j) from
-/// c⁰ = h_W(T), stopped when the inflation μ = τ / (min_j h_W(t_j) − τ) is ≤ `mu_target` or after
-/// `max_iterations`; c* = (1 + μ) c, then F(c*) ≤ c* is verified by LP. `w_support` gives h_W(t_j)
-/// for each template row (max over the nodes' W_i).
-[[nodiscard]] RpiResult templateRpi(const MatrixXd& T, const std::vector<MatrixXd>& closed_loops,
-                                    const VectorXd& w_support, int max_iterations, double mu_target,
+/// Template RPI set common to all nodes for e⁺ ∈ Φ_{i,v} e ⊕ W_i (any node i may follow any):
+///   F_j(c) = max_i [max_v max_{Te≤c} t_jᵀ Φ_{i,v} e + h_{W_i}(t_j)],  c ← F(c) from c⁰ = max_i h_{W_i}(T),
+/// stopped when the inflation μ = τ / (min_{i,j} h_{W_i}(t_j) − τ), τ = max(F(c) − c), is ≤
+/// `mu_target` or after `max_iterations`; c* = (1 + μ) c, then F(c*) ≤ c* is verified by LP.
+/// `closed_loops[i]` are node i's Φ_{i,v}, `w_support[i]` the values h_{W_i}(t_j) per row j.
+/// When the fixed-point iteration has not settled after 20 iterations and the solver is GLPK,
+/// policy iteration on the LP multipliers is tried (each of its iterates is RPI by weak duality);
+/// the result is LP-checked either way.
+[[nodiscard]] RpiResult templateRpi(const MatrixXd& T, const std::vector<std::vector<MatrixXd>>& closed_loops,
+                                    const std::vector<VectorXd>& w_support, int max_iterations, double mu_target,
                                     core::LpSolver& lp);
 
-/// max_j (max_v max_{e∈S} t_jᵀ Φ_v e + w_j − c_j): ≤ 0 means S = {Te ≤ c} is RPI.
-[[nodiscard]] double rpiViolation(const core::HPolytope& S, const std::vector<MatrixXd>& closed_loops,
-                                  const VectorXd& w_support, core::LpSolver& lp);
+/// max_j (F_j(c) − c_j) for S = {T e ≤ c}: ≤ 0 means S is RPI for every node's inclusion.
+[[nodiscard]] double rpiViolation(const core::HPolytope& S, const std::vector<std::vector<MatrixXd>>& closed_loops,
+                                  const std::vector<VectorXd>& w_support, core::LpSolver& lp);
 
 /// Raković et al. 2005 outer ε-approximation of the minimal RPI set of e⁺ = Φ e + w, w ∈ W
 /// (W a polytope containing 0 in its interior): F = (1 − α)⁻¹ ⊕_{k<s} Φ^k W. The set itself is

@@ -10,8 +10,8 @@
 /// cost + w_T T_f), then (2) the fixed grid at T_s with N = ⌈T_f*/T_s⌉ warm-started from (1).
 /// A fixed duration runs phase (2) only. First derivatives are exact (forward AutoDiff through
 /// the RK4 map). The Hessian of the Lagrangian is exact for cost and obstacles; its dynamics part
-/// Σ λ_i ∇²f_i is the central difference of the exact AutoDiff gradient Jᵀλ per interval
-/// (error O(ε²), ε = 1e-5 (1 + |z_j|)); limited-memory BFGS is selectable.
+/// Σ λ_i ∇²f_i is the forward difference of the exact AutoDiff gradient Jᵀλ per interval
+/// (error O(ε), ε = 1e-7 (1 + |z_j|)); limited-memory BFGS is selectable.
 /// Ipopt's output is captured into OcpResult::log, never printed. Solves are serialised (Ipopt
 /// 3.11 is not thread-safe).
 #include <limits>
@@ -55,7 +55,7 @@ struct OcpProblem {
 
 struct OcpOptions {
   int max_iterations = 500;         ///< per phase
-  double tolerance = 1e-8;          ///< Ipopt tol
+  double tolerance = 1e-6;          ///< Ipopt tol (overall NLP error; constraints have their own)
   double constraint_tolerance = 1e-10;  ///< Ipopt constr_viol_tol (absolute)
   double max_seconds = 30.0;        ///< CPU budget per phase
   int coarse_intervals = 40;        ///< N_c of the free-time phase

@@ -1,0 +1,151 @@
+#include "tubewalk/design/lp_glpk.hpp"
+
+#include <glpk.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <vector>
+
+#include "tubewalk/core/assert.hpp"
+
+namespace tubewalk::design {
+namespace {
+
+struct ProbDeleter {
+  void operator()(glp_prob* p) const { glp_delete_prob(p); }
+};
+using ProbPtr = std::unique_ptr<glp_prob, ProbDeleter>;
+
+/// Loads max cᵀx, A x ≤ b, x free into a new GLPK problem (dense; zeros skipped).
+ProbPtr load(const MatrixXd& A, const VectorXd& b) {
+  glp_term_out(GLP_OFF);
+  ProbPtr p(glp_create_prob());
+  glp_set_obj_dir(p.get(), GLP_MAX);
+  const int r = static_cast<int>(A.rows());
+  const int n = static_cast<int>(A.cols());
+  if (r > 0) glp_add_rows(p.get(), r);
+  if (n > 0) glp_add_cols(p.get(), n);
+  for (int j = 1; j <= n; ++j) glp_set_col_bnds(p.get(), j, GLP_FR, 0.0, 0.0);
+  for (int i = 1; i <= r; ++i) glp_set_row_bnds(p.get(), i, GLP_UP, 0.0, b[i - 1]);
+  std::vector<int> ia(1, 0), ja(1, 0);
+  std::vector<double> ar(1, 0.0);
+  ia.reserve(static_cast<std::size_t>(r * n) + 1);
+  ja.reserve(ia.capacity());
+  ar.reserve(ia.capacity());
+  for (int i = 0; i < r; ++i)
+    for (int j = 0; j < n; ++j)
+      if (A(i, j) != 0.0) {
+        ia.push_back(i + 1);
+        ja.push_back(j + 1);
+        ar.push_back(A(i, j));
+      }
+  glp_load_matrix(p.get(), static_cast<int>(ar.size()) - 1, ia.data(), ja.data(), ar.data());
+  glp_scale_prob(p.get(), GLP_SF_AUTO);
+  return p;
+}
+
+/// Solves the loaded problem for objective c (warm start from the current basis).
+core::LpResult solve(glp_prob* p, const VectorXd& c, bool want_x) {
+  const int n = static_cast<int>(c.size());
+  for (int j = 1; j <= n; ++j) glp_set_obj_coef(p, j, c[j - 1]);
+  glp_smcp parm;
+  glp_init_smcp(&parm);
+  parm.msg_lev = GLP_MSG_OFF;
+  parm.presolve = GLP_OFF;
+  int rc = glp_simplex(p, &parm);
+  if (rc != 0) {  // bad or singular basis: restart from the standard basis, then dual simplex
+    glp_std_basis(p);
+    rc = glp_simplex(p, &parm);
+    if (rc != 0) {
+      glp_adv_basis(p, 0);
+      parm.meth = GLP_DUALP;
+      rc = glp_simplex(p, &parm);
+    }
+  }
+  core::LpResult res;
+  if (rc != 0) {
+    glp_std_basis(p);
+    res.status = core::LpStatus::kError;
+    return res;
+  }
+  switch (glp_get_status(p)) {
+    case GLP_OPT:
+      res.status = core::LpStatus::kOptimal;
+      res.value = glp_get_obj_val(p);
+      if (want_x) {
+        res.x.resize(n);
+        for (int j = 1; j <= n; ++j) res.x[j - 1] = glp_get_col_prim(p, j);
+      }
+      break;
+    case GLP_UNBND: res.status = core::LpStatus::kUnbounded; break;
+    case GLP_NOFEAS: res.status = core::LpStatus::kInfeasible; break;
+    default:
+      // GLP_INFEAS / GLP_UNDEF after a successful call: decide from the primal/dual status.
+      if (glp_get_prim_stat(p) == GLP_NOFEAS) res.status = core::LpStatus::kInfeasible;
+      else if (glp_get_dual_stat(p) == GLP_NOFEAS) res.status = core::LpStatus::kUnbounded;
+      else res.status = core::LpStatus::kError;
+      break;
+  }
+  return res;
+}
+
+double valueOf(const core::LpResult& r) {
+  switch (r.status) {
+    case core::LpStatus::kOptimal: return r.value;
+    case core::LpStatus::kUnbounded: return std::numeric_limits<double>::infinity();
+    case core::LpStatus::kInfeasible: return -std::numeric_limits<double>::infinity();
+    case core::LpStatus::kError: break;
+  }
+  return std::numeric_limits<double>::quiet_NaN();
+}
+
+}  // namespace
+
+core::LpResult GlpkLpSolver::maximize(const VectorXd& c, const MatrixXd& A, const VectorXd& b) {
+  TUBEWALK_DEMAND(c.size() == A.cols() && A.rows() == b.size(), "GlpkLpSolver::maximize: sizes");
+  if (A.rows() == 0) {
+    core::LpResult r;
+    r.status = c.isZero(0.0) ? core::LpStatus::kOptimal : core::LpStatus::kUnbounded;
+    if (r.optimal()) r.x = VectorXd::Zero(c.size());
+    return r;
+  }
+  ProbPtr p = load(A, b);
+  ++solves_;
+  return solve(p.get(), c, true);
+}
+
+VectorXd GlpkLpSolver::maximizeBatch(const MatrixXd& C, const MatrixXd& A, const VectorXd& b, MatrixXd* duals) {
+  TUBEWALK_DEMAND(C.cols() == A.cols() && A.rows() == b.size(), "GlpkLpSolver::maximizeBatch: sizes");
+  VectorXd out(C.rows());
+  if (duals != nullptr) duals->setZero(C.rows(), A.rows());
+  if (C.rows() == 0) return out;
+  if (A.rows() == 0) {
+    for (Index k = 0; k < C.rows(); ++k)
+      out[k] = C.row(k).isZero(0.0) ? 0.0 : std::numeric_limits<double>::infinity();
+    return out;
+  }
+  ProbPtr p = load(A, b);
+  for (Index k = 0; k < C.rows(); ++k) {
+    ++solves_;
+    const core::LpResult r = solve(p.get(), C.row(k).transpose(), false);
+    out[k] = valueOf(r);
+    if (duals != nullptr) {
+      if (r.status == core::LpStatus::kOptimal)
+        for (int i = 1; i <= static_cast<int>(A.rows()); ++i)
+          (*duals)(k, i - 1) = std::max(0.0, glp_get_row_dual(p.get(), i));
+    }
+    if (r.status != core::LpStatus::kOptimal) glp_std_basis(p.get());
+  }
+  return out;
+}
+
+VectorXd maximizeRows(core::LpSolver& lp, const MatrixXd& C, const MatrixXd& A, const VectorXd& b) {
+  if (auto* g = dynamic_cast<GlpkLpSolver*>(&lp)) return g->maximizeBatch(C, A, b);
+  VectorXd out(C.rows());
+  for (Index k = 0; k < C.rows(); ++k) out[k] = valueOf(lp.maximize(C.row(k).transpose(), A, b));
+  return out;
+}
+
+}  // namespace tubewalk::design

@@ -1,0 +1,409 @@
+// Effective disturbance, template RPI sets with certified inflation, Raković et al. 2005 and the
+// ellipsoidal tube (SPEC §5).
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include "tubewalk/core/angles.hpp"
+#include "tubewalk/core/assert.hpp"
+#include "tubewalk/design/lp_glpk.hpp"
+#include "tubewalk/design/tube_sets.hpp"
+
+namespace tubewalk::design {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr int kPolicySwitch = 20;  ///< fixed-point iterations before trying policy iteration
+
+/// Objectives Φᵀ t_j of every (node, row), duplicates within a (node, row) group removed.
+struct ObjectiveSet {
+  MatrixXd C;                 ///< one objective per row
+  std::vector<int> node;      ///< node index of each objective
+  std::vector<int> row;       ///< template row of each objective
+};
+
+ObjectiveSet buildObjectives(const MatrixXd& T, const std::vector<std::vector<MatrixXd>>& loops) {
+  std::vector<VectorXd> objs;
+  ObjectiveSet o;
+  for (std::size_t i = 0; i < loops.size(); ++i)
+    for (Index j = 0; j < T.rows(); ++j) {
+      const std::size_t first = objs.size();
+      for (const MatrixXd& Phi : loops[i]) {
+        VectorXd a = Phi.transpose() * T.row(j).transpose();
+        bool dup = false;
+        for (std::size_t k = first; k < objs.size() && !dup; ++k)
+          dup = (objs[k] - a).lpNorm<Eigen::Infinity>() <= 1e-15 * (1.0 + a.lpNorm<Eigen::Infinity>());
+        if (dup) continue;
+        objs.push_back(std::move(a));
+        o.node.push_back(static_cast<int>(i));
+        o.row.push_back(static_cast<int>(j));
+      }
+    }
+  o.C.resize(static_cast<Index>(objs.size()), T.cols());
+  for (std::size_t k = 0; k < objs.size(); ++k) o.C.row(static_cast<Index>(k)) = objs[k].transpose();
+  return o;
+}
+
+/// F(c) for the template set {T e ≤ c}. Returns false when an LP failed or is unbounded. With
+/// `duals` (GLPK only), the optimal multipliers of every objective.
+bool mapF(const ObjectiveSet& o, const MatrixXd& T, const VectorXd& c, const std::vector<VectorXd>& w,
+          core::LpSolver& lp, VectorXd& F, MatrixXd* duals = nullptr) {
+  auto* glpk = dynamic_cast<GlpkLpSolver*>(&lp);
+  const VectorXd vals = glpk != nullptr ? glpk->maximizeBatch(o.C, T, c, duals) : maximizeRows(lp, o.C, T, c);
+  const std::size_t nodes = w.size();
+  MatrixXd G = MatrixXd::Constant(T.rows(), static_cast<Index>(nodes), -kInf);
+  for (Index k = 0; k < vals.size(); ++k) {
+    if (!std::isfinite(vals[k])) return false;
+    double& g = G(o.row[static_cast<std::size_t>(k)], o.node[static_cast<std::size_t>(k)]);
+    g = std::max(g, vals[k]);
+  }
+  F = VectorXd::Constant(T.rows(), -kInf);
+  for (std::size_t i = 0; i < nodes; ++i)
+    for (Index j = 0; j < T.rows(); ++j) F[j] = std::max(F[j], G(j, static_cast<Index>(i)) + w[i][j]);
+  return true;
+}
+
+/// Policy iteration on the dual multipliers (docs/decisions.md): for fixed multipliers λ_k ≥ 0 with
+/// Tᵀλ_k = Φᵀt_j (objective k of row j, node i), every c with λ_kᵀc + h_{W_i}(t_j) ≤ c_j is RPI by weak
+/// duality, and the least such c is one LP. New multipliers at that c give a smaller feasible c.
+/// Returns false when the first policy admits no solution.
+bool policyIteration(const ObjectiveSet& o, const MatrixXd& T, const std::vector<VectorXd>& w, MatrixXd duals,
+                     int rounds, core::LpSolver& lp, VectorXd& c_out, int& used) {
+  const Index r = T.rows();
+  const Index K = o.C.rows();
+  VectorXd cmin = VectorXd::Constant(r, -kInf);
+  for (const VectorXd& wi : w) cmin = cmin.cwiseMax(wi);
+  MatrixXd A(K + r, r);
+  VectorXd b(K + r);
+  VectorXd obj(r);
+  for (Index j = 0; j < r; ++j) obj[j] = -1.0 / cmin[j];
+  bool have = false;
+  double best = kInf;
+  for (used = 0; used < rounds; ++used) {
+    for (Index k = 0; k < K; ++k) {
+      A.row(k) = duals.row(k);
+      A(k, o.row[static_cast<std::size_t>(k)]) -= 1.0;
+      b[k] = -w[static_cast<std::size_t>(o.node[static_cast<std::size_t>(k)])][o.row[static_cast<std::size_t>(k)]];
+    }
+    A.bottomRows(r) = -MatrixXd::Identity(r, r);
+    b.tail(r) = -cmin;
+    const core::LpResult res = lp.maximize(obj, A, b);
+    if (!res.optimal()) break;
+    const double val = -res.value;
+    VectorXd F;
+    MatrixXd next;
+    if (!mapF(o, T, res.x, w, lp, F, &next)) break;
+    const bool improved = val < best * (1.0 - 1e-6);
+    if (val < best) {
+      best = val;
+      c_out = res.x;
+      have = true;
+    }
+    if (!improved) break;
+    duals = std::move(next);
+  }
+  return have;
+}
+
+}  // namespace
+
+std::vector<MatrixXd> closedLoops(const NodeLdi& ldi, const MatrixXd& K) {
+  std::vector<MatrixXd> out;
+  out.reserve(ldi.vertices.size());
+  for (const JacobianVertex& v : ldi.vertices) out.emplace_back(v.A - v.B * K);
+  return out;
+}
+
+core::Box modelMismatchBox(const NodeLdi& ldi, const core::Box& X, const core::Box& U, bool nominal_only) {
+  const Index n = ldi.A_nominal.rows();
+  TUBEWALK_DEMAND(X.dim() == n && U.dim() == ldi.B_nominal.cols(), "modelMismatchBox: sizes");
+  const core::Box XU(
+      (VectorXd(n + U.dim()) << X.lower, U.lower).finished(),
+      (VectorXd(n + U.dim()) << X.upper, U.upper).finished());
+  core::Box out(VectorXd::Zero(n), VectorXd::Zero(n));
+  std::vector<MatrixXd> refs;  // [A' B'] the prediction may use
+  if (nominal_only || ldi.vertices.empty()) {
+    MatrixXd AB(n, n + U.dim());
+    AB << ldi.A_nominal, ldi.B_nominal;
+    refs.push_back(AB);
+  } else {
+    for (const auto& w : ldi.vertices) {
+      MatrixXd AB(n, n + U.dim());
+      AB << w.A, w.B;
+      refs.push_back(AB);
+    }
+  }
+  for (const auto& v : ldi.vertices) {
+    MatrixXd ABv(n, n + U.dim());
+    ABv << v.A, v.B;
+    for (const MatrixXd& ref : refs) {
+      const MatrixXd D = ABv - ref;
+      for (Index r = 0; r < n; ++r) {
+        const VectorXd d = D.row(r).transpose();
+        out.upper[r] = std::max(out.upper[r], XU.support(d));
+        out.lower[r] = std::min(out.lower[r], -XU.support(-d));
+      }
+    }
+  }
+  return out;
+}
+
+core::Box sampledDiscretizationError(const core::DiscreteModel& design_map, const core::DiscreteModel& plant,
+                                     const core::Box& X, const core::Box& U, int samples, unsigned seed,
+                                     const std::vector<bool>& angle_states) {
+  const Index n = X.dim();
+  core::Box out(VectorXd::Zero(n), VectorXd::Zero(n));
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  VectorXd x(n), u(U.dim());
+  for (int s = 0; s < samples; ++s) {
+    for (Index i = 0; i < n; ++i) x[i] = X.lower[i] + uni(rng) * (X.upper[i] - X.lower[i]);
+    for (Index i = 0; i < U.dim(); ++i) u[i] = U.lower[i] + uni(rng) * (U.upper[i] - U.lower[i]);
+    VectorXd d = plant.step(x, u) - design_map.step(x, u);
+    for (Index i = 0; i < n; ++i) {
+      if (static_cast<std::size_t>(i) < angle_states.size() && angle_states[static_cast<std::size_t>(i)])
+        d[i] = core::wrapAngle(d[i]);
+      out.lower[i] = std::min(out.lower[i], d[i]);
+      out.upper[i] = std::max(out.upper[i], d[i]);
+    }
+  }
+  // A sample bound: widen by 10 % of each side (docs/decisions.md), it is still not sound.
+  out.lower *= 1.1;
+  out.upper *= 1.1;
+  return out;
+}
+
+MatrixXd templateDirections(Index n, const std::vector<MatrixXd>& gains, const std::vector<MatrixXd>& penalties,
+                            const std::vector<VectorXd>& extra) {
+  std::vector<VectorXd> dirs;
+  auto add = [&](const VectorXd& d) {
+    const double nrm = d.norm();
+    if (!(nrm > 1e-12) || !d.allFinite()) return;
+    const VectorXd u = d / nrm;
+    for (const VectorXd& e : dirs)
+      if (std::abs(e.dot(u)) > 1.0 - 1e-9) return;
+    dirs.push_back(u);
+  };
+  for (Index i = 0; i < n; ++i) add(VectorXd::Unit(n, i));
+  for (const MatrixXd& K : gains)
+    for (Index r = 0; r < K.rows(); ++r) add(K.row(r).transpose());
+  for (const MatrixXd& P : penalties) {
+    if (P.rows() != n) continue;
+    Eigen::SelfAdjointEigenSolver<MatrixXd> es(0.5 * (P + P.transpose()));
+    for (Index c = 0; c < n; ++c) add(es.eigenvectors().col(c));
+  }
+  // Normals of the ellipsoid {xᵀ P̄ x ≤ 1} of the mean penalty at the points P̄^-½ u for
+  // u ∈ {e_i, (e_i ± e_j)/√2}: a polyhedral approximation of the Lyapunov level set, which the
+  // template needs for slow closed loops (docs/decisions.md).
+  if (!penalties.empty() && penalties.front().rows() == n) {
+    MatrixXd Pm = MatrixXd::Zero(n, n);
+    for (const MatrixXd& P : penalties)
+      if (P.rows() == n) Pm += P / P.norm();
+    Eigen::SelfAdjointEigenSolver<MatrixXd> es(0.5 * (Pm + Pm.transpose()));
+    if (es.eigenvalues().minCoeff() > 0.0) {
+      const MatrixXd S = es.operatorSqrt();
+      for (Index i = 0; i < n; ++i) {
+        add(S.col(i));
+        for (Index j = i + 1; j < n; ++j) {
+          add(S.col(i) + S.col(j));
+          add(S.col(i) - S.col(j));
+        }
+      }
+    }
+  }
+  for (const VectorXd& d : extra)
+    if (d.size() == n) add(d);
+  MatrixXd T(2 * static_cast<Index>(dirs.size()), n);
+  for (std::size_t k = 0; k < dirs.size(); ++k) {
+    T.row(static_cast<Index>(2 * k)) = dirs[k].transpose();
+    T.row(static_cast<Index>(2 * k + 1)) = -dirs[k].transpose();
+  }
+  return T;
+}
+
+double rpiViolation(const core::HPolytope& S, const std::vector<std::vector<MatrixXd>>& closed_loops,
+                    const std::vector<VectorXd>& w_support, core::LpSolver& lp) {
+  const ObjectiveSet o = buildObjectives(S.H, closed_loops);
+  VectorXd F;
+  if (!mapF(o, S.H, S.h, w_support, lp, F)) return kInf;
+  return (F - S.h).maxCoeff();
+}
+
+RpiResult templateRpi(const MatrixXd& T, const std::vector<std::vector<MatrixXd>>& closed_loops,
+                      const std::vector<VectorXd>& w_support, int max_iterations, double mu_target,
+                      core::LpSolver& lp) {
+  TUBEWALK_DEMAND(closed_loops.size() == w_support.size() && !closed_loops.empty(), "templateRpi: node lists");
+  RpiResult r;
+  const ObjectiveSet o = buildObjectives(T, closed_loops);
+  VectorXd c = VectorXd::Constant(T.rows(), -kInf);
+  double hmin = kInf;
+  for (const VectorXd& w : w_support) {
+    TUBEWALK_DEMAND(w.size() == T.rows(), "templateRpi: w_support size");
+    c = c.cwiseMax(w);
+    hmin = std::min(hmin, w.minCoeff());
+  }
+  if (!(hmin > 0.0)) {
+    r.message = "disturbance support h_W(t_j) = " + std::to_string(hmin) +
+                " ≤ 0 for some template row: W must contain 0 in its interior for the inflation";
+    return r;
+  }
+  VectorXd F;
+  MatrixXd duals;
+  const bool have_duals = dynamic_cast<GlpkLpSolver*>(&lp) != nullptr;
+  bool stopped = false;
+  bool tried_policy = false;
+  for (int k = 0; k < max_iterations; ++k) {
+    if (k == kPolicySwitch && have_duals && !tried_policy) {
+      // Slow or divergent fixed-point iteration: try policy iteration from the current duals.
+      tried_policy = true;
+      VectorXd cp;
+      int used = 0;
+      if (policyIteration(o, T, w_support, duals, 50, lp, cp, used)) {
+        r.method = "policy iteration (" + std::to_string(used + 1) + " LP rounds) after " + std::to_string(k) +
+                   " fixed-point iterations";
+        r.iterations = k + used + 1;
+        r.tau = 0.0;
+        r.mu = 1e-6;
+        r.set = core::HPolytope(T, (1.0 + r.mu) * cp);
+        r.worst_violation = rpiViolation(r.set, closed_loops, w_support, lp);
+        r.certified = r.worst_violation <= 0.0;
+        if (r.certified) return r;
+      }
+    }
+    if (!mapF(o, T, c, w_support, lp, F, have_duals ? &duals : nullptr)) {
+      r.message = "LP failed or unbounded in the RPI iteration " + std::to_string(k);
+      r.iterations = k;
+      return r;
+    }
+    r.iterations = k + 1;
+    r.tau = std::max(0.0, (F - c).maxCoeff());
+    if (r.tau < hmin) {
+      const double mu = r.tau / (hmin - r.tau);
+      if (mu <= mu_target) {
+        stopped = true;
+        break;
+      }
+    }
+    c = F.cwiseMax(c);
+  }
+  if (!stopped) {
+    if (r.tau >= hmin) {
+      r.message = "RPI iteration did not settle in " + std::to_string(max_iterations) +
+                  " iterations (tau = " + std::to_string(r.tau) + " ≥ min h_W = " + std::to_string(hmin) + ")";
+      return r;
+    }
+  }
+  r.method = "fixed-point iteration with certified inflation";
+  // Certified inflation with a 2 % safety factor so that the LP check has strict slack.
+  r.mu = r.tau > 0.0 ? 1.02 * r.tau / (hmin - r.tau) + 1e-12 : 0.0;
+  r.set = core::HPolytope(T, (1.0 + r.mu) * c);
+  r.worst_violation = rpiViolation(r.set, closed_loops, w_support, lp);
+  r.certified = r.worst_violation <= 0.0;
+  if (!r.certified)
+    r.message = "LP check of F(c*) <= c* failed by " + std::to_string(r.worst_violation);
+  else if (!stopped)
+    r.message = "iteration budget reached; inflation mu = " + std::to_string(r.mu);
+  return r;
+}
+
+double RakovicResult::support(const VectorXd& d, core::LpSolver& lp) const {
+  double sum = 0.0;
+  VectorXd dk = d;
+  for (int k = 0; k < s; ++k) {
+    const core::LpResult res = W.support(dk, lp);
+    if (!res.optimal()) return kInf;
+    sum += res.value;
+    dk = Phi.transpose() * dk;
+  }
+  return sum / (1.0 - alpha);
+}
+
+RakovicResult rakovicRpi(const MatrixXd& Phi, const core::HPolytope& W, double epsilon, core::LpSolver& lp,
+                         int max_s) {
+  RakovicResult r;
+  r.Phi = Phi;
+  r.W = W;
+  const Index n = Phi.rows();
+  auto hW = [&](const VectorXd& d) {
+    const core::LpResult res = W.support(d, lp);
+    return res.optimal() ? res.value : kInf;
+  };
+  // Running sums Σ_{k<s} h_W(±(Φ^k)ᵀ e_j).
+  VectorXd sum_pos = VectorXd::Zero(n), sum_neg = VectorXd::Zero(n);
+  MatrixXd Pk = MatrixXd::Identity(n, n);  // Φ^k
+  for (int s = 1; s <= max_s; ++s) {
+    for (Index j = 0; j < n; ++j) {
+      const VectorXd d = Pk.transpose().col(j);
+      sum_pos[j] += hW(d);
+      sum_neg[j] += hW(-d);
+    }
+    Pk = Phi * Pk;  // Φ^s
+    double alpha = 0.0;
+    for (Index i = 0; i < W.rows(); ++i) {
+      if (!(W.h[i] > 0.0)) return r;  // 0 not in the interior of W
+      alpha = std::max(alpha, hW(Pk.transpose() * W.H.row(i).transpose()) / W.h[i]);
+    }
+    const double M = std::max(sum_pos.maxCoeff(), sum_neg.maxCoeff());
+    if (alpha <= epsilon / (epsilon + M)) {
+      r.s = s;
+      r.alpha = alpha;
+      r.converged = true;
+      return r;
+    }
+  }
+  return r;
+}
+
+EllipsoidTube ellipsoidalTube(const std::vector<TubeNodeInput>& nodes, const std::vector<core::Box>& w_boxes) {
+  EllipsoidTube out;
+  TUBEWALK_DEMAND(nodes.size() == w_boxes.size(), "ellipsoidalTube: sizes");
+  if (nodes.empty()) return out;
+  const Index n = nodes.front().P.rows();
+  if (n == 0 || n > 16) return out;
+  std::vector<MatrixXd> sqrtP(nodes.size()), isqrtP(nodes.size());
+  for (std::size_t i = 0; i < nodes.size(); ++i) {
+    Eigen::SelfAdjointEigenSolver<MatrixXd> es(0.5 * (nodes[i].P + nodes[i].P.transpose()));
+    if (es.eigenvalues().minCoeff() <= 0.0) return out;
+    sqrtP[i] = es.operatorSqrt();
+    isqrtP[i] = es.operatorInverseSqrt();
+  }
+  auto indexOf = [&](int id) -> int {
+    for (std::size_t k = 0; k < nodes.size(); ++k)
+      if (nodes[k].ldi.id == id) return static_cast<int>(k);
+    return -1;
+  };
+  double sqrt_rho = 0.0;
+  double worst_lambda = 0.0;
+  for (std::size_t i = 0; i < nodes.size(); ++i) {
+    const auto loops = closedLoops(nodes[i].ldi, nodes[i].K);
+    for (int jid : nodes[i].successors) {
+      const int j = indexOf(jid);
+      if (j < 0) continue;
+      double wmax = 0.0;  // max over the corners of W_i of ‖w‖_{P_j}
+      const core::Box& W = w_boxes[i];
+      for (unsigned long long k = 0; k < (1ULL << n); ++k) {
+        const VectorXd w = W.vertex(k);
+        wmax = std::max(wmax, std::sqrt(std::max(0.0, w.dot(nodes[static_cast<std::size_t>(j)].P * w))));
+      }
+      for (const MatrixXd& Phi : loops) {
+        const MatrixXd M = sqrtP[static_cast<std::size_t>(j)] * Phi * isqrtP[i];
+        Eigen::JacobiSVD<MatrixXd> svd(M);
+        const double lambda = svd.singularValues()(0);
+        worst_lambda = std::max(worst_lambda, lambda);
+        if (lambda >= 1.0) {
+          out.contraction = lambda;
+          return out;
+        }
+        sqrt_rho = std::max(sqrt_rho, wmax / (1.0 - lambda));
+      }
+    }
+  }
+  out.valid = true;
+  out.contraction = worst_lambda;
+  out.rho = sqrt_rho * sqrt_rho;
+  return out;
+}
+
+}  // namespace tubewalk::design

@@ -1,0 +1,298 @@
+// Orchestration of the tube sets of SPEC §5: disturbance → RPI → tightening → terminal sets,
+// with a check that can fail for each of them.
+#include "tubewalk/design/tube_sets.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <iomanip>
+#include <limits>
+#include <sstream>
+
+#include "tubewalk/core/assert.hpp"
+#include "tubewalk/design/lp_glpk.hpp"
+
+namespace tubewalk::design {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kMuTarget = 0.05;  ///< stop the RPI iteration once the inflation is ≤ 5 %
+
+std::string fmt(double v, int prec = 4) {
+  std::ostringstream s;
+  s << std::setprecision(prec) << v;
+  return s.str();
+}
+
+/// Bounding box by LPs; false when empty or unbounded.
+bool boundingBox(const core::HPolytope& S, core::LpSolver& lp, core::Box& out) {
+  const Index n = S.dim();
+  MatrixXd D(2 * n, n);
+  D.topRows(n) = MatrixXd::Identity(n, n);
+  D.bottomRows(n) = -MatrixXd::Identity(n, n);
+  const VectorXd v = supportRows(S, D, lp);
+  if (!v.allFinite()) return false;
+  out = core::Box(-v.tail(n), v.head(n));
+  return true;
+}
+
+std::string nameOf(const std::vector<std::string>& names, Index i, const char* prefix) {
+  if (static_cast<std::size_t>(i) < names.size()) return names[static_cast<std::size_t>(i)];
+  return std::string(prefix) + std::to_string(i);
+}
+
+}  // namespace
+
+std::string toString(TubeSetStatus s) {
+  switch (s) {
+    case TubeSetStatus::kCertified: return "certified";
+    case TubeSetStatus::kNotCertified: return "not certified";
+    case TubeSetStatus::kInfeasible: return "infeasible";
+  }
+  return "not certified";
+}
+
+TubeSetResult computeTubeSets(const TubeSetInput& in, const graph::SetOptions& opt, core::LpSolver& lp) {
+  const auto t0 = std::chrono::steady_clock::now();
+  TubeSetResult res;
+  auto finish = [&](TubeSetStatus st, const std::string& msg) {
+    res.status = st;
+    if (!msg.empty()) res.message = res.message.empty() ? msg : res.message + "; " + msg;
+    res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    res.sets.computed = true;
+    res.sets.certified = st == TubeSetStatus::kCertified;
+    res.sets.seconds = res.seconds;
+    res.sets.message = res.message;
+    return res;
+  };
+  if (in.nodes.empty()) return finish(TubeSetStatus::kNotCertified, "no nodes");
+  const Index n = in.state_error.dim();
+  const Index m = in.input_limits.dim();
+  const std::size_t N = in.nodes.size();
+  for (const TubeNodeInput& nd : in.nodes) {
+    TUBEWALK_DEMAND(nd.K.rows() == m && nd.K.cols() == n, "computeTubeSets: K size");
+    TUBEWALK_DEMAND(nd.ldi.A_nominal.rows() == n && nd.ldi.B_nominal.cols() == m, "computeTubeSets: nominal sizes");
+    TUBEWALK_DEMAND(!nd.ldi.vertices.empty(), "computeTubeSets: node without vertices");
+  }
+  const core::Box D = in.disturbance.dim() == n ? in.disturbance : core::Box(VectorXd::Zero(n), VectorXd::Zero(n));
+  const core::Box Unom = in.input_error.dim() == m ? in.input_error : core::Box(VectorXd::Zero(m), VectorXd::Zero(m));
+
+  // 1. Effective disturbance per node.
+  std::vector<core::Box> W(N);
+  res.nodes.resize(N);
+  for (std::size_t i = 0; i < N; ++i) {
+    const TubeNodeInput& nd = in.nodes[i];
+    NodeTubeReport& rep = res.nodes[i];
+    rep.id = nd.ldi.id;
+    rep.disturbance_user = D;
+    rep.model_mismatch = modelMismatchBox(nd.ldi, in.state_error, Unom);
+    rep.disturbance_sampled = core::Box(VectorXd::Zero(n), VectorXd::Zero(n));
+    if (in.design_map != nullptr && in.plant != nullptr && nd.region.dim() == n && nd.input_region.dim() == m &&
+        opt.disturbance_samples > 0)
+      rep.disturbance_sampled =
+          sampledDiscretizationError(*in.design_map, *in.plant, nd.region, nd.input_region, opt.disturbance_samples,
+                                     in.seed + static_cast<unsigned>(i), in.angle_states);
+    rep.effective = D + rep.disturbance_sampled + rep.model_mismatch;
+    W[i] = rep.effective;
+  }
+
+  // 2. RPI tube common to all nodes.
+  std::vector<MatrixXd> Ks, Ps;
+  std::vector<std::vector<MatrixXd>> loops(N);
+  for (std::size_t i = 0; i < N; ++i) {
+    Ks.push_back(in.nodes[i].K);
+    Ps.push_back(in.nodes[i].P);
+    loops[i] = closedLoops(in.nodes[i].ldi, in.nodes[i].K);
+  }
+  const MatrixXd T = templateDirections(n, Ks, Ps, opt.extra_directions);
+  std::vector<VectorXd> wsup(N, VectorXd(T.rows()));
+  for (std::size_t i = 0; i < N; ++i)
+    for (Index j = 0; j < T.rows(); ++j) wsup[i][j] = W[i].support(T.row(j).transpose());
+  RpiResult rpi = templateRpi(T, loops, wsup, opt.max_iterations, kMuTarget, lp);
+  res.rpi_iterations = rpi.iterations;
+  res.rpi_tau = rpi.tau;
+  res.rpi_mu = rpi.mu;
+  if (rpi.set.rows() == 0) return finish(TubeSetStatus::kNotCertified, "RPI set: " + rpi.message);
+  // Prune redundant template rows, then certify the stored set itself.
+  core::HPolytope Z = removeRedundantRows(rpi.set, lp);
+  {
+    std::vector<VectorXd> wz(N, VectorXd(Z.rows()));
+    for (std::size_t i = 0; i < N; ++i)
+      for (Index j = 0; j < Z.rows(); ++j) wz[i][j] = W[i].support(Z.H.row(j).transpose());
+    res.rpi_worst_violation = rpiViolation(Z, loops, wz, lp);
+  }
+  res.rpi_certified = rpi.certified && res.rpi_worst_violation <= 0.0;
+  res.sets.rpi = Z;
+  if (!boundingBox(Z, lp, res.rpi_box)) return finish(TubeSetStatus::kNotCertified, "RPI set empty or unbounded");
+  if (!res.rpi_certified) res.message = "Z_x not certified: " + (rpi.message.empty() ? "LP check failed by " + fmt(res.rpi_worst_violation) : rpi.message);
+
+  // Ellipsoidal tube (second method, reported).
+  {
+    const EllipsoidTube e = ellipsoidalTube(in.nodes, W);
+    res.ellipsoid_valid = e.valid;
+    res.ellipsoid_rho = e.rho;
+  }
+
+  // 3. Tightening by support functions.
+  res.sets.state_constraints = core::HPolytope::fromBox(in.state_error);
+  core::Box Xt(in.state_error.lower, in.state_error.upper);
+  for (Index j = 0; j < n; ++j) {
+    Xt.upper[j] -= res.rpi_box.upper[j];   // h_Z(e_j)
+    Xt.lower[j] -= res.rpi_box.lower[j];   // + h_Z(−e_j)
+  }
+  res.sets.tightened_state = core::HPolytope::fromBox(Xt);
+  res.sets.input_limits = in.input_limits;
+  std::string infeasible;
+  for (Index j = 0; j < n; ++j)
+    if (!(Xt.lower[j] <= 0.0 && 0.0 <= Xt.upper[j]) && infeasible.empty())
+      infeasible = "tightened state constraint " + std::to_string(j) + " is empty or excludes 0: [" +
+                   fmt(Xt.lower[j]) + ", " + fmt(Xt.upper[j]) + "] (tube half-width " +
+                   fmt(std::max(res.rpi_box.upper[j], -res.rpi_box.lower[j])) + " vs bound " +
+                   fmt(in.state_error.upper[j]) + ")";
+  res.sets.input_tightening = VectorXd::Zero(2 * m);
+  std::vector<core::Box> dU(N);
+  for (std::size_t i = 0; i < N; ++i) {
+    const MatrixXd& K = in.nodes[i].K;
+    MatrixXd Dk(2 * m, n);
+    Dk.topRows(m) = K;    // lower margins: h_Z(K_jᵀ) (u = ū − K e ≥ ū − h_Z(K_jᵀ))
+    Dk.bottomRows(m) = -K;  // upper margins: h_Z(−K_jᵀ)
+    const VectorXd marg = supportRows(Z, Dk, lp);
+    res.nodes[i].input_tightening = marg;
+    res.sets.input_tightening = res.sets.input_tightening.cwiseMax(marg);
+    const core::Box& ur = in.nodes[i].u_ref_range.dim() == m ? in.nodes[i].u_ref_range
+                                                              : core::Box(in.input_limits.center(), in.input_limits.center());
+    dU[i] = core::Box(in.input_limits.lower + marg.head(m) - ur.lower, in.input_limits.upper - marg.tail(m) - ur.upper);
+    res.nodes[i].input_set = dU[i];
+    for (Index j = 0; j < m; ++j)
+      if (!(dU[i].lower[j] <= 0.0 && 0.0 <= dU[i].upper[j]) && infeasible.empty())
+        infeasible = "tightened input constraint " + std::to_string(j) + " at node " + std::to_string(in.nodes[i].ldi.id) +
+                     " excludes the reference: u_ref in [" + fmt(ur.lower[j]) + ", " + fmt(ur.upper[j]) +
+                     "] but U ⊖ K Z_x = [" + fmt(in.input_limits.lower[j] + marg[j]) + ", " +
+                     fmt(in.input_limits.upper[j] - marg[m + j]) + "]";
+  }
+  if (!infeasible.empty()) return finish(TubeSetStatus::kInfeasible, infeasible);
+
+  // 4. Terminal sets.
+  std::vector<core::HPolytope> C(N);
+  std::vector<std::vector<MatrixXd>> tloops(N);
+  for (std::size_t i = 0; i < N; ++i) {
+    const MatrixXd& K = in.nodes[i].K;
+    MatrixXd H(2 * n + 2 * m, n);
+    VectorXd h(2 * n + 2 * m);
+    H.topRows(2 * n) = res.sets.tightened_state.H;
+    h.head(2 * n) = res.sets.tightened_state.h;
+    H.middleRows(2 * n, m) = -K;  // ū = −K x ≤ upper
+    h.segment(2 * n, m) = dU[i].upper;
+    H.bottomRows(m) = K;  // −ū ≤ −lower
+    h.tail(m) = -dU[i].lower;
+    C[i] = core::HPolytope(H, h);
+    if (opt.terminal_all_vertices) tloops[i] = loops[i];
+    else tloops[i] = {in.nodes[i].ldi.A_nominal - in.nodes[i].ldi.B_nominal * K};
+  }
+  std::vector<std::vector<int>> succ(N);
+  for (std::size_t i = 0; i < N; ++i)
+    for (int id : in.nodes[i].successors)
+      for (std::size_t k = 0; k < N; ++k)
+        if (in.nodes[k].ldi.id == id) succ[i].push_back(static_cast<int>(k));
+  MoasOptions mo;
+  mo.row_cap = opt.terminal_row_cap;
+  MoasResult moas;
+  if (opt.terminal_per_node) {
+    moas = graphMoas(C, tloops, succ, mo, lp);
+  } else {  // one common set: all constraints and all closed loops, a single self-loop
+    core::HPolytope Call;
+    std::vector<MatrixXd> all;
+    Index rows = 0;
+    for (const auto& c : C) rows += c.rows();
+    Call.H.resize(rows, n);
+    Call.h.resize(rows);
+    Index at = 0;
+    for (std::size_t i = 0; i < N; ++i) {
+      Call.H.middleRows(at, C[i].rows()) = C[i].H;
+      Call.h.segment(at, C[i].rows()) = C[i].h;
+      at += C[i].rows();
+      all.insert(all.end(), tloops[i].begin(), tloops[i].end());
+    }
+    MoasResult one = graphMoas({Call}, {all}, {{0}}, mo, lp);
+    moas = one;
+    moas.sets.assign(N, one.sets.empty() ? core::HPolytope() : one.sets.front());
+  }
+  bool terminal_ok = moas.converged && moas.invariant;
+  bool terminal_empty = false;
+  for (std::size_t i = 0; i < N; ++i) {
+    NodeTubeReport& rep = res.nodes[i];
+    if (i >= moas.sets.size()) break;
+    rep.terminal_set = moas.sets[i];
+    rep.terminal_rows = static_cast<int>(rep.terminal_set.rows());
+    rep.terminal_invariant = moas.converged && moas.invariant;
+    rep.terminal_worst_violation = moas.worst_violation;
+    rep.terminal_nonempty = rep.terminal_set.contains(VectorXd::Zero(n), 1e-12);
+    rep.terminal_bounded = rep.terminal_nonempty && boundingBox(rep.terminal_set, lp, rep.terminal_box);
+    // Admissible: max over X_f(i) of every constraint row ≤ its bound.
+    const VectorXd v = supportRows(rep.terminal_set, C[i].H, lp);
+    double worst = -kInf;
+    for (Index r = 0; r < v.size(); ++r) worst = std::max(worst, std::isnan(v[r]) ? kInf : v[r] - C[i].h[r]);
+    rep.terminal_admissible = rep.terminal_nonempty && worst <= 1e-9;
+    terminal_empty = terminal_empty || !rep.terminal_nonempty;
+    terminal_ok = terminal_ok && rep.terminal_bounded && rep.terminal_admissible;
+  }
+  if (terminal_empty) return finish(TubeSetStatus::kInfeasible, "terminal set empty: " + moas.message);
+  if (!terminal_ok) return finish(TubeSetStatus::kNotCertified, "X_f not certified: " + (moas.message.empty() ? std::string("check failed") : moas.message));
+  return finish(res.rpi_certified ? TubeSetStatus::kCertified : TubeSetStatus::kNotCertified, "");
+}
+
+void applyTubeSets(const TubeSetResult& r, core::DesignArtifact& artifact) {
+  artifact.sets = r.sets;
+  for (const NodeTubeReport& rep : r.nodes)
+    for (core::NodeDesign& nd : artifact.nodes)
+      if (nd.id == rep.id) {
+        nd.disturbance = rep.effective;
+        nd.terminal_set = rep.terminal_set;
+        nd.input_tightening = rep.input_tightening;
+      }
+}
+
+std::string summarizeTubeSets(const TubeSetResult& r, const std::vector<std::string>& names) {
+  std::ostringstream s;
+  auto widths = [&](const core::Box& b) {
+    std::ostringstream w;
+    for (Index i = 0; i < b.dim(); ++i)
+      w << (i ? " " : "") << nameOf(names, i, "x") << "=" << fmt(b.upper[i] - b.lower[i], 3);
+    return w.str();
+  };
+  s << "tube sets: " << toString(r.status) << " (" << fmt(r.seconds, 3) << " s)";
+  if (!r.message.empty()) s << ": " << r.message;
+  s << "\n";
+  for (const NodeTubeReport& n : r.nodes) {
+    s << "  node " << n.id << ": W widths " << widths(n.effective) << "\n";
+    s << "          W_mm " << widths(n.model_mismatch) << "; sampled discretisation error (SAMPLED) "
+      << widths(n.disturbance_sampled) << "\n";
+  }
+  s << "  Z_x: " << r.sets.rpi.rows() << " rows, " << r.rpi_iterations << " iterations, mu = " << fmt(r.rpi_mu, 3)
+    << ", LP check max(F(c)-c) = " << fmt(r.rpi_worst_violation, 3) << (r.rpi_certified ? " (RPI certified)" : " (NOT certified)")
+    << "\n       widths " << widths(r.rpi_box) << "\n";
+  if (r.ellipsoid_valid) s << "  ellipsoidal tube: rho = " << fmt(r.ellipsoid_rho, 4) << "\n";
+  if (r.sets.tightened_state.rows() > 0) {
+    const Index n = r.sets.tightened_state.dim();
+    core::Box t(-r.sets.tightened_state.h.tail(n), r.sets.tightened_state.h.head(n));
+    s << "  dX-: widths " << widths(t) << "\n";
+  }
+  if (r.sets.input_tightening.size() > 0) {
+    const Index m = r.sets.input_tightening.size() / 2;
+    s << "  dU- margins (max over nodes) lower/upper:";
+    for (Index j = 0; j < m; ++j)
+      s << " u" << j << " " << fmt(r.sets.input_tightening[j], 3) << "/" << fmt(r.sets.input_tightening[m + j], 3);
+    s << "\n";
+  }
+  for (const NodeTubeReport& n : r.nodes) {
+    if (n.terminal_rows == 0 && !n.terminal_nonempty) continue;
+    s << "  X_f(" << n.id << "): " << n.terminal_rows << " rows, invariant " << (n.terminal_invariant ? "yes" : "NO")
+      << " (worst " << fmt(n.terminal_worst_violation, 3) << "), admissible " << (n.terminal_admissible ? "yes" : "NO")
+      << ", bounded " << (n.terminal_bounded ? "yes" : "NO");
+    if (n.terminal_bounded) s << "\n          widths " << widths(n.terminal_box);
+    s << "\n";
+  }
+  return s.str();
+}
+
+}  // namespace tubewalk::design

@@ -1,0 +1,91 @@
+#pragma once
+/// @file planner.hpp
+/// The planning pipeline (SPEC §7): mission → certified cells (DESIGN.json or a cell list) →
+/// optional OMPL kinodynamic path → Ipopt multiple-shooting refinement at T_s → core::Reference
+/// (REF.csv) with its walk validated against the graph; and online replanning with a splice.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "tubewalk/core/design_artifact.hpp"
+#include "tubewalk/core/reference.hpp"
+#include "tubewalk/planning/kinodynamic.hpp"
+#include "tubewalk/planning/mission.hpp"
+#include "tubewalk/planning/trajectory_optimizer.hpp"
+
+namespace tubewalk::planning {
+
+enum class PlanStatus {
+  kOk,               ///< reference produced and checked
+  kInvalidStart,     ///< start inside an obstacle, below the floor, out of bounds or cells
+  kInvalidGoal,      ///< goal likewise
+  kNoPath,           ///< the kinodynamic planner found no path within its budget
+  kOptimizerFailed,  ///< Ipopt did not converge within its budget (or the result failed a check)
+  kReferenceRefused, ///< the reference leaves the certified cells or breaks an edge (sample named)
+};
+[[nodiscard]] std::string toString(PlanStatus s);
+
+/// Result of checking a reference against a mission (library checker used by apps and tests).
+struct ReferenceCheck {
+  bool ok = true;
+  int sample = -1;               ///< first offending sample
+  std::string message;
+  double max_dynamics_residual = 0.0;   ///< RK4 at T_s
+  double min_obstacle_clearance = std::numeric_limits<double>::infinity();  ///< min distance − margin
+  double max_input_violation = 0.0;
+  double max_state_violation = 0.0;
+};
+
+struct PlanResult {
+  PlanStatus status = PlanStatus::kOptimizerFailed;
+  std::string message;
+  core::Reference reference;     ///< valid when status == kOk
+  std::optional<KinoResult> kino;
+  OcpResult ocp;
+  ReferenceCheck check;
+  std::vector<int> certified;    ///< node ids used
+  double plan_seconds = 0.0;     ///< OMPL
+  double refine_seconds = 0.0;   ///< Ipopt
+};
+
+/// Node ids the reference may visit: a design's nodes (all when it is feasible, otherwise those
+/// with a gain and not listed infeasible), else the mission's `cells`, else every node of the
+/// problem's graph. Throws InputError when the design does not belong to the mission's problem.
+[[nodiscard]] std::vector<int> certifiedCells(const Mission& m, const core::DesignArtifact* design);
+
+/// The bounds the reference must satisfy: mission state bounds ∩ the interval of contiguous
+/// certified cells that contains the start's scheduling coordinate (one scheduling coordinate).
+[[nodiscard]] core::Box referenceStateBounds(const Mission& m, const std::vector<int>& certified);
+
+/// Checks dynamics (RK4 at T_s, ≤ 1e-6), input and state bounds, obstacle clearance and the walk
+/// (every node certified, every consecutive pair an edge of the graph).
+[[nodiscard]] ReferenceCheck checkReference(const Mission& m, const std::vector<int>& certified,
+                                            const core::Reference& r);
+
+/// Plans the mission. Never throws for an unreachable goal or a failed solve (status); throws
+/// InputError for inconsistent input.
+[[nodiscard]] PlanResult planMission(const Mission& m, const core::DesignArtifact* design = nullptr);
+
+/// Budget of an online replan.
+struct ReplanBudget {
+  unsigned planner_iterations = 20000;
+  double planner_seconds = 5.0;
+  int optimizer_iterations = 200;
+  double optimizer_seconds = 5.0;
+  double min_duration = 1.0;     ///< s, duration bounds of the new segment
+  double max_duration = 0.0;     ///< s; 0: the mission's max duration
+};
+
+/// Online replanning: at the first sample boundary k_s ≥ t_replan / T_s of `current`, plan from
+/// (x_ref(k_s), u_ref(k_s)) to the hover goal (goal_x, goal_z) and splice: samples 0..k_s−1 of
+/// `current`, then the new plan whose first sample equals x_ref(k_s), u_ref(k_s) exactly (no
+/// jump in state or input; the dynamics hold across the splice). The result's reference is the
+/// spliced one; its check covers the whole spliced reference.
+[[nodiscard]] PlanResult replan(const Mission& m, const core::DesignArtifact* design, const core::Reference& current,
+                                double t_replan, double goal_x, double goal_z, const ReplanBudget& budget = {});
+
+/// Writes a PNG (gnuplot, pngcairo): x–z path with obstacles, pitch with the cell boundaries,
+/// inputs, velocities. Returns false (and a reason in `why`) when gnuplot is missing or fails.
+bool writePlanPlot(const Mission& m, const core::Reference& r, const std::string& png_path, std::string* why = nullptr);
+
+}  // namespace tubewalk::planning

@@ -1,0 +1,367 @@
+// The planning pipeline: certified cells, OMPL path, Ipopt refinement, reference and walk.
+#include "tubewalk/planning/planner.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numbers>
+#include <set>
+#include <sstream>
+
+#include "tubewalk/core/angles.hpp"
+#include "tubewalk/core/discretization.hpp"
+#include "tubewalk/core/error.hpp"
+
+namespace tubewalk::planning {
+namespace {
+
+constexpr double kTwoPi = 2.0 * std::numbers::pi;
+constexpr double kStateTol = 1e-7;
+constexpr double kInputTol = 1e-9;
+constexpr double kClearanceTol = 1e-7;
+constexpr double kResidualTol = 1e-6;
+
+std::string num(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+KinoProblem kinoProblem(const Mission& m, const std::vector<int>& certified, const core::Box& sb) {
+  KinoProblem kp;
+  kp.model = m.problem.model;
+  kp.sample_time = m.problem.discretization.sample_time;
+  kp.substeps = m.substeps;
+  kp.x_start = m.start;
+  kp.x_goal = m.goal;
+  kp.goal_tolerance = m.goal_tolerance;
+  kp.u_goal = m.goal_input;
+  kp.state_bounds = sb;
+  if (m.sampling_bounds.dim() == m.start.size()) {
+    core::Box b = m.sampling_bounds;
+    for (Index i = 0; i < b.dim(); ++i) {
+      if (!std::isfinite(b.lower[i])) b.lower[i] = std::isfinite(sb.lower[i]) ? sb.lower[i] : std::min(m.start[i], m.goal[i]) - 1.0;
+      if (!std::isfinite(b.upper[i])) b.upper[i] = std::isfinite(sb.upper[i]) ? sb.upper[i] : std::max(m.start[i], m.goal[i]) + 1.0;
+    }
+    kp.sampling_bounds = b;
+  }
+  kp.input_bounds = m.planner_inputs;
+  kp.position_x = m.position_x;
+  kp.position_z = m.position_z;
+  kp.obstacles = m.obstacles;
+  kp.obstacle_margin = m.obstacle_margin;
+  const std::set<int> ids(certified.begin(), certified.end());
+  const graph::PartitionGraph* g = &m.problem.graph;
+  kp.certified = [g, ids](const VectorXd& x) { return ids.count(g->cellOf(x)) > 0; };
+  return kp;
+}
+
+OcpProblem ocpProblem(const Mission& m, const core::Box& sb) {
+  OcpProblem op;
+  op.model = m.problem.model;
+  op.sample_time = m.problem.discretization.sample_time;
+  op.substeps = m.substeps;
+  op.x_start = m.start;
+  op.x_goal = m.goal;
+  op.goal_free = m.goal_free;
+  op.u_goal = m.goal_input;
+  op.state_bounds = sb;
+  op.input_bounds = m.input_bounds;
+  op.position_x = m.position_x;
+  op.position_z = m.position_z;
+  op.obstacles = m.obstacles;
+  op.obstacle_margin = m.obstacle_margin;
+  op.state_weight = m.state_weight;
+  op.input_weight = m.input_weight;
+  op.time_weight = m.time_weight;
+  op.min_duration = m.min_duration;
+  op.max_duration = m.max_duration;
+  return op;
+}
+
+/// The pipeline from m.start (optionally with a fixed first input).
+PlanResult planFrom(const Mission& m, const std::vector<int>& certified, const std::optional<VectorXd>& u_start) {
+  PlanResult res;
+  res.certified = certified;
+  if (certified.empty()) {
+    res.status = PlanStatus::kInvalidStart;
+    res.message = "no certified cells: the design certifies no node";
+    return res;
+  }
+  const core::Box sb = referenceStateBounds(m, certified);
+  {
+    // Validity against the mission's own bounds, so that a scheduling coordinate outside the
+    // certified cells is reported as such (sb already clips it to the cells).
+    const KinoProblem check = kinoProblem(m, certified, m.state_bounds);
+    std::string cells;
+    for (int c : certified) cells += (cells.empty() ? "" : ", ") + std::to_string(c);
+    auto describe = [&](const VectorXd& x) {
+      std::string why = invalidReason(check, x);
+      if (why.find("certified") != std::string::npos)
+        why += " (in cell " + std::to_string(m.problem.graph.cellOf(x)) + "; certified: {" + cells + "})";
+      return why;
+    };
+    if (const auto why = describe(m.start); !why.empty()) {
+      res.status = PlanStatus::kInvalidStart;
+      res.message = "start is not valid: " + why;
+      return res;
+    }
+    if (const auto why = describe(m.goal); !why.empty()) {
+      res.status = PlanStatus::kInvalidGoal;
+      res.message = "goal is not valid: " + why;
+      return res;
+    }
+  }
+  const KinoProblem kp = kinoProblem(m, certified, sb);
+  const Trajectory* warm = nullptr;
+  if (m.use_planner) {
+    res.kino = planKinodynamic(kp, m.planner);
+    res.plan_seconds = res.kino->seconds;
+    if (res.kino->status == KinoStatus::kInvalidStart || res.kino->status == KinoStatus::kInvalidGoal) {
+      res.status = res.kino->status == KinoStatus::kInvalidStart ? PlanStatus::kInvalidStart : PlanStatus::kInvalidGoal;
+      res.message = res.kino->message;
+      return res;
+    }
+    if (res.kino->status == KinoStatus::kTimeout) {
+      res.status = PlanStatus::kNoPath;
+      res.message = "goal unreachable within the planner budget: " + res.kino->message;
+      return res;
+    }
+    warm = &res.kino->path;
+  }
+  OcpProblem op = ocpProblem(m, sb);
+  op.u_start = u_start;
+  res.ocp = optimizeTrajectory(op, m.optimizer, warm);
+  res.refine_seconds = res.ocp.seconds;
+  if (!isUsable(res.ocp.status)) {
+    res.status = PlanStatus::kOptimizerFailed;
+    res.message = "trajectory optimisation failed: " + res.ocp.message;
+    if (res.kino) res.message += " (planner: " + res.kino->message + ")";
+    return res;
+  }
+  const auto& tr = res.ocp.trajectory;
+  core::Reference& r = res.reference;
+  r.state_names = m.problem.model->stateNames();
+  r.input_names = m.problem.model->inputNames();
+  for (int k = 0; k <= tr.intervals(); ++k) {
+    r.t.push_back(k * tr.step);
+    r.x.push_back(tr.x[static_cast<std::size_t>(k)]);
+    r.u.push_back(tr.u[static_cast<std::size_t>(k)]);
+    r.node.push_back(m.problem.graph.cellOf(tr.x[static_cast<std::size_t>(k)]));
+  }
+  res.status = PlanStatus::kOk;
+  res.message = res.ocp.message;
+  if (res.kino) res.message = res.kino->message + "; " + res.message;
+  return res;
+}
+
+}  // namespace
+
+std::string toString(PlanStatus s) {
+  switch (s) {
+    case PlanStatus::kOk:
+      return "ok";
+    case PlanStatus::kInvalidStart:
+      return "invalid_start";
+    case PlanStatus::kInvalidGoal:
+      return "invalid_goal";
+    case PlanStatus::kNoPath:
+      return "no_path";
+    case PlanStatus::kOptimizerFailed:
+      return "optimizer_failed";
+    case PlanStatus::kReferenceRefused:
+      return "reference_refused";
+  }
+  return "optimizer_failed";
+}
+
+std::vector<int> certifiedCells(const Mission& m, const core::DesignArtifact* design) {
+  std::vector<int> ids;
+  if (design != nullptr) {
+    if (!design->problem_hash.empty() && !m.problem.hash.empty() && design->problem_hash != m.problem.hash)
+      throw InputError("problem_hash", design->problem_hash,
+                       "the design was made for another problem (" + design->problem_file + ") than the mission's " +
+                           m.problem_file + " (hash " + m.problem.hash + ")");
+    const std::set<int> bad(design->infeasible_nodes.begin(), design->infeasible_nodes.end());
+    for (const auto& nd : design->nodes) {
+      const bool ok = design->feasible || (nd.K.size() > 0 && !bad.count(nd.id));
+      if (!ok) continue;
+      if (!m.problem.graph.hasNode(nd.id))
+        throw InputError("nodes.id", std::to_string(nd.id), "is not a node of the mission's problem graph");
+      ids.push_back(nd.id);
+    }
+    return ids;
+  }
+  if (!m.cells.empty()) return m.cells;
+  return m.problem.graph.ids();
+}
+
+core::Box referenceStateBounds(const Mission& m, const std::vector<int>& certified) {
+  core::Box b = m.state_bounds;
+  const auto& coords = m.problem.graph.coordinates();
+  if (coords.size() != 1 || certified.empty()) return b;
+  const auto& c = coords.front();
+  const double th0 = m.start[c.state];
+  std::vector<std::pair<double, double>> iv;
+  for (int id : certified) {
+    const auto& cell = m.problem.graph.node(id).cell;
+    double lo = cell.lower[0], up = cell.upper[0];
+    if (c.wrap) {
+      const double shift = kTwoPi * std::round((0.5 * (lo + up) - th0) / kTwoPi);
+      lo -= shift;
+      up -= shift;
+    }
+    iv.emplace_back(lo, up);
+  }
+  std::sort(iv.begin(), iv.end());
+  std::vector<std::pair<double, double>> merged;
+  for (const auto& p : iv) {
+    if (!merged.empty() && p.first <= merged.back().second + 1e-9)
+      merged.back().second = std::max(merged.back().second, p.second);
+    else
+      merged.push_back(p);
+  }
+  for (const auto& p : merged) {
+    if (th0 >= p.first && th0 < p.second) {
+      if (c.wrap && p.second - p.first >= kTwoPi - 1e-9) break;  // the whole circle: no bound
+      constexpr double kInset = 1e-6;
+      b.lower[c.state] = std::max(b.lower[c.state], p.first + kInset);
+      b.upper[c.state] = std::min(b.upper[c.state], p.second - kInset);
+      break;
+    }
+  }
+  return b;
+}
+
+ReferenceCheck checkReference(const Mission& m, const std::vector<int>& certified, const core::Reference& r) {
+  ReferenceCheck ck;
+  auto fail = [&ck](int k, const std::string& msg) {
+    if (ck.ok) {
+      ck.ok = false;
+      ck.sample = k;
+      ck.message = "sample " + std::to_string(k) + ": " + msg;
+    }
+  };
+  const auto& model = *m.problem.model;
+  const double ts = m.problem.discretization.sample_time;
+  const core::DiscreteModel f(m.problem.model, core::Discretization{core::DiscretizationMethod::kRk4, m.substeps, ts});
+  const std::set<int> ids(certified.begin(), certified.end());
+  const auto names = model.stateNames();
+  std::vector<int> walk;
+  for (int k = 0; k < r.size(); ++k) {
+    const auto ku = static_cast<std::size_t>(k);
+    const VectorXd& x = r.x[ku];
+    const VectorXd& u = r.u[ku];
+    if (k + 1 < r.size()) {
+      if (std::abs(r.t[ku + 1] - r.t[ku] - ts) > 1e-9) fail(k + 1, "time step " + num(r.t[ku + 1] - r.t[ku]) + " != T_s");
+      const double res = (f.step(x, u) - r.x[ku + 1]).lpNorm<Eigen::Infinity>();
+      ck.max_dynamics_residual = std::max(ck.max_dynamics_residual, res);
+      if (res > kResidualTol) fail(k + 1, "dynamics residual " + num(res) + " > 1e-6");
+    }
+    const double uv = std::max((m.input_bounds.lower - u).maxCoeff(), (u - m.input_bounds.upper).maxCoeff());
+    ck.max_input_violation = std::max(ck.max_input_violation, std::max(0.0, uv));
+    if (uv > kInputTol) fail(k, "input outside the input bounds by " + num(uv));
+    for (Index i = 0; i < x.size(); ++i) {
+      const double v = std::max(m.state_bounds.lower[i] - x[i], x[i] - m.state_bounds.upper[i]);
+      ck.max_state_violation = std::max(ck.max_state_violation, std::max(0.0, v));
+      if (v > kStateTol) fail(k, names[static_cast<std::size_t>(i)] + " = " + num(x[i]) + " outside its bounds");
+    }
+    for (const auto& o : m.obstacles) {
+      const double cl = o.distance(x[m.position_x], x[m.position_z]) - m.obstacle_margin;
+      ck.min_obstacle_clearance = std::min(ck.min_obstacle_clearance, cl);
+      if (cl < -kClearanceTol) fail(k, "closer than the margin to obstacle '" + o.name + "' (" + num(cl) + " m)");
+    }
+    const int cell = m.problem.graph.cellOf(x);
+    if (!ids.count(cell)) fail(k, "scheduling coordinate in cell " + std::to_string(cell) + ", not a certified cell");
+    if (r.node[ku] != cell)
+      fail(k, "node column says " + std::to_string(r.node[ku]) + " but the state lies in cell " + std::to_string(cell));
+    walk.push_back(cell);
+  }
+  if (ck.ok) {
+    const graph::PartitionGraph g = m.problem.graph.subgraph(certified);
+    const graph::WalkCheck wc = g.validateWalk(walk);
+    if (!wc.ok()) fail(wc.sample, wc.message.empty() ? "walk breaks an edge" : wc.message);
+  }
+  return ck;
+}
+
+PlanResult planMission(const Mission& m, const core::DesignArtifact* design) {
+  const std::vector<int> certified = certifiedCells(m, design);
+  PlanResult res = planFrom(m, certified, std::nullopt);
+  if (res.status == PlanStatus::kOk) {
+    res.check = checkReference(m, certified, res.reference);
+    if (!res.check.ok) {
+      res.status = PlanStatus::kReferenceRefused;
+      res.message = "reference refused: " + res.check.message;
+    }
+  }
+  return res;
+}
+
+PlanResult replan(const Mission& m, const core::DesignArtifact* design, const core::Reference& current, double t_replan,
+                  double goal_x, double goal_z, const ReplanBudget& budget) {
+  current.validate("current reference");
+  if (current.size() < 1) throw InputError("reference", "0 samples", "needs at least one sample");
+  const double ts = m.problem.discretization.sample_time;
+  if (!(t_replan >= current.t.front()) || !std::isfinite(t_replan))
+    throw InputError("replan_at", num(t_replan), "must be a time >= the reference start " + num(current.t.front()));
+  int ks = static_cast<int>(std::ceil((t_replan - current.t.front()) / ts - 1e-9));
+  ks = std::clamp(ks, 0, current.size() - 1);
+  Mission m2 = m;
+  m2.start = current.x[static_cast<std::size_t>(ks)];
+  VectorXd goal = m.goal;
+  goal[m.position_x] = goal_x;
+  goal[m.position_z] = goal_z;
+  {
+    const auto& model = *m.problem.model;
+    const auto u = model.steadyStateInput(goal);
+    VectorXd xdot(goal.size());
+    if (u) model.rhs(goal, *u, xdot);
+    if (!u || xdot.lpNorm<Eigen::Infinity>() > 1e-9)
+      throw InputError("new_goal", num(goal_x) + "," + num(goal_z),
+                       "is not a hover steady state (altitude is relative to the cruise altitude: z must be 0, "
+                       "docs/decisions.md 4)");
+    m2.goal = goal;
+    m2.goal_input = *u;
+  }
+  m2.planner.iterations = budget.planner_iterations;
+  m2.planner.seconds = budget.planner_seconds;
+  m2.optimizer.max_iterations = budget.optimizer_iterations;
+  m2.optimizer.max_seconds = budget.optimizer_seconds;
+  m2.min_duration = std::max(budget.min_duration, ts);
+  m2.max_duration = budget.max_duration > 0.0 ? budget.max_duration : m.max_duration;
+  if (m2.max_duration < m2.min_duration)
+    throw InputError("replan.max_duration", num(m2.max_duration), "must be >= the minimum duration " + num(m2.min_duration));
+  const std::vector<int> certified = certifiedCells(m, design);
+  PlanResult res = planFrom(m2, certified, current.u[static_cast<std::size_t>(ks)]);
+  if (res.status != PlanStatus::kOk) return res;
+  core::Reference spliced;
+  spliced.state_names = current.state_names;
+  spliced.input_names = current.input_names;
+  for (int k = 0; k < ks; ++k) {
+    const auto ku = static_cast<std::size_t>(k);
+    spliced.t.push_back(current.t[ku]);
+    spliced.x.push_back(current.x[ku]);
+    spliced.u.push_back(current.u[ku]);
+    spliced.node.push_back(current.node[ku]);
+  }
+  const double t0 = current.t[static_cast<std::size_t>(ks)];
+  for (int k = 0; k < res.reference.size(); ++k) {
+    const auto ku = static_cast<std::size_t>(k);
+    spliced.t.push_back(t0 + res.reference.t[ku]);
+    spliced.x.push_back(res.reference.x[ku]);
+    spliced.u.push_back(res.reference.u[ku]);
+    spliced.node.push_back(res.reference.node[ku]);
+  }
+  res.reference = std::move(spliced);
+  res.check = checkReference(m2, certified, res.reference);
+  if (!res.check.ok) {
+    res.status = PlanStatus::kReferenceRefused;
+    res.message = "spliced reference refused: " + res.check.message;
+  } else {
+    res.message = "spliced at sample " + std::to_string(ks) + " (t = " + num(t0) + " s): " + res.message;
+  }
+  return res;
+}
+
+}  // namespace tubewalk::planning

@@ -1,0 +1,172 @@
+// Missions end to end: loading, planning, reference checks (independent RK4 re-integration,
+// bounds, obstacles, cells and walk), unreachable goals, refusal with the sample index, replanning.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <set>
+
+#include "tubewalk/core/discretization.hpp"
+#include "tubewalk/core/error.hpp"
+#include "tubewalk/planning/mission.hpp"
+#include "tubewalk/planning/planner.hpp"
+
+namespace tubewalk::planning {
+namespace {
+
+const std::string kMissions = std::string(TUBEWALK_SOURCE_DIR) + "/examples/missions/";
+
+double reintegrationResidual(const Mission& m, const core::Reference& r) {
+  const core::DiscreteModel f(m.problem.model, core::Discretization{core::DiscretizationMethod::kRk4, 1,
+                                                                     m.problem.discretization.sample_time});
+  double worst = 0.0;
+  for (int k = 0; k + 1 < r.size(); ++k)
+    worst = std::max(worst, (f.step(r.x[k], r.u[k]) - r.x[k + 1]).lpNorm<Eigen::Infinity>());
+  return worst;
+}
+
+TEST(Missions, ForwardHoverToHoverOnCells701) {
+  const Mission m = loadMission(kMissions + "crazyflie_forward.yaml");
+  const PlanResult r = planMission(m);
+  ASSERT_EQ(r.status, PlanStatus::kOk) << r.message;
+  const core::Reference& ref = r.reference;
+  const auto& model = *m.problem.model;
+  // Start and end at hover within 1e-6 (x, z, theta, v_f, v_u; iz is free at the end).
+  VectorXd hover_u(2);
+  hover_u << 0.034 * 9.81, 0.0;
+  EXPECT_LE((ref.x.front() - m.start).lpNorm<Eigen::Infinity>(), 1e-6);
+  EXPECT_LE((ref.x.back().head(5) - m.goal.head(5)).lpNorm<Eigen::Infinity>(), 1e-6);
+  EXPECT_LE((ref.u.back() - hover_u).lpNorm<Eigen::Infinity>(), 1e-9);
+  VectorXd xdot(6);
+  model.rhs(ref.x.back(), ref.u.back(), xdot);
+  EXPECT_LE(xdot.lpNorm<Eigen::Infinity>(), 1e-6) << "the end is a steady state";
+  EXPECT_LE(reintegrationResidual(m, ref), 1e-6);
+  const std::set<int> cells{7, 0, 1};
+  for (int k = 0; k < ref.size(); ++k) {
+    EXPECT_GE(ref.u[k][0], 0.0 - 1e-9);
+    EXPECT_LE(ref.u[k][0], 0.6 + 1e-9);
+    EXPECT_LE(std::abs(ref.u[k][1]), 3.0 + 1e-9);
+    EXPECT_TRUE(cells.count(m.problem.graph.cellOf(ref.x[k]))) << k;
+    EXPECT_EQ(ref.node[k], m.problem.graph.cellOf(ref.x[k]));
+  }
+  EXPECT_TRUE(m.problem.graph.validateWalk(ref.node).ok());
+  EXPECT_TRUE(r.check.ok) << r.check.message;
+  std::printf("forward: %d samples, %.2f s, refine %.3f s, residual %.2e\n", ref.size(), ref.t.back(), r.refine_seconds,
+              r.check.max_dynamics_residual);
+}
+
+TEST(Missions, ObstacleMissionClearsBothObstacles) {
+  const Mission m = loadMission(kMissions + "obstacle.yaml");
+  ASSERT_EQ(m.obstacles.size(), 2u);
+  ASSERT_TRUE(m.use_planner);
+  const PlanResult r = planMission(m);
+  ASSERT_EQ(r.status, PlanStatus::kOk) << r.message;
+  ASSERT_TRUE(r.kino.has_value());
+  for (int k = 0; k < r.reference.size(); ++k)
+    for (const auto& o : m.obstacles)
+      EXPECT_GE(o.distance(r.reference.x[k][0], r.reference.x[k][1]), m.obstacle_margin - 1e-7) << k << " " << o.name;
+  EXPECT_LE(reintegrationResidual(m, r.reference), 1e-6);
+  EXPECT_TRUE(m.problem.graph.validateWalk(r.reference.node).ok());
+  std::printf("obstacle: %s; plan %.3f s, refine %.3f s, min clearance %.4f\n", r.message.c_str(), r.plan_seconds,
+              r.refine_seconds, r.check.min_obstacle_clearance);
+}
+
+Mission withText(const std::string& extra_yaml, const std::string& base = "crazyflie_forward.yaml") {
+  std::ifstream in(kMissions + base);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parseMission(ss.str() + extra_yaml, "test.yaml", kMissions);
+}
+
+TEST(Missions, GoalInsideObstacleIsInvalidGoal) {
+  const Mission m = withText("obstacles:\n  - {name: rock, circle: {center: [1.0, 0.0], radius: 0.1}}\n");
+  const PlanResult r = planMission(m);
+  EXPECT_EQ(r.status, PlanStatus::kInvalidGoal) << r.message;
+  EXPECT_NE(r.message.find("rock"), std::string::npos) << r.message;
+}
+
+TEST(Missions, GoalOutsideCertifiedCellsIsInvalidGoal) {
+  Mission m = withText("cells: [1]\n");
+  m.state_bounds.lower[2] = -1.0;
+  m.state_bounds.upper[2] = 1.0;
+  m.start[2] = 0.5;  // pitched start in cell 1; the hover goal lies in cell 0
+  const PlanResult r = planMission(m);
+  EXPECT_EQ(r.status, PlanStatus::kInvalidGoal) << r.message;
+  EXPECT_NE(r.message.find("certified"), std::string::npos) << r.message;
+}
+
+TEST(Missions, UnreachableBehindWallSpendsBudget) {
+  Mission m = withText("obstacles:\n  - {name: wall, box: {center: [0.5, 0.0], half_size: [0.03, 2.0]}}\n");
+  m.use_planner = true;
+  m.planner.iterations = 3000;
+  m.planner.seconds = 30.0;
+  m.planner_inputs.lower << 0.3235, -0.1;
+  m.planner_inputs.upper << 0.3435, 0.1;
+  const PlanResult r = planMission(m);
+  EXPECT_NE(r.status, PlanStatus::kOk) << r.message;
+  ASSERT_TRUE(r.kino.has_value());
+  EXPECT_LE(r.kino->iterations, 3001u);
+}
+
+TEST(Missions, BadMissionFieldsNameFileLineAndRule) {
+  try {
+    (void)parseMission("problem: ../problems/crazyflie_forward.yaml\ngoal: {x: 1}\nduration: {min: 5}\nfloor: low\n",
+                       "test.yaml", kMissions);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), "test.yaml");
+    EXPECT_GT(e.line(), 1);
+    EXPECT_EQ(e.field(), "floor");
+    EXPECT_NE(std::string(e.what()).find("number"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW((void)withText("bogus: 1\n"), InputError);
+  EXPECT_THROW((void)withText("floor: -1\n"), InputError);  // duplicate key
+  EXPECT_THROW((void)parseMission("problem: ../problems/crazyflie_forward.yaml\ngoal: {x: 1, z: 0.3}\nduration: {min: 5}\n",
+                                  "t.yaml", kMissions),
+               InputError);  // z != 0 is no hover steady state (iz grows)
+  EXPECT_THROW((void)parseMission("problem: nowhere.yaml\ngoal: {x: 1}\nduration: {min: 5}\n", "t.yaml", kMissions),
+               InputError);
+}
+
+TEST(Missions, ReferenceLeavingCellsIsRefusedWithSampleIndex) {
+  const Mission m = loadMission(kMissions + "crazyflie_forward.yaml");
+  const PlanResult r = planMission(m);
+  ASSERT_EQ(r.status, PlanStatus::kOk) << r.message;
+  const ReferenceCheck only0 = checkReference(m, {0}, r.reference);
+  EXPECT_TRUE(only0.ok) << "a small-pitch forward flight stays in cell 0: " << only0.message;
+  core::Reference bad = r.reference;
+  bad.node[120] = 1;
+  const ReferenceCheck c = checkReference(m, {7, 0, 1}, bad);
+  EXPECT_FALSE(c.ok);
+  EXPECT_EQ(c.sample, 120);
+  EXPECT_NE(c.message.find("sample 120"), std::string::npos) << c.message;
+  const ReferenceCheck c2 = checkReference(m, {7, 1}, r.reference);
+  EXPECT_FALSE(c2.ok);
+  EXPECT_EQ(c2.sample, 0);
+  EXPECT_NE(c2.message.find("certified"), std::string::npos) << c2.message;
+}
+
+TEST(Missions, ReplanSplicesWithoutJump) {
+  const Mission m = loadMission(kMissions + "crazyflie_forward.yaml");
+  const PlanResult r = planMission(m);
+  ASSERT_EQ(r.status, PlanStatus::kOk) << r.message;
+  const double t_replan = 4.01;
+  ReplanBudget b;
+  b.min_duration = 2.0;
+  const PlanResult s = replan(m, nullptr, r.reference, t_replan, 0.6, 0.0, b);
+  ASSERT_EQ(s.status, PlanStatus::kOk) << s.message;
+  const int ks = static_cast<int>(std::ceil(t_replan / 0.04 - 1e-9));
+  ASSERT_GT(s.reference.size(), ks);
+  for (int k = 0; k <= ks; ++k) {
+    EXPECT_EQ(s.reference.t[k], r.reference.t[k]);
+    EXPECT_LE((s.reference.x[k] - r.reference.x[k]).lpNorm<Eigen::Infinity>(), 1e-12) << k;
+    EXPECT_LE((s.reference.u[k] - r.reference.u[k]).lpNorm<Eigen::Infinity>(), 1e-12) << k;
+  }
+  EXPECT_LE(reintegrationResidual(m, s.reference), 1e-6) << "no jump: the dynamics hold across the splice";
+  EXPECT_NEAR(s.reference.x.back()[0], 0.6, 1e-6);
+  EXPECT_TRUE(s.check.ok) << s.check.message;
+  EXPECT_THROW((void)replan(m, nullptr, r.reference, t_replan, 0.6, 0.2, b), InputError);
+}
+
+}  // namespace
+}  // namespace tubewalk::planning

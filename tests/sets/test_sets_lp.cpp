@@ -1,0 +1,91 @@
+// GLPK backend: support functions against exact box values, statuses, batching, threads.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <thread>
+
+#include "matrix_compare.hpp"
+#include "sets_test_util.hpp"
+#include "tubewalk/design/lp_glpk.hpp"
+#include "tubewalk/design/tube_sets.hpp"
+
+using namespace tubewalk;
+
+TEST(SetsLp, BoxSupportMatchesExactValue) {
+  design::GlpkLpSolver lp;
+  std::mt19937 rng(1);
+  std::normal_distribution<double> g(0.0, 1.0);
+  const core::Box b(Eigen::Vector4d(-1, -2, 0.5, -3), Eigen::Vector4d(2, 1, 0.7, 3));
+  const core::HPolytope P = core::HPolytope::fromBox(b);
+  for (int k = 0; k < 50; ++k) {
+    Eigen::VectorXd d(4);
+    for (int i = 0; i < 4; ++i) d[i] = g(rng);
+    const core::LpResult r = P.support(d, lp);
+    ASSERT_TRUE(r.optimal());
+    EXPECT_NEAR(r.value, b.support(d), 1e-10);
+    EXPECT_TRUE(b.contains(r.x, 1e-9));
+    EXPECT_NEAR(d.dot(r.x), r.value, 1e-9);
+  }
+}
+
+TEST(SetsLp, StatusesInfeasibleAndUnbounded) {
+  design::GlpkLpSolver lp;
+  Eigen::MatrixXd A(2, 1);
+  A << 1, -1;
+  EXPECT_EQ(lp.maximize(Eigen::VectorXd::Ones(1), A, Eigen::Vector2d(-1, -1)).status, core::LpStatus::kInfeasible);
+  Eigen::MatrixXd A1(1, 2);
+  A1 << 1, 0;
+  EXPECT_EQ(lp.maximize(Eigen::Vector2d(0, 1), A1, Eigen::VectorXd::Ones(1)).status, core::LpStatus::kUnbounded);
+  const Eigen::VectorXd v = design::maximizeRows(lp, (Eigen::MatrixXd(2, 2) << 1, 0, 0, 1).finished(), A1,
+                                                 Eigen::VectorXd::Ones(1));
+  EXPECT_DOUBLE_EQ(v[0], 1.0);
+  EXPECT_TRUE(std::isinf(v[1]) && v[1] > 0);
+}
+
+TEST(SetsLp, BatchEqualsSingleSolvesAndThreadsAgree) {
+  std::mt19937 rng(7);
+  std::normal_distribution<double> g(0.0, 1.0);
+  const int n = 6, r = 200;
+  Eigen::MatrixXd A(r, n);
+  for (int i = 0; i < r; ++i)
+    for (int j = 0; j < n; ++j) A(i, j) = g(rng);
+  const Eigen::VectorXd b = Eigen::VectorXd::Ones(r);
+  Eigen::MatrixXd C(40, n);
+  for (int i = 0; i < 40; ++i)
+    for (int j = 0; j < n; ++j) C(i, j) = g(rng);
+  design::GlpkLpSolver lp;
+  const Eigen::VectorXd batch = lp.maximizeBatch(C, A, b);
+  for (int k = 0; k < 40; ++k) {
+    const core::LpResult s = lp.maximize(C.row(k).transpose(), A, b);
+    ASSERT_TRUE(s.optimal());
+    EXPECT_NEAR(batch[k], s.value, 1e-9 * (1 + std::abs(s.value)));
+    // KKT-free check: the maximiser is feasible and attains the value.
+    EXPECT_LE((A * s.x - b).maxCoeff(), 1e-9);
+  }
+  Eigen::VectorXd t1, t2;
+  std::thread a([&] { design::GlpkLpSolver l; t1 = l.maximizeBatch(C, A, b); });
+  std::thread c([&] { design::GlpkLpSolver l; t2 = l.maximizeBatch(C, A, b); });
+  a.join();
+  c.join();
+  EXPECT_TRUE(test::matricesNear(t1, batch, 1e-9));
+  EXPECT_TRUE(test::matricesNear(t2, batch, 1e-9));
+}
+
+TEST(SetsLp, RedundancyRemovalKeepsTheSet) {
+  design::GlpkLpSolver lp;
+  // Unit box plus redundant rows x + y ≤ 3 and a duplicate of x ≤ 1 scaled by 2.
+  Eigen::MatrixXd H(6, 2);
+  H << 1, 0, -1, 0, 0, 1, 0, -1, 1, 1, 2, 0;
+  Eigen::VectorXd h(6);
+  h << 1, 1, 1, 1, 3, 2;
+  const core::HPolytope S(H, h);
+  const core::HPolytope R = design::removeRedundantRows(S, lp);
+  EXPECT_EQ(R.rows(), 4);
+  std::mt19937 rng(3);
+  std::normal_distribution<double> g(0.0, 1.0);
+  for (int k = 0; k < 20; ++k) {
+    const Eigen::Vector2d d(g(rng), g(rng));
+    EXPECT_NEAR(S.support(d, lp).value, R.support(d, lp).value, 1e-12);
+  }
+}
