@@ -1,0 +1,118 @@
+// Runs the `tubewalk` executable (build/bin/tubewalk) the way a user does.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <string>
+
+namespace {
+
+struct CliRun {
+  int rc = -1;
+  std::string out;  // stdout (and stderr when merged)
+};
+
+CliRun run(const std::string& args, bool merge_stderr = false) {
+  const std::string cmd = std::string("'") + TUBEWALK_CLI + "' " + args + (merge_stderr ? " 2>&1" : " 2>/dev/null");
+  CliRun r;
+  FILE* p = ::popen(cmd.c_str(), "r");
+  if (p == nullptr) return r;
+  std::array<char, 4096> buf{};
+  std::size_t n = 0;
+  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+  const int status = ::pclose(p);
+  r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+std::string example(const std::string& name) {
+  return std::string(TUBEWALK_SOURCE_DIR) + "/examples/problems/" + name;
+}
+
+std::string tempPath(const std::string& name) {
+  return (std::filesystem::temp_directory_path() / ("tubewalk_cli_" + std::to_string(::getpid()) + "_" + name)).string();
+}
+
+TEST(GraphCli, RingJsonHas8NodesAnd24NeighbourEdges) {
+  const CliRun r = run("graph " + example("crazyflie_8cells.yaml") + " --json");
+  ASSERT_EQ(r.rc, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j.at("node_count").get<int>(), 8);
+  EXPECT_EQ(j.at("edge_count").get<int>(), 24);
+  ASSERT_EQ(j.at("nodes").size(), 8u);
+  ASSERT_EQ(j.at("edges").size(), 24u);
+  std::set<std::pair<int, int>> edges;
+  for (const auto& e : j.at("edges")) edges.insert({e.at(0).get<int>(), e.at(1).get<int>()});
+  std::set<std::pair<int, int>> want;
+  for (int i = 0; i < 8; ++i)
+    for (int d : {-1, 0, 1}) want.insert({i, (i + d + 8) % 8});
+  EXPECT_EQ(edges, want);
+  EXPECT_EQ(j.at("strongly_connected_components").size(), 1u);
+  EXPECT_EQ(j.at("self_loop_count").get<int>(), 8);
+}
+
+TEST(GraphCli, ForwardJsonHas3NodesAnd7Edges) {
+  const CliRun r = run("graph " + example("crazyflie_forward.yaml") + " --json");
+  ASSERT_EQ(r.rc, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j.at("node_count").get<int>(), 3);
+  EXPECT_EQ(j.at("edge_count").get<int>(), 7);
+  std::vector<int> ids;
+  for (const auto& n : j.at("nodes")) ids.push_back(n.at("id").get<int>());
+  EXPECT_EQ(ids, (std::vector<int>{0, 1, 7}));
+  EXPECT_EQ(j.at("nodes").at(2).at("successors"), nlohmann::json({0, 7}));
+}
+
+TEST(GraphCli, TableAndDot) {
+  const std::string dot = tempPath("fw.dot");
+  const CliRun r = run("graph " + example("crazyflie_forward.yaml") + " --dot " + dot);
+  ASSERT_EQ(r.rc, 0) << r.out;
+  EXPECT_NE(r.out.find("nodes: 3"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("edges: 7"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("strongly connected components: 1"), std::string::npos) << r.out;
+  std::ifstream in(dot);
+  std::stringstream s;
+  s << in.rdbuf();
+  EXPECT_NE(s.str().find("7->0"), std::string::npos) << s.str();
+  std::filesystem::remove(dot);
+}
+
+TEST(GraphCli, BadProblemGivesOneErrorLineAndExit2) {
+  const std::string bad = tempPath("bad.yaml");
+  {
+    std::ifstream in(example("crazyflie_forward.yaml"));
+    std::stringstream s;
+    s << in.rdbuf();
+    std::string text = s.str();
+    const std::string key = "  cells: 8\n";
+    text.replace(text.find(key), key.size(), "  cells: -8\n");
+    std::ofstream(bad) << text;
+  }
+  const CliRun r = run("graph " + bad, true);
+  EXPECT_EQ(r.rc, 2);
+  EXPECT_EQ(r.out, "error: " + bad + ":12: partition.cells: -8: must be an integer in [1, 4096]\n");
+  std::filesystem::remove(bad);
+  const CliRun missing = run("graph " + tempPath("missing.yaml"), true);
+  EXPECT_EQ(missing.rc, 2);
+  EXPECT_EQ(missing.out, "error: " + tempPath("missing.yaml") + ": cannot read problem file: no such file\n");
+  EXPECT_EQ(run("graph", true).rc, 2);  // missing argument: CLI11 usage error
+}
+
+TEST(GraphCli, HelpAndVersion) {
+  const CliRun h = run("--help");
+  EXPECT_EQ(h.rc, 0);
+  EXPECT_NE(h.out.find("graph"), std::string::npos);
+  const CliRun v = run("--version");
+  EXPECT_EQ(v.rc, 0);
+  EXPECT_EQ(v.out.rfind("tubewalk ", 0), 0u) << v.out;
+}
+
+}  // namespace
