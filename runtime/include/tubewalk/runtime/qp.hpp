@@ -165,8 +165,12 @@ struct StageQpSolution {
 /// Solver options; validate() returns the first violated rule or nullptr.
 struct QpSettings {
   int max_iterations = 30;   ///< iteration budget per solve (≥ 1)
-  double tolerance = 1e-6;   ///< KKT tolerance: stationarity, primal residuals, max s_j λ_j (∞-norms)
+  double tolerance = 1e-6;   ///< KKT tolerance: ‖stationarity‖∞, ‖primal residual‖∞ and the gap sᵀλ
   double warm_margin = 1e-2; ///< warm start: slacks and multipliers are pushed to ≥ this value
+  /// Try first the problem with only the x_0 constraints (exact Riccati value function plus a dense
+  /// n-variable QP); keep it when every other constraint holds and the KKT test passes, else run
+  /// the full interior point. Exact either way; a large saving when few bounds are active.
+  bool screening = true;
   [[nodiscard]] const char* validate() const noexcept {
     if (max_iterations < 1) return "max_iterations must be >= 1";
     if (!(tolerance > 0.0)) return "tolerance must be > 0";
@@ -189,7 +193,8 @@ struct QpInfo {
   double objective = 0.0;      ///< J at the returned point (the convention of qp.hpp)
   double stationarity = 0.0;   ///< ‖∇ Lagrangian‖∞
   double primal = 0.0;         ///< ‖dynamics and inequality residual‖∞
-  double complementarity = 0.0;///< max_j s_j λ_j
+  double complementarity = 0.0;///< duality gap sᵀλ = Σ_j s_j λ_j
+  bool screened = false;       ///< solved by the screening phase (see QpSettings::screening)
 };
 
 // ---- implementation of the small members ---------------------------------------------------
