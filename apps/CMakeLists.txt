@@ -2,6 +2,7 @@
 # commands.hpp.
 add_executable(tubewalk_cli
   main.cpp
+  cmd_plan.cpp
   cmd_graph.cpp
 )
 set_target_properties(tubewalk_cli PROPERTIES OUTPUT_NAME tubewalk)

@@ -19,4 +19,7 @@ struct CommandContext {
 /// `tubewalk graph PROBLEM.yaml [--dot FILE] [--json]` (apps/cmd_graph.cpp).
 void registerGraphCommand(CLI::App& app, CommandContext& ctx);
 
+/// `tubewalk plan MISSION.yaml [--design DESIGN.json] -o REF.csv [--plot FILE.png]` (apps/cmd_plan.cpp).
+void registerPlanCommand(CLI::App& app, CommandContext& ctx);
+
 }  // namespace tubewalk::apps

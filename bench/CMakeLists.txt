@@ -1,1 +1,6 @@
 
+
+# Planning: plan (OMPL) + refine (Ipopt) time of the two example missions.
+add_executable(tubewalk_bench_planning bench_planning.cpp)
+target_link_libraries(tubewalk_bench_planning PRIVATE tubewalk::planning benchmark::benchmark tubewalk_warnings)
+target_compile_definitions(tubewalk_bench_planning PRIVATE TUBEWALK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
