@@ -88,12 +88,52 @@ TubeSetResult computeTubeSets(const TubeSetInput& in, const graph::SetOptions& o
     rep.model_mismatch = modelMismatchBox(nd.ldi, in.state_error, Unom);
     rep.disturbance_sampled = core::Box(VectorXd::Zero(n), VectorXd::Zero(n));
     if (in.design_map != nullptr && in.plant != nullptr && nd.region.dim() == n && nd.input_region.dim() == m &&
-        opt.disturbance_samples > 0)
-      rep.disturbance_sampled =
-          sampledDiscretizationError(*in.design_map, *in.plant, nd.region, nd.input_region, opt.disturbance_samples,
-                                     in.seed + static_cast<unsigned>(i), in.angle_states);
+        opt.disturbance_samples > 0) {
+      // Unbounded region coordinates (the map does not depend on them): sample ±ΔX around 0.
+      core::Box X = nd.region, U = nd.input_region;
+      for (Index j = 0; j < n; ++j)
+        if (!std::isfinite(X.lower[j]) || !std::isfinite(X.upper[j])) {
+          X.lower[j] = in.state_error.lower[j];
+          X.upper[j] = in.state_error.upper[j];
+        }
+      for (Index j = 0; j < m; ++j)
+        if (!std::isfinite(U.lower[j]) || !std::isfinite(U.upper[j])) {
+          U.lower[j] = in.input_limits.lower[j];
+          U.upper[j] = in.input_limits.upper[j];
+        }
+      rep.disturbance_sampled = sampledDiscretizationError(*in.design_map, *in.plant, X, U, opt.disturbance_samples,
+                                                           in.seed + static_cast<unsigned>(i), in.angle_states);
+    }
     rep.effective = D + rep.disturbance_sampled + rep.model_mismatch;
     W[i] = rep.effective;
+  }
+
+  // 1b. Lower bound of every RPI set: the walk may stay at a node with a self-loop, so Z_x must
+  // contain the minimal RPI set of the nominal closed loop Φ_i = A_i − B_i K_i with W_i, whose
+  // support is Σ_k h_{W_i}((Φ_iᵏ)ᵀ d). If that already exceeds ΔX, the tube cannot fit: a fast
+  // and certain infeasibility result, with the offending coordinate.
+  for (std::size_t i = 0; i < N; ++i) {
+    const TubeNodeInput& nd = in.nodes[i];
+    if (std::find(nd.successors.begin(), nd.successors.end(), nd.ldi.id) == nd.successors.end()) continue;
+    const MatrixXd PhiT = (nd.ldi.A_nominal - nd.ldi.B_nominal * nd.K).transpose();
+    for (Index j = 0; j < n; ++j)
+      for (int sign : {1, -1}) {
+        VectorXd d = static_cast<double>(sign) * VectorXd::Unit(n, j);
+        double sum = 0.0;
+        const double bound = sign > 0 ? in.state_error.upper[j] : -in.state_error.lower[j];
+        for (int k = 0; k < 20000; ++k) {
+          const double inc = W[i].support(d);
+          sum += inc;
+          if (sum > bound || std::abs(inc) <= 1e-14 * std::max(1.0, std::abs(sum))) break;
+          d = PhiT * d;
+        }
+        res.rpi_lower_bound = std::max(res.rpi_lower_bound, sum / std::max(bound, 1e-300));
+        if (sum > bound)
+          return finish(TubeSetStatus::kInfeasible,
+                        "state constraint " + std::to_string(j) + (sign > 0 ? " (upper)" : " (lower)") +
+                            ": every RPI tube needs at least " + fmt(sum) + " (minimal RPI set of node " +
+                            std::to_string(nd.ldi.id) + "'s nominal loop with its W) but the bound is " + fmt(bound));
+      }
   }
 
   // 2. RPI tube common to all nodes.
@@ -241,6 +281,49 @@ TubeSetResult computeTubeSets(const TubeSetInput& in, const graph::SetOptions& o
   return finish(res.rpi_certified ? TubeSetStatus::kCertified : TubeSetStatus::kNotCertified, "");
 }
 
+TubeSetInput tubeSetInputFor(const graph::Problem& problem, const std::vector<NodeLdi>& ldi,
+                             const std::vector<core::NodeDesign>& designs) {
+  TUBEWALK_DEMAND(ldi.size() == designs.size(), "tubeSetInputFor: ldi and designs differ in size");
+  TubeSetInput in;
+  const Index n = problem.model->stateDim();
+  const Index m = problem.model->inputDim();
+  const graph::Bounds& b = problem.bounds;
+  in.state_error = b.state_error.size() == n ? core::Box::symmetric(b.state_error.cwiseAbs())
+                                             : core::Box(VectorXd::Zero(n), VectorXd::Zero(n));
+  in.input_error = b.input_error.size() == m ? core::Box::symmetric(b.input_error.cwiseAbs())
+                                             : core::Box(VectorXd::Zero(m), VectorXd::Zero(m));
+  in.input_limits = b.input_limits;
+  in.disturbance = b.disturbance;
+  for (const auto& s : problem.model->states()) in.angle_states.push_back(s.angle);
+  for (std::size_t k = 0; k < ldi.size(); ++k) {
+    TubeNodeInput nd;
+    nd.ldi = ldi[k];
+    nd.K = designs[k].K;
+    nd.P = designs[k].P;
+    nd.successors = designs[k].successors;
+    if (nd.successors.empty() && problem.graph.hasNode(designs[k].id))
+      nd.successors = problem.graph.successors(designs[k].id);
+    const VectorXd u = designs[k].u_center.size() == m ? designs[k].u_center : in.input_limits.center();
+    nd.u_ref_range = core::Box(u, u);
+    nd.region = designs[k].region;
+    nd.input_region = designs[k].input_region;
+    if (problem.graph.hasNode(designs[k].id)) {
+      const graph::Node& gn = problem.graph.node(designs[k].id);
+      if (nd.region.dim() != n) nd.region = gn.region;
+      if (nd.input_region.dim() != m) nd.input_region = gn.input_region;
+    }
+    in.nodes.push_back(std::move(nd));
+  }
+  return in;
+}
+
+core::DiscreteModel makePlantFor(const graph::Problem& problem) {
+  core::Discretization d = problem.discretization;
+  d.method = core::DiscretizationMethod::kRk4;
+  d.substeps = std::max(4, problem.discretization.substeps);
+  return core::DiscreteModel(problem.model, d);
+}
+
 void applyTubeSets(const TubeSetResult& r, core::DesignArtifact& artifact) {
   artifact.sets = r.sets;
   for (const NodeTubeReport& rep : r.nodes)
@@ -268,9 +351,11 @@ std::string summarizeTubeSets(const TubeSetResult& r, const std::vector<std::str
     s << "          W_mm " << widths(n.model_mismatch) << "; sampled discretisation error (SAMPLED) "
       << widths(n.disturbance_sampled) << "\n";
   }
-  s << "  Z_x: " << r.sets.rpi.rows() << " rows, " << r.rpi_iterations << " iterations, mu = " << fmt(r.rpi_mu, 3)
+  s << "  minimal-RPI lower bound / dX bound (worst coordinate): " << fmt(r.rpi_lower_bound, 3) << "\n";
+  if (r.sets.rpi.rows() > 0)
+    s << "  Z_x: " << r.sets.rpi.rows() << " rows, " << r.rpi_iterations << " iterations, mu = " << fmt(r.rpi_mu, 3)
     << ", LP check max(F(c)-c) = " << fmt(r.rpi_worst_violation, 3) << (r.rpi_certified ? " (RPI certified)" : " (NOT certified)")
-    << "\n       widths " << widths(r.rpi_box) << "\n";
+      << "\n       widths " << widths(r.rpi_box) << "\n";
   if (r.ellipsoid_valid) s << "  ellipsoidal tube: rho = " << fmt(r.ellipsoid_rho, 4) << "\n";
   if (r.sets.tightened_state.rows() > 0) {
     const Index n = r.sets.tightened_state.dim();

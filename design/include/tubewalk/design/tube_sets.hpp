@@ -82,11 +82,23 @@ struct TubeSetResult {
   double rpi_worst_violation = 0.0;  ///< max(F(c*) − c*) of the certified set (≤ 0: RPI)
   bool rpi_certified = false;
   core::Box rpi_box;               ///< bounding box of Z_x
+  double rpi_lower_bound = 0.0;    ///< max_j (support of a minimal RPI set in ±e_j) / ΔX bound_j (> 1: infeasible)
   double ellipsoid_rho = 0.0;      ///< ellipsoidal tube {eᵀ P e ≤ ρ}, common over nodes (0: none)
   bool ellipsoid_valid = false;
   double seconds = 0.0;
   std::string message;             ///< offending constraint / reason when not certified
 };
+
+/// Everything but the design map/plant from a problem and a solved design: ΔX, ΔU_nom, U, D from
+/// problem.bounds; per node the LDI, K, P, successors, regions from the graph and u_ref range =
+/// the node's ū_i (a point: the terminal state is near the node's steady state). `ldi` and
+/// `designs` are in the same order. The design map / plant pointers stay null (set them to
+/// sample the discretisation error; see makePlantFor).
+[[nodiscard]] TubeSetInput tubeSetInputFor(const graph::Problem& problem, const std::vector<NodeLdi>& ldi,
+                                           const std::vector<core::NodeDesign>& designs);
+/// The simulation plant the sampled discretisation error is measured against: the problem's
+/// continuous model under RK4 with max(4, substeps) sub-steps at the problem's T_s.
+[[nodiscard]] core::DiscreteModel makePlantFor(const graph::Problem& problem);
 
 /// Computes W_i, Z_x, ΔX₋, ΔU₋ and X_f(i) and checks every one of them.
 /// Fills result.sets and, through applyTubeSets, the per-node fields of the artifact.
