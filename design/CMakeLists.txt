@@ -1,8 +1,15 @@
 tubewalk_add_module(design
   SOURCES
+    src/certificate.cpp
+    src/csdp_backend.cpp
+    src/design.cpp
+    src/jacobian_polytope.cpp
+    src/lmi.cpp
+    src/sdp.cpp
+    src/study.cpp
     src/lp_glpk.cpp
     src/moas.cpp
     src/rpi.cpp
     src/tube_sets.cpp
   PUBLIC_DEPS tubewalk::graph tubewalk::core
-  PRIVATE_DEPS tubewalk_ext_glpk)
+  PRIVATE_DEPS tubewalk_ext_glpk tubewalk_ext_csdp yaml-cpp)

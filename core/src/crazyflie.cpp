@@ -113,11 +113,23 @@ std::optional<AffineJacobianParametrization> CrazyflieLongitudinal::affineJacobi
       return gr;
     };
     if (o.joint) {
-      groups.push_back(polyGroup(0, 1, geometry::arcPolygon(th.lo, th.hi, o.max_piece), "(cos, sin): arc polygon"));
+      const auto arc = geometry::arcPolygon(th.lo, th.hi, o.max_piece);
+      const auto arc_box = geometry::clipToBox(arc, ci, si);
+      if (geometry::hullArea(arc_box) <= (1.0 - o.min_area_gain) * geometry::hullArea(arc)) {
+        groups.push_back(polyGroup(0, 1, arc_box, "(cos, sin): arc polygon ∩ box"));
+      } else {
+        groups.push_back(polyGroup(0, 1, arc, "(cos, sin): arc polygon"));
+      }
       const double mf = std::max(std::abs(vf.lo), std::abs(vf.hi));
       const double mu = std::max(std::abs(vu.lo), std::abs(vu.hi));
       const double r = std::nextafter(std::sqrt(mf * mf + mu * mu) * (1.0 + 1e-15), 1e300);
-      groups.push_back(polyGroup(2, 3, geometry::diskBoxPolygon(r, ai, bi, o.disk_sides), "(a, b): disk ∩ box"));
+      const auto disk = geometry::diskBoxPolygon(r, ai, bi, o.disk_sides);
+      const double box_area = (ai.hi - ai.lo) * (bi.hi - bi.lo);
+      if (geometry::hullArea(disk) <= (1.0 - o.min_area_gain) * box_area) {
+        groups.push_back(polyGroup(2, 3, disk, "(a, b): disk ∩ box"));
+      } else {
+        groups.push_back(boxGroup(2, 3, ai, bi, "(a, b)"));
+      }
     } else {
       groups.push_back(boxGroup(0, 1, ci, si, "(cos, sin)"));
       groups.push_back(boxGroup(2, 3, ai, bi, "(a, b)"));

@@ -27,28 +27,56 @@ bool containsPeriodicPoint(double a, double b, double c) {
 }
 constexpr int kLibmUlps = 4;
 
+
+// Exact rounding errors (TwoSum, FMA) decide whether an end point needs widening: exact results
+// (sums with 0, products by 0 or 1, …) stay exact, so constant Jacobian entries stay degenerate.
+double twoSumError(double a, double b, double s) {
+  const double bb = s - a;
+  return (a - (s - bb)) + (b - bb);
+}
+double sumLo(double a, double b) {
+  const double s = a + b;
+  if (!std::isfinite(s)) return s;
+  return twoSumError(a, b, s) < 0.0 ? down(s) : s;
+}
+double sumHi(double a, double b) {
+  const double s = a + b;
+  if (!std::isfinite(s)) return s;
+  return twoSumError(a, b, s) > 0.0 ? up(s) : s;
+}
+double prodLo(double a, double b) {
+  const double p = a * b;
+  if (!std::isfinite(p) || p == 0.0) return p == 0.0 && a != 0.0 && b != 0.0 ? down(0.0) : p;
+  return std::fma(a, b, -p) < 0.0 ? down(p) : p;
+}
+double prodHi(double a, double b) {
+  const double p = a * b;
+  if (!std::isfinite(p) || p == 0.0) return p == 0.0 && a != 0.0 && b != 0.0 ? up(0.0) : p;
+  return std::fma(a, b, -p) > 0.0 ? up(p) : p;
+}
+
 }  // namespace
 
 Interval Interval::hull(const Interval& a, const Interval& b) {
   return {std::min(a.lo, b.lo), std::max(a.hi, b.hi)};
 }
 
-Interval operator+(const Interval& a, const Interval& b) { return {down(a.lo + b.lo), up(a.hi + b.hi)}; }
-Interval operator-(const Interval& a, const Interval& b) { return {down(a.lo - b.hi), up(a.hi - b.lo)}; }
+Interval operator+(const Interval& a, const Interval& b) { return {sumLo(a.lo, b.lo), sumHi(a.hi, b.hi)}; }
+Interval operator-(const Interval& a, const Interval& b) { return {sumLo(a.lo, -b.hi), sumHi(a.hi, -b.lo)}; }
 Interval operator-(const Interval& a) { return {-a.hi, -a.lo}; }
 
 Interval operator*(const Interval& a, const Interval& b) {
   if (a.degenerate() && a.lo == 0.0) return {0.0, 0.0};
   if (b.degenerate() && b.lo == 0.0) return {0.0, 0.0};
-  const double p[4] = {a.lo * b.lo, a.lo * b.hi, a.hi * b.lo, a.hi * b.hi};
-  double lo = p[0], hi = p[0];
-  for (double v : p) {
-    if (std::isnan(v)) return {-kInf, kInf};
-    lo = std::min(lo, v);
-    hi = std::max(hi, v);
+  const double x[4] = {a.lo, a.lo, a.hi, a.hi};
+  const double y[4] = {b.lo, b.hi, b.lo, b.hi};
+  double lo = kInf, hi = -kInf;
+  for (int k = 0; k < 4; ++k) {
+    if (std::isnan(x[k] * y[k])) return {-kInf, kInf};
+    lo = std::min(lo, prodLo(x[k], y[k]));
+    hi = std::max(hi, prodHi(x[k], y[k]));
   }
-  // Exact products (e.g. by 0 or powers of two) are still widened: simple and sound.
-  return {down(lo), up(hi)};
+  return {lo, hi};
 }
 
 Interval operator/(const Interval& a, const Interval& b) {

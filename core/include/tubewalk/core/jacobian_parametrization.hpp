@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <numbers>
 #include <string>
 #include <vector>
@@ -37,6 +38,10 @@ struct ParameterEnclosureOptions {
   bool joint = true;                          ///< polygons for correlated pairs; false: boxes
   double max_piece = std::numbers::pi / 6.0;  ///< max arc piece of the (cos, sin) polygon, rad, (0, π/2]
   int disk_sides = 8;                         ///< sides of the polygon circumscribing a disk, ≥ 4
+  /// A refinement that costs vertices (the disk ∩ box polygon instead of the box, the arc polygon
+  /// clipped by its interval box instead of the bare arc polygon) is used only if it removes at
+  /// least this fraction of the area, in [0, 1]; 0 always refines, 1 never.
+  double min_area_gain = 0.3;
 };
 
 struct AffineJacobianParametrization {
@@ -130,8 +135,26 @@ inline std::vector<Eigen::Vector2d> clip(const std::vector<Eigen::Vector2d>& pol
   return out;
 }
 
+/// Clips a polygon by the box x × y (both sound enclosures: the intersection is one too). A side
+/// is clipped only where the polygon crosses it by more than `slack`, so that near-touching sides
+/// add no near-duplicate vertices (the polygon may then exceed the box by at most `slack`).
+inline std::vector<Eigen::Vector2d> clipToBox(std::vector<Eigen::Vector2d> poly, const Interval& x, const Interval& y,
+                                              double slack = 1e-9) {
+  auto side = [&](const Eigen::Vector2d& n, double c) {
+    double worst = -std::numeric_limits<double>::infinity();
+    for (const auto& p : poly) worst = std::max(worst, n.dot(p) - c);
+    if (worst > slack) poly = clip(poly, n, c);
+  };
+  side(Eigen::Vector2d(1, 0), x.hi);
+  side(Eigen::Vector2d(-1, 0), -x.lo);
+  side(Eigen::Vector2d(0, 1), y.hi);
+  side(Eigen::Vector2d(0, -1), -y.lo);
+  if (poly.empty()) poly = {{x.lo, y.lo}, {x.hi, y.lo}, {x.hi, y.hi}, {x.lo, y.hi}};
+  return poly;
+}
+
 /// Polygon enclosing the disk of `radius` about 0 intersected with the box x × y: a regular
-/// `sides`-gon circumscribing the disk, clipped by the box, then inflated.
+/// `sides`-gon circumscribing the disk (inflated), clipped by the box.
 inline std::vector<Eigen::Vector2d> diskBoxPolygon(double radius, const Interval& x, const Interval& y, int sides) {
   std::vector<Eigen::Vector2d> poly;
   const double R = radius / std::cos(std::numbers::pi / sides) * (1.0 + kPolygonInflation) + 1e-15;
@@ -139,14 +162,7 @@ inline std::vector<Eigen::Vector2d> diskBoxPolygon(double radius, const Interval
     const double t = 2.0 * std::numbers::pi * (i + 0.5) / sides;
     poly.emplace_back(R * std::cos(t), R * std::sin(t));
   }
-  poly = clip(poly, Eigen::Vector2d(1, 0), x.hi);
-  poly = clip(poly, Eigen::Vector2d(-1, 0), -x.lo);
-  poly = clip(poly, Eigen::Vector2d(0, 1), y.hi);
-  poly = clip(poly, Eigen::Vector2d(0, -1), -y.lo);
-  if (poly.empty()) {  // numerically empty intersection: fall back to the box
-    poly = {{x.lo, y.lo}, {x.hi, y.lo}, {x.hi, y.hi}, {x.lo, y.hi}};
-  }
-  return inflate(poly);
+  return clipToBox(poly, x, y);  // the disk polygon was inflated; the box is outward-rounded
 }
 
 /// Convex hull (counter-clockwise, no collinear points) of a point set; Andrew's monotone chain.
@@ -170,6 +186,18 @@ inline std::vector<Eigen::Vector2d> convexHull(std::vector<Eigen::Vector2d> pts)
   }
   h.resize(k - 1);
   return h;
+}
+
+/// Area of the convex hull of a point set (shoelace formula).
+inline double hullArea(const std::vector<Eigen::Vector2d>& pts) {
+  const auto h = convexHull(pts);
+  double a = 0.0;
+  for (std::size_t i = 0; i < h.size(); ++i) {
+    const auto& p = h[i];
+    const auto& q = h[(i + 1) % h.size()];
+    a += p.x() * q.y() - p.y() * q.x();
+  }
+  return 0.5 * std::abs(a);
 }
 
 /// Signed distance-like violation of p against the convex polygon conv(vertices): ≤ 0 inside.

@@ -1,0 +1,87 @@
+#pragma once
+/// @file design.hpp
+/// The offline design of a problem (SPEC §3–5): per-node Jacobian polytopes, LMI (9) on the SDP
+/// backend, the double-precision certificate, the infeasibility diagnosis and (optionally) the
+/// tube sets, assembled into the design artifact. Library entry point for `tubewalk design`, the
+/// studies, planning and missions.
+#include <functional>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "tubewalk/core/design_artifact.hpp"
+#include "tubewalk/design/certificate.hpp"
+#include "tubewalk/design/jacobian_polytope.hpp"
+#include "tubewalk/design/ldi.hpp"
+#include "tubewalk/design/lmi.hpp"
+#include "tubewalk/graph/problem.hpp"
+
+namespace tubewalk::design {
+
+struct DesignRunOptions {
+  bool compute_sets = true;          ///< also compute the tube sets (if the problem asks for them)
+  std::optional<bool> common_q;      ///< overrides problem design.common_q
+  std::optional<bool> diagnose;      ///< overrides problem design.diagnose
+  std::optional<int> sample_check;   ///< overrides problem design.sample_check
+  /// Progress lines ("node 7: parametric, 16 vertices"), e.g. for a verbose CLI; may be empty.
+  std::function<void(const std::string&)> log;
+};
+
+struct NodeReport {
+  int id = 0;
+  std::string enclosure;           ///< "parametric" | "interval"
+  int vertices = 0;
+  SampleCheckResult samples;       ///< sampling check of the polytope
+  std::vector<std::string> group_descriptions;
+};
+
+/// LMI + certificate on plain data: success iff the certificate holds.
+struct LmiDesign {
+  LmiSolution lmi;
+  CertificateResult certificate;
+  [[nodiscard]] bool certified() const { return certificate.worst.holds; }
+};
+[[nodiscard]] LmiDesign designLmi(const std::vector<LmiNode>& nodes, const LmiOptions& options, SdpBackend& backend);
+
+/// Which nodes (alone, with a self-loop) and which edges (i → j between two nodes feasible
+/// alone, with their self-loops) make the LMI infeasible.
+struct Diagnosis {
+  std::vector<int> infeasible_nodes;
+  std::vector<std::pair<int, int>> infeasible_edges;
+  std::vector<std::string> reasons;  ///< one line per finding
+  int solves = 0;
+};
+[[nodiscard]] Diagnosis diagnoseInfeasibility(const std::vector<LmiNode>& nodes, const LmiOptions& options,
+                                              SdpBackend& backend);
+
+struct DesignResult {
+  core::DesignArtifact artifact;     ///< feasible == certificate holds
+  std::vector<NodeLdi> ldi;          ///< per node, artifact.nodes order
+  std::vector<LmiNode> lmi_nodes;    ///< LMI data (vertices, successors, L, R), same order
+  std::vector<NodeReport> reports;   ///< same order
+  LmiOptions lmi_options;            ///< as solved (scales filled in)
+  LmiSize size;
+  std::vector<std::string> warnings;
+  bool sets_attempted = false;
+  std::string sets_status;           ///< tube-set status word when attempted
+  std::string sets_summary;          ///< summarizeTubeSets() text when attempted
+  double seconds = 0.0;              ///< whole design (without sets)
+  [[nodiscard]] bool certified() const { return artifact.feasible; }
+};
+
+/// LMI options of a problem: ε, γ, common-Q, objective, iteration limit and the scaling T_x, T_u
+/// (explicit, or automatic: T_x = I, T_u,i = max over nodes of |ū_i| where that is > 0, else 1).
+[[nodiscard]] LmiOptions lmiOptionsFor(const graph::Problem& problem);
+/// Jacobian enclosure options of a problem.
+[[nodiscard]] JacobianEnclosureOptions enclosureOptionsFor(const graph::Problem& problem);
+
+/// The whole design of a problem. Throws InputError on bad options; an infeasible design is a
+/// result (artifact.feasible = false with infeasible_nodes / infeasible_edges / diagnosis).
+[[nodiscard]] DesignResult designProblem(const graph::Problem& problem, const DesignRunOptions& options = {});
+
+/// A short fixed-width table: one line per node (id, Θ, successors, vertices, samples, margin,
+/// ‖K‖, tr P) and the totals (solver, size, certificate).
+[[nodiscard]] std::string summarizeDesign(const DesignResult& r);
+
+}  // namespace tubewalk::design

@@ -1,0 +1,79 @@
+#pragma once
+/// @file lmi.hpp
+/// LMI (9) of Kessler & Fagiano (SPEC §4) as an SDP, assembled on plain data: per node k its
+/// Jacobian vertices, its out-neighbours N⁺(k) and its stage weights L_k, R_k. Variables per node
+/// G_k (n×n), Y_k (m×n), Q_k, Z_k (symmetric); for every k, j ∈ N⁺(k) and vertex (A, B):
+///   ┌ G_k + G_kᵀ − Q_k   (A G_k − B Y_k)ᵀ   (L_k^½ G_k)ᵀ   (R_k^½ Y_k)ᵀ ┐
+///   │ A G_k − B Y_k       Q_j                 0              0           │ ⪰ ε I
+///   │ L_k^½ G_k           0                   γ I_n          0           │
+///   └ R_k^½ Y_k           0                   0              γ I_m       ┘
+/// plus Q_k ⪰ ε I and [Z_k I; I Q_k] ⪰ 0; objective min Σ tr Z_k, or max t with Q_k ⪰ t I.
+/// Everything is solved in scaled coordinates x̃ = T_x⁻¹ x, ũ = T_u⁻¹ u and mapped back:
+/// K = T_u K̃ T_x⁻¹ (u = u_ref − K Δx), P = T_x⁻¹ Q̃⁻¹ T_x⁻¹.
+#include <string>
+#include <vector>
+
+#include "tubewalk/core/types.hpp"
+#include "tubewalk/design/ldi.hpp"
+#include "tubewalk/design/sdp.hpp"
+
+namespace tubewalk::design {
+
+/// One node of the LMI, in physical units.
+struct LmiNode {
+  int id = 0;
+  std::vector<JacobianVertex> vertices;  ///< polytope vertices (A n×n, B n×m)
+  std::vector<int> successors;           ///< N⁺(k) as node ids (must be nodes of the same LMI)
+  MatrixXd L;                            ///< n×n, symmetric ⪰ 0
+  MatrixXd R;                            ///< m×m, symmetric ≻ 0
+};
+
+enum class LmiObjective { kTrace, kMinEigenvalue };
+
+struct LmiOptions {
+  double epsilon = 1e-6;  ///< strictness margin ε > 0 (scaled coordinates)
+  double gamma = 1.0;     ///< γ_k ∈ (0, 1]
+  bool common_q = false;  ///< Q_k = Q for every k
+  LmiObjective objective = LmiObjective::kTrace;
+  VectorXd state_scale;   ///< T_x diagonal (n, > 0); empty = identity
+  VectorXd input_scale;   ///< T_u diagonal (m, > 0); empty = identity
+  SdpOptions sdp;
+  /// Throws InputError (fields design.epsilon, design.gamma, design.state_scale, ...).
+  void validate(int n, int m) const;
+};
+
+/// Size of the SDP.
+struct LmiSize {
+  int nodes = 0;
+  int lmi_blocks = 0;       ///< (k, j, vertex) blocks
+  int blocks = 0;           ///< all blocks (with the Q and Schur blocks)
+  int variables = 0;
+  long long dimension = 0;  ///< Σ block sizes
+};
+
+struct LmiSolution {
+  SdpStatus status = SdpStatus::kFailed;
+  std::string solver;         ///< backend name
+  std::string solver_status;
+  int iterations = 0;
+  double seconds = 0.0;
+  double objective = 0.0;     ///< in scaled coordinates
+  std::vector<int> ids;       ///< node ids, order of the input
+  std::vector<MatrixXd> K;    ///< per node, m×n, physical units
+  std::vector<MatrixXd> P;    ///< per node, n×n, physical units
+  bool solved_point = false;  ///< K and P hold a point returned by the solver
+  LmiSize size;
+};
+
+/// Builds the SDP (exposed for tests and benchmarks). Throws InputError on inconsistent data.
+[[nodiscard]] SdpProblem buildLmiSdp(const std::vector<LmiNode>& nodes, const LmiOptions& options, LmiSize* size = nullptr);
+
+/// Solves LMI (9) and recovers K_k, P_k. Never throws for an infeasible LMI: see status and the
+/// certificate (certificate.hpp), which alone decides success.
+[[nodiscard]] LmiSolution solveLmi(const std::vector<LmiNode>& nodes, const LmiOptions& options, SdpBackend& backend);
+
+/// Symmetric square root of a symmetric positive semidefinite matrix (eigen-decomposition;
+/// negative eigenvalues below −1e-12·‖M‖ throw std::invalid_argument, smaller ones are clipped).
+[[nodiscard]] MatrixXd symmetricSqrt(const MatrixXd& M);
+
+}  // namespace tubewalk::design

@@ -1,0 +1,332 @@
+#include "tubewalk/design/design.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <iomanip>
+#include <map>
+#include <numbers>
+#include <sstream>
+
+#include "tubewalk/core/error.hpp"
+#include "tubewalk/design/lp_glpk.hpp"
+#include "tubewalk/design/tube_sets.hpp"
+
+namespace tubewalk::design {
+namespace {
+
+std::vector<LmiNode> restrict(const std::vector<LmiNode>& all, const std::map<int, std::vector<int>>& succ) {
+  std::vector<LmiNode> out;
+  for (const auto& nd : all) {
+    const auto it = succ.find(nd.id);
+    if (it == succ.end()) continue;
+    LmiNode c = nd;
+    c.successors = it->second;
+    out.push_back(std::move(c));
+  }
+  return out;
+}
+
+std::string fmt(double v, int prec = 3) {
+  std::ostringstream s;
+  s << std::setprecision(prec) << v;
+  return s.str();
+}
+
+}  // namespace
+
+LmiDesign designLmi(const std::vector<LmiNode>& nodes, const LmiOptions& options, SdpBackend& backend) {
+  LmiDesign d;
+  d.lmi = solveLmi(nodes, options, backend);
+  if (d.lmi.solved_point) {
+    d.certificate = checkCertificate(nodes, d.lmi.K, d.lmi.P);
+  } else {
+    d.certificate.worst.holds = false;
+    d.certificate.worst.worst_margin = -std::numeric_limits<double>::infinity();
+    d.certificate.node_margin.assign(nodes.size(), -std::numeric_limits<double>::infinity());
+  }
+  return d;
+}
+
+Diagnosis diagnoseInfeasibility(const std::vector<LmiNode>& nodes, const LmiOptions& options, SdpBackend& backend) {
+  Diagnosis dg;
+  std::map<int, bool> alone_ok;
+  for (const auto& nd : nodes) {
+    const auto d = designLmi(restrict(nodes, {{nd.id, {nd.id}}}), options, backend);
+    ++dg.solves;
+    alone_ok[nd.id] = d.certified();
+    if (!d.certified()) {
+      dg.infeasible_nodes.push_back(nd.id);
+      dg.reasons.push_back("node " + std::to_string(nd.id) + " alone with its self-loop is not certifiable (" +
+                           d.lmi.solver_status + ", worst margin " + fmt(d.certificate.worst.worst_margin) + ")");
+    }
+  }
+  for (const auto& nd : nodes) {
+    if (!alone_ok[nd.id]) continue;
+    for (int j : nd.successors) {
+      if (j == nd.id || !alone_ok.count(j) || !alone_ok[j]) continue;
+      const auto d = designLmi(restrict(nodes, {{nd.id, {nd.id, j}}, {j, {j}}}), options, backend);
+      ++dg.solves;
+      if (!d.certified()) {
+        dg.infeasible_edges.emplace_back(nd.id, j);
+        dg.reasons.push_back("edge " + std::to_string(nd.id) + " -> " + std::to_string(j) +
+                             " (both nodes with self-loops) is not certifiable (" + d.lmi.solver_status +
+                             ", worst margin " + fmt(d.certificate.worst.worst_margin) + ")");
+      }
+    }
+  }
+  if (dg.infeasible_nodes.empty() && dg.infeasible_edges.empty())
+    dg.reasons.push_back("every node alone and every edge alone is certifiable; only the whole graph is not "
+                         "(the combination of successors over-constrains the shared Q_j)");
+  return dg;
+}
+
+LmiOptions lmiOptionsFor(const graph::Problem& problem) {
+  const auto& d = problem.design;
+  const int n = problem.model->stateDim(), m = problem.model->inputDim();
+  LmiOptions o;
+  o.epsilon = d.epsilon;
+  o.gamma = d.gamma;
+  o.common_q = d.common_q;
+  o.objective = d.objective == graph::DesignObjective::kMinEigenvalue ? LmiObjective::kMinEigenvalue
+                                                                      : LmiObjective::kTrace;
+  o.sdp.max_iterations = d.max_iterations;
+  if (d.scaling) {
+    o.state_scale = d.state_scale.size() ? d.state_scale : VectorXd::Ones(n);
+    if (d.input_scale.size()) {
+      o.input_scale = d.input_scale;
+    } else {
+      o.input_scale = VectorXd::Zero(m);
+      for (const auto& nd : problem.graph.nodes())
+        for (int i = 0; i < m && i < nd.u_center.size(); ++i)
+          o.input_scale[i] = std::max(o.input_scale[i], std::abs(nd.u_center[i]));
+      for (int i = 0; i < m; ++i)
+        if (!(o.input_scale[i] > 1e-12)) o.input_scale[i] = 1.0;
+    }
+  }
+  return o;
+}
+
+JacobianEnclosureOptions enclosureOptionsFor(const graph::Problem& problem) {
+  const auto& d = problem.design;
+  JacobianEnclosureOptions o;
+  switch (d.enclosure) {
+    case graph::EnclosureMethod::kAuto: o.method = JacobianEnclosureMethod::kAuto; break;
+    case graph::EnclosureMethod::kParametric: o.method = JacobianEnclosureMethod::kParametric; break;
+    case graph::EnclosureMethod::kInterval: o.method = JacobianEnclosureMethod::kInterval; break;
+  }
+  o.parameters.max_piece = d.polygon_piece_deg * std::numbers::pi / 180.0;
+  o.vertex_warning = d.vertex_warning;
+  return o;
+}
+
+DesignResult designProblem(const graph::Problem& problem, const DesignRunOptions& run) {
+  const auto t0 = std::chrono::steady_clock::now();
+  auto log = [&run](const std::string& s) {
+    if (run.log) run.log(s);
+  };
+  if (!problem.model) throw InputError("model", "none", "the problem has no model");
+  DesignResult res;
+  const core::DiscreteModel dm(problem.model, problem.discretization);
+  const auto enc = enclosureOptionsFor(problem);
+  res.lmi_options = lmiOptionsFor(problem);
+  if (run.common_q) res.lmi_options.common_q = *run.common_q;
+  const int samples = run.sample_check.value_or(problem.design.sample_check);
+  if (samples < 0) throw InputError("design.sample_check", std::to_string(samples), "must be >= 0");
+  const bool diagnose = run.diagnose.value_or(problem.design.diagnose);
+
+  auto& art = res.artifact;
+  art.problem_hash = problem.hash;
+  art.problem_file = problem.file;
+  art.model = problem.model->name();
+  for (const auto& [k, v] : problem.model->parameters()) art.model_parameters.emplace_back(k, v);
+  art.sample_time = problem.discretization.sample_time;
+  art.discretization = core::toString(problem.discretization.method);
+  art.substeps = problem.discretization.substeps;
+  art.state_names = problem.model->stateNames();
+  art.input_names = problem.model->inputNames();
+  art.angle_states = problem.model->angleMask();
+  art.scheduling_states = problem.graph.schedulingStates();
+  for (const auto& c : problem.graph.coordinates()) art.scheduling_wrap.push_back(c.wrap);
+  art.mpc = problem.mpc;
+
+  // 1. Jacobian polytopes per node.
+  for (const auto& nd : problem.graph.nodes()) {
+    const auto e = encloseJacobians(dm, nd.region, nd.input_region, nd.x_center, nd.u_center, enc);
+    NodeReport rep;
+    rep.id = nd.id;
+    rep.enclosure = e.method;
+    rep.vertices = static_cast<int>(e.ldi.vertices.size());
+    for (const auto& g : e.groups) rep.group_descriptions.push_back(g.description);
+    if (samples > 0) rep.samples = checkSampledJacobians(dm, e, nd.region, nd.input_region, samples, 1000 + nd.id);
+    for (const auto& w : e.warnings) res.warnings.push_back("node " + std::to_string(nd.id) + ": " + w);
+    if (!rep.samples.ok())
+      res.warnings.push_back("node " + std::to_string(nd.id) + ": " + std::to_string(rep.samples.outside) +
+                             " sampled Jacobians outside the polytope (worst violation " +
+                             fmt(rep.samples.worst_violation) + ")");
+    log("node " + std::to_string(nd.id) + ": " + e.method + " enclosure, " + std::to_string(rep.vertices) +
+        " vertices, " + std::to_string(rep.samples.samples) + " samples checked, " +
+        std::to_string(rep.samples.outside) + " outside");
+    NodeLdi ldi = e.ldi;
+    ldi.id = nd.id;
+    LmiNode ln;
+    ln.id = nd.id;
+    ln.vertices = ldi.vertices;
+    ln.successors = problem.graph.successors(nd.id);
+    ln.L = nd.L;
+    ln.R = nd.R;
+    res.ldi.push_back(std::move(ldi));
+    res.lmi_nodes.push_back(std::move(ln));
+    res.reports.push_back(std::move(rep));
+  }
+  for (const auto& ln : res.lmi_nodes)
+    if (ln.successors.empty())
+      throw InputError("partition.edges", "node " + std::to_string(ln.id),
+                       "every node needs at least one out-neighbour (a walk must be able to continue)");
+
+  // 2. LMI (9) and 3. certificate.
+  auto backend = makeCsdpBackend();
+  const LmiDesign d = designLmi(res.lmi_nodes, res.lmi_options, *backend);
+  res.size = d.lmi.size;
+  log("LMI: " + std::to_string(d.lmi.size.lmi_blocks) + " blocks of " +
+      std::to_string(3 * problem.model->stateDim() + problem.model->inputDim()) + ", " +
+      std::to_string(d.lmi.size.variables) + " variables: " + d.lmi.solver_status);
+  art.feasible = d.certified();
+  art.objective = d.lmi.objective;
+  art.solver = {d.lmi.solver, d.lmi.solver_status, d.lmi.iterations, d.lmi.seconds};
+  art.certificate = d.certificate.worst;
+  if (!std::isfinite(art.certificate.worst_margin)) {  // no usable solver point: JSON has no −∞
+    art.certificate.worst_margin = -1.0;
+  }
+
+  // 4. Diagnosis.
+  if (!art.feasible) {
+    if (diagnose) {
+      const auto dg = diagnoseInfeasibility(res.lmi_nodes, res.lmi_options, *backend);
+      art.infeasible_nodes = dg.infeasible_nodes;
+      art.infeasible_edges = dg.infeasible_edges;
+      std::string text;
+      for (const auto& r : dg.reasons) {
+        if (!text.empty()) text += '\n';
+        text += r;
+      }
+      art.diagnosis = text;
+    } else {
+      art.diagnosis = "not certified (" + d.lmi.solver_status + "); diagnosis disabled";
+    }
+  }
+
+  // 5. Artifact nodes.
+  const auto& gnodes = problem.graph.nodes();
+  for (std::size_t k = 0; k < gnodes.size(); ++k) {
+    const auto& gn = gnodes[k];
+    core::NodeDesign nd;
+    nd.id = gn.id;
+    nd.theta = gn.theta;
+    nd.cell = gn.cell;
+    nd.successors = problem.graph.successors(gn.id);
+    nd.region = gn.region;
+    nd.input_region = gn.input_region;
+    nd.x_center = gn.x_center;
+    nd.u_center = gn.u_center;
+    if (d.lmi.solved_point && d.lmi.K[k].allFinite() && d.lmi.P[k].allFinite()) {
+      nd.K = d.lmi.K[k];
+      nd.P = d.lmi.P[k];
+    }
+    nd.A = res.ldi[k].A_nominal;
+    nd.B = res.ldi[k].B_nominal;
+    nd.L = gn.L;
+    nd.R = gn.R;
+    nd.vertex_count = res.reports[k].vertices;
+    nd.margin = k < d.certificate.node_margin.size() && std::isfinite(d.certificate.node_margin[k])
+                    ? d.certificate.node_margin[k]
+                    : -1.0;
+    art.nodes.push_back(std::move(nd));
+  }
+  res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  // 6. Tube sets (SPEC §5), only for a certified design.
+  if (run.compute_sets && problem.sets.compute && art.feasible) {
+    res.sets_attempted = true;
+    core::Discretization plant_disc;
+    plant_disc.method = core::DiscretizationMethod::kRk4;
+    plant_disc.substeps = 10;
+    plant_disc.sample_time = problem.discretization.sample_time;
+    const core::DiscreteModel plant(problem.model, plant_disc);
+    TubeSetInput in;
+    for (std::size_t k = 0; k < gnodes.size(); ++k) {
+      TubeNodeInput tn;
+      tn.ldi = res.ldi[k];
+      tn.K = art.nodes[k].K;
+      tn.P = art.nodes[k].P;
+      tn.successors = art.nodes[k].successors;
+      tn.u_ref_range = core::Box(gnodes[k].u_center, gnodes[k].u_center);  // terminal: near ū_i
+      tn.region = gnodes[k].region;
+      tn.input_region = gnodes[k].input_region;
+      in.nodes.push_back(std::move(tn));
+    }
+    in.state_error = core::Box::symmetric(problem.bounds.state_error);
+    in.input_error = core::Box::symmetric(problem.bounds.input_error);
+    in.input_limits = problem.bounds.input_limits;
+    in.disturbance = problem.bounds.disturbance;
+    in.angle_states = art.angle_states;
+    in.design_map = &dm;
+    in.plant = &plant;
+    GlpkLpSolver lp;
+    const auto ts = computeTubeSets(in, problem.sets, lp);
+    applyTubeSets(ts, art);
+    res.sets_status = toString(ts.status);
+    res.sets_summary = summarizeTubeSets(ts, art.state_names);
+  }
+  return res;
+}
+
+std::string summarizeDesign(const DesignResult& r) {
+  const auto& a = r.artifact;
+  std::ostringstream s;
+  s << std::left << std::setw(6) << "node" << std::setw(9) << "theta" << std::setw(14) << "successors"
+    << std::setw(12) << "enclosure" << std::setw(10) << "vertices" << std::setw(16) << "samples out"
+    << std::setw(12) << "margin" << std::setw(12) << "|K|" << "tr P\n";
+  for (std::size_t k = 0; k < a.nodes.size(); ++k) {
+    const auto& nd = a.nodes[k];
+    std::string succ;
+    for (int j : nd.successors) {
+      if (!succ.empty()) succ += ',';
+      succ += std::to_string(j);
+    }
+    const auto& rep = r.reports[k];
+    s << std::left << std::setw(6) << nd.id << std::setw(9) << (nd.theta.size() ? fmt(nd.theta[0], 4) : "-")
+      << std::setw(14) << succ << std::setw(12) << rep.enclosure << std::setw(10) << nd.vertex_count
+      << std::setw(16) << (std::to_string(rep.samples.outside) + "/" + std::to_string(rep.samples.samples))
+      << std::setw(12) << (nd.K.size() ? fmt(nd.margin) : "-") << std::setw(12)
+      << (nd.K.size() ? fmt(nd.K.norm()) : "-") << (nd.P.size() ? fmt(nd.P.trace()) : "-") << "\n";
+  }
+  s << "SDP: " << r.size.lmi_blocks << " LMI blocks (" << r.size.blocks << " in all, dimension " << r.size.dimension
+    << "), " << r.size.variables << " variables; " << a.solver.name << " " << a.solver.status << ", "
+    << a.solver.iterations << " iterations, " << fmt(a.solver.seconds) << " s\n";
+  if (a.feasible) {
+    s << "certificate: holds, worst margin " << fmt(a.certificate.worst_margin, 4) << " at node "
+      << a.certificate.node << " -> " << a.certificate.successor << ", vertex " << a.certificate.vertex << "\n";
+  } else {
+    s << "certificate: FAILS";
+    if (a.certificate.node >= 0)
+      s << " (worst margin " << fmt(a.certificate.worst_margin, 4) << " at node " << a.certificate.node << " -> "
+        << a.certificate.successor << ", vertex " << a.certificate.vertex << ")";
+    s << "\n";
+    if (!a.infeasible_nodes.empty()) {
+      s << "infeasible nodes:";
+      for (int i : a.infeasible_nodes) s << " " << i;
+      s << "\n";
+    }
+    if (!a.infeasible_edges.empty()) {
+      s << "infeasible edges:";
+      for (const auto& [i, j] : a.infeasible_edges) s << " " << i << "->" << j;
+      s << "\n";
+    }
+    if (!a.diagnosis.empty()) s << a.diagnosis << "\n";
+  }
+  for (const auto& w : r.warnings) s << "warning: " << w << "\n";
+  return s.str();
+}
+
+}  // namespace tubewalk::design

@@ -1,0 +1,435 @@
+#include "tubewalk/design/study.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <limits>
+#include <sstream>
+
+#include "tubewalk/core/error.hpp"
+#include "tubewalk/design/design.hpp"
+#include "tubewalk/graph/problem.hpp"
+
+namespace tubewalk::design {
+namespace {
+
+namespace fs = std::filesystem;
+
+int lineOf(const YAML::Node& n) { return n.Mark().line >= 0 ? n.Mark().line + 1 : 0; }
+
+std::string num(double v) {
+  std::ostringstream s;
+  s << std::setprecision(6) << v;
+  return s.str();
+}
+
+double readNumber(const YAML::Node& n, const std::string& field, const std::string& file) {
+  try {
+    if (!n.IsScalar()) throw YAML::Exception(n.Mark(), "not a scalar");
+    return n.as<double>();
+  } catch (const YAML::Exception&) {
+    throw InputError(field, n.IsScalar() ? n.Scalar() : "(not a number)", "must be a number", file, lineOf(n));
+  }
+}
+
+std::vector<std::string> splitPath(const std::string& p) {
+  std::vector<std::string> out;
+  std::stringstream ss(p);
+  std::string k;
+  while (std::getline(ss, k, '.')) out.push_back(k);
+  return out;
+}
+
+/// Node at a dotted path of a map tree, or an invalid node. Recursion by value: a yaml-cpp node
+/// must never be re-assigned (assignment writes through).
+YAML::Node find(const YAML::Node& n, const std::vector<std::string>& keys, std::size_t i) {
+  if (i == keys.size()) return n;
+  if (!n.IsMap() || !n[keys[i]]) return YAML::Node(YAML::NodeType::Undefined);
+  return find(n[keys[i]], keys, i + 1);
+}
+
+void setPath(YAML::Node n, const std::vector<std::string>& keys, std::size_t i, double value, bool scale) {
+  if (i + 1 == keys.size()) {
+    YAML::Node leaf = n[keys[i]];
+    if (scale && leaf.IsSequence()) {
+      for (std::size_t k = 0; k < leaf.size(); ++k) leaf[k] = leaf[k].as<double>() * value;
+    } else if (scale) {
+      leaf = leaf.as<double>() * value;
+    } else if (std::floor(value) == value && std::abs(value) < 1e9) {
+      leaf = static_cast<long long>(value);
+    } else {
+      leaf = value;
+    }
+    return;
+  }
+  setPath(n[keys[i]], keys, i + 1, value, scale);
+}
+
+void checkPath(const YAML::Node& problem, const std::string& path, const std::string& field, const std::string& file,
+               int line, bool scalable) {
+  const YAML::Node n = find(problem, splitPath(path), 0);
+  if (!n)
+    throw InputError(field, path, "is not a key of the problem file (give the full dotted path, e.g. bounds.state_error.theta)",
+                     file, line);
+  bool ok = n.IsScalar();
+  if (scalable && n.IsSequence()) {
+    ok = true;
+    for (const auto& e : n) ok = ok && e.IsScalar();
+  }
+  if (ok) {
+    try {
+      if (n.IsScalar()) (void)n.as<double>();
+      if (n.IsSequence())
+        for (const auto& e : n) (void)e.as<double>();
+    } catch (const YAML::Exception&) {
+      ok = false;
+    }
+  }
+  if (!ok)
+    throw InputError(field, path, scalable ? "must name a number or an interval in the problem file" : "must name a number in the problem file",
+                     file, line);
+}
+
+struct Evaluation {
+  bool certified = false;
+  double margin = 0.0;
+  double objective = 0.0;
+  int nodes = 0;
+  int lmi_blocks = 0;
+  std::vector<int> infeasible_nodes;
+};
+
+Evaluation evaluate(const YAML::Node& base, const StudySpec& spec, const std::vector<double>& values, double scale,
+                    bool use_scale, bool diagnose, const std::string& label) {
+  YAML::Node doc = YAML::Clone(base);
+  for (std::size_t a = 0; a < spec.grid.size(); ++a) setPath(doc, splitPath(spec.grid[a].parameter), 0, values[a], false);
+  if (use_scale)
+    for (const auto& p : spec.bisection.parameters) setPath(doc, splitPath(p), 0, scale, true);
+  YAML::Emitter out;
+  out << doc;
+  const graph::Problem problem = graph::parseProblem(out.c_str(), spec.problem_file + " [" + label + "]");
+  DesignRunOptions run;
+  run.compute_sets = false;
+  run.diagnose = diagnose;
+  run.sample_check = spec.sample_check;
+  if (spec.common_q) run.common_q = true;
+  const DesignResult r = designProblem(problem, run);
+  Evaluation e;
+  e.certified = r.certified();
+  e.margin = r.artifact.certificate.worst_margin;
+  e.objective = r.artifact.objective;
+  e.nodes = static_cast<int>(r.artifact.nodes.size());
+  e.lmi_blocks = r.size.lmi_blocks;
+  e.infeasible_nodes = r.artifact.infeasible_nodes;
+  return e;
+}
+
+int bisectionSteps(const StudySpec& s) {
+  if (!s.has_bisection) return 1;
+  const double w = s.bisection.upper - s.bisection.lower;
+  return 2 + static_cast<int>(std::ceil(std::log2(std::max(1.0, w / s.bisection.tolerance))));
+}
+
+}  // namespace
+
+StudySpec loadStudy(const std::string& path) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw InputError("study", path, "cannot be read", path, 0);
+  } catch (const YAML::Exception& e) {
+    throw InputError("study", e.msg, "is not valid YAML", path, e.mark.line >= 0 ? e.mark.line + 1 : 0);
+  }
+  if (!root.IsMap()) throw InputError("study", "(document)", "must be a mapping", path, 1);
+  for (const auto& kv : root) {
+    const std::string k = kv.first.as<std::string>();
+    if (k != "title" && k != "problem" && k != "grid" && k != "bisection" && k != "sample_check" && k != "common_q")
+      throw InputError(k, "(key)", "unknown key; expected title, problem, grid, bisection, sample_check, common_q", path,
+                       lineOf(kv.first));
+  }
+  StudySpec s;
+  s.file = path;
+  s.title = root["title"] ? root["title"].as<std::string>() : fs::path(path).stem().string();
+  if (!root["problem"] || !root["problem"].IsScalar())
+    throw InputError("problem", "(missing)", "a study needs the problem file it varies", path, 1);
+  const fs::path pp(root["problem"].as<std::string>());
+  s.problem_file = (pp.is_absolute() ? pp : fs::path(path).parent_path() / pp).lexically_normal().string();
+  YAML::Node problem;
+  try {
+    problem = YAML::LoadFile(s.problem_file);
+  } catch (const YAML::Exception&) {
+    throw InputError("problem", s.problem_file, "cannot be read as YAML", path, lineOf(root["problem"]));
+  }
+  if (root["sample_check"]) {
+    const double v = readNumber(root["sample_check"], "sample_check", path);
+    if (!(v >= 0 && v <= 1e8 && std::floor(v) == v))
+      throw InputError("sample_check", num(v), "must be an integer in [0, 1e8]", path, lineOf(root["sample_check"]));
+    s.sample_check = static_cast<int>(v);
+  }
+  if (root["common_q"]) s.common_q = root["common_q"].as<bool>();
+  if (root["grid"]) {
+    const YAML::Node g = root["grid"];
+    if (!g.IsSequence()) throw InputError("grid", "(not a list)", "must be a list of {parameter, values}", path, lineOf(g));
+    for (std::size_t i = 0; i < g.size(); ++i) {
+      const std::string f = "grid[" + std::to_string(i) + "]";
+      const YAML::Node ax = g[i];
+      if (!ax.IsMap() || !ax["parameter"] || !ax["values"])
+        throw InputError(f, "(entry)", "needs keys parameter and values", path, lineOf(ax));
+      StudyAxis a;
+      a.parameter = ax["parameter"].as<std::string>();
+      checkPath(problem, a.parameter, f + ".parameter", path, lineOf(ax["parameter"]), false);
+      const YAML::Node vs = ax["values"];
+      if (!vs.IsSequence() || vs.size() == 0)
+        throw InputError(f + ".values", "(empty)", "must be a non-empty list of numbers", path, lineOf(vs));
+      for (std::size_t k = 0; k < vs.size(); ++k)
+        a.values.push_back(readNumber(vs[k], f + ".values[" + std::to_string(k) + "]", path));
+      s.grid.push_back(std::move(a));
+    }
+  }
+  if (root["bisection"]) {
+    const YAML::Node b = root["bisection"];
+    if (!b.IsMap() || !b["parameters"])
+      throw InputError("bisection", "(entry)", "needs parameters (and optionally lower, upper, tolerance)", path, lineOf(b));
+    s.has_bisection = true;
+    const YAML::Node ps = b["parameters"];
+    if (ps.IsScalar()) {
+      s.bisection.parameters.push_back(ps.as<std::string>());
+    } else if (ps.IsSequence() && ps.size() > 0) {
+      for (const auto& p : ps) s.bisection.parameters.push_back(p.as<std::string>());
+    } else {
+      throw InputError("bisection.parameters", "(empty)", "must name one or more problem-file values", path, lineOf(ps));
+    }
+    for (const auto& p : s.bisection.parameters) checkPath(problem, p, "bisection.parameters", path, lineOf(ps), true);
+    if (b["lower"]) s.bisection.lower = readNumber(b["lower"], "bisection.lower", path);
+    if (b["upper"]) s.bisection.upper = readNumber(b["upper"], "bisection.upper", path);
+    if (b["tolerance"]) s.bisection.tolerance = readNumber(b["tolerance"], "bisection.tolerance", path);
+    if (!(s.bisection.lower >= 0.0))
+      throw InputError("bisection.lower", num(s.bisection.lower), "must be >= 0", path, lineOf(b));
+    if (!(s.bisection.upper > s.bisection.lower))
+      throw InputError("bisection.upper", num(s.bisection.upper), "must be > bisection.lower", path, lineOf(b));
+    if (!(s.bisection.tolerance > 0.0))
+      throw InputError("bisection.tolerance", num(s.bisection.tolerance), "must be > 0", path, lineOf(b));
+  }
+  if (s.grid.empty() && !s.has_bisection)
+    throw InputError("grid", "(missing)", "a study needs a grid, a bisection or both", path, 1);
+  return s;
+}
+
+StudyResult runStudy(const StudySpec& spec, const StudyProgress& progress) {
+  const auto t0 = std::chrono::steady_clock::now();
+  StudyResult res;
+  res.spec = spec;
+  const YAML::Node base = YAML::LoadFile(spec.problem_file);
+  std::size_t count = 1;
+  for (const auto& a : spec.grid) count *= a.values.size();
+  const int per_point = bisectionSteps(spec);
+  const int total = static_cast<int>(count) * per_point;
+  int done = 0;
+  for (std::size_t p = 0; p < count; ++p) {
+    const auto tp = std::chrono::steady_clock::now();
+    StudyPoint pt;
+    std::size_t r = p;
+    std::vector<std::size_t> idx(spec.grid.size());
+    for (std::size_t a = spec.grid.size(); a-- > 0;) {
+      idx[a] = r % spec.grid[a].values.size();
+      r /= spec.grid[a].values.size();
+    }
+    std::string label;
+    for (std::size_t a = 0; a < spec.grid.size(); ++a) {
+      pt.values.push_back(spec.grid[a].values[idx[a]]);
+      if (a) label += ", ";
+      label += spec.grid[a].parameter;
+      label += '=';
+      label += num(pt.values.back());
+    }
+    const int done_at_start = done;
+    auto step = [&](const std::string& what) {
+      ++done;
+      if (progress) {
+        std::string l = label;
+        if (!l.empty() && !what.empty()) l += ' ';
+        l += what;
+        progress(std::min(done, total), total, l);
+      }
+    };
+    try {
+      if (!spec.has_bisection) {
+        const auto e = evaluate(base, spec, pt.values, 1.0, false, true, label);
+        step("");
+        pt.designs = 1;
+        pt.feasible = e.certified;
+        pt.scale = std::numeric_limits<double>::quiet_NaN();
+        pt.worst_margin = e.margin;
+        pt.objective = e.objective;
+        pt.nodes = e.nodes;
+        pt.lmi_blocks = e.lmi_blocks;
+        pt.infeasible_nodes = e.infeasible_nodes;
+      } else {
+        const auto& b = spec.bisection;
+        auto at = [&](double s) {
+          ++pt.designs;
+          const auto e = evaluate(base, spec, pt.values, s, true, false, label + ", scale=" + num(s));
+          step("scale " + num(s));
+          return e;
+        };
+        Evaluation best;
+        const Evaluation hi = at(b.upper);
+        if (hi.certified) {
+          pt.scale = b.upper;
+          best = hi;
+        } else {
+          const Evaluation lo_e = at(b.lower);
+          if (!lo_e.certified) {
+            pt.scale = std::numeric_limits<double>::quiet_NaN();
+            best = lo_e;
+          } else {
+            double lo = b.lower, up = b.upper;
+            best = lo_e;
+            while (up - lo > b.tolerance) {
+              const double mid = 0.5 * (lo + up);
+              const Evaluation e = at(mid);
+              if (e.certified) {
+                lo = mid;
+                best = e;
+              } else {
+                up = mid;
+              }
+            }
+            pt.scale = lo;
+          }
+        }
+        pt.feasible = best.certified;
+        pt.worst_margin = best.margin;
+        pt.objective = best.objective;
+        pt.nodes = best.nodes;
+        pt.lmi_blocks = best.lmi_blocks;
+      }
+    } catch (const InputError& e) {
+      pt.error = e.what();
+      pt.feasible = false;
+      pt.scale = std::numeric_limits<double>::quiet_NaN();
+    }
+    done = done_at_start + per_point;
+    if (progress) progress(done, total, label);
+    pt.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - tp).count();
+    res.points.push_back(std::move(pt));
+  }
+  res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return res;
+}
+
+std::vector<std::string> writeStudyOutputs(const StudyResult& res, const std::string& dir) {
+  std::vector<std::string> warnings;
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw InputError("--out", dir, "cannot create the directory: " + ec.message());
+  const auto& s = res.spec;
+  const bool bis = s.has_bisection;
+  auto scaleText = [](double v) { return std::isnan(v) ? std::string("none") : num(v); };
+  auto ids = [](const std::vector<int>& v) {
+    std::string t;
+    for (int i : v) {
+      if (!t.empty()) t += ' ';
+      t += std::to_string(i);
+    }
+    return t;
+  };
+  // CSV
+  {
+    std::ofstream f(fs::path(dir) / "study.csv");
+    if (!f) throw InputError("--out", dir, "cannot write study.csv");
+    for (const auto& a : s.grid) f << a.parameter << ",";
+    f << "feasible," << (bis ? "certified_scale," : "") << "worst_margin,objective,nodes,lmi_blocks,designs,seconds,"
+      << "infeasible_nodes,error\n";
+    for (const auto& p : res.points) {
+      for (double v : p.values) f << num(v) << ",";
+      f << (p.feasible ? 1 : 0) << ",";
+      if (bis) f << (std::isnan(p.scale) ? std::string("") : num(p.scale)) << ",";
+      f << num(p.worst_margin) << "," << num(p.objective) << "," << p.nodes << "," << p.lmi_blocks << "," << p.designs
+        << "," << num(p.seconds) << "," << ids(p.infeasible_nodes) << ",\"" << p.error << "\"\n";
+    }
+  }
+  // Markdown
+  {
+    std::ofstream f(fs::path(dir) / "study.md");
+    if (!f) throw InputError("--out", dir, "cannot write study.md");
+    f << "# " << s.title << "\n\n";
+    f << "Study file `" << s.file << "`, base problem `" << s.problem_file << "`. Every point is a full design "
+      << "(Jacobian polytopes, LMI (9) on CSDP, double-precision certificate) without tube sets";
+    if (s.sample_check) f << ", " << s.sample_check << " Jacobian samples per node";
+    f << ".\n\n";
+    if (bis) {
+      f << "Bisection: largest certified scale s ∈ [" << num(s.bisection.lower) << ", " << num(s.bisection.upper)
+        << "] (tolerance " << num(s.bisection.tolerance) << ") of ";
+      for (std::size_t k = 0; k < s.bisection.parameters.size(); ++k)
+        f << (k ? ", " : "") << "`" << s.bisection.parameters[k] << "`";
+      f << " (their problem-file values × s); `none`: not certified even at the lower end.\n\n";
+    }
+    f << "|";
+    for (const auto& a : s.grid) f << " `" << a.parameter << "` |";
+    f << " certified |" << (bis ? " largest scale |" : "") << " worst margin | nodes | LMI blocks | designs | s | notes |\n|";
+    for (std::size_t k = 0; k < s.grid.size() + (bis ? 8 : 7); ++k) f << "---|";
+    f << "\n";
+    for (const auto& p : res.points) {
+      f << "|";
+      for (double v : p.values) f << " " << num(v) << " |";
+      f << " " << (p.feasible ? "yes" : "no") << " |";
+      if (bis) f << " " << scaleText(p.scale) << " |";
+      std::string note = p.error;
+      if (!p.infeasible_nodes.empty()) note = "infeasible nodes: " + ids(p.infeasible_nodes);
+      f << " " << num(p.worst_margin) << " | " << p.nodes << " | " << p.lmi_blocks << " | " << p.designs << " | "
+        << std::setprecision(3) << p.seconds << " | " << note << " |\n";
+    }
+    f << "\nTotal " << std::setprecision(3) << res.seconds << " s. Plot: `study.png`.\n";
+  }
+  // Plot (gnuplot, pngcairo).
+  {
+    const fs::path data = fs::path(dir) / "study_plot.dat";
+    std::ofstream d(data);
+    const std::size_t nx = s.grid.empty() ? 1 : s.grid[0].values.size();
+    const std::size_t ny = s.grid.size() >= 2 ? res.points.size() / nx : 1;
+    for (std::size_t j = 0; j < ny; ++j) {
+      for (std::size_t i = 0; i < nx; ++i) {
+        const auto& p = res.points[i * ny + j];
+        const double x = s.grid.empty() ? 0.0 : p.values[0];
+        const double y = bis ? (std::isnan(p.scale) ? 0.0 : p.scale) : (p.feasible ? 1.0 : 0.0);
+        d << x << " " << y << "\n";
+      }
+      d << "\n\n";
+    }
+    d.close();
+    std::ostringstream g;
+    g << "set terminal pngcairo size 900,600 font 'sans,11'\n";
+    g << "set output '" << (fs::path(dir) / "study.png").string() << "'\n";
+    g << "set title '" << s.title << "'\n";
+    g << "set xlabel '" << (s.grid.empty() ? std::string("") : s.grid[0].parameter) << "'\n";
+    g << "set ylabel '" << (bis ? "largest certified scale" : "certified (1) / not (0)") << "'\n";
+    g << "set grid\nset key outside right\n";
+    g << "plot ";
+    for (std::size_t j = 0; j < ny; ++j) {
+      std::string t = "certified";
+      if (s.grid.size() >= 2) t = s.grid[1].parameter + " = " + num(res.points[j].values[1]);
+      g << (j ? ", " : "") << "'" << data.string() << "' index " << j << " using 1:2 with linespoints lw 2 pt 7 title '"
+        << t << "'";
+    }
+    g << "\n";
+    FILE* pipe = popen("gnuplot 2>/dev/null", "w");
+    if (pipe == nullptr) {
+      warnings.push_back("gnuplot not available: study.png not written");
+    } else {
+      std::fputs(g.str().c_str(), pipe);
+      const int rc = pclose(pipe);
+      if (rc != 0) warnings.push_back("gnuplot failed (exit " + std::to_string(rc) + "): study.png not written");
+    }
+    std::ofstream(fs::path(dir) / "study.gp") << g.str();
+  }
+  return warnings;
+}
+
+}  // namespace tubewalk::design

@@ -1,0 +1,63 @@
+// The whole design of the CrazyFlie example problems: the forward problem is certified (also with
+// a common Q), the 8-cell ring is infeasible and the diagnosis names the cells that contain ±π/2.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <iostream>
+
+#include "tubewalk/core/design_artifact.hpp"
+#include "tubewalk/design/certificate.hpp"
+#include "tubewalk/design/design.hpp"
+#include "tubewalk/graph/problem.hpp"
+
+namespace tubewalk::design {
+namespace {
+
+std::string example(const std::string& name) { return std::string(TUBEWALK_SOURCE_DIR) + "/examples/problems/" + name; }
+
+void expectIndependentCertificate(const DesignResult& r) {
+  // Recompute the certificate from the artifact's K, P and the LMI data alone.
+  std::vector<MatrixXd> K, P;
+  for (const auto& nd : r.artifact.nodes) {
+    K.push_back(nd.K);
+    P.push_back(nd.P);
+  }
+  const auto c = checkCertificate(r.lmi_nodes, K, P);
+  EXPECT_TRUE(c.worst.holds);
+  EXPECT_GT(c.worst.worst_margin, 0.0);
+  EXPECT_NEAR(c.worst.worst_margin, r.artifact.certificate.worst_margin, 1e-12);
+}
+
+TEST(DesignProblem, ForwardIsCertifiedWithAndWithoutCommonQ) {
+  const auto problem = graph::loadProblem(example("crazyflie_forward.yaml"));
+  DesignRunOptions o;
+  o.compute_sets = false;
+  const auto r = designProblem(problem, o);
+  ASSERT_TRUE(r.certified()) << summarizeDesign(r);
+  std::cout << summarizeDesign(r) << "design " << r.seconds << " s\n";
+  EXPECT_EQ(r.artifact.nodes.size(), 3u);
+  for (const auto& rep : r.reports) {
+    EXPECT_EQ(rep.samples.samples, problem.design.sample_check);
+    EXPECT_EQ(rep.samples.outside, 0);
+  }
+  EXPECT_EQ(r.size.lmi_blocks, [&] {
+    int b = 0;
+    for (const auto& ln : r.lmi_nodes) b += static_cast<int>(ln.successors.size() * ln.vertices.size());
+    return b;
+  }());
+  expectIndependentCertificate(r);
+  // Round trip through JSON keeps what the runtime needs.
+  const auto back = core::designFromJson(core::toJson(r.artifact));
+  EXPECT_TRUE(back.feasible);
+  ASSERT_EQ(back.nodes.size(), 3u);
+  EXPECT_TRUE(back.nodes[0].K.isApprox(r.artifact.nodes[0].K));
+
+  o.common_q = true;
+  const auto rc = designProblem(problem, o);
+  ASSERT_TRUE(rc.certified()) << summarizeDesign(rc);
+  expectIndependentCertificate(rc);
+  for (const auto& nd : rc.artifact.nodes) EXPECT_TRUE(nd.P.isApprox(rc.artifact.nodes[0].P, 1e-8));
+}
+
+}  // namespace
+}  // namespace tubewalk::design

@@ -1,0 +1,251 @@
+// LMI (9) on CSDP against independent references: the DARE/LQR solution of a single node with one
+// vertex and a self-loop, the certificate, and the SDP backend's silence and status handling.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cstdio>
+#include <random>
+
+#include "matrix_compare.hpp"
+#include "tubewalk/core/crazyflie.hpp"
+#include "tubewalk/core/discretization.hpp"
+#include "tubewalk/core/error.hpp"
+#include "tubewalk/design/certificate.hpp"
+#include "tubewalk/design/lmi.hpp"
+#include "tubewalk/design/sdp.hpp"
+
+namespace tubewalk::design {
+namespace {
+
+constexpr double kDareRelTol = 1e-4;
+
+LmiNode singleNode(const MatrixXd& A, const MatrixXd& B, const MatrixXd& L, const MatrixXd& R) {
+  LmiNode nd;
+  nd.id = 0;
+  nd.vertices = {{A, B}};
+  nd.successors = {0};
+  nd.L = L;
+  nd.R = R;
+  return nd;
+}
+
+TEST(Dare, DoublingSatisfiesRiccatiEquation) {
+  MatrixXd A(2, 2), B(2, 1);
+  A << 1, 1, 0, 1;
+  B << 0.5, 1;
+  MatrixXd P, K;
+  ASSERT_TRUE(solveDare(A, B, MatrixXd::Identity(2, 2), MatrixXd::Identity(1, 1), P, K));
+  const MatrixXd res = A.transpose() * P * A -
+                       A.transpose() * P * B * (MatrixXd::Identity(1, 1) + B.transpose() * P * B).inverse() *
+                           B.transpose() * P * A +
+                       MatrixXd::Identity(2, 2) - P;
+  EXPECT_LT(res.norm(), 1e-10 * P.norm());
+}
+
+// Single node, one vertex, self-loop: min tr P s.t. P − ΦᵀPΦ ⪰ L + KᵀRK is attained at the DARE
+// solution with the LQR gain. The LMI margin ε perturbs P by O(ε‖P‖²), so ε is small here.
+void expectDareMatch(const MatrixXd& A, const MatrixXd& B, const MatrixXd& L, const MatrixXd& R, const VectorXd& tu,
+                     const std::string& what) {
+  MatrixXd Pd, Kd;
+  ASSERT_TRUE(solveDare(A, B, L, R, Pd, Kd)) << what;
+  LmiOptions o;
+  o.epsilon = 1e-9;
+  o.sdp.tolerance = 1e-8;
+  if (tu.size()) o.input_scale = tu;
+  auto backend = makeCsdpBackend();
+  const auto sol = solveLmi({singleNode(A, B, L, R)}, o, *backend);
+  ASSERT_TRUE(sol.solved_point) << sol.solver_status;
+  EXPECT_EQ(sol.status, SdpStatus::kOptimal) << what << " " << sol.solver_status;
+  EXPECT_TRUE(test::matricesNear(sol.P[0], Pd, 1e-6 * Pd.norm(), kDareRelTol)) << what << " " << sol.solver_status;
+  EXPECT_TRUE(test::matricesNear(sol.K[0], Kd, 1e-6 * Kd.norm(), kDareRelTol)) << what;
+  EXPECT_GT(sol.iterations, 0);
+}
+
+TEST(Lmi, SingleVertexSelfLoopEqualsDareAndLqr) {
+  std::mt19937 rng(7);
+  std::normal_distribution<double> nd(0.0, 0.4);
+  for (int trial = 0; trial < 2; ++trial) {
+    const int n = 3 + trial, m = 1 + trial % 2;
+    MatrixXd A = MatrixXd::Identity(n, n), B(n, m);
+    for (int i = 0; i < n; ++i) {
+      for (int j = 0; j < n; ++j) A(i, j) += 0.5 * nd(rng);
+      for (int j = 0; j < m; ++j) B(i, j) = nd(rng) + (i == j ? 1.0 : 0.0);
+    }
+    expectDareMatch(A, B, MatrixXd::Identity(n, n) * (1.0 + trial), MatrixXd::Identity(m, m) * 0.5, VectorXd(),
+                    "random " + std::to_string(trial));
+  }
+}
+
+TEST(Lmi, DroneHoverEqualsDareAndLqr) {
+  auto model = std::make_shared<core::CrazyflieLongitudinal>();
+  const core::DiscreteModel dm(model, core::Discretization{});
+  VectorXd x = VectorXd::Zero(6), u(2);
+  u << model->hoverThrust(), 0.0;
+  MatrixXd A, B;
+  dm.jacobians(x, u, A, B);
+  VectorXd l(6), r(2);
+  l << 10, 10, 1, 1, 1, 1;
+  r << 100, 1;
+  VectorXd tu(2);
+  tu << model->hoverThrust(), 1.0;
+  expectDareMatch(A, B, l.asDiagonal(), r.asDiagonal(), tu, "drone hover");
+}
+
+TEST(Lmi, ScalingDoesNotChangeThePhysicalSolution) {
+  MatrixXd A(2, 2), B(2, 1);
+  A << 1, 0.1, 0, 1;
+  B << 0.005, 0.1;
+  const MatrixXd L = MatrixXd::Identity(2, 2), R = 10 * MatrixXd::Identity(1, 1);
+  MatrixXd Pd, Kd;
+  ASSERT_TRUE(solveDare(A, B, L, R, Pd, Kd));
+  LmiOptions o;
+  o.epsilon = 1e-9;
+  o.sdp.tolerance = 1e-8;
+  o.state_scale = VectorXd::Constant(2, 2.0);
+  o.input_scale = VectorXd::Constant(1, 0.5);
+  auto backend = makeCsdpBackend();
+  const auto sol = solveLmi({singleNode(A, B, L, R)}, o, *backend);
+  ASSERT_TRUE(sol.solved_point);
+  EXPECT_TRUE(test::matricesNear(sol.P[0], Pd, 1e-6 * Pd.norm(), kDareRelTol));
+  EXPECT_TRUE(test::matricesNear(sol.K[0], Kd, 1e-6 * Kd.norm(), kDareRelTol));
+}
+
+TEST(Certificate, FailsOnPerturbedGain) {
+  MatrixXd A(2, 2), B(2, 1);
+  A << 1, 1, 0, 1;
+  B << 0.5, 1;
+  const MatrixXd L = MatrixXd::Identity(2, 2), R = MatrixXd::Identity(1, 1);
+  std::vector<LmiNode> nodes = {singleNode(A, B, L, R)};
+  nodes[0].vertices.push_back({A * 1.02, B * 0.97});
+  auto backend = makeCsdpBackend();
+  const auto sol = solveLmi(nodes, LmiOptions{}, *backend);
+  const auto ok = checkCertificate(nodes, sol.K, sol.P);
+  ASSERT_TRUE(ok.worst.holds);
+  EXPECT_EQ(ok.checked, 2);
+  std::vector<MatrixXd> K = sol.K;
+  K[0](0, 0) += 0.5;
+  const auto bad = checkCertificate(nodes, K, sol.P);
+  EXPECT_FALSE(bad.worst.holds);
+  EXPECT_LT(bad.worst.worst_margin, 0.0);
+  EXPECT_EQ(bad.worst.node, 0);
+}
+
+TEST(Lmi, TwoNodeGraphCommonQAndMinEigenvalue) {
+  MatrixXd A1(2, 2), A2(2, 2), B(2, 1);
+  A1 << 1, 0.2, 0, 1;
+  A2 << 1, 0.2, -0.1, 1.05;
+  B << 0.02, 0.2;
+  std::vector<LmiNode> nodes(2);
+  nodes[0] = singleNode(A1, B, MatrixXd::Identity(2, 2), MatrixXd::Identity(1, 1));
+  nodes[0].successors = {0, 1};
+  nodes[1] = singleNode(A2, B, MatrixXd::Identity(2, 2), MatrixXd::Identity(1, 1));
+  nodes[1].id = 1;
+  nodes[1].successors = {0, 1};
+  auto backend = makeCsdpBackend();
+  for (bool common : {false, true})
+    for (auto obj : {LmiObjective::kTrace, LmiObjective::kMinEigenvalue}) {
+      LmiOptions o;
+      o.common_q = common;
+      o.objective = obj;
+      const auto sol = solveLmi(nodes, o, *backend);
+      const auto cert = checkCertificate(nodes, sol.K, sol.P);
+      EXPECT_TRUE(cert.worst.holds) << common << " " << cert.worst.worst_margin << " " << sol.solver_status;
+      EXPECT_EQ(cert.checked, 4);
+      if (common) {
+        EXPECT_TRUE(test::matricesNear(sol.P[0], sol.P[1], 1e-9 * sol.P[0].norm(), 1e-9));
+      }
+    }
+}
+
+TEST(Lmi, InfeasibleIsAStatusNotACrash) {
+  // x⁺ = 2x with no input authority cannot decrease any P.
+  MatrixXd A = 2.0 * MatrixXd::Identity(1, 1), B = MatrixXd::Zero(1, 1);
+  auto backend = makeCsdpBackend();
+  const auto sol = solveLmi({singleNode(A, B, MatrixXd::Identity(1, 1), MatrixXd::Identity(1, 1))}, LmiOptions{},
+                            *backend);
+  EXPECT_NE(sol.status, SdpStatus::kOptimal);
+  if (sol.solved_point) {
+    const auto cert = checkCertificate({singleNode(A, B, MatrixXd::Identity(1, 1), MatrixXd::Identity(1, 1))}, sol.K,
+                                       sol.P);
+    EXPECT_FALSE(cert.worst.holds);
+  }
+}
+
+TEST(Sdp, CsdpPrintsNothingAndReadsNoParameterFile) {
+  // A param.csdp in the working directory with maxiter=1 would make the solve fail if it were read.
+  const char* path = "param.csdp";
+  std::FILE* existing = std::fopen(path, "r");
+  const bool had = existing != nullptr;
+  if (existing) std::fclose(existing);
+  if (!had) {
+    std::FILE* f = std::fopen(path, "w");
+    ASSERT_NE(f, nullptr);
+    std::fputs("axtol=1.0e-8\natytol=1.0e-8\nobjtol=1.0e-8\npinftol=1.0e8\ndinftol=1.0e8\nmaxiter=1\n", f);
+    std::fclose(f);
+  }
+  MatrixXd A(2, 2), B(2, 1);
+  A << 1, 1, 0, 1;
+  B << 0.5, 1;
+  auto backend = makeCsdpBackend();
+  testing::internal::CaptureStdout();
+  const auto sol = solveLmi({singleNode(A, B, MatrixXd::Identity(2, 2), MatrixXd::Identity(1, 1))}, LmiOptions{},
+                            *backend);
+  std::fflush(stdout);
+  const std::string out = testing::internal::GetCapturedStdout();
+  if (!had) std::remove(path);
+  EXPECT_EQ(out, "");
+  EXPECT_EQ(sol.status, SdpStatus::kOptimal) << sol.solver_status;
+  EXPECT_GT(sol.iterations, 1);
+}
+
+TEST(Sdp, SmallKnownProblem) {
+  // min y s.t. [y 1; 1 y] ⪰ 0 → y = 1.
+  SdpProblem p;
+  const int b = p.addBlock(2);
+  const int y = p.addVariable(1.0);
+  p.addCoefficient(y, b, 0, 0, 1.0);
+  p.addCoefficient(y, b, 1, 1, 1.0);
+  p.addConstant(b, 0, 1, 1.0);
+  auto backend = makeCsdpBackend();
+  const auto s = backend->solve(p, SdpOptions{});
+  ASSERT_EQ(s.status, SdpStatus::kOptimal);
+  EXPECT_NEAR(s.y[0], 1.0, 1e-6);
+  const Eigen::SelfAdjointEigenSolver<MatrixXd> es(p.evaluateBlock(b, s.y));
+  EXPECT_GT(es.eigenvalues().minCoeff(), -1e-7);
+}
+
+TEST(Lmi, BadOptionsGiveClearErrors) {
+  MatrixXd A = MatrixXd::Identity(1, 1), B = MatrixXd::Identity(1, 1);
+  const auto nodes = std::vector<LmiNode>{singleNode(A, B, MatrixXd::Identity(1, 1), MatrixXd::Identity(1, 1))};
+  auto backend = makeCsdpBackend();
+  auto expectError = [&](LmiOptions o, const std::string& field) {
+    try {
+      (void)solveLmi(nodes, o, *backend);
+      ADD_FAILURE() << "no error for " << field;
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.field(), field) << e.what();
+      EXPECT_FALSE(e.rule().empty());
+    }
+  };
+  LmiOptions o;
+  o.epsilon = -1;
+  expectError(o, "design.epsilon");
+  o = {};
+  o.gamma = 1.5;
+  expectError(o, "design.gamma");
+  o = {};
+  o.state_scale = VectorXd::Constant(1, 0.0);
+  expectError(o, "design.state_scale[0]");
+  o = {};
+  o.input_scale = VectorXd::Constant(2, 1.0);
+  expectError(o, "design.input_scale");
+  o = {};
+  o.sdp.max_iterations = 0;
+  expectError(o, "design.max_iterations");
+  auto bad = nodes;
+  bad[0].successors = {5};
+  EXPECT_THROW((void)solveLmi(bad, LmiOptions{}, *backend), InputError);
+}
+
+}  // namespace
+}  // namespace tubewalk::design
