@@ -96,11 +96,17 @@ TubeSetResult computeTubeSets(const TubeSetInput& in, const graph::SetOptions& o
           X.lower[j] = in.state_error.lower[j];
           X.upper[j] = in.state_error.upper[j];
         }
-      for (Index j = 0; j < m; ++j)
+      // Inputs: u_ref ⊕ ΔU_nom (the nominal input deviation box), within the Jacobian input region.
+      const VectorXd uc = nd.u_ref_range.dim() == m ? nd.u_ref_range.center() : in.input_limits.center();
+      for (Index j = 0; j < m; ++j) {
         if (!std::isfinite(U.lower[j]) || !std::isfinite(U.upper[j])) {
           U.lower[j] = in.input_limits.lower[j];
           U.upper[j] = in.input_limits.upper[j];
         }
+        U.lower[j] = std::max(U.lower[j], uc[j] + Unom.lower[j]);
+        U.upper[j] = std::min(U.upper[j], uc[j] + Unom.upper[j]);
+        if (U.lower[j] > U.upper[j]) U.lower[j] = U.upper[j] = uc[j];
+      }
       rep.disturbance_sampled = sampledDiscretizationError(*in.design_map, *in.plant, X, U, opt.disturbance_samples,
                                                            in.seed + static_cast<unsigned>(i), in.angle_states);
     }
