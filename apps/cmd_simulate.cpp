@@ -1,0 +1,173 @@
+// `tubewalk simulate PROBLEM.yaml --design DESIGN.json --reference REF.csv -o LOG.csv`: the
+// closed loop of the tube MPC on the RK4 plant. The problem file gives the plant (model and its
+// parameters, D, U, ΔX for a design without sets); flags choose Coriolis, sub-steps, the
+// disturbance mode and seed, the initial offset and the length.
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <string>
+
+#include "commands.hpp"
+#include "tubewalk/core/design_artifact.hpp"
+#include "tubewalk/core/error.hpp"
+#include "tubewalk/core/model_registry.hpp"
+#include "tubewalk/core/reference.hpp"
+#include "tubewalk/graph/problem.hpp"
+#include "tubewalk/runtime/simulator.hpp"
+
+namespace tubewalk::apps {
+namespace {
+
+struct SimulateOptions {
+  std::string problem, design, reference, output;
+  std::string coriolis = "problem";
+  int substeps = 10;
+  std::string disturbance = "none";
+  std::uint64_t seed = 1;
+  int steps = -1;
+  int extra_samples = 0;
+  std::string offset;
+  int max_iterations = -1;
+  bool no_warm_start = false;
+  bool quiet = false;
+};
+
+std::string fmt(double v, const char* f = "%.4g") {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, v);
+  return buf;
+}
+
+/// "z=0.2,x=-0.1" → offset vector over the state names.
+VectorXd parseOffset(const std::string& text, const std::vector<std::string>& names) {
+  VectorXd off = VectorXd::Zero(static_cast<Index>(names.size()));
+  if (text.empty()) return off;
+  std::istringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    const auto eq = item.find('=');
+    if (eq == std::string::npos) throw InputError("--offset", item, "must be name=value[,name=value...]");
+    const std::string name = item.substr(0, eq);
+    const std::string value = item.substr(eq + 1);
+    std::size_t idx = names.size();
+    for (std::size_t i = 0; i < names.size(); ++i)
+      if (names[i] == name) idx = i;
+    if (idx == names.size()) {
+      std::string known;
+      for (const auto& s : names) known += (known.empty() ? "" : ", ") + s;
+      throw InputError("--offset", name, "unknown state; known: " + known);
+    }
+    try {
+      std::size_t used = 0;
+      const double v = std::stod(value, &used);
+      if (used != value.size() || !std::isfinite(v)) throw std::invalid_argument("trailing");
+      off[static_cast<Index>(idx)] = v;
+    } catch (const std::exception&) {
+      throw InputError("--offset", item, "value must be a finite number");
+    }
+  }
+  return off;
+}
+
+void runSimulate(const SimulateOptions& o, CommandContext& ctx) {
+  const graph::Problem pr = graph::loadProblem(o.problem);
+  const core::DesignArtifact design = core::readDesignArtifact(o.design);
+  if (design.model != pr.model->name())
+    throw InputError("model", design.model, "the design's model must be the problem's " + pr.model->name(), o.design);
+  if (!design.problem_hash.empty() && design.problem_hash != pr.hash)
+    std::cerr << "warning: " << o.design << " was designed for a different problem file (hash " << design.problem_hash
+              << ", " << o.problem << " has " << pr.hash << ")\n";
+  if (!design.feasible) std::cerr << "warning: " << o.design << " is not a feasible design; simulating anyway\n";
+  const core::Reference ref = core::readReference(o.reference, design.state_names, design.input_names);
+
+  runtime::TubeMpcOptions mo;
+  mo.input_limits = pr.bounds.input_limits;
+  mo.state_error_bound = pr.bounds.state_error;
+  mo.max_iterations = o.max_iterations;
+  mo.warm_start = !o.no_warm_start;
+  runtime::TubeMpc mpc(runtime::Scheduler(design, ref, o.reference), mo);
+  if (mpc.untightened())
+    std::cerr << "warning: the design has no tube sets: untightened constraints from " << o.problem
+              << ", tube start x0 = measured error\n";
+
+  // Plant: the problem's model with its parameters, Coriolis as asked.
+  std::map<std::string, double> params = pr.model->parameters();
+  if (o.coriolis != "problem") {
+    if (!params.count("coriolis"))
+      throw InputError("--coriolis", o.coriolis, "model " + pr.model->name() + " has no coriolis option");
+    params["coriolis"] = o.coriolis == "on" ? 1.0 : 0.0;
+  }
+  std::shared_ptr<const core::ContinuousModel> plant_model = core::makeModel(pr.model->name(), params);
+  runtime::PlantOptions po;
+  po.substeps = o.substeps;
+  po.disturbance = runtime::parseDisturbanceMode(o.disturbance);
+  po.disturbance_box = pr.bounds.disturbance;
+  po.seed = o.seed;
+  po.input_limits = mpc.inputLimits();
+  runtime::Plant plant(plant_model, design.sample_time, po);
+
+  runtime::SimulationOptions so;
+  so.steps = o.steps;
+  so.extra_samples = o.extra_samples;
+  so.initial_offset = parseOffset(o.offset, pr.model->stateNames());
+  const runtime::SimulationLog log = runtime::simulate(mpc, plant, so);
+  runtime::writeLog(log, o.output);
+
+  const runtime::SimulationSummary s = runtime::summarize(log, mpc.scheduler().angleStates());
+  if (!o.quiet) {
+    std::cout << "simulated " << s.samples << " samples (" << fmt(s.samples * design.sample_time) << " s), plant "
+              << pr.model->name() << " coriolis " << (params.count("coriolis") && params["coriolis"] != 0.0 ? "on" : "off")
+              << ", RK4 x" << o.substeps << ", disturbance " << o.disturbance << " (seed " << o.seed << ")\n";
+    std::cout << "steps: " << s.optimal << " optimal, " << s.suboptimal << " suboptimal, " << s.fallback << " fallback, "
+              << s.invalid << " invalid measurement\n";
+    std::cout << "QP iterations: mean " << fmt(s.mean_iterations, "%.2f") << ", max " << s.max_iterations
+              << "; step time: mean " << fmt(1e6 * s.mean_solve_seconds, "%.1f") << " us, max "
+              << fmt(1e6 * s.max_solve_seconds, "%.1f") << " us\n";
+    const auto names = pr.model->stateNames();
+    std::cout << "max |error|:";
+    for (Index i = 0; i < s.max_abs_error.size(); ++i)
+      std::cout << " " << names[static_cast<std::size_t>(i)] << " " << fmt(s.max_abs_error[i]);
+    std::cout << "\nfinal |error|:";
+    for (Index i = 0; i < s.final_error.size(); ++i)
+      std::cout << " " << names[static_cast<std::size_t>(i)] << " " << fmt(std::abs(s.final_error[i]));
+    const auto inames = pr.model->inputNames();
+    std::cout << "\ninput range:";
+    for (Index i = 0; i < s.u_min.size(); ++i)
+      std::cout << " " << inames[static_cast<std::size_t>(i)] << " [" << fmt(s.u_min[i]) << ", " << fmt(s.u_max[i]) << "]";
+    std::cout << "\nlog: " << o.output << "\n";
+  }
+  ctx.exit_code = kExitOk;
+}
+
+}  // namespace
+
+void registerSimulateCommand(CLI::App& app, CommandContext& ctx) {
+  auto o = std::make_shared<SimulateOptions>();
+  CLI::App* c = app.add_subcommand("simulate", "closed-loop simulation of the tube MPC on the RK4 plant");
+  c->add_option("problem", o->problem, "problem file (plant model, D, U)")->required()->check(CLI::ExistingFile);
+  c->add_option("--design", o->design, "design artifact (DESIGN.json)")->required()->check(CLI::ExistingFile);
+  c->add_option("--reference", o->reference, "reference with its walk (REF.csv)")->required()->check(CLI::ExistingFile);
+  c->add_option("-o,--output", o->output, "log file (CSV, one row per sample)")->required();
+  c->add_option("--coriolis", o->coriolis, "plant Coriolis terms: on, off, or as in the problem")
+      ->check(CLI::IsMember({"on", "off", "problem"}));
+  c->add_option("--substeps", o->substeps, "RK4 sub-steps per sample of the plant")->check(CLI::Range(1, 100000));
+  c->add_option("--disturbance", o->disturbance, "none, uniform (in D) or vertex (worst-case vertices of D)")
+      ->check(CLI::IsMember({"none", "uniform", "vertex"}));
+  c->add_option("--seed", o->seed, "disturbance generator seed");
+  c->add_option("--steps", o->steps, "samples to simulate (default: reference length + --extra-samples)")
+      ->check(CLI::Range(0, 100000000));
+  c->add_option("--extra-samples", o->extra_samples, "samples after the reference end (reference held)")
+      ->check(CLI::Range(0, 100000000));
+  c->add_option("--offset", o->offset, "initial state offset from x_ref(0), e.g. z=0.2,x=0.1");
+  c->add_option("--max-iterations", o->max_iterations, "QP iteration budget (default: the design's)")
+      ->check(CLI::Range(1, 100000));
+  c->add_flag("--no-warm-start", o->no_warm_start, "start every QP cold");
+  c->add_flag("-q,--quiet", o->quiet, "no summary on stdout");
+  c->callback([o, &ctx] { runSimulate(*o, ctx); });
+}
+
+}  // namespace tubewalk::apps

@@ -1,0 +1,60 @@
+#pragma once
+/// @file simulator.hpp
+/// Closed-loop simulation (SPEC §8): at every sample k the controller maps the plant state to an
+/// input, the plant applies sat(u) and a disturbance. Logs per sample: t, x, x_ref, u (applied,
+/// saturated), u_ref, node, step status, QP iterations, solve time.
+#include <string>
+#include <vector>
+
+#include "tubewalk/core/types.hpp"
+#include "tubewalk/runtime/mpc.hpp"
+#include "tubewalk/runtime/plant.hpp"
+
+namespace tubewalk::runtime {
+
+struct SimulationOptions {
+  int steps = -1;             ///< samples to simulate; −1: reference length + extra_samples
+  int extra_samples = 0;      ///< samples beyond the reference end (reference held), ≥ 0
+  VectorXd initial_state;     ///< x(0) (n); empty: x_ref(0)
+  VectorXd initial_offset;    ///< added to x(0) (n); empty: none
+  /// Throws InputError naming the first violated rule.
+  void validate(int n) const;
+};
+
+struct SimulationLog {
+  std::vector<std::string> state_names, input_names;
+  std::vector<double> t;
+  std::vector<VectorXd> x, x_ref, u, u_ref, disturbance;
+  std::vector<int> node;
+  std::vector<StepStatus> status;
+  std::vector<SolveStatus> qp_status;
+  std::vector<int> iterations;
+  std::vector<double> solve_seconds;
+  [[nodiscard]] int size() const { return static_cast<int>(t.size()); }
+};
+
+/// Statistics of a log (errors with angle states wrapped).
+struct SimulationSummary {
+  int samples = 0;
+  VectorXd max_abs_error;   ///< max_k |x − x_ref| per state (n)
+  VectorXd final_error;     ///< x − x_ref at the last sample (n)
+  VectorXd u_min, u_max;    ///< applied input range (m)
+  int optimal = 0, suboptimal = 0, fallback = 0, invalid = 0;
+  int max_iterations = 0;
+  double mean_iterations = 0.0;
+  double max_solve_seconds = 0.0;
+  double mean_solve_seconds = 0.0;
+};
+
+/// Runs the closed loop from k = 0. The controller's scheduler provides the reference.
+[[nodiscard]] SimulationLog simulate(TubeMpc& controller, Plant& plant, const SimulationOptions& options);
+
+[[nodiscard]] SimulationSummary summarize(const SimulationLog& log, const std::vector<bool>& angle_states);
+
+/// CSV with header `t,x_<s>...,x_ref_<s>...,u_<i>...,u_ref_<i>...,node,status,qp_status,iterations,solve_time`
+/// (full double precision; status words from toString()).
+[[nodiscard]] std::string toCsv(const SimulationLog& log);
+/// Writes toCsv(log); throws InputError when the file cannot be written.
+void writeLog(const SimulationLog& log, const std::string& path);
+
+}  // namespace tubewalk::runtime

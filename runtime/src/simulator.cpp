@@ -1,0 +1,140 @@
+#include "tubewalk/runtime/simulator.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include "tubewalk/core/angles.hpp"
+#include "tubewalk/core/error.hpp"
+
+namespace tubewalk::runtime {
+namespace {
+
+std::string fmt(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+}  // namespace
+
+void SimulationOptions::validate(int n) const {
+  if (steps < -1) throw InputError("steps", std::to_string(steps), "must be >= 0 (or -1 for the reference length)");
+  if (extra_samples < 0) throw InputError("extra_samples", std::to_string(extra_samples), "must be >= 0");
+  if (initial_state.size() != 0 && initial_state.size() != n)
+    throw InputError("initial_state", std::to_string(initial_state.size()) + " entries",
+                     "must have n = " + std::to_string(n) + " entries");
+  if (initial_offset.size() != 0 && initial_offset.size() != n)
+    throw InputError("initial_offset", std::to_string(initial_offset.size()) + " entries",
+                     "must have n = " + std::to_string(n) + " entries");
+  if ((initial_state.size() != 0 && !initial_state.allFinite()) ||
+      (initial_offset.size() != 0 && !initial_offset.allFinite()))
+    throw InputError("initial_state", "non-finite", "must be finite");
+}
+
+SimulationLog simulate(TubeMpc& controller, Plant& plant, const SimulationOptions& options) {
+  const Scheduler& s = controller.scheduler();
+  const int n = s.stateDim();
+  const int m = s.inputDim();
+  options.validate(n);
+  if (plant.stateDim() != n || plant.inputDim() != m)
+    throw InputError("plant", std::to_string(plant.stateDim()) + " states, " + std::to_string(plant.inputDim()) + " inputs",
+                     "must match the design's " + std::to_string(n) + " states, " + std::to_string(m) + " inputs");
+  const int steps = options.steps >= 0 ? options.steps : s.length() + options.extra_samples;
+
+  SimulationLog log;
+  log.state_names = s.design().state_names;
+  log.input_names = s.design().input_names;
+  const auto reserve = [steps](auto& v) { v.reserve(static_cast<std::size_t>(steps)); };
+  reserve(log.t), reserve(log.x), reserve(log.x_ref), reserve(log.u), reserve(log.u_ref), reserve(log.disturbance);
+  reserve(log.node), reserve(log.status), reserve(log.qp_status), reserve(log.iterations), reserve(log.solve_seconds);
+
+  VectorXd x = options.initial_state.size() == n ? options.initial_state : s.xRef(0);
+  if (options.initial_offset.size() == n) x += options.initial_offset;
+  VectorXd u(m), u_applied(m), d(n), x_next(n);
+  controller.reset();
+  for (long k = 0; k < steps; ++k) {
+    const StepResult r = controller.step(k, x, u);
+    plant.step(x, u, x_next, &u_applied, &d);
+    log.t.push_back(s.time(k));
+    log.x.push_back(x);
+    log.x_ref.push_back(s.xRef(k));
+    log.u.push_back(u_applied);
+    log.u_ref.push_back(s.uRef(k));
+    log.disturbance.push_back(d);
+    log.node.push_back(r.node);
+    log.status.push_back(r.status);
+    log.qp_status.push_back(r.qp_status);
+    log.iterations.push_back(r.iterations);
+    log.solve_seconds.push_back(r.solve_seconds);
+    x = x_next;
+  }
+  return log;
+}
+
+SimulationSummary summarize(const SimulationLog& log, const std::vector<bool>& angle_states) {
+  SimulationSummary sum;
+  sum.samples = log.size();
+  if (log.size() == 0) return sum;
+  const Index n = log.x[0].size();
+  const Index m = log.u[0].size();
+  sum.max_abs_error = VectorXd::Zero(n);
+  sum.u_min = VectorXd::Constant(m, std::numeric_limits<double>::infinity());
+  sum.u_max = VectorXd::Constant(m, -std::numeric_limits<double>::infinity());
+  VectorXd e(n);
+  long iters = 0;
+  double secs = 0.0;
+  for (int k = 0; k < log.size(); ++k) {
+    const std::size_t s = static_cast<std::size_t>(k);
+    core::wrappedError<double>(log.x[s], log.x_ref[s], angle_states, e);
+    sum.max_abs_error = sum.max_abs_error.cwiseMax(e.cwiseAbs());
+    sum.final_error = e;
+    sum.u_min = sum.u_min.cwiseMin(log.u[s]);
+    sum.u_max = sum.u_max.cwiseMax(log.u[s]);
+    switch (log.status[s]) {
+      case StepStatus::kOptimal: ++sum.optimal; break;
+      case StepStatus::kSuboptimal: ++sum.suboptimal; break;
+      case StepStatus::kFallback: ++sum.fallback; break;
+      case StepStatus::kInvalidMeasurement: ++sum.invalid; break;
+    }
+    sum.max_iterations = std::max(sum.max_iterations, log.iterations[s]);
+    iters += log.iterations[s];
+    sum.max_solve_seconds = std::max(sum.max_solve_seconds, log.solve_seconds[s]);
+    secs += log.solve_seconds[s];
+  }
+  sum.mean_iterations = static_cast<double>(iters) / log.size();
+  sum.mean_solve_seconds = secs / log.size();
+  return sum;
+}
+
+std::string toCsv(const SimulationLog& log) {
+  std::ostringstream o;
+  o << "t";
+  for (const auto& s : log.state_names) o << ",x_" << s;
+  for (const auto& s : log.state_names) o << ",x_ref_" << s;
+  for (const auto& s : log.input_names) o << ",u_" << s;
+  for (const auto& s : log.input_names) o << ",u_ref_" << s;
+  o << ",node,status,qp_status,iterations,solve_time\n";
+  for (int k = 0; k < log.size(); ++k) {
+    const std::size_t s = static_cast<std::size_t>(k);
+    o << fmt(log.t[s]);
+    for (Index i = 0; i < log.x[s].size(); ++i) o << ',' << fmt(log.x[s][i]);
+    for (Index i = 0; i < log.x_ref[s].size(); ++i) o << ',' << fmt(log.x_ref[s][i]);
+    for (Index i = 0; i < log.u[s].size(); ++i) o << ',' << fmt(log.u[s][i]);
+    for (Index i = 0; i < log.u_ref[s].size(); ++i) o << ',' << fmt(log.u_ref[s][i]);
+    o << ',' << log.node[s] << ',' << toString(log.status[s]) << ',' << toString(log.qp_status[s]) << ','
+      << log.iterations[s] << ',' << fmt(log.solve_seconds[s]) << '\n';
+  }
+  return o.str();
+}
+
+void writeLog(const SimulationLog& log, const std::string& path) {
+  std::ofstream f(path);
+  if (!f) throw InputError("output", path, "cannot open the log file for writing");
+  f << toCsv(log);
+  if (!f) throw InputError("output", path, "writing the log file failed");
+}
+
+}  // namespace tubewalk::runtime

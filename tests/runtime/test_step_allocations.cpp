@@ -1,0 +1,169 @@
+// Zero heap allocations per tube-MPC step after setup (Release included).
+//
+// Two counters, because Eigen's dynamic matrices do not go through operator new: on glibc
+// x86-64 Eigen calls std::malloc directly. So this executable replaces
+//  - the global operator new/delete (every form), and
+//  - malloc/calloc/realloc/free/memalign (forwarding to glibc's __libc_* entry points; symbol
+//    interposition makes them catch allocations made inside libtubewalk_runtime too),
+// and counts calls while `g_counting` is set. On top, EIGEN_RUNTIME_NO_MALLOC with
+// Eigen::internal::set_is_malloc_allowed(false) around the step aborts Debug builds at the
+// allocating Eigen call (in Release eigen_assert is compiled out; the counters still prove it).
+#define EIGEN_RUNTIME_NO_MALLOC 1
+
+#include <atomic>
+#include <cstddef>
+#include <cstdlib>
+#include <new>
+
+namespace {
+std::atomic<bool> g_counting{false};
+std::atomic<long> g_new_calls{0};
+std::atomic<long> g_malloc_calls{0};
+}  // namespace
+
+extern "C" {
+void* __libc_malloc(std::size_t);
+void* __libc_calloc(std::size_t, std::size_t);
+void* __libc_realloc(void*, std::size_t);
+void* __libc_memalign(std::size_t, std::size_t);
+void __libc_free(void*);
+
+void* malloc(std::size_t n) {
+  if (g_counting.load(std::memory_order_relaxed)) g_malloc_calls.fetch_add(1, std::memory_order_relaxed);
+  return __libc_malloc(n);
+}
+void* calloc(std::size_t c, std::size_t n) {
+  if (g_counting.load(std::memory_order_relaxed)) g_malloc_calls.fetch_add(1, std::memory_order_relaxed);
+  return __libc_calloc(c, n);
+}
+void* realloc(void* p, std::size_t n) {
+  if (g_counting.load(std::memory_order_relaxed)) g_malloc_calls.fetch_add(1, std::memory_order_relaxed);
+  return __libc_realloc(p, n);
+}
+void* memalign(std::size_t a, std::size_t n) {
+  if (g_counting.load(std::memory_order_relaxed)) g_malloc_calls.fetch_add(1, std::memory_order_relaxed);
+  return __libc_memalign(a, n);
+}
+void free(void* p) { __libc_free(p); }
+}
+
+namespace {
+void* countedNew(std::size_t n) {
+  if (g_counting.load(std::memory_order_relaxed)) g_new_calls.fetch_add(1, std::memory_order_relaxed);
+  void* p = __libc_malloc(n == 0 ? 1 : n);
+  if (p == nullptr) throw std::bad_alloc();
+  return p;
+}
+void* countedAlignedNew(std::size_t n, std::align_val_t a) {
+  if (g_counting.load(std::memory_order_relaxed)) g_new_calls.fetch_add(1, std::memory_order_relaxed);
+  void* p = __libc_memalign(static_cast<std::size_t>(a), n == 0 ? 1 : n);
+  if (p == nullptr) throw std::bad_alloc();
+  return p;
+}
+}  // namespace
+
+void* operator new(std::size_t n) { return countedNew(n); }
+void* operator new[](std::size_t n) { return countedNew(n); }
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
+  try {
+    return countedNew(n);
+  } catch (...) {
+    return nullptr;
+  }
+}
+void* operator new[](std::size_t n, const std::nothrow_t&) noexcept {
+  try {
+    return countedNew(n);
+  } catch (...) {
+    return nullptr;
+  }
+}
+void* operator new(std::size_t n, std::align_val_t a) { return countedAlignedNew(n, a); }
+void* operator new[](std::size_t n, std::align_val_t a) { return countedAlignedNew(n, a); }
+void operator delete(void* p) noexcept { __libc_free(p); }
+void operator delete[](void* p) noexcept { __libc_free(p); }
+void operator delete(void* p, std::size_t) noexcept { __libc_free(p); }
+void operator delete[](void* p, std::size_t) noexcept { __libc_free(p); }
+void operator delete(void* p, std::align_val_t) noexcept { __libc_free(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { __libc_free(p); }
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept { __libc_free(p); }
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { __libc_free(p); }
+
+#include <gtest/gtest.h>
+
+#include <limits>
+#include <vector>
+
+#include "drone_fixture.hpp"
+#include "tubewalk/runtime/mpc.hpp"
+
+namespace tubewalk::test {
+namespace {
+
+struct Window {
+  long new_calls = 0;
+  long malloc_calls = 0;
+};
+
+/// Runs f with both counters on and Eigen's malloc check armed.
+template <class F>
+Window counted(F&& f) {
+  g_new_calls = 0;
+  g_malloc_calls = 0;
+  Eigen::internal::set_is_malloc_allowed(false);
+  g_counting = true;
+  f();
+  g_counting = false;
+  Eigen::internal::set_is_malloc_allowed(true);
+  return {g_new_calls.load(), g_malloc_calls.load()};
+}
+
+TEST(StepAllocations, CountersSeeAllocations) {
+  // The counters work: an Eigen dynamic vector and a std::vector are both seen.
+  const Window w = counted([] {
+    Eigen::internal::set_is_malloc_allowed(true);  // this probe is meant to allocate
+    Eigen::VectorXd v(1000);
+    v.setZero();
+    std::vector<int> s(100);
+    s[0] = static_cast<int>(v[0]);
+    asm volatile("" : : "r"(s.data()), "r"(v.data()) : "memory");
+  });
+  EXPECT_GE(w.malloc_calls, 1);  // Eigen → malloc
+  EXPECT_GE(w.new_calls, 1);     // std::vector → operator new
+}
+
+TEST(StepAllocations, NoHeapAllocationPerStepAfterSetup) {
+  for (core::TerminalMode mode : {core::TerminalMode::kSet, core::TerminalMode::kSoft, core::TerminalMode::kNone}) {
+    const core::DesignArtifact d = lqrArtifact(3, true, mode);
+    std::vector<int> walk(40, 0);
+    for (std::size_t k = 10; k < 40; ++k) walk[k] = k < 20 ? 1 : 2;
+    runtime::TubeMpc mpc(runtime::Scheduler(d, hoverReference(40, walk)));
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(6), u(2);
+    x[1] = 0.2;
+    Eigen::VectorXd bad = x;
+    bad[3] = std::numeric_limits<double>::quiet_NaN();
+    Eigen::VectorXd far = x;
+    far[1] = 2.0;  // infeasible tube start: fallback path
+    std::vector<runtime::StepResult> results(60);
+    const Window w = counted([&] {
+      for (long k = 0; k < 60; ++k) {
+        const Eigen::VectorXd& meas = k == 15 ? bad : (k == 25 ? far : x);
+        results[static_cast<std::size_t>(k)] = mpc.step(k, meas, u);
+        x[1] *= 0.9;  // a moving measurement (no allocation: in place)
+      }
+    });
+    EXPECT_EQ(w.new_calls, 0) << "terminal " << core::toString(mode);
+    EXPECT_EQ(w.malloc_calls, 0) << "terminal " << core::toString(mode);
+    // The window covered every path: QP solved, invalid measurement, fallback, node switches.
+    EXPECT_TRUE(runtime::isUsable(results[0].qp_status));
+    EXPECT_EQ(results[15].status, runtime::StepStatus::kInvalidMeasurement);
+    EXPECT_EQ(results[25].status, runtime::StepStatus::kFallback);
+    EXPECT_EQ(results[5].node, 0);
+    EXPECT_EQ(results[12].node, 1);
+    EXPECT_EQ(results[30].node, 2);
+    EXPECT_EQ(results[50].node, 2);  // held beyond the end of the walk
+  }
+}
+
+}  // namespace
+}  // namespace tubewalk::test
