@@ -7,6 +7,7 @@ target_compile_definitions(tubewalk_test_support INTERFACE
 
 add_subdirectory(core)
 add_subdirectory(graph)
+add_subdirectory(packaging)
 add_subdirectory(design)
 add_subdirectory(sets)
 add_subdirectory(runtime)
