@@ -101,6 +101,11 @@ double valueOf(const core::LpResult& r) {
   return std::numeric_limits<double>::quiet_NaN();
 }
 
+double rhsScale(const VectorXd& b) {
+  const double m = b.size() > 0 ? b.cwiseAbs().maxCoeff() : 0.0;
+  return std::isfinite(m) && m > 0.0 ? m : 1.0;
+}
+
 }  // namespace
 
 core::LpResult GlpkLpSolver::maximize(const VectorXd& c, const MatrixXd& A, const VectorXd& b) {
@@ -111,9 +116,16 @@ core::LpResult GlpkLpSolver::maximize(const VectorXd& c, const MatrixXd& A, cons
     if (r.optimal()) r.x = VectorXd::Zero(c.size());
     return r;
   }
-  ProbPtr p = load(A, b);
+  // GLPK's tolerances are absolute: solve with b scaled to max|b| = 1 and scale back.
+  const double sc = rhsScale(b);
+  ProbPtr p = load(A, b / sc);
   ++solves_;
-  return solve(p.get(), c, true);
+  core::LpResult r = solve(p.get(), c, true);
+  if (r.optimal()) {
+    r.value *= sc;
+    r.x *= sc;
+  }
+  return r;
 }
 
 VectorXd GlpkLpSolver::maximizeBatch(const MatrixXd& C, const MatrixXd& A, const VectorXd& b, MatrixXd* duals) {
@@ -126,11 +138,12 @@ VectorXd GlpkLpSolver::maximizeBatch(const MatrixXd& C, const MatrixXd& A, const
       out[k] = C.row(k).isZero(0.0) ? 0.0 : std::numeric_limits<double>::infinity();
     return out;
   }
-  ProbPtr p = load(A, b);
+  const double sc = rhsScale(b);
+  ProbPtr p = load(A, b / sc);
   for (Index k = 0; k < C.rows(); ++k) {
     ++solves_;
     const core::LpResult r = solve(p.get(), C.row(k).transpose(), false);
-    out[k] = valueOf(r);
+    out[k] = valueOf(r) * sc;
     if (duals != nullptr) {
       if (r.status == core::LpStatus::kOptimal)
         for (int i = 1; i <= static_cast<int>(A.rows()); ++i)

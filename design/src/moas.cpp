@@ -80,6 +80,34 @@ core::HPolytope removeRedundantRows(const core::HPolytope& S, core::LpSolver& lp
     if (res.status == core::LpStatus::kInfeasible) return S;  // empty: nothing sensible to prune
     if (res.optimal() && res.value <= g[k] + tol) keep[k] = false;
   }
+  // Safety net against LP inaccuracy: every removed row must be implied by the kept ones.
+  for (int pass = 0; pass < 3; ++pass) {
+    Index kept = 0;
+    for (bool b : keep) kept += b ? 1 : 0;
+    MatrixXd Hk(kept, n);
+    VectorXd hk(kept);
+    std::vector<std::size_t> removed;
+    Index at = 0;
+    for (std::size_t q = 0; q < f.size(); ++q) {
+      if (keep[q]) {
+        Hk.row(at) = f[q].transpose();
+        hk[at++] = g[q];
+      } else {
+        removed.push_back(q);
+      }
+    }
+    if (removed.empty()) break;
+    MatrixXd C(static_cast<Index>(removed.size()), n);
+    for (std::size_t k = 0; k < removed.size(); ++k) C.row(static_cast<Index>(k)) = f[removed[k]].transpose();
+    const VectorXd v = maximizeRows(lp, C, Hk, hk);
+    bool readded = false;
+    for (std::size_t k = 0; k < removed.size(); ++k)
+      if (!(v[static_cast<Index>(k)] <= g[removed[k]] + tol)) {
+        keep[removed[k]] = true;
+        readded = true;
+      }
+    if (!readded) break;
+  }
   Index cnt = 0;
   for (bool b : keep) cnt += b ? 1 : 0;
   MatrixXd H(cnt, n);

@@ -77,6 +77,9 @@ TubeSetResult computeTubeSets(const TubeSetInput& in, const graph::SetOptions& o
   const core::Box D = in.disturbance.dim() == n ? in.disturbance : core::Box(VectorXd::Zero(n), VectorXd::Zero(n));
   const core::Box Unom = in.input_error.dim() == m ? in.input_error : core::Box(VectorXd::Zero(m), VectorXd::Zero(m));
 
+  res.sets.state_constraints = core::HPolytope::fromBox(in.state_error);
+  res.sets.input_limits = in.input_limits;
+
   // 1. Effective disturbance per node.
   std::vector<core::Box> W(N);
   res.nodes.resize(N);
