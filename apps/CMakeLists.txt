@@ -4,6 +4,7 @@ add_executable(tubewalk_cli
   main.cpp
   cmd_plan.cpp
   cmd_graph.cpp
+  cmd_sets.cpp
 )
 set_target_properties(tubewalk_cli PROPERTIES OUTPUT_NAME tubewalk)
 target_compile_definitions(tubewalk_cli PRIVATE TUBEWALK_VERSION="${PROJECT_VERSION}")

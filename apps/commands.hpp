@@ -19,6 +19,9 @@ struct CommandContext {
 /// `tubewalk graph PROBLEM.yaml [--dot FILE] [--json]` (apps/cmd_graph.cpp).
 void registerGraphCommand(CLI::App& app, CommandContext& ctx);
 
+/// `tubewalk sets DESIGN.json [--plot DIR]` (apps/cmd_sets.cpp).
+void registerSetsCommand(CLI::App& app, CommandContext& ctx);
+
 /// `tubewalk plan MISSION.yaml [--design DESIGN.json] -o REF.csv [--plot FILE.png]` (apps/cmd_plan.cpp).
 void registerPlanCommand(CLI::App& app, CommandContext& ctx);
 

@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   CommandContext ctx;
   registerGraphCommand(app, ctx);
+  registerSetsCommand(app, ctx);
   registerPlanCommand(app, ctx);
   try {
     app.parse(argc, argv);
