@@ -19,5 +19,5 @@ weights:
   input: {T: 100.0, omega: 1.0}
   time: 0.01
 planner: {type: none}
-optimizer: {iterations: 300, seconds: 20}
+optimizer: {iterations: 300, seconds: 20, coarse_intervals: 20}
 disturbance: {mode: uniform, scale: 1.0, seed: 1}

@@ -134,9 +134,15 @@ PlanResult planFrom(const Mission& m, const std::vector<int>& certified, const s
   res.ocp = optimizeTrajectory(op, m.optimizer, warm);
   res.refine_seconds = res.ocp.seconds;
   if (!isUsable(res.ocp.status)) {
-    res.status = PlanStatus::kOptimizerFailed;
-    res.message = "trajectory optimisation failed: " + res.ocp.message;
-    if (res.kino) res.message += " (planner: " + res.kino->message + ")";
+    if (res.kino && res.kino->status == KinoStatus::kApproximate) {
+      res.status = PlanStatus::kNoPath;
+      res.message = "goal unreachable within the budget: the planner found only an approximate path (" +
+                    res.kino->message + ") and its refinement failed (" + res.ocp.message + ")";
+    } else {
+      res.status = PlanStatus::kOptimizerFailed;
+      res.message = "trajectory optimisation failed: " + res.ocp.message;
+      if (res.kino) res.message += " (planner: " + res.kino->message + ")";
+    }
     return res;
   }
   const auto& tr = res.ocp.trajectory;

@@ -2,3 +2,16 @@ tubewalk_add_test(tubewalk_planning_tests
   SOURCES test_trajectory_optimizer.cpp test_kinodynamic.cpp test_missions.cpp
   LIBS tubewalk::planning
   LABELS "planning;quick")
+
+# The command line: exit code 3 and a clear status for unreachable goals, within the budget.
+if(TARGET tubewalk_cli)
+  foreach(case goal_in_obstacle behind_wall)
+    add_test(NAME planning.cli_exit3_${case}
+             COMMAND sh -c "'$<TARGET_FILE:tubewalk_cli>' plan '${CMAKE_CURRENT_SOURCE_DIR}/data/${case}.yaml' -o '${CMAKE_CURRENT_BINARY_DIR}/${case}.csv'; test $? -eq 3")
+    set_tests_properties(planning.cli_exit3_${case} PROPERTIES LABELS "planning;quick" TIMEOUT 60)
+  endforeach()
+  add_test(NAME planning.cli_forward
+           COMMAND tubewalk_cli plan ${PROJECT_SOURCE_DIR}/examples/missions/crazyflie_forward.yaml
+                   -o ${CMAKE_CURRENT_BINARY_DIR}/forward_ref.csv)
+  set_tests_properties(planning.cli_forward PROPERTIES LABELS "planning;quick" TIMEOUT 60)
+endif()

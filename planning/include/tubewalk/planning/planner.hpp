@@ -19,7 +19,8 @@ enum class PlanStatus {
   kOk,               ///< reference produced and checked
   kInvalidStart,     ///< start inside an obstacle, below the floor, out of bounds or cells
   kInvalidGoal,      ///< goal likewise
-  kNoPath,           ///< the kinodynamic planner found no path within its budget
+  kNoPath,           ///< no path within the budget (none, or only an approximate one that Ipopt
+                     ///< could not refine)
   kOptimizerFailed,  ///< Ipopt did not converge within its budget (or the result failed a check)
   kReferenceRefused, ///< the reference leaves the certified cells or breaks an edge (sample named)
 };
