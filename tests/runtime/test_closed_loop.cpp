@@ -89,6 +89,35 @@ TEST(ClosedLoop, RecoversFromAStepInX) {
   expectInputsWithinLimits(r.log);
 }
 
+TEST(ClosedLoop, TracksAConstantSpeedReferenceAcrossNodes) {
+  // x_ref: forward at 0.1 m/s, level (a trajectory of the model with u_ref = hover); the walk
+  // crosses nodes 0 -> 1 -> 2 and the prediction uses the Jacobians at v_f = 0.1.
+  const core::DesignArtifact d = lqrArtifact(3, true, core::TerminalMode::kSet);
+  std::vector<int> walk(300, 0);
+  for (std::size_t k = 100; k < walk.size(); ++k) walk[k] = k < 200 ? 1 : 2;
+  core::Reference ref = hoverReference(300, walk);
+  for (int k = 0; k < 300; ++k) {
+    ref.x[static_cast<std::size_t>(k)][0] = 0.1 * k * kSampleTime;
+    ref.x[static_cast<std::size_t>(k)][3] = 0.1;
+  }
+  TubeMpc mpc(Scheduler(d, ref));
+  EXPECT_NEAR(mpc.scheduler().A(10)(1, 2), -0.1 * kSampleTime, 1e-12);  // ∂z⁺/∂θ = −T_s v_f
+  PlantOptions po;
+  po.input_limits = d.sets.input_limits;
+  Plant plant(runtime::plantModel(d, true), kSampleTime, po);
+  SimulationOptions so;
+  so.initial_offset = Eigen::VectorXd::Zero(6);
+  so.initial_offset[1] = -0.1;
+  so.steps = 300;  // ends at the reference's last sample: no hold, the reference keeps moving
+  const runtime::SimulationLog log = runtime::simulate(mpc, plant, so);
+  const runtime::SimulationSummary s = runtime::summarize(log, d.angle_states);
+  EXPECT_EQ(s.fallback, 0);
+  EXPECT_EQ(log.node[150], 1);
+  EXPECT_EQ(log.node[250], 2);
+  EXPECT_LT(s.final_error.cwiseAbs().maxCoeff(), 3e-3) << s.final_error.transpose();
+  expectInputsWithinLimits(log);
+}
+
 TEST(ClosedLoop, StaysCloseUnderSeededDisturbances) {
   Eigen::VectorXd off = Eigen::VectorXd::Zero(6);
   off[1] = 0.2;
