@@ -170,3 +170,52 @@ TEST(Missions, ReplanSplicesWithoutJump) {
 
 }  // namespace
 }  // namespace tubewalk::planning
+
+namespace tubewalk::planning {
+namespace {
+
+core::DesignArtifact designFor(const Mission& m) {
+  core::DesignArtifact d;
+  d.problem_hash = m.problem.hash;
+  d.problem_file = m.problem_file;
+  for (int id : {7, 0, 1}) {
+    core::NodeDesign nd;
+    nd.id = id;
+    nd.K = MatrixXd::Zero(2, 6);
+    d.nodes.push_back(nd);
+  }
+  return d;
+}
+
+TEST(Missions, CertifiedCellsFromDesign) {
+  const Mission m = loadMission(kMissions + "crazyflie_forward.yaml");
+  core::DesignArtifact d = designFor(m);
+  d.feasible = true;
+  EXPECT_EQ(certifiedCells(m, &d), (std::vector<int>{7, 0, 1}));
+  d.feasible = false;
+  d.infeasible_nodes = {7};
+  EXPECT_EQ(certifiedCells(m, &d), (std::vector<int>{0, 1}));
+  // Pitch bound from the contiguous certified cells around the start: cells 0 and 1 give
+  // [-pi/8, 3pi/8), intersected with the mission's [-0.2, 0.2].
+  const core::Box b = referenceStateBounds(m, {0, 1});
+  EXPECT_NEAR(b.lower[2], -0.2, 1e-12);
+  Mission wide = m;
+  wide.state_bounds.lower[2] = -1.5;
+  wide.state_bounds.upper[2] = 1.5;
+  const core::Box bw = referenceStateBounds(wide, {0, 1});
+  EXPECT_NEAR(bw.lower[2], -M_PI / 8, 1e-5);
+  EXPECT_NEAR(bw.upper[2], 3 * M_PI / 8, 1e-5);
+  const core::Box b3 = referenceStateBounds(wide, {7, 0, 1});
+  EXPECT_NEAR(b3.lower[2], -3 * M_PI / 8, 1e-5);
+  d.problem_hash = "0123456789abcdef";
+  EXPECT_THROW((void)certifiedCells(m, &d), InputError);
+  // A design that certifies nothing: a clear status, not a crash.
+  core::DesignArtifact none = designFor(m);
+  none.infeasible_nodes = {7, 0, 1};
+  const PlanResult r = planMission(m, &none);
+  EXPECT_EQ(r.status, PlanStatus::kInvalidStart);
+  EXPECT_NE(r.message.find("certified"), std::string::npos) << r.message;
+}
+
+}  // namespace
+}  // namespace tubewalk::planning
