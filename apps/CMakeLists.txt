@@ -4,6 +4,8 @@ add_executable(tubewalk_cli
   main.cpp
   cmd_plan.cpp
   cmd_graph.cpp
+  cmd_design.cpp
+  cmd_study.cpp
   cmd_sets.cpp
 )
 set_target_properties(tubewalk_cli PROPERTIES OUTPUT_NAME tubewalk)

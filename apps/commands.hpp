@@ -25,4 +25,10 @@ void registerSetsCommand(CLI::App& app, CommandContext& ctx);
 /// `tubewalk plan MISSION.yaml [--design DESIGN.json] -o REF.csv [--plot FILE.png]` (apps/cmd_plan.cpp).
 void registerPlanCommand(CLI::App& app, CommandContext& ctx);
 
+/// `tubewalk design PROBLEM.yaml [--no-sets] [-o DESIGN.json]` (apps/cmd_design.cpp).
+void registerDesignCommand(CLI::App& app, CommandContext& ctx);
+
+/// `tubewalk study STUDY.yaml --out DIR` (apps/cmd_study.cpp).
+void registerStudyCommand(CLI::App& app, CommandContext& ctx);
+
 }  // namespace tubewalk::apps

@@ -12,6 +12,8 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   CommandContext ctx;
   registerGraphCommand(app, ctx);
+  registerDesignCommand(app, ctx);
+  registerStudyCommand(app, ctx);
   registerSetsCommand(app, ctx);
   registerPlanCommand(app, ctx);
   try {

@@ -1,0 +1,69 @@
+// `tubewalk design PROBLEM.yaml [--no-sets] [-o DESIGN.json]`: Jacobian polytopes, LMI (9) on
+// CSDP, the double-precision certificate, the infeasibility diagnosis and the tube sets.
+// Exit 0: certified design; 3: infeasible (reported, the artifact is still written); 2: bad input.
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include "commands.hpp"
+#include "tubewalk/core/design_artifact.hpp"
+#include "tubewalk/design/design.hpp"
+#include "tubewalk/graph/problem.hpp"
+
+namespace tubewalk::apps {
+namespace {
+
+struct DesignCliOptions {
+  std::string problem;
+  std::string output;
+  bool no_sets = false;
+  bool common_q = false;
+  bool no_diagnose = false;
+  int samples = -1;
+  bool verbose = false;
+};
+
+void runDesign(const DesignCliOptions& o, CommandContext& ctx) {
+  const graph::Problem problem = graph::loadProblem(o.problem);
+  design::DesignRunOptions run;
+  run.compute_sets = !o.no_sets;
+  if (o.common_q) run.common_q = true;
+  if (o.no_diagnose) run.diagnose = false;
+  if (o.samples >= 0) run.sample_check = o.samples;
+  if (o.verbose) run.log = [](const std::string& s) { std::cerr << s << "\n"; };
+  const design::DesignResult r = design::designProblem(problem, run);
+  std::cout << "design of " << problem.file << " (" << problem.name << "): " << r.artifact.nodes.size()
+            << " nodes, " << problem.graph.edgeCount() << " edges, " << r.artifact.discretization << "/"
+            << r.artifact.substeps << ", T_s = " << r.artifact.sample_time << " s\n";
+  std::cout << design::summarizeDesign(r);
+  if (r.sets_attempted) {
+    std::cout << "tube sets: " << r.sets_status << "\n" << r.sets_summary;
+    if (!r.sets_summary.empty() && r.sets_summary.back() != '\n') std::cout << "\n";
+  } else if (!o.no_sets && problem.sets.compute && !r.certified()) {
+    std::cout << "tube sets: skipped (design not certified)\n";
+  }
+  if (!o.output.empty()) {
+    core::writeDesignArtifact(r.artifact, o.output);
+    std::cout << "wrote " << o.output << "\n";
+  }
+  std::cout << (r.certified() ? "certified" : "NOT certified: infeasible") << " (design " << r.seconds << " s)\n";
+  ctx.exit_code = r.certified() ? kExitOk : kExitInfeasible;
+}
+
+}  // namespace
+
+void registerDesignCommand(CLI::App& app, CommandContext& ctx) {
+  auto o = std::make_shared<DesignCliOptions>();
+  CLI::App* cmd = app.add_subcommand("design", "Design gains K_i, terminal penalties P_i (LMI 9) and tube sets");
+  cmd->add_option("PROBLEM", o->problem, "problem YAML file")->required()->check(CLI::ExistingFile);
+  cmd->add_option("-o,--output", o->output, "write the design artifact (DESIGN.json) here");
+  cmd->add_flag("--no-sets", o->no_sets, "skip the tube sets (Z_x, tightening, X_f)");
+  cmd->add_flag("--common-q", o->common_q, "one Q for all nodes (common Lyapunov function)");
+  cmd->add_flag("--no-diagnose", o->no_diagnose, "do not search for infeasible nodes and edges");
+  cmd->add_option("--samples", o->samples, "Jacobian samples per node for the polytope check (default: problem)")
+      ->check(CLI::Range(0, 100000000));
+  cmd->add_flag("-v,--verbose", o->verbose, "progress lines on stderr");
+  cmd->callback([o, &ctx] { runDesign(*o, ctx); });
+}
+
+}  // namespace tubewalk::apps
