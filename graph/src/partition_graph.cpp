@@ -14,7 +14,6 @@
 #include <stdexcept>
 
 #include "tubewalk/core/angles.hpp"
-#include "tubewalk/core/assert.hpp"
 #include "tubewalk/core/error.hpp"
 
 namespace tubewalk::graph {
@@ -157,14 +156,21 @@ std::vector<std::pair<int, int>> PartitionGraph::edgesFromRateBound(const std::v
     if (!(r >= 0.0) || !std::isfinite(r)) throw InputError("partition.edges.rate_bound", num(r), "must be a finite number >= 0");
   if (!(sample_time > 0.0) || !std::isfinite(sample_time))
     throw InputError("sample_time", num(sample_time), "must be a finite number > 0");
+  for (const Node& a : nodes) {
+    if (a.cell_index.size() != coords.size())
+      throw InputError("nodes.cell_index", "node " + std::to_string(a.id),
+                       "needs one cell index per scheduling coordinate (" + std::to_string(coords.size()) + ")");
+    for (std::size_t c = 0; c < coords.size(); ++c)
+      if (a.cell_index[c] < 0 || a.cell_index[c] >= coords[c].cellCount() || coords[c].boundaries.size() < 2)
+        throw InputError("nodes.cell_index", "node " + std::to_string(a.id) + ": " + std::to_string(a.cell_index[c]),
+                         "must be a cell of coordinate " + std::to_string(c));
+  }
   std::vector<std::pair<int, int>> edges;
   for (const Node& a : nodes) {
     for (const Node& b : nodes) {
       bool reach = true;
       if (a.id != b.id) {
         for (std::size_t c = 0; c < coords.size() && reach; ++c) {
-          TUBEWALK_DEMAND(a.cell_index.size() == coords.size() && b.cell_index.size() == coords.size(),
-                          "node cell_index must have one entry per coordinate");
           reach = cellReachable(coords[c], a.cell_index[c], b.cell_index[c], rate_bound[c] * sample_time);
         }
       }

@@ -259,6 +259,13 @@ TEST(PartitionGraph, ExplicitEdgesSelfLoopsAndComponents) {
   std::vector<Node> dup = f.nodes;
   dup.push_back(f.nodes[0]);
   EXPECT_THROW(PartitionGraph(f.coords, dup, {}), InputError);
+  std::vector<Node> bad = f.nodes;
+  bad[0].cell_index = {8};  // not a cell of the 8-cell ring
+  EXPECT_THROW((void)PartitionGraph::edgesFromRateBound(f.coords, bad, {1.0}, 0.1), InputError);
+  bad[0].cell_index = {};
+  EXPECT_THROW((void)PartitionGraph::edgesFromRateBound(f.coords, bad, {1.0}, 0.1), InputError);
+  EXPECT_THROW((void)PartitionGraph::edgesFromRateBound(f.coords, f.nodes, {1.0, 2.0}, 0.1), InputError);
+  EXPECT_THROW((void)PartitionGraph::edgesFromRateBound(f.coords, f.nodes, {1.0}, 0.0), InputError);
   try {
     (void)PartitionGraph(f.coords, f.nodes, {{0, 5}});
   } catch (const InputError& e) {
