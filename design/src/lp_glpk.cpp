@@ -42,7 +42,7 @@ ProbPtr load(const MatrixXd& A, const VectorXd& b) {
         ar.push_back(A(i, j));
       }
   glp_load_matrix(p.get(), static_cast<int>(ar.size()) - 1, ia.data(), ja.data(), ar.data());
-  glp_scale_prob(p.get(), GLP_SF_AUTO);
+  // No glp_scale_prob: with free columns it returned x = 0 as "optimal" on 6×132 template LPs.
   return p;
 }
 
