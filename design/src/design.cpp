@@ -248,28 +248,9 @@ DesignResult designProblem(const graph::Problem& problem, const DesignRunOptions
   // 6. Tube sets (SPEC §5), only for a certified design.
   if (run.compute_sets && problem.sets.compute && art.feasible) {
     res.sets_attempted = true;
-    core::Discretization plant_disc;
-    plant_disc.method = core::DiscretizationMethod::kRk4;
-    plant_disc.substeps = 10;
-    plant_disc.sample_time = problem.discretization.sample_time;
-    const core::DiscreteModel plant(problem.model, plant_disc);
-    TubeSetInput in;
-    for (std::size_t k = 0; k < gnodes.size(); ++k) {
-      TubeNodeInput tn;
-      tn.ldi = res.ldi[k];
-      tn.K = art.nodes[k].K;
-      tn.P = art.nodes[k].P;
-      tn.successors = art.nodes[k].successors;
-      tn.u_ref_range = core::Box(gnodes[k].u_center, gnodes[k].u_center);  // terminal: near ū_i
-      tn.region = gnodes[k].region;
-      tn.input_region = gnodes[k].input_region;
-      in.nodes.push_back(std::move(tn));
-    }
-    in.state_error = core::Box::symmetric(problem.bounds.state_error);
-    in.input_error = core::Box::symmetric(problem.bounds.input_error);
-    in.input_limits = problem.bounds.input_limits;
-    in.disturbance = problem.bounds.disturbance;
-    in.angle_states = art.angle_states;
+    // Inputs as the tube-set module defines them from a problem and a solved design.
+    const core::DiscreteModel plant = makePlantFor(problem);
+    TubeSetInput in = tubeSetInputFor(problem, res.ldi, art.nodes);
     in.design_map = &dm;
     in.plant = &plant;
     GlpkLpSolver lp;

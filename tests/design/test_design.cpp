@@ -4,8 +4,11 @@
 
 #include <algorithm>
 #include <iostream>
+#include <limits>
+#include <random>
 
 #include "tubewalk/core/design_artifact.hpp"
+#include "tubewalk/core/discretization.hpp"
 #include "tubewalk/design/certificate.hpp"
 #include "tubewalk/design/design.hpp"
 #include "tubewalk/graph/problem.hpp"
@@ -46,6 +49,27 @@ TEST(DesignProblem, ForwardIsCertifiedWithAndWithoutCommonQ) {
     return b;
   }());
   expectIndependentCertificate(r);
+  // The decrease condition on sampled Jacobians of the whole region (not the vertices), with K, P
+  // from the artifact: the polytope and the certificate together are sound.
+  {
+    const core::DiscreteModel dm(problem.model, problem.discretization);
+    std::mt19937_64 rng(17);
+    double worst = std::numeric_limits<double>::infinity();
+    for (const auto& nd : r.artifact.nodes)
+      for (int s = 0; s < 2000; ++s) {
+        VectorXd x(6), u(2);
+        for (int i = 0; i < 6; ++i)
+          x[i] = std::uniform_real_distribution<double>(nd.region.lower[i], nd.region.upper[i])(rng);
+        for (int i = 0; i < 2; ++i)
+          u[i] = std::uniform_real_distribution<double>(nd.input_region.lower[i], nd.input_region.upper[i])(rng);
+        MatrixXd A, B;
+        dm.jacobians(x, u, A, B);
+        for (int j : nd.successors)
+          worst = std::min(worst, decreaseMargin(A, B, nd.K, nd.P, r.artifact.node(j)->P, nd.L, nd.R));
+      }
+    EXPECT_GE(worst, r.artifact.certificate.worst_margin - 1e-9);
+    EXPECT_GT(worst, 0.0);
+  }
   // Round trip through JSON keeps what the runtime needs.
   const auto back = core::designFromJson(core::toJson(r.artifact));
   EXPECT_TRUE(back.feasible);
