@@ -1,7 +1,7 @@
 # How many pitch cells does the forward sector need, and how large a velocity range can the
 # Jacobian region cover, as the pitch-error bound grows? For every (cells, pitch error) the
 # bisection finds the largest s ≤ 50 for which |v_f|, |v_u| ≤ 0.1·s m/s is certified (a run with
-# upper 10 certified every point at 1 m/s; see docs/decisions.md, entry 15).
+# upper 10 certified every point at 1 m/s; see docs/decisions.md, entry 28).
 #   tubewalk study examples/studies/cells_vs_pitch_error.yaml --out study-out
 title: forward sector - cells vs pitch-error bound (largest certified velocity scale)
 problem: forward_sector.yaml
