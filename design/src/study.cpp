@@ -410,7 +410,7 @@ std::vector<std::string> writeStudyOutputs(const StudyResult& res, const std::st
     g << "set title '" << s.title << "'\n";
     g << "set xlabel '" << (s.grid.empty() ? std::string("") : s.grid[0].parameter) << "'\n";
     g << "set ylabel '" << (bis ? "largest certified scale" : "certified (1) / not (0)") << "'\n";
-    g << "set grid\nset key outside right\n";
+    g << "set termoption noenhanced\nset grid\nset key outside right\nset yrange [0:*]\n";
     g << "plot ";
     for (std::size_t j = 0; j < ny; ++j) {
       std::string t = "certified";
