@@ -9,3 +9,9 @@ add_executable(tubewalk_bench_design bench_design.cpp)
 target_link_libraries(tubewalk_bench_design PRIVATE tubewalk::design tubewalk::graph benchmark::benchmark
                       tubewalk_warnings)
 target_compile_definitions(tubewalk_bench_design PRIVATE TUBEWALK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Tube sets: computeTubeSets time for the forward problem (issue 4 target: <= 5 s).
+add_executable(tubewalk_bench_sets bench_sets.cpp)
+target_link_libraries(tubewalk_bench_sets PRIVATE tubewalk::design tubewalk::graph benchmark::benchmark
+                      tubewalk_warnings)
+target_compile_definitions(tubewalk_bench_sets PRIVATE TUBEWALK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
