@@ -52,11 +52,13 @@ void registerPlanCommand(CLI::App& app, CommandContext& ctx) {
                 << "  " << r.message << "\n"
                 << "  planner " << r.plan_seconds << " s, refinement " << r.refine_seconds << " s ("
                 << r.ocp.iterations << " Ipopt iterations)\n"
-                << "  max dynamics residual " << r.check.max_dynamics_residual << ", min obstacle clearance "
-                << (r.check.min_obstacle_clearance == std::numeric_limits<double>::infinity()
-                        ? std::string("(no obstacles)")
-                        : std::to_string(r.check.min_obstacle_clearance) + " m beyond the margin")
-                << "\n  wrote " << args->output << "\n";
+                << "  max dynamics residual (RK4 at T_s) " << r.check.max_dynamics_residual << "\n";
+      if (r.check.min_obstacle_clearance == std::numeric_limits<double>::infinity())
+        std::cout << "  no obstacles\n";
+      else
+        std::cout << "  min clearance beyond the " << mission.obstacle_margin << " m margin: " << std::scientific
+                  << r.check.min_obstacle_clearance << std::defaultfloat << " m (check tolerance -1e-7)\n";
+      std::cout << "  wrote " << args->output << "\n";
     }
     if (!args->plot.empty()) {
       std::string why;

@@ -347,8 +347,9 @@ Mission parseMission(const std::string& text, const std::string& source, const s
     if (d.present()) {
       d.keys({"mode", "scale", "seed"});
       if (d["mode"].present()) m.disturbance.mode = d["mode"].str();
-      if (m.disturbance.mode != "none" && m.disturbance.mode != "uniform" && m.disturbance.mode != "vertices")
-        d["mode"].fail("must be one of none, uniform, vertices");
+      if (m.disturbance.mode == "vertices") m.disturbance.mode = "vertex";  // accepted alias
+      if (m.disturbance.mode != "none" && m.disturbance.mode != "uniform" && m.disturbance.mode != "vertex")
+        d["mode"].fail("must be one of none, uniform, vertex");
       m.disturbance.scale = d["scale"].real(1.0);
       if (m.disturbance.scale < 0 || m.disturbance.scale > 1) d["scale"].fail("must be in [0, 1]");
       if (d["seed"].present()) m.disturbance.seed = static_cast<unsigned>(d["seed"].integer(0, 4294967295L));

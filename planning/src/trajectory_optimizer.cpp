@@ -116,9 +116,12 @@ class ShootingNlp final : public Ipopt::TNLP {
       x_l[iT()] = p_.min_duration;
       x_u[iT()] = p_.max_duration;
     }
+    // Obstacle rows get a small positive lower bound: Ipopt relaxes inequalities by
+    // bound_relax_factor (1e-8), and the clearance must hold with the stated margin exactly.
+    constexpr double kObstacleSlack = 1e-6;
     for (int r = 0; r < m; ++r) {
       const bool dyn = r < N_ * n_;
-      g_l[r] = dyn ? 0.0 : 0.0;
+      g_l[r] = dyn ? 0.0 : kObstacleSlack;
       g_u[r] = dyn ? 0.0 : kIpoptInf;
     }
     return true;

@@ -102,7 +102,7 @@ TEST(Kinodynamic, RrtPathWarmStartsIpoptRefinement) {
   const OcpResult r = optimizeTrajectory(p, OcpOptions{}, &kr.path);
   ASSERT_TRUE(isUsable(r.status)) << r.message;
   for (const auto& x : r.trajectory.x)
-    for (const auto& ob : p.obstacles) EXPECT_GE(ob.distance(x[0], x[1]), p.obstacle_margin - 1e-7);
+    for (const auto& ob : p.obstacles) EXPECT_GE(ob.distance(x[0], x[1]), p.obstacle_margin);
   EXPECT_LE(r.max_dynamics_residual, 1e-6);
   EXPECT_LE((r.trajectory.x.back().head(5) - p.x_goal.head(5)).lpNorm<Eigen::Infinity>(), 1e-6);
 }

@@ -64,7 +64,7 @@ TEST(Missions, ObstacleMissionClearsBothObstacles) {
   ASSERT_TRUE(r.kino.has_value());
   for (int k = 0; k < r.reference.size(); ++k)
     for (const auto& o : m.obstacles)
-      EXPECT_GE(o.distance(r.reference.x[k][0], r.reference.x[k][1]), m.obstacle_margin - 1e-7) << k << " " << o.name;
+      EXPECT_GE(o.distance(r.reference.x[k][0], r.reference.x[k][1]), m.obstacle_margin) << k << " " << o.name;
   EXPECT_LE(reintegrationResidual(m, r.reference), 1e-6);
   EXPECT_TRUE(m.problem.graph.validateWalk(r.reference.node).ok());
   std::printf("obstacle: %s; plan %.3f s, refine %.3f s, min clearance %.4f\n", r.message.c_str(), r.plan_seconds,

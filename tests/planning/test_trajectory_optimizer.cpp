@@ -102,8 +102,8 @@ TEST(TrajectoryOptimizer, ObstacleClearedAtEverySample) {
   o.max_iterations = 500;
   const OcpResult r = optimizeTrajectory(p, o, &warm);
   ASSERT_TRUE(isUsable(r.status)) << r.message;
-  for (const auto& x : r.trajectory.x) EXPECT_GE(c.distance(x[0], x[1]), p.obstacle_margin - 1e-7);
-  EXPECT_LE(r.max_obstacle_violation, 1e-7);
+  for (const auto& x : r.trajectory.x) EXPECT_GE(c.distance(x[0], x[1]), p.obstacle_margin);
+  EXPECT_LE(r.max_obstacle_violation, 0.0);
   EXPECT_LE(independentResidual(p, r.trajectory), 1e-6);
 }
 

@@ -17,7 +17,7 @@ namespace tubewalk::planning {
 
 /// Section `disturbance`: how a simulation of this mission samples d ∈ D.
 struct MissionDisturbance {
-  std::string mode = "uniform";  ///< "none" | "uniform" | "vertices"
+  std::string mode = "uniform";  ///< "none" | "uniform" | "vertex" (as `tubewalk simulate --disturbance`)
   double scale = 1.0;            ///< fraction of the problem's D, in [0, 1]
   unsigned seed = 1;
 };
