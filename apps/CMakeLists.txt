@@ -2,6 +2,7 @@
 # commands.hpp.
 add_executable(tubewalk_cli
   main.cpp
+  cmd_simulate.cpp
   cmd_plan.cpp
   cmd_graph.cpp
   cmd_design.cpp

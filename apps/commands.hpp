@@ -31,4 +31,7 @@ void registerDesignCommand(CLI::App& app, CommandContext& ctx);
 /// `tubewalk study STUDY.yaml --out DIR` (apps/cmd_study.cpp).
 void registerStudyCommand(CLI::App& app, CommandContext& ctx);
 
+/// `tubewalk simulate PROBLEM.yaml --design DESIGN.json --reference REF.csv -o LOG.csv` (apps/cmd_simulate.cpp).
+void registerSimulateCommand(CLI::App& app, CommandContext& ctx);
+
 }  // namespace tubewalk::apps

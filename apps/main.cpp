@@ -11,6 +11,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("tubewalk ") + TUBEWALK_VERSION);
   app.require_subcommand(1);
   CommandContext ctx;
+  registerSimulateCommand(app, ctx);
   registerGraphCommand(app, ctx);
   registerDesignCommand(app, ctx);
   registerStudyCommand(app, ctx);

@@ -1,3 +1,3 @@
 tubewalk_add_module(runtime
-  SOURCES src/scheduler.cpp src/plant.cpp
+  SOURCES src/scheduler.cpp src/plant.cpp src/mpc.cpp src/simulator.cpp
   PUBLIC_DEPS tubewalk::core)

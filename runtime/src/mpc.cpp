@@ -80,13 +80,16 @@ TubeMpc::TubeMpc(Scheduler scheduler, TubeMpcOptions options)
   options_.validate(n_, m_);
   const core::DesignArtifact& d = scheduler_.design();
   const core::TubeSets& sets = d.sets;
-  untightened_ = !sets.computed;
+  // Tightened sets are usable when the design computed ΔX₋ (an uncertified or failed set
+  // computation leaves them out: then the untightened boxes of the options apply).
+  const bool have_sets = sets.computed && sets.tightened_state.rows() > 0;
+  untightened_ = !have_sets;
 
   // Input limits U (absolute) and per-node margins.
-  u_limits_ = sets.computed && sets.input_limits.dim() == m_ ? sets.input_limits : options_.input_limits;
+  u_limits_ = sets.input_limits.dim() == m_ ? sets.input_limits : options_.input_limits;
   node_tight_lo_.assign(d.nodes.size(), VectorXd::Zero(m_));
   node_tight_hi_.assign(d.nodes.size(), VectorXd::Zero(m_));
-  if (sets.computed) {
+  if (have_sets) {
     if (sets.input_tightening.size() != 0 && sets.input_tightening.size() != 2 * m_)
       throw InputError("sets.input_tightening", std::to_string(sets.input_tightening.size()) + " entries",
                        "must have 2m = " + std::to_string(2 * m_) + " entries");
@@ -101,7 +104,7 @@ TubeMpc::TubeMpc(Scheduler scheduler, TubeMpcOptions options)
   }
 
   // State constraints ΔX₋ (boxes).
-  if (sets.computed && sets.tightened_state.rows() > 0) {
+  if (have_sets) {
     boxOf(sets.tightened_state, n_, "sets.tightened_state", x_lo_, x_hi_);
   } else if (options_.state_error_bound.size() == n_) {
     x_lo_ = -options_.state_error_bound;
@@ -112,7 +115,7 @@ TubeMpc::TubeMpc(Scheduler scheduler, TubeMpcOptions options)
   }
 
   // Tube start Δx − x̄_0 ∈ Z_x  ⇔  (−H_Z)(x̄_0 − Δx) ≤ h_Z.
-  use_tube_start_ = sets.computed && d.mpc.tube_start == core::TubeStart::kPolytope && sets.rpi.rows() > 0;
+  use_tube_start_ = have_sets && d.mpc.tube_start == core::TubeStart::kPolytope && sets.rpi.rows() > 0;
   if (use_tube_start_) {
     if (sets.rpi.dim() != n_)
       throw InputError("sets.rpi.H", std::to_string(sets.rpi.H.cols()) + " columns",
@@ -133,6 +136,7 @@ TubeMpc::TubeMpc(Scheduler scheduler, TubeMpcOptions options)
   QpSettings settings;
   settings.max_iterations = options_.max_iterations > 0 ? options_.max_iterations : d.mpc.max_iterations;
   settings.tolerance = options_.tolerance > 0.0 ? options_.tolerance : d.mpc.tolerance;
+  settings.screening = options_.qp_screening;
   if (const char* why = settings.validate()) throw InputError("mpc", "solver settings", why);
   qp_.resize(dims);
   solver_.setup(dims, settings);

@@ -1,5 +1,18 @@
 # Runtime loop: scheduler, tube MPC step, closed-loop simulator.
 tubewalk_add_test(tubewalk_runtime_loop_tests
-  SOURCES test_scheduler.cpp test_plant.cpp
+  SOURCES test_scheduler.cpp test_plant.cpp test_mpc.cpp test_closed_loop.cpp
   LIBS tubewalk::runtime
   LABELS "runtime;quick")
+# Own executable: it replaces malloc and operator new for the whole process.
+tubewalk_add_test(tubewalk_runtime_alloc_tests
+  SOURCES test_step_allocations.cpp
+  LIBS tubewalk::runtime
+  LABELS "runtime;quick")
+# `tubewalk simulate` end to end (needs the CLI).
+if(TUBEWALK_BUILD_APPS)
+  tubewalk_add_test(tubewalk_runtime_cli_tests
+    SOURCES test_cli_simulate.cpp
+    LIBS tubewalk::core
+    LABELS "runtime;apps;quick")
+  add_dependencies(tubewalk_runtime_cli_tests tubewalk_cli)
+endif()

@@ -12,7 +12,8 @@
 /// When the QP is not usable (infeasible, numerical failure) the step applies the auxiliary law
 /// `sat_U(u_ref(k) − K_σ(k) Δx)` and says so. A measurement with NaN/Inf is refused: the step
 /// returns kInvalidMeasurement, applies sat_U(u_ref(k)) and keeps nothing of it (the next solve
-/// starts cold). Without tube sets in the design the constraints fall back to the untightened
+/// starts cold). Without tube sets in the design (not computed, or computed without ΔX₋ because
+/// the set computation failed) the constraints fall back to the untightened
 /// boxes of TubeMpcOptions (flag `untightened`), the start to x̄_0 = Δx, and a missing X_f to no
 /// terminal constraint (flag `no_terminal_set`).
 ///
@@ -54,14 +55,15 @@ struct StepResult {
 
 /// Options of the controller beyond the design artifact.
 struct TubeMpcOptions {
-  /// Absolute input limits U (m) used when the design has no sets (ignored otherwise: the
+  /// Absolute input limits U (m) used when the design's sets carry none (otherwise the
   /// design's sets.input_limits rule). Empty: no input constraint and no saturation.
   core::Box input_limits;
-  /// ΔX half-widths (n) used when the design has no sets. Empty: no state constraint.
+  /// ΔX half-widths (n) used when the design has no ΔX₋. Empty: no state constraint.
   VectorXd state_error_bound;
   bool warm_start = true;      ///< shifted warm start from the previous usable solution
   int max_iterations = -1;     ///< QP budget; −1: the design's mpc.max_iterations
   double tolerance = -1.0;     ///< QP KKT tolerance; ≤ 0: the design's mpc.tolerance
+  bool qp_screening = true;    ///< QpSettings::screening (x_0-only phase before the interior point)
   /// Throws InputError naming the first violated rule.
   void validate(int n, int m) const;
 };
