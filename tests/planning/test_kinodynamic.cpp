@@ -68,6 +68,7 @@ TEST(Kinodynamic, SstFindsPathAroundTwoObstacles) {
     }
   }
   EXPECT_LE(r.goal_distance, 1.0);
+  EXPECT_NE(r.log.find("[ompl"), std::string::npos) << "OMPL's messages are captured";
 }
 
 TEST(Kinodynamic, RrtPathWarmStartsIpoptRefinement) {

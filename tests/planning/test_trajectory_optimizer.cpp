@@ -122,6 +122,29 @@ TEST(TrajectoryOptimizer, FixedDurationAndSplicedStartInput) {
   EXPECT_LE(independentResidual(p, r.trajectory), 1e-6);
 }
 
+TEST(TrajectoryOptimizer, LimitedMemoryHessianReachesTheSameOptimum) {
+  // The finite-difference-of-exact-gradient Hessian and Ipopt's L-BFGS must find the same local
+  // optimum of a short fixed-time hop (100 intervals).
+  OcpProblem p = forwardProblem();
+  p.x_goal[0] = 0.2;
+  p.min_duration = p.max_duration = 4.0;
+  OcpOptions exact;
+  exact.tolerance = 1e-9;
+  OcpOptions lbfgs = exact;
+  lbfgs.exact_hessian = false;
+  lbfgs.max_iterations = 3000;
+  const OcpResult a = optimizeTrajectory(p, exact);
+  const OcpResult b = optimizeTrajectory(p, lbfgs);
+  ASSERT_TRUE(isUsable(a.status)) << a.message;
+  ASSERT_TRUE(isUsable(b.status)) << b.message;
+  EXPECT_NEAR(a.cost, b.cost, 1e-5 * std::abs(a.cost));
+  double dx = 0.0;
+  for (int k = 0; k <= a.trajectory.intervals(); ++k)
+    dx = std::max(dx, (a.trajectory.x[k] - b.trajectory.x[k]).lpNorm<Eigen::Infinity>());
+  EXPECT_LE(dx, 1e-3);
+  EXPECT_LT(a.iterations, b.iterations);
+}
+
 TEST(TrajectoryOptimizer, ReportsIterationBudget) {
   OcpProblem p = forwardProblem();
   p.min_duration = p.max_duration = 12.0;
