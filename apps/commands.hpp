@@ -22,16 +22,22 @@ void registerGraphCommand(CLI::App& app, CommandContext& ctx);
 /// `tubewalk sets DESIGN.json [--plot DIR]` (apps/cmd_sets.cpp).
 void registerSetsCommand(CLI::App& app, CommandContext& ctx);
 
+/// `tubewalk simulate PROBLEM.yaml --design DESIGN.json --reference REF.csv -o LOG.csv` (apps/cmd_simulate.cpp).
+void registerSimulateCommand(CLI::App& app, CommandContext& ctx);
+
 /// `tubewalk plan MISSION.yaml [--design DESIGN.json] -o REF.csv [--plot FILE.png]` (apps/cmd_plan.cpp).
 void registerPlanCommand(CLI::App& app, CommandContext& ctx);
+
+/// `tubewalk mission MISSION.yaml --out DIR` (apps/cmd_mission.cpp).
+void registerMissionCommand(CLI::App& app, CommandContext& ctx);
+
+/// `tubewalk montecarlo MISSION.yaml --runs N --seed S --out DIR` (apps/cmd_mission.cpp).
+void registerMonteCarloCommand(CLI::App& app, CommandContext& ctx);
 
 /// `tubewalk design PROBLEM.yaml [--no-sets] [-o DESIGN.json]` (apps/cmd_design.cpp).
 void registerDesignCommand(CLI::App& app, CommandContext& ctx);
 
 /// `tubewalk study STUDY.yaml --out DIR` (apps/cmd_study.cpp).
 void registerStudyCommand(CLI::App& app, CommandContext& ctx);
-
-/// `tubewalk simulate PROBLEM.yaml --design DESIGN.json --reference REF.csv -o LOG.csv` (apps/cmd_simulate.cpp).
-void registerSimulateCommand(CLI::App& app, CommandContext& ctx);
 
 }  // namespace tubewalk::apps

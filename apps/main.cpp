@@ -13,10 +13,14 @@ int main(int argc, char** argv) {
   CommandContext ctx;
   registerSimulateCommand(app, ctx);
   registerGraphCommand(app, ctx);
+  registerSetsCommand(app, ctx);
   registerDesignCommand(app, ctx);
   registerStudyCommand(app, ctx);
-  registerSetsCommand(app, ctx);
   registerPlanCommand(app, ctx);
+#ifdef TUBEWALK_HAVE_MISSIONS
+  registerMissionCommand(app, ctx);
+  registerMonteCarloCommand(app, ctx);
+#endif
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

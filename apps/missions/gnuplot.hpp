@@ -1,0 +1,16 @@
+#pragma once
+/// @file gnuplot.hpp
+/// Runs a gnuplot script headless (pngcairo), capturing its output. Plots are a convenience:
+/// a missing or failing gnuplot is reported, never fatal.
+#include <string>
+
+namespace tubewalk::apps {
+
+/// Writes `script` to a temporary file and runs `gnuplot` on it. Returns false with the reason
+/// (gnuplot's stderr or "gnuplot not found") in `why`.
+bool runGnuplot(const std::string& script, std::string* why);
+
+/// Quotes a path for a gnuplot string literal.
+[[nodiscard]] std::string gpQuote(const std::string& path);
+
+}  // namespace tubewalk::apps

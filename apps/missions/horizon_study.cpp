@@ -1,0 +1,226 @@
+// Horizon study (issue 7 item 4): for N_H in a list, the tube MPC with the certified LMI terminal
+// penalty against the same MPC with P = L and P = c·L, over Monte-Carlo flights: stability
+// (convergence), constraint satisfaction and closed-loop cost.
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "gnuplot.hpp"
+#include "mission_run.hpp"
+#include "progress.hpp"
+#include "tubewalk/core/error.hpp"
+
+namespace tubewalk::apps {
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Penalty {
+  std::string label;   ///< "lmi", "L", "10L"
+  double factor = 0.0; ///< 0: the LMI P; else P = factor·L
+};
+
+struct HorizonStudy {
+  std::string mission;
+  std::vector<int> horizons;
+  std::vector<Penalty> penalties;
+  int runs = 20;
+  std::uint64_t seed = 1;
+  int extra_samples = 50;
+  std::string terminal;  ///< override of mpc.terminal ("" = the design's)
+  int threads = 0;
+};
+
+[[noreturn]] void fail(const std::string& file, const YAML::Node& n, const std::string& field, const std::string& value,
+                       const std::string& rule) {
+  throw InputError(field, value, rule, file, n.Mark().line >= 0 ? n.Mark().line + 1 : 0);
+}
+
+Penalty parsePenalty(const std::string& file, const YAML::Node& n) {
+  const std::string s = n.as<std::string>();
+  if (s == "lmi") return {"lmi", 0.0};
+  if (s.size() >= 1 && s.back() == 'L') {
+    const std::string num = s.substr(0, s.size() - 1);
+    double f = 1.0;
+    if (!num.empty()) {
+      char* end = nullptr;
+      f = std::strtod(num.c_str(), &end);
+      if (end == nullptr || *end != '\0' || !(f > 0.0)) fail(file, n, "penalties", s, "must be lmi, L or <positive number>L");
+    }
+    return {s, f};
+  }
+  fail(file, n, "penalties", s, "must be lmi, L or <positive number>L");
+}
+
+HorizonStudy loadStudy(const std::string& path) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw InputError("", path, "cannot be read", path);
+  } catch (const YAML::ParserException& e) {
+    throw InputError("", "", "malformed YAML: " + e.msg, path, e.mark.line + 1);
+  }
+  if (!root.IsMap()) throw InputError("", "", "a study file must be a mapping", path, 1);
+  HorizonStudy s;
+  const std::string base = fs::path(path).parent_path().string();
+  try {
+    for (const auto& kv : root) {
+      const std::string key = kv.first.as<std::string>();
+      const YAML::Node& v = kv.second;
+      if (key == "type") {
+        if (v.as<std::string>() != "horizon") fail(path, v, "type", v.as<std::string>(), "must be horizon");
+      } else if (key == "name" || key == "description") {
+      } else if (key == "mission") {
+        s.mission = (fs::path(base) / v.as<std::string>()).lexically_normal().string();
+      } else if (key == "horizons") {
+        if (!v.IsSequence() || v.size() == 0) fail(path, v, "horizons", "", "must be a non-empty list of integers");
+        for (const auto& h : v) {
+          const int N = h.as<int>();
+          if (N < 1 || N > 50) fail(path, h, "horizons", std::to_string(N), "must be in [1, 50]");
+          s.horizons.push_back(N);
+        }
+      } else if (key == "penalties") {
+        if (!v.IsSequence() || v.size() == 0) fail(path, v, "penalties", "", "must be a non-empty list");
+        for (const auto& p : v) s.penalties.push_back(parsePenalty(path, p));
+      } else if (key == "runs") {
+        s.runs = v.as<int>();
+        if (s.runs < 1 || s.runs > 100000) fail(path, v, "runs", std::to_string(s.runs), "must be in [1, 100000]");
+      } else if (key == "seed") {
+        s.seed = v.as<std::uint64_t>();
+      } else if (key == "extra_samples") {
+        s.extra_samples = v.as<int>();
+        if (s.extra_samples < 0) fail(path, v, "extra_samples", std::to_string(s.extra_samples), "must be >= 0");
+      } else if (key == "terminal") {
+        s.terminal = v.as<std::string>();
+        (void)core::parseTerminalMode(s.terminal);
+      } else if (key == "threads") {
+        s.threads = v.as<int>();
+      } else {
+        fail(path, kv.first, key, "", "unknown key; known: type, name, description, mission, horizons, penalties, runs, "
+                                      "seed, extra_samples, terminal, threads");
+      }
+    }
+  } catch (const YAML::BadConversion& e) {
+    throw InputError("", "", "wrong type: " + e.msg, path, e.mark.line + 1);
+  } catch (const InputError& e) {
+    if (!e.file().empty()) throw;
+    throw e.at(path, 0);
+  }
+  if (s.mission.empty()) throw InputError("mission", "", "is required", path, 1);
+  if (s.horizons.empty()) throw InputError("horizons", "", "is required", path, 1);
+  if (s.penalties.empty()) s.penalties = {{"lmi", 0.0}, {"L", 1.0}, {"10L", 10.0}};
+  return s;
+}
+
+std::string fmt(double v, const char* f = "%.4g") {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, v);
+  return buf;
+}
+
+}  // namespace
+
+int runHorizonStudy(const std::string& study_path, const std::string& out_dir, bool quiet, bool quick, std::ostream& out,
+                    std::ostream& err) {
+  HorizonStudy st = loadStudy(study_path);
+  if (quick) {  // ctest quick mode: first and last horizon, 2 flights each
+    st.runs = std::min(st.runs, 2);
+    if (st.horizons.size() > 2) st.horizons = {st.horizons.front(), st.horizons.back()};
+    st.extra_samples = std::min(st.extra_samples, 10);
+  }
+  std::error_code ec;
+  fs::create_directories(out_dir, ec);
+  if (!fs::is_directory(out_dir)) throw InputError("--out", out_dir, "cannot be created as a directory");
+
+  PreparedMission p;
+  PrepareOptions po;
+  po.mission_path = st.mission;
+  po.cache_dir = out_dir;
+  po.progress = [&](const std::string& s) {
+    if (!quiet) err << s << "\n";
+  };
+  std::string why;
+  const int rc = prepareMission(po, p, &why);
+  if (rc != 0) {
+    err << "horizon study: " << why << "\n";
+    return rc;
+  }
+
+  struct Row {
+    int N;
+    std::string penalty;
+    MonteCarloStats s;
+  };
+  std::vector<Row> rows;
+  const int total = static_cast<int>(st.horizons.size() * st.penalties.size());
+  ProgressBar bar("horizon study", total * st.runs, !quiet);
+  int configs_done = 0;
+  for (int N : st.horizons) {
+    for (const Penalty& pen : st.penalties) {
+      core::DesignArtifact d = p.design;
+      d.mpc.horizon = N;
+      if (!st.terminal.empty()) d.mpc.terminal = core::parseTerminalMode(st.terminal);
+      if (pen.factor > 0.0)
+        for (auto& nd : d.nodes) nd.P = pen.factor * nd.L;
+      const int base = configs_done * st.runs;
+      MonteCarloStats s = monteCarlo(p, d, st.runs, st.seed, st.extra_samples, st.threads, nullptr,
+                                     [&](int k, int) { bar.update(base + k); });
+      rows.push_back({N, pen.label, s});
+      ++configs_done;
+    }
+  }
+
+  std::ostringstream md, csv;
+  md << "| N_H | terminal penalty | converged runs | state violations | input saturations | tube exits | fallback | mean cost |\n"
+     << "|---|---|---|---|---|---|---|---|\n";
+  csv << "horizon,penalty,runs,converged,state_violations,input_violations,tube_exits,fallback,unusable,mean_cost,"
+         "max_final_error_ratio\n";
+  for (const Row& r : rows) {
+    md << "| " << r.N << " | " << (r.penalty == "lmi" ? "LMI P_i" : "P = " + r.penalty) << " | " << r.s.converged << "/"
+       << r.s.runs << " | " << r.s.state_violations << " | " << r.s.input_violations << " | " << r.s.tube_exits << " | "
+       << r.s.fallback << " | " << fmt(r.s.mean_cost) << " |\n";
+    csv << r.N << "," << r.penalty << "," << r.s.runs << "," << r.s.converged << "," << r.s.state_violations << ","
+        << r.s.input_violations << "," << r.s.tube_exits << "," << r.s.fallback << "," << r.s.unusable << ","
+        << fmt(r.s.mean_cost, "%.8g") << "," << fmt(r.s.max_final_error_ratio, "%.6g") << "\n";
+  }
+  std::ostringstream head;
+  head << "# Horizon study\n\nMission `" << st.mission << "`, " << st.runs << " Monte-Carlo flights per row (seed "
+       << st.seed << "; random admissible initial errors, uniform and vertex-switching disturbances), terminal mode "
+       << core::toString(st.terminal.empty() ? p.design.mpc.terminal : core::parseTerminalMode(st.terminal))
+       << ". A run has converged when its final |Δx_i| ≤ 5 % of ΔX_i for every state.\n\n";
+  {
+    std::ofstream f(out_dir + "/horizon.md");
+    f << head.str() << md.str() << "\n![horizon](horizon.png)\n";
+    std::ofstream c(out_dir + "/horizon.csv");
+    c << csv.str();
+  }
+  // Plot: mean cost and converged fraction over N_H per penalty.
+  {
+    std::ostringstream s;
+    s << "set terminal pngcairo size 1100,450 enhanced font 'sans,10'\nset output " << gpQuote(out_dir + "/horizon.png")
+      << "\nset datafile separator ','\nset grid\nset multiplot layout 1,2 title 'horizon study'\n";
+    s << "set xlabel 'N_H'\nset ylabel 'converged fraction'\nset yrange [0:1.05]\nplot ";
+    for (std::size_t i = 0; i < st.penalties.size(); ++i)
+      s << (i ? ", " : "") << gpQuote(out_dir + "/horizon.csv") << " every ::1 using 1:(strcol(2) eq '"
+        << st.penalties[i].label << "' ? $4/$3 : NaN) with linespoints lw 2 title '" << st.penalties[i].label << "'";
+    s << "\nset autoscale y\nset ylabel 'mean closed-loop cost'\nset logscale y\nplot ";
+    for (std::size_t i = 0; i < st.penalties.size(); ++i)
+      s << (i ? ", " : "") << gpQuote(out_dir + "/horizon.csv") << " every ::1 using 1:(strcol(2) eq '"
+        << st.penalties[i].label << "' ? $10 : NaN) with linespoints lw 2 title '" << st.penalties[i].label << "'";
+    s << "\nunset multiplot\n";
+    std::string e;
+    if (!runGnuplot(s.str(), &e)) err << "warning: plot horizon.png: " << e << "\n";
+  }
+  out << head.str() << md.str();
+  out << "outputs in " << out_dir << ": horizon.md horizon.csv horizon.png\n";
+  return 0;
+}
+
+}  // namespace tubewalk::apps

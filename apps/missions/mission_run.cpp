@@ -1,0 +1,750 @@
+#include "mission_run.hpp"
+
+#include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <limits>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <sstream>
+
+#include "gnuplot.hpp"
+#include "progress.hpp"
+#include "tubewalk/core/angles.hpp"
+#include "tubewalk/core/error.hpp"
+#include "tubewalk/core/model_registry.hpp"
+#include "tubewalk/design/design.hpp"
+#include "tubewalk/design/lp_glpk.hpp"
+#include "tubewalk/planning/planner.hpp"
+#include "tubewalk/runtime/mpc.hpp"
+#include "tubewalk/runtime/scheduler.hpp"
+
+namespace tubewalk::apps {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+std::string fmt(double v, const char* f = "%.4g") {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, v);
+  return buf;
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  const std::size_t mid = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid), v.end());
+  return v[mid];
+}
+
+void ensureDir(const std::string& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec || !fs::is_directory(dir)) throw InputError("--out", dir, "cannot be created as a directory: " + ec.message());
+}
+
+void writeText(const std::string& path, const std::string& text) {
+  std::ofstream out(path);
+  if (!out) throw InputError("", path, "cannot be written", path);
+  out << text;
+}
+
+json namedVector(const std::vector<std::string>& names, const VectorXd& v) {
+  json o = json::object();
+  for (std::size_t i = 0; i < names.size() && static_cast<Index>(i) < v.size(); ++i) o[names[i]] = v[static_cast<Index>(i)];
+  return o;
+}
+
+/// D scaled about its centre by `scale`.
+core::Box scaledBox(const core::Box& b, double scale) {
+  if (b.dim() == 0) return b;
+  const VectorXd c = b.center();
+  const VectorXd r = 0.5 * b.width() * scale;
+  return core::Box(c - r, c + r);
+}
+
+runtime::DisturbanceMode missionMode(const std::string& s) {
+  if (s == "none") return runtime::DisturbanceMode::kNone;
+  if (s == "vertices" || s == "vertex") return runtime::DisturbanceMode::kVertex;
+  return runtime::DisturbanceMode::kUniform;
+}
+
+/// Uniform sample of an H-polytope by rejection in its bounding box. Returns false when no
+/// sample was accepted within the budget.
+bool samplePolytope(const core::HPolytope& P, const core::Box& box, std::mt19937_64& rng, VectorXd& out,
+                    const core::HPolytope* also = nullptr) {
+  const Index n = box.dim();
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  out.resize(n);
+  for (int t = 0; t < 20000; ++t) {
+    for (Index i = 0; i < n; ++i) out[i] = box.lower[i] + U(rng) * (box.upper[i] - box.lower[i]);
+    if ((P.rows() == 0 || P.contains(out)) && (also == nullptr || also->rows() == 0 || also->contains(out))) return true;
+  }
+  out.setZero();
+  return false;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// Preparation: design (or reuse) and plan.
+
+int prepareMission(const PrepareOptions& o, PreparedMission& out, std::string* why) {
+  auto say = [&](const std::string& s) {
+    if (o.progress) o.progress(s);
+  };
+  out.mission = planning::loadMission(o.mission_path);
+  const planning::Mission& m = out.mission;
+  const std::string& hash = m.problem.hash;
+
+  bool have = false;
+  if (!o.design_path.empty()) {
+    core::DesignArtifact d = core::readDesignArtifact(o.design_path);
+    if (d.problem_hash != hash)
+      throw InputError("--design", o.design_path,
+                       "was designed for problem hash " + d.problem_hash + ", but " + m.problem_file + " has " + hash);
+    out.design = std::move(d);
+    out.design_origin = "reused " + o.design_path;
+    have = true;
+  } else if (!o.cache_dir.empty() && fs::exists(fs::path(o.cache_dir) / "design.json")) {
+    const std::string cached = (fs::path(o.cache_dir) / "design.json").string();
+    try {
+      core::DesignArtifact d = core::readDesignArtifact(cached);
+      if (d.problem_hash == hash) {
+        out.design = std::move(d);
+        out.design_origin = "reused " + cached;
+        have = true;
+      } else {
+        say("design: " + cached + " belongs to another problem (hash " + d.problem_hash + "), designing anew");
+      }
+    } catch (const InputError& e) {
+      say(std::string("design: ignoring unreadable ") + e.what());
+    }
+  }
+  if (have) {
+    say("design: " + out.design_origin + " (problem hash " + hash + ")");
+  } else {
+    say("design: solving LMI (9) and the tube sets for " + m.problem_file);
+    const design::DesignResult r = design::designProblem(m.problem);
+    out.design = r.artifact;
+    out.design_origin = "designed";
+    out.design_seconds = r.seconds;
+    out.design_summary = design::summarizeDesign(r);
+    if (!r.sets_summary.empty()) out.design_summary += "\n" + r.sets_summary;
+  }
+  if (o.write_outputs && !o.cache_dir.empty())
+    core::writeDesignArtifact(out.design, (fs::path(o.cache_dir) / "design.json").string());
+  if (!out.design.feasible) {
+    if (why) *why = "design is not certified: " + (out.design.diagnosis.empty() ? std::string("see design.json") : out.design.diagnosis);
+    return 3;
+  }
+  if (out.design.sets.computed && !out.design.sets.certified) {
+    if (why) *why = "tube sets are not certified: " + out.design.sets.message;
+    return 3;
+  }
+
+  say("plan: " + std::string(m.use_planner ? "kinodynamic planner + " : "") + "Ipopt multiple shooting");
+  const planning::PlanResult pr = planning::planMission(m, &out.design);
+  out.plan_seconds = pr.plan_seconds + pr.refine_seconds;
+  if (pr.status != planning::PlanStatus::kOk) {
+    if (why) *why = "no reference: " + planning::toString(pr.status) + ": " + pr.message;
+    return 3;
+  }
+  out.reference = pr.reference;
+  if (o.write_outputs && !o.cache_dir.empty())
+    core::writeReference(out.reference, (fs::path(o.cache_dir) / "reference.csv").string());
+  say("plan: " + std::to_string(out.reference.size()) + " samples, " +
+      fmt(out.reference.t.back() - out.reference.t.front(), "%.2f") + " s, max dynamics residual " +
+      fmt(pr.check.max_dynamics_residual, "%.1e"));
+  return 0;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Flights.
+
+VectorXd stateErrorBound(const PreparedMission& p) { return p.mission.problem.bounds.state_error; }
+
+VectorXd rpiHalfWidths(const core::DesignArtifact& d) {
+  if (d.sets.rpi.rows() == 0) return {};
+  design::GlpkLpSolver lp;
+  const core::Box b = d.sets.rpi.boundingBox(lp);
+  return b.upper.cwiseAbs().cwiseMax(b.lower.cwiseAbs());
+}
+
+VectorXd sampleAdmissibleError(const PreparedMission& p, std::uint64_t seed) {
+  const core::DesignArtifact& d = p.design;
+  const Index n = static_cast<Index>(d.state_names.size());
+  std::mt19937_64 rng(seed);
+  if (d.sets.rpi.rows() == 0) {
+    const VectorXd r = 0.1 * stateErrorBound(p);
+    std::uniform_real_distribution<double> U(-1.0, 1.0);
+    VectorXd e(n);
+    for (Index i = 0; i < n; ++i) e[i] = r[i] * U(rng);
+    return e;
+  }
+  design::GlpkLpSolver lp;
+  VectorXd e, xbar = VectorXd::Zero(n);
+  samplePolytope(d.sets.rpi, d.sets.rpi.boundingBox(lp), rng, e);
+  const core::NodeDesign* first = d.node(p.reference.node.front());
+  if (first != nullptr && first->terminal_set.rows() > 0) {
+    try {
+      const core::Box fb = first->terminal_set.boundingBox(lp);
+      samplePolytope(first->terminal_set, fb, rng, xbar, &d.sets.tightened_state);
+    } catch (const std::exception&) {
+      xbar.setZero();
+    }
+  }
+  return e + xbar;
+}
+
+FlightStats fly(const PreparedMission& p, const core::DesignArtifact& design, const FlightConfig& cfg,
+                runtime::SimulationLog* log) {
+  const graph::Problem& pr = p.mission.problem;
+  runtime::TubeMpcOptions mo;
+  mo.input_limits = pr.bounds.input_limits;
+  mo.state_error_bound = pr.bounds.state_error;
+  runtime::TubeMpc mpc(runtime::Scheduler(design, p.reference, "reference.csv"), mo);
+  const runtime::Scheduler& s = mpc.scheduler();
+  const int n = s.stateDim();
+  const int m = s.inputDim();
+
+  std::map<std::string, double> params = pr.model->parameters();
+  if (cfg.plant_coriolis && params.count("coriolis")) params["coriolis"] = *cfg.plant_coriolis ? 1.0 : 0.0;
+  std::shared_ptr<const core::ContinuousModel> plant_model = core::makeModel(pr.model->name(), params);
+  runtime::PlantOptions po;
+  po.substeps = cfg.plant_substeps;
+  po.disturbance = cfg.disturbance_scale > 0.0 ? cfg.disturbance : runtime::DisturbanceMode::kNone;
+  po.disturbance_box = scaledBox(pr.bounds.disturbance, cfg.disturbance_scale);
+  po.seed = cfg.seed;
+  po.input_limits = mpc.inputLimits();
+  runtime::Plant plant(plant_model, design.sample_time, po);
+
+  const VectorXd bound = pr.bounds.state_error;
+  const core::HPolytope& Z = design.sets.rpi;
+  const long steps = s.length() + cfg.extra_samples;
+  FlightStats st;
+  st.max_abs_error = VectorXd::Zero(n);
+  st.max_abs_rpi_error = VectorXd::Zero(n);
+  st.solve_us.reserve(static_cast<std::size_t>(steps));
+  if (log != nullptr) {
+    *log = runtime::SimulationLog{};
+    log->state_names = design.state_names;
+    log->input_names = design.input_names;
+  }
+  VectorXd x = s.xRef(0);
+  if (cfg.initial_error.size() == n) x += cfg.initial_error;
+  VectorXd u(m), ua(m), d(n), xn(n), dx(n), e(n), du(m);
+  for (long k = 0; k < steps; ++k) {
+    const runtime::StepResult r = mpc.step(k, x, u);
+    core::wrappedError<double>(x, s.xRef(k), s.angleStates(), dx);
+    st.max_abs_error = st.max_abs_error.cwiseMax(dx.cwiseAbs());
+    if (bound.size() == n && ((dx.cwiseAbs() - bound).array() > 1e-9).any()) ++st.state_violations;
+    if (r.saturated) ++st.input_violations;
+    const bool usable = r.status == runtime::StepStatus::kOptimal || r.status == runtime::StepStatus::kSuboptimal;
+    if (usable) {
+      e = dx - mpc.solution().x[0];
+      st.max_abs_rpi_error = st.max_abs_rpi_error.cwiseMax(e.cwiseAbs());
+      if (Z.rows() > 0 && ((Z.H * e - Z.h).array() > 1e-7).any()) ++st.tube_exits;
+    }
+    switch (r.status) {
+      case runtime::StepStatus::kOptimal: ++st.optimal; break;
+      case runtime::StepStatus::kSuboptimal: ++st.suboptimal; break;
+      case runtime::StepStatus::kFallback: ++st.fallback; break;
+      case runtime::StepStatus::kInvalidMeasurement: ++st.invalid; break;
+    }
+    st.iterations_max = std::max(st.iterations_max, r.iterations);
+    st.solve_us.push_back(1e6 * r.solve_seconds);
+    plant.step(x, u, xn, &ua, &d);
+    du = ua - s.uRef(k);
+    st.cost += dx.dot(s.stateWeight(k) * dx) + du.dot(s.inputWeight(k) * du);
+    if (log != nullptr) {
+      log->t.push_back(s.time(k));
+      log->x.push_back(x);
+      log->x_ref.push_back(s.xRef(k));
+      log->u.push_back(ua);
+      log->u_ref.push_back(s.uRef(k));
+      log->disturbance.push_back(d);
+      log->node.push_back(r.node);
+      log->status.push_back(r.status);
+      log->qp_status.push_back(r.qp_status);
+      log->iterations.push_back(r.iterations);
+      log->solve_seconds.push_back(r.solve_seconds);
+    }
+    x = xn;
+    st.final_error = dx;
+  }
+  st.samples = static_cast<int>(steps);
+  return st;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Plots.
+
+namespace {
+
+struct PlotContext {
+  const PreparedMission* p;
+  std::string dir;
+  std::string log_csv;
+  std::vector<std::string> errors;  ///< plots that failed, with reasons
+};
+
+std::string terminal(int w, int h) {
+  return "set terminal pngcairo size " + std::to_string(w) + "," + std::to_string(h) +
+         " enhanced font 'sans,10'\nset datafile separator ','\nset grid\n";
+}
+
+void plotAll(PlotContext& c, const FlightStats& st, const VectorXd& rpi) {
+  const auto& d = c.p->design;
+  const int n = static_cast<int>(d.state_names.size());
+  const int m = static_cast<int>(d.input_names.size());
+  const auto col_x = [&](int i) { return 2 + i; };
+  const auto col_xref = [&](int i) { return 2 + n + i; };
+  const auto col_u = [&](int i) { return 2 + 2 * n + i; };
+  const auto col_uref = [&](int i) { return 2 + 2 * n + m + i; };
+  const std::string L = gpQuote(c.log_csv);
+  const int px = c.p->mission.position_x, pz = c.p->mission.position_z;
+  auto run = [&](const std::string& name, const std::string& script) {
+    std::string why;
+    if (!runGnuplot(script, &why)) c.errors.push_back(name + ": " + why);
+  };
+
+  {  // trajectory.png: x–z path and altitude over time, reference dashed, flown solid (Fig. 2)
+    std::ostringstream s;
+    s << terminal(1200, 500) << "set output " << gpQuote(c.dir + "/trajectory.png") << "\n";
+    s << "set multiplot layout 1,2 title 'reference (dashed) and flight (solid)'\n";
+    int obj = 1;
+    for (const auto& o : c.p->mission.obstacles) {
+      if (o.shape == planning::Obstacle::Shape::kCircle)
+        s << "set object " << obj++ << " circle at " << o.cx << "," << o.cz << " size " << o.radius
+          << " fc rgb '#cccccc' fs solid 0.6 noborder\n";
+      else
+        s << "set object " << obj++ << " rect from " << o.cx - o.hx << "," << o.cz - o.hz << " to " << o.cx + o.hx
+          << "," << o.cz + o.hz << " fc rgb '#cccccc' fs solid 0.6 noborder\n";
+    }
+    if (!c.p->mission.obstacles.empty()) s << "set size ratio -1\n";
+    s << "set offsets graph 0.02, 0.02, 0.15, 0.15\nset xlabel '" << d.state_names[static_cast<std::size_t>(px)] << " [m]'\nset ylabel '"
+      << d.state_names[static_cast<std::size_t>(pz)] << " [m]'\nset title 'x-z path'\n";
+    s << "plot " << L << " every ::1 using " << col_xref(px) << ":" << col_xref(pz)
+      << " with lines dt 2 lw 2 lc rgb 'black' title 'reference', " << L << " every ::1 using " << col_x(px) << ":"
+      << col_x(pz) << " with lines lw 2 lc rgb '#1f77b4' title 'flown'\n";
+    s << "unset object\nset size noratio\nset offsets graph 0, 0, 0.1, 0.1\nset title 'altitude'\nset xlabel 't [s]'\n";
+    s << "plot " << L << " every ::1 using 1:" << col_xref(pz) << " with lines dt 2 lw 2 lc rgb 'black' title 'reference', "
+      << L << " every ::1 using 1:" << col_x(pz) << " with lines lw 2 lc rgb '#1f77b4' title 'flown'\n";
+    s << "unset multiplot\n";
+    run("trajectory.png", s.str());
+  }
+  {  // states.png
+    const int cols = 2, rows = (n + 1) / 2;
+    std::ostringstream s;
+    s << terminal(1100, 260 * rows) << "set output " << gpQuote(c.dir + "/states.png") << "\n";
+    s << "set multiplot layout " << rows << "," << cols << " title 'states: reference (dashed), flown (solid)'\n";
+    for (int i = 0; i < n; ++i)
+      s << "set title '" << d.state_names[static_cast<std::size_t>(i)] << "'\nplot " << L << " every ::1 using 1:"
+        << col_xref(i) << " with lines dt 2 lw 2 lc rgb 'black' notitle, " << L << " every ::1 using 1:" << col_x(i)
+        << " with lines lw 1.5 lc rgb '#1f77b4' notitle\n";
+    s << "unset multiplot\n";
+    run("states.png", s.str());
+  }
+  {  // inputs.png with limits
+    const core::Box& U = c.p->mission.problem.bounds.input_limits;
+    std::ostringstream s;
+    s << terminal(1000, 300 * m) << "set output " << gpQuote(c.dir + "/inputs.png") << "\n";
+    s << "set multiplot layout " << m << ",1 title 'inputs: reference (dashed), applied (solid), limits (red)'\n";
+    for (int i = 0; i < m; ++i) {
+      s << "set title '" << d.input_names[static_cast<std::size_t>(i)] << "'\nplot " << L << " every ::1 using 1:"
+        << col_uref(i) << " with lines dt 2 lw 2 lc rgb 'black' notitle, " << L << " every ::1 using 1:" << col_u(i)
+        << " with lines lw 1.5 lc rgb '#1f77b4' notitle";
+      if (U.dim() == m)
+        s << ", " << U.lower[i] << " with lines lc rgb 'red' notitle, " << U.upper[i] << " with lines lc rgb 'red' notitle";
+      s << "\n";
+    }
+    s << "unset multiplot\n";
+    run("inputs.png", s.str());
+  }
+  {  // tube.png: errors against the tube bounds (ΔX: red; Z_x half-width: orange dashed)
+    const std::string dat = c.dir + "/.tube-errors.csv";
+    // Wrapped errors from the log (its columns hold x and x_ref).
+    std::ifstream in(c.log_csv);
+    std::ofstream out(dat);
+    std::string line;
+    std::getline(in, line);  // header
+    const std::vector<bool>& ang = d.angle_states;
+    while (std::getline(in, line)) {
+      std::vector<double> v;
+      std::stringstream ss(line);
+      std::string cell;
+      int col = 0;
+      while (std::getline(ss, cell, ',') && col < 1 + 2 * n) {
+        v.push_back(std::strtod(cell.c_str(), nullptr));
+        ++col;
+      }
+      if (static_cast<int>(v.size()) < 1 + 2 * n) continue;
+      out << v[0];
+      for (int i = 0; i < n; ++i) {
+        double e = v[static_cast<std::size_t>(1 + i)] - v[static_cast<std::size_t>(1 + n + i)];
+        if (static_cast<std::size_t>(i) < ang.size() && ang[static_cast<std::size_t>(i)]) e = core::wrapAngle(e);
+        out << "," << e;
+      }
+      out << "\n";
+    }
+    out.close();
+    const VectorXd bound = stateErrorBound(*c.p);
+    const int cols = 2, rows = (n + 1) / 2;
+    std::ostringstream s;
+    s << terminal(1100, 260 * rows) << "set output " << gpQuote(c.dir + "/tube.png") << "\n";
+    s << "set multiplot layout " << rows << "," << cols
+      << " title 'tracking error (blue), guaranteed bound {/Symbol D}X (red), RPI tube Z_x (orange)'\n";
+    for (int i = 0; i < n; ++i) {
+      s << "set title 'error " << d.state_names[static_cast<std::size_t>(i)] << "'\nplot " << gpQuote(dat)
+        << " using 1:" << 2 + i << " with lines lw 1.5 lc rgb '#1f77b4' notitle";
+      if (bound.size() == n)
+        s << ", " << bound[i] << " with lines lc rgb 'red' notitle, " << -bound[i] << " with lines lc rgb 'red' notitle";
+      if (rpi.size() == n)
+        s << ", " << rpi[i] << " with lines dt 2 lc rgb 'orange' notitle, " << -rpi[i]
+          << " with lines dt 2 lc rgb 'orange' notitle";
+      s << "\n";
+    }
+    s << "unset multiplot\n";
+    run("tube.png", s.str());
+    std::remove(dat.c_str());
+  }
+  (void)st;
+}
+
+std::string markdownRow(const std::vector<std::string>& cells) {
+  std::string s = "|";
+  for (const auto& c : cells) s += " " + c + " |";
+  return s + "\n";
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// tubewalk mission
+
+int runMissionCommand(const MissionCommandOptions& o, std::ostream& out, std::ostream& err) {
+  ensureDir(o.out_dir);
+  const int total_stages = 5;
+  int stage = 0;
+  auto progress = [&](const std::string& s) {
+    if (!o.quiet) err << "[" << std::min(stage, total_stages) << "/" << total_stages << "] " << s << "\n";
+  };
+  PreparedMission p;
+  PrepareOptions po;
+  po.mission_path = o.mission_path;
+  po.design_path = o.design_path;
+  po.cache_dir = o.out_dir;
+  po.progress = [&](const std::string& s) {
+    if (s.rfind("design", 0) == 0) stage = 1;
+    if (s.rfind("plan", 0) == 0) stage = 2;
+    progress(s);
+  };
+  std::string why;
+  const int rc = prepareMission(po, p, &why);
+  if (!p.design_summary.empty() && !o.quiet) out << p.design_summary << "\n";
+  if (rc != 0) {
+    err << "mission " << o.mission_path << ": " << why << "\n";
+    json sj;
+    sj["certified"] = p.design.feasible;
+    sj["status"] = why;
+    writeText(o.out_dir + "/summary.json", sj.dump(2) + "\n");
+    return rc;
+  }
+
+  stage = 3;
+  FlightConfig fc;
+  fc.disturbance = missionMode(p.mission.disturbance.mode);
+  fc.disturbance_scale = p.mission.disturbance.mode == "none" ? 0.0 : p.mission.disturbance.scale;
+  fc.seed = o.seed != 0 ? o.seed : p.mission.disturbance.seed;
+  fc.extra_samples = o.extra_samples;
+  progress("simulate: " + std::to_string(p.reference.size() + fc.extra_samples) + " samples, disturbance " +
+           p.mission.disturbance.mode + " x" + fmt(fc.disturbance_scale) + " (seed " + std::to_string(fc.seed) + ")");
+  runtime::SimulationLog log;
+  const FlightStats st = fly(p, p.design, fc, &log);
+  const std::string log_csv = o.out_dir + "/log.csv";
+  runtime::writeLog(log, log_csv);
+
+  stage = 4;
+  progress("report: summary.json, report.md");
+  const auto& names = p.design.state_names;
+  const VectorXd bound = stateErrorBound(p);
+  const VectorXd rpi = rpiHalfWidths(p.design);
+  const int usable = st.optimal + st.suboptimal;
+  const bool inside = bound.size() == st.max_abs_error.size() && (st.max_abs_error.array() <= bound.array() + 1e-9).all();
+  const bool certified = p.design.feasible && (!p.design.sets.computed || p.design.sets.certified);
+  json sj;
+  sj["mission"] = o.mission_path;
+  sj["problem"] = p.mission.problem_file;
+  sj["certified"] = certified;
+  sj["design"] = {{"origin", p.design_origin},
+                  {"worst_margin", p.design.certificate.worst_margin},
+                  {"objective", p.design.objective},
+                  {"sets_certified", p.design.sets.certified},
+                  {"seconds", p.design_seconds}};
+  sj["plan"] = {{"samples", p.reference.size()},
+                {"duration", p.reference.t.back() - p.reference.t.front()},
+                {"seconds", p.plan_seconds}};
+  sj["samples"] = st.samples;
+  sj["max_abs_error"] = namedVector(names, st.max_abs_error);
+  sj["final_abs_error"] = namedVector(names, st.final_error.cwiseAbs());
+  sj["tube_bound"] = namedVector(names, bound);
+  if (rpi.size() > 0) sj["rpi_half_width"] = namedVector(names, rpi);
+  sj["max_abs_tube_error"] = namedVector(names, st.max_abs_rpi_error);
+  sj["errors_inside_bounds"] = inside;
+  sj["constraint_violations"] = st.state_violations + st.input_violations;
+  sj["state_constraint_violations"] = st.state_violations;
+  sj["input_constraint_violations"] = st.input_violations;
+  sj["tube_exits"] = st.tube_exits;
+  sj["cost"] = st.cost;
+  sj["qp"] = {{"usable_fraction", st.samples ? static_cast<double>(usable) / st.samples : 0.0},
+              {"optimal", st.optimal},
+              {"suboptimal", st.suboptimal},
+              {"fallback", st.fallback},
+              {"invalid_measurement", st.invalid},
+              {"iterations_max", st.iterations_max},
+              {"solve_us_median", median(st.solve_us)},
+              {"solve_us_max", st.solve_us.empty() ? 0.0 : *std::max_element(st.solve_us.begin(), st.solve_us.end())}};
+  writeText(o.out_dir + "/summary.json", sj.dump(2) + "\n");
+
+  std::ostringstream md;
+  md << "# Mission report: " << (p.mission.name.empty() ? o.mission_path : p.mission.name) << "\n\n";
+  md << "Mission `" << o.mission_path << "`, problem `" << p.mission.problem_file << "` (hash " << p.mission.problem.hash
+     << ").\n\n";
+  md << "## Design\n\n";
+  md << "- certified: **" << (certified ? "yes" : "no") << "** (" << p.design_origin << "), worst LMI margin "
+     << fmt(p.design.certificate.worst_margin) << " at node " << p.design.certificate.node << " → "
+     << p.design.certificate.successor << ", vertex " << p.design.certificate.vertex << "\n";
+  md << "- nodes: " << p.design.nodes.size() << ", solver " << p.design.solver.name << " (" << p.design.solver.status
+     << ", " << p.design.solver.iterations << " iterations)\n";
+  md << "- tube sets: " << (p.design.sets.computed ? (p.design.sets.certified ? "certified" : "not certified") : "not computed")
+     << ", Z_x " << p.design.sets.rpi.rows() << " rows\n\n";
+  md << "## Reference\n\n- " << p.reference.size() << " samples, " << fmt(p.reference.t.back() - p.reference.t.front(), "%.2f")
+     << " s; walk:";
+  {
+    int last = -1;
+    for (int nd : p.reference.node)
+      if (nd != last) md << " " << (last = nd);
+  }
+  md << "\n\n## Tracking\n\n";
+  md << markdownRow({"state", "max abs error", "final abs error", "guaranteed bound ΔX", "RPI half-width Z_x",
+                     "max abs tube error", "inside"});
+  md << markdownRow({"---", "---", "---", "---", "---", "---", "---"});
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    const Index ii = static_cast<Index>(i);
+    md << markdownRow({names[i], fmt(st.max_abs_error[ii]), fmt(std::abs(st.final_error[ii])),
+                       bound.size() > ii ? fmt(bound[ii]) : "-", rpi.size() > ii ? fmt(rpi[ii]) : "-",
+                       fmt(st.max_abs_rpi_error[ii]),
+                       bound.size() > ii && st.max_abs_error[ii] <= bound[ii] + 1e-9 ? "yes" : "NO"});
+  }
+  md << "\n## Constraints and QP\n\n";
+  md << "- samples: " << st.samples << "; state constraint violations: " << st.state_violations
+     << "; input saturations (commands outside U): " << st.input_violations << "; tube exits: " << st.tube_exits << "\n";
+  md << "- QP: " << st.optimal << " optimal, " << st.suboptimal << " suboptimal, " << st.fallback << " fallback, "
+     << st.invalid << " invalid; iterations max " << st.iterations_max << "; solve time median "
+     << fmt(median(st.solve_us), "%.1f") << " µs\n";
+  md << "- closed-loop cost Σ ΔxᵀLΔx + ΔuᵀRΔu: " << fmt(st.cost) << "\n\n";
+  md << "## Plots\n\n![trajectory](trajectory.png)\n\n![states](states.png)\n\n![inputs](inputs.png)\n\n![tube](tube.png)\n";
+
+  std::vector<std::string> plot_errors;
+  if (o.plots) {
+    stage = 5;
+    progress("plots: trajectory.png, states.png, inputs.png, tube.png");
+    PlotContext pc{&p, o.out_dir, log_csv, {}};
+    plotAll(pc, st, rpi);
+    plot_errors = pc.errors;
+    for (const auto& e : plot_errors) err << "warning: plot " << e << "\n";
+  }
+  writeText(o.out_dir + "/report.md", md.str());
+
+  if (!o.quiet) {
+    out << "mission " << (p.mission.name.empty() ? o.mission_path : p.mission.name) << ": certified "
+        << (certified ? "yes" : "no") << ", " << st.samples << " samples, violations " << st.state_violations << " state / "
+        << st.input_violations << " input, tube exits " << st.tube_exits << ", QP usable " << usable << "/" << st.samples
+        << ", iterations max " << st.iterations_max << ", median " << fmt(median(st.solve_us), "%.1f") << " us\n";
+    out << "  state      max|err|   bound\n";
+    for (std::size_t i = 0; i < names.size(); ++i)
+      out << "  " << std::left << std::setw(10) << names[i] << " " << std::setw(10)
+          << fmt(st.max_abs_error[static_cast<Index>(i)]) << " "
+          << (bound.size() > static_cast<Index>(i) ? fmt(bound[static_cast<Index>(i)]) : "-") << "\n";
+    out << "outputs in " << o.out_dir << ": design.json reference.csv log.csv report.md summary.json"
+        << (o.plots ? " trajectory.png states.png inputs.png tube.png" : "") << "\n";
+  }
+  return 0;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Monte-Carlo
+
+MonteCarloStats monteCarlo(const PreparedMission& p, const core::DesignArtifact& design, int runs, std::uint64_t seed,
+                           int extra_samples, int threads, std::vector<FlightStats>* per_run,
+                           const std::function<void(int, int)>& progress) {
+  std::vector<FlightStats> all(static_cast<std::size_t>(runs));
+  std::vector<VectorXd> init(static_cast<std::size_t>(runs));
+  for (int r = 0; r < runs; ++r) init[static_cast<std::size_t>(r)] = sampleAdmissibleError(p, seed + 7919ULL * static_cast<std::uint64_t>(r));
+  std::atomic<int> done{0};
+  std::unique_ptr<tbb::global_control> gc;
+  if (threads > 0) gc = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, threads);
+  const double scale = p.mission.disturbance.mode == "none" ? 0.0 : p.mission.disturbance.scale;
+  tbb::parallel_for(0, runs, [&](int r) {
+    FlightConfig fc;
+    fc.initial_error = init[static_cast<std::size_t>(r)];
+    fc.disturbance = (r % 2 == 0) ? runtime::DisturbanceMode::kUniform : runtime::DisturbanceMode::kVertex;
+    fc.disturbance_scale = scale > 0.0 ? scale : 1.0;
+    fc.seed = seed + static_cast<std::uint64_t>(r);
+    fc.extra_samples = extra_samples;
+    all[static_cast<std::size_t>(r)] = fly(p, design, fc);
+    const int d = ++done;
+    if (progress) progress(d, runs);
+  });
+  MonteCarloStats s;
+  s.runs = runs;
+  const Index n = static_cast<Index>(design.state_names.size());
+  s.max_abs_error = VectorXd::Zero(n);
+  s.mean_max_abs_error = VectorXd::Zero(n);
+  const VectorXd bound = stateErrorBound(p);
+  std::vector<double> solve;
+  for (const auto& f : all) {
+    s.runs_with_state_violation += f.state_violations > 0;
+    s.runs_with_input_violation += f.input_violations > 0;
+    s.runs_with_tube_exit += f.tube_exits > 0;
+    s.runs_with_fallback += f.fallback > 0;
+    s.state_violations += f.state_violations;
+    s.input_violations += f.input_violations;
+    s.tube_exits += f.tube_exits;
+    s.fallback += f.fallback;
+    s.unusable += f.unusable();
+    s.samples += f.samples;
+    s.max_abs_error = s.max_abs_error.cwiseMax(f.max_abs_error);
+    s.mean_max_abs_error += f.max_abs_error / std::max(1, runs);
+    s.mean_cost += f.cost / std::max(1, runs);
+    s.iterations_max = std::max(s.iterations_max, f.iterations_max);
+    if (bound.size() == n) {
+      const double ratio = (f.final_error.cwiseAbs().array() / bound.array()).maxCoeff();
+      s.max_final_error_ratio = std::max(s.max_final_error_ratio, ratio);
+      s.converged += ratio <= 0.05;
+    }
+    solve.insert(solve.end(), f.solve_us.begin(), f.solve_us.end());
+  }
+  s.solve_us_median = median(solve);
+  if (per_run) *per_run = std::move(all);
+  return s;
+}
+
+int runMonteCarloCommand(const MonteCarloOptions& o, std::ostream& out, std::ostream& err) {
+  if (o.runs < 1) throw InputError("--runs", std::to_string(o.runs), "must be >= 1");
+  ensureDir(o.out_dir);
+  PreparedMission p;
+  PrepareOptions po;
+  po.mission_path = o.mission_path;
+  po.design_path = o.design_path;
+  po.cache_dir = o.out_dir;
+  po.progress = [&](const std::string& s) {
+    if (!o.quiet) err << s << "\n";
+  };
+  std::string why;
+  const int rc = prepareMission(po, p, &why);
+  if (rc != 0) {
+    err << "montecarlo " << o.mission_path << ": " << why << "\n";
+    return rc;
+  }
+  ProgressBar bar("flights", o.runs, !o.quiet);
+  std::vector<FlightStats> per;
+  const MonteCarloStats s = monteCarlo(p, p.design, o.runs, o.seed, o.extra_samples, o.threads, &per,
+                                       [&](int d, int t) { (void)t; bar.update(d); });
+  const auto& names = p.design.state_names;
+  const VectorXd bound = stateErrorBound(p);
+  // Per-run CSV.
+  {
+    std::ostringstream csv;
+    csv << "run,disturbance,samples,state_violations,input_violations,tube_exits,fallback,unusable,iterations_max,cost";
+    for (const auto& nm : names) csv << ",max_abs_error_" << nm;
+    csv << "\n";
+    for (std::size_t r = 0; r < per.size(); ++r) {
+      const FlightStats& f = per[r];
+      csv << r << "," << (r % 2 == 0 ? "uniform" : "vertex") << "," << f.samples << "," << f.state_violations << ","
+          << f.input_violations << "," << f.tube_exits << "," << f.fallback << "," << f.unusable() << "," << f.iterations_max
+          << "," << fmt(f.cost, "%.8g");
+      for (Index i = 0; i < f.max_abs_error.size(); ++i) csv << "," << fmt(f.max_abs_error[i], "%.8g");
+      csv << "\n";
+    }
+    writeText(o.out_dir + "/montecarlo.csv", csv.str());
+  }
+  std::ostringstream md;
+  md << "# Monte-Carlo: " << o.mission_path << "\n\n";
+  md << o.runs << " flights, seed " << o.seed
+     << ", random initial errors in Z_x ⊕ (X_f ∩ ΔX₋), disturbances uniform in D (even runs) and switching between "
+        "vertices of D (odd runs), "
+     << o.extra_samples << " samples of hover after the reference.\n\n";
+  md << markdownRow({"quantity", "runs affected", "samples"}) << markdownRow({"---", "---", "---"});
+  md << markdownRow({"state constraint violations", std::to_string(s.runs_with_state_violation), std::to_string(s.state_violations)});
+  md << markdownRow({"input saturations (command outside U)", std::to_string(s.runs_with_input_violation), std::to_string(s.input_violations)});
+  md << markdownRow({"tube exits (Δx − x̄₀ ∉ Z_x)", std::to_string(s.runs_with_tube_exit), std::to_string(s.tube_exits)});
+  md << markdownRow({"fallback uses (QP not usable)", std::to_string(s.runs_with_fallback), std::to_string(s.fallback)});
+  md << "\nTotal samples " << s.samples << ", unusable QPs " << s.unusable << ", QP iterations max " << s.iterations_max
+     << ", median solve " << fmt(s.solve_us_median, "%.1f") << " µs, converged runs " << s.converged << "/" << s.runs
+     << ", mean closed-loop cost " << fmt(s.mean_cost) << ".\n\n";
+  md << markdownRow({"state", "max abs error (all runs)", "mean of per-run max", "bound ΔX"})
+     << markdownRow({"---", "---", "---", "---"});
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    const Index ii = static_cast<Index>(i);
+    md << markdownRow({names[i], fmt(s.max_abs_error[ii]), fmt(s.mean_max_abs_error[ii]),
+                       bound.size() > ii ? fmt(bound[ii]) : "-"});
+  }
+  md << "\n![errors](montecarlo.png)\n";
+  writeText(o.out_dir + "/montecarlo.md", md.str());
+  json j;
+  j["runs"] = s.runs;
+  j["seed"] = o.seed;
+  j["state_constraint_violations"] = s.state_violations;
+  j["input_constraint_violations"] = s.input_violations;
+  j["tube_exits"] = s.tube_exits;
+  j["fallback"] = s.fallback;
+  j["unusable_qps"] = s.unusable;
+  j["samples"] = s.samples;
+  j["converged"] = s.converged;
+  j["max_abs_error"] = namedVector(names, s.max_abs_error);
+  j["tube_bound"] = namedVector(names, bound);
+  j["qp"] = {{"iterations_max", s.iterations_max}, {"solve_us_median", s.solve_us_median}};
+  writeText(o.out_dir + "/montecarlo.json", j.dump(2) + "\n");
+  if (o.plots && bound.size() > 0) {
+    // Per-run max |error| normalised by the bound, per state: every point must stay below 1.
+    std::ostringstream s2;
+    s2 << terminal(1000, 450) << "set output " << gpQuote(o.out_dir + "/montecarlo.png") << "\n";
+    s2 << "set title 'per-run max |error| / guaranteed bound (must stay below 1)'\nset xlabel 'run'\nset ylabel 'ratio'\n"
+       << "set key outside right\nset yrange [0:1.1]\n";
+    s2 << "plot 1 with lines lc rgb 'red' lw 2 title 'bound'";
+    const int first_col = 11;
+    for (std::size_t i = 0; i < names.size(); ++i)
+      s2 << ", " << gpQuote(o.out_dir + "/montecarlo.csv") << " every ::1 using 1:($" << first_col + static_cast<int>(i)
+         << "/" << bound[static_cast<Index>(i)] << ") with points pt 7 ps 0.4 title '" << names[i] << "'";
+    s2 << "\n";
+    std::string e;
+    const std::string script = "set datafile separator ','\n" + s2.str();
+    if (!runGnuplot(script, &e)) err << "warning: plot montecarlo.png: " << e << "\n";
+  }
+  out << "montecarlo " << o.mission_path << ": " << s.runs << " runs, " << s.samples << " samples\n";
+  out << "  state constraint violations " << s.state_violations << " (runs " << s.runs_with_state_violation << ")\n";
+  out << "  input constraint violations " << s.input_violations << " (runs " << s.runs_with_input_violation << ")\n";
+  out << "  tube exits " << s.tube_exits << " (runs " << s.runs_with_tube_exit << ")\n";
+  out << "  fallback uses " << s.fallback << ", unusable QPs " << s.unusable << "\n";
+  out << "  converged " << s.converged << "/" << s.runs << ", QP iterations max " << s.iterations_max << ", median solve "
+      << fmt(s.solve_us_median, "%.1f") << " us\n";
+  out << "  max |error|:";
+  for (std::size_t i = 0; i < names.size(); ++i) out << " " << names[i] << " " << fmt(s.max_abs_error[static_cast<Index>(i)]);
+  out << "\noutputs in " << o.out_dir << ": montecarlo.csv montecarlo.md montecarlo.json" << (o.plots ? " montecarlo.png" : "")
+      << "\n";
+  return 0;
+}
+
+}  // namespace tubewalk::apps
