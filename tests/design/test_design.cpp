@@ -83,5 +83,33 @@ TEST(DesignProblem, ForwardIsCertifiedWithAndWithoutCommonQ) {
   for (const auto& nd : rc.artifact.nodes) EXPECT_TRUE(nd.P.isApprox(rc.artifact.nodes[0].P, 1e-8));
 }
 
+// SPEC §3: on cell 1 (θ ∈ [0.29, 1.28] rad) the joint polygon enclosure gives a much smaller
+// Σ tr P than the box of the same four parameters.
+TEST(DesignProblem, PolygonEnclosureIsLessConservativeThanBoxOnCell1) {
+  const auto problem = graph::loadProblem(example("crazyflie_forward.yaml"));
+  const auto& nd = problem.graph.node(1);
+  const core::DiscreteModel dm(problem.model, problem.discretization);
+  const auto opts = lmiOptionsFor(problem);
+  auto backend = makeCsdpBackend();
+  double trace[2] = {0, 0};
+  for (int joint = 0; joint < 2; ++joint) {
+    JacobianEnclosureOptions eo = enclosureOptionsFor(problem);
+    eo.parameters.joint = joint == 1;
+    eo.parameters.min_area_gain = 0.0;
+    const auto e = encloseJacobians(dm, nd.region, nd.input_region, nd.x_center, nd.u_center, eo);
+    LmiNode ln;
+    ln.id = 1;
+    ln.vertices = e.ldi.vertices;
+    ln.successors = {1};
+    ln.L = nd.L;
+    ln.R = nd.R;
+    const auto d = designLmi({ln}, opts, *backend);
+    ASSERT_TRUE(d.certified()) << joint << " " << d.lmi.solver_status;
+    trace[joint] = d.lmi.P[0].trace();
+  }
+  std::cout << "cell 1 tr P: box " << trace[0] << ", polygons " << trace[1] << "\n";
+  EXPECT_LT(trace[1], trace[0]);
+}
+
 }  // namespace
 }  // namespace tubewalk::design

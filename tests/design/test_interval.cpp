@@ -65,7 +65,7 @@ TEST(IntervalDual, DerivativeEnclosesPointDerivatives) {
   }
 }
 
-TEST(Geometry, ArcPolygonContainsArcAndIsTighterThanBox) {
+TEST(Geometry, ArcPolygonContainsArcAndIsSmallerThanTheBox) {
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(-7.0, 7.0), w(0.01, 3.0);
   for (int t = 0; t < 300; ++t) {
@@ -78,6 +78,11 @@ TEST(Geometry, ArcPolygonContainsArcAndIsTighterThanBox) {
     }
     for (double th : {a, b}) EXPECT_LE(geometry::polygonViolation(poly, {std::cos(th), std::sin(th)}), 0.0);
   }
+  // Tighter than the interval box of (cos, sin) over cell 1 of the ring ⊕ 0.1 rad.
+  const double a1 = 0.29, b1 = 1.28;
+  const Interval th(a1, b1);
+  const Interval c = cos(th), s = sin(th);
+  EXPECT_LT(geometry::hullArea(geometry::arcPolygon(a1, b1, std::numbers::pi / 6)), 0.5 * c.width() * s.width());
   // A point just outside the arc's hull (beyond the tangent at the middle) is rejected.
   const auto poly = geometry::arcPolygon(0.0, 0.5, std::numbers::pi / 6);
   EXPECT_GT(geometry::polygonViolation(poly, {1.05 * std::cos(0.25), 1.05 * std::sin(0.25)}), 0.0);
