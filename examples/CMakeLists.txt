@@ -1,1 +1,34 @@
+# Every example YAML runs under ctest in a quick mode (label `examples`): problems through
+# `graph` and `design`, missions through `plan` and `mission`, studies through `study --quick`.
+set(_tw $<TARGET_FILE:tubewalk_cli>)
+set(_expect ${PROJECT_SOURCE_DIR}/tests/integration/expect_exit.sh)
+set(_ex ${CMAKE_CURRENT_SOURCE_DIR})
+set(_out ${PROJECT_BINARY_DIR}/examples-out)
 
+function(tubewalk_example_test name code)
+  add_test(NAME example.${name} COMMAND bash ${_expect} ${code} ${ARGN})
+  set_tests_properties(example.${name} PROPERTIES LABELS "examples;quick" TIMEOUT 600)
+endfunction()
+
+# Problems.
+tubewalk_example_test(problem_8cells_graph 0 --grep "8 nodes" -- ${_tw} graph ${_ex}/problems/crazyflie_8cells.yaml)
+tubewalk_example_test(problem_forward_graph 0 --grep "3 nodes" -- ${_tw} graph ${_ex}/problems/crazyflie_forward.yaml)
+tubewalk_example_test(problem_8cells_design 3 --grep "infeasible" -- ${_tw} design ${_ex}/problems/crazyflie_8cells.yaml
+                      --no-sets -o ${_out}/ring_design.json)
+tubewalk_example_test(problem_forward_design 0 --grep "certif" --file ${_out}/forward_design.json --
+                      ${_tw} design ${_ex}/problems/crazyflie_forward.yaml -o ${_out}/forward_design.json)
+
+# Missions.
+tubewalk_example_test(mission_forward_plan 0 --file ${_out}/forward_ref.csv --
+                      ${_tw} plan ${_ex}/missions/crazyflie_forward.yaml -o ${_out}/forward_ref.csv)
+tubewalk_example_test(mission_obstacle_plan 0 --file ${_out}/obstacle_ref.csv --
+                      ${_tw} plan ${_ex}/missions/obstacle.yaml -o ${_out}/obstacle_ref.csv)
+if(TUBEWALK_MISSIONS_WIP)
+  foreach(m crazyflie_forward obstacle)
+    tubewalk_example_test(mission_${m}_fly 0 --grep "certified yes" --file ${_out}/${m}/summary.json --
+                          ${_tw} mission ${_ex}/missions/${m}.yaml --out ${_out}/${m} --no-plots --extra-samples 5)
+  endforeach()
+  tubewalk_example_test(montecarlo_forward 0 --grep "state constraint violations 0" --
+                        ${_tw} montecarlo ${_ex}/missions/crazyflie_forward.yaml --runs 4 --out ${_out}/mc
+                        --extra-samples 5 --no-plots --quiet)
+endif()

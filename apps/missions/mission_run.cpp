@@ -332,13 +332,27 @@ void plotAll(PlotContext& c, const FlightStats& st, const VectorXd& rpi) {
         s << "set object " << obj++ << " rect from " << o.cx - o.hx << "," << o.cz - o.hz << " to " << o.cx + o.hx
           << "," << o.cz + o.hz << " fc rgb '#cccccc' fs solid 0.6 noborder\n";
     }
-    if (!c.p->mission.obstacles.empty()) s << "set size ratio -1\n";
-    s << "set offsets graph 0.02, 0.02, 0.15, 0.15\nset xlabel '" << d.state_names[static_cast<std::size_t>(px)] << " [m]'\nset ylabel '"
+    // Ranges that hold the reference and every obstacle, equal scales on both axes.
+    double x0 = 1e300, x1 = -1e300, z0 = 1e300, z1 = -1e300;
+    for (const auto& xr : c.p->reference.x) {
+      x0 = std::min(x0, xr[px]), x1 = std::max(x1, xr[px]);
+      z0 = std::min(z0, xr[pz]), z1 = std::max(z1, xr[pz]);
+    }
+    for (const auto& o : c.p->mission.obstacles) {
+      const double ex = o.shape == planning::Obstacle::Shape::kCircle ? o.radius : o.hx;
+      const double ez = o.shape == planning::Obstacle::Shape::kCircle ? o.radius : o.hz;
+      x0 = std::min(x0, o.cx - ex), x1 = std::max(x1, o.cx + ex);
+      z0 = std::min(z0, o.cz - ez), z1 = std::max(z1, o.cz + ez);
+    }
+    const double pad = 0.05 + 0.05 * std::max(x1 - x0, z1 - z0);
+    const double zc = 0.5 * (z0 + z1), zh = std::max(0.5 * (z1 - z0) + pad, 0.1);
+    s << "set size ratio -1\nset xrange [" << x0 - pad << ":" << x1 + pad << "]\nset yrange [" << zc - zh << ":" << zc + zh
+      << "]\nset xlabel '" << d.state_names[static_cast<std::size_t>(px)] << " [m]'\nset ylabel '"
       << d.state_names[static_cast<std::size_t>(pz)] << " [m]'\nset title 'x-z path'\n";
     s << "plot " << L << " every ::1 using " << col_xref(px) << ":" << col_xref(pz)
       << " with lines dt 2 lw 2 lc rgb 'black' title 'reference', " << L << " every ::1 using " << col_x(px) << ":"
       << col_x(pz) << " with lines lw 2 lc rgb '#1f77b4' title 'flown'\n";
-    s << "unset object\nset size noratio\nset offsets graph 0, 0, 0.1, 0.1\nset title 'altitude'\nset xlabel 't [s]'\n";
+    s << "unset object\nset size noratio\nset autoscale\nset offsets graph 0, 0, 0.1, 0.1\nset title 'altitude'\nset xlabel 't [s]'\n";
     s << "plot " << L << " every ::1 using 1:" << col_xref(pz) << " with lines dt 2 lw 2 lc rgb 'black' title 'reference', "
       << L << " every ::1 using 1:" << col_x(pz) << " with lines lw 2 lc rgb '#1f77b4' title 'flown'\n";
     s << "unset multiplot\n";
