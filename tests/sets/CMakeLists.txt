@@ -2,3 +2,9 @@ tubewalk_add_test(tubewalk_sets_tests
   SOURCES test_sets_lp.cpp test_sets_rpi.cpp test_sets_moas.cpp test_sets_pipeline.cpp
   LIBS tubewalk::design
   LABELS "sets;quick")
+
+# Forward drone problem (runs the LMI design first: ~5-20 s on a loaded machine).
+tubewalk_add_test(tubewalk_sets_drone_tests
+  SOURCES test_sets_drone.cpp
+  LIBS tubewalk::design
+  LABELS "sets;slow")
