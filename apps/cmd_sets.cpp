@@ -78,7 +78,7 @@ void writePlot(const std::filesystem::path& dir, const std::string& stem, const 
   }
   f.close();
   std::ofstream g(dir / (stem + ".gp"));
-  g << "set terminal pngcairo size 900,700\nset output '" << (dir / (stem + ".png")).string() << "'\n"
+  g << "set terminal pngcairo size 900,700 noenhanced\nset output '" << (dir / (stem + ".png")).string() << "'\n"
     << "set xlabel '" << xl << "'\nset ylabel '" << yl << "'\nset grid\nset key outside right\n"
     << "set title '" << stem << "'\nplot ";
   bool first = true;
