@@ -2,12 +2,15 @@
 // largest certified scale of chosen bounds; writes DIR/study.csv, study.md, study.png.
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 #include <memory>
 #include <string>
 
 #include "commands.hpp"
+#include "missions/mission_run.hpp"
+#include "progress.hpp"
 #include "tubewalk/design/study.hpp"
 
 namespace tubewalk::apps {
@@ -17,39 +20,22 @@ struct StudyCliOptions {
   std::string study;
   std::string out;
   bool quiet = false;
-};
-
-/// One-line progress bar on stderr, redrawn in place on a terminal, plain lines otherwise.
-class ProgressBar {
- public:
-  explicit ProgressBar(bool enabled) : enabled_(enabled), tty_(isatty(fileno(stderr)) != 0) {}
-  void update(int done, int total, const std::string& label) {
-    if (!enabled_ || total <= 0) return;
-    constexpr int kWidth = 30;
-    const int filled = static_cast<int>(static_cast<double>(done) / total * kWidth);
-    std::string bar(static_cast<std::size_t>(filled), '#');
-    bar.append(static_cast<std::size_t>(kWidth - filled), '-');
-    std::string line = "[" + bar + "] " + std::to_string(done) + "/" + std::to_string(total) + " " + label;
-    if (line.size() > 110) line.resize(110);
-    if (tty_) {
-      std::cerr << "\r" << line << "\033[K" << std::flush;
-    } else if (done != last_) {
-      std::cerr << line << "\n";
-    }
-    last_ = done;
-  }
-  void finish() {
-    if (enabled_ && tty_) std::cerr << "\n";
-  }
-
- private:
-  bool enabled_;
-  bool tty_;
-  int last_ = -1;
+  bool quick = false;
 };
 
 void runStudyCommand(const StudyCliOptions& o, CommandContext& ctx) {
-  const design::StudySpec spec = design::loadStudy(o.study);
+  if (isHorizonStudy(o.study)) {
+    ctx.exit_code = runHorizonStudy(o.study, o.out, o.quiet, o.quick, std::cout, std::cerr);
+    return;
+  }
+  design::StudySpec spec = design::loadStudy(o.study);
+  if (o.quick) {  // ctest quick mode: the ends of every axis, a coarse bisection
+    for (auto& a : spec.grid)
+      if (a.values.size() > 2) a.values = {a.values.front(), a.values.back()};
+    if (spec.has_bisection)
+      spec.bisection.tolerance = std::max(spec.bisection.tolerance, (spec.bisection.upper - spec.bisection.lower) / 4.0);
+    spec.sample_check = 0;
+  }
   ProgressBar bar(!o.quiet);
   const design::StudyResult r =
       design::runStudy(spec, [&bar](int done, int total, const std::string& label) { bar.update(done, total, label); });
@@ -74,10 +60,12 @@ void runStudyCommand(const StudyCliOptions& o, CommandContext& ctx) {
 
 void registerStudyCommand(CLI::App& app, CommandContext& ctx) {
   auto o = std::make_shared<StudyCliOptions>();
-  CLI::App* cmd = app.add_subcommand("study", "Feasibility study: grid sweeps and bisection over problem-file values");
+  CLI::App* cmd = app.add_subcommand("study", "Feasibility study (grid sweeps and bisection over problem-file values) or, with `type: horizon`, the closed-loop horizon study");
   cmd->add_option("STUDY", o->study, "study YAML file")->required()->check(CLI::ExistingFile);
   cmd->add_option("--out", o->out, "output directory (study.csv, study.md, study.png)")->required();
   cmd->add_flag("-q,--quiet", o->quiet, "no progress bar");
+  cmd->add_flag("--quick", o->quick, "quick mode (ctest): the ends of every grid axis, a coarse bisection; "
+                                     "horizon studies: first and last horizon, 2 flights each");
   cmd->callback([o, &ctx] { runStudyCommand(*o, ctx); });
 }
 

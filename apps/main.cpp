@@ -17,10 +17,8 @@ int main(int argc, char** argv) {
   registerDesignCommand(app, ctx);
   registerStudyCommand(app, ctx);
   registerPlanCommand(app, ctx);
-#ifdef TUBEWALK_HAVE_MISSIONS
   registerMissionCommand(app, ctx);
   registerMonteCarloCommand(app, ctx);
-#endif
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

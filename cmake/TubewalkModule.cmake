@@ -42,6 +42,8 @@ function(tubewalk_add_test name)
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} tubewalk_test_support GTest::gtest_main
                         tubewalk_warnings)
-  gtest_discover_tests(${name} PROPERTIES LABELS "${ARG_LABELS}"
+  # gtest_discover_tests flattens a list value: escape the separators so every label sticks.
+  string(REPLACE ";" "\\;" labels "${ARG_LABELS}")
+  gtest_discover_tests(${name} PROPERTIES LABELS "${labels}"
                        DISCOVERY_TIMEOUT 60 WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 endfunction()

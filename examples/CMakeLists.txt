@@ -23,12 +23,18 @@ tubewalk_example_test(mission_forward_plan 0 --file ${_out}/forward_ref.csv --
                       ${_tw} plan ${_ex}/missions/crazyflie_forward.yaml -o ${_out}/forward_ref.csv)
 tubewalk_example_test(mission_obstacle_plan 0 --file ${_out}/obstacle_ref.csv --
                       ${_tw} plan ${_ex}/missions/obstacle.yaml -o ${_out}/obstacle_ref.csv)
-if(TUBEWALK_MISSIONS_WIP)
-  foreach(m crazyflie_forward obstacle)
-    tubewalk_example_test(mission_${m}_fly 0 --grep "certified yes" --file ${_out}/${m}/summary.json --
-                          ${_tw} mission ${_ex}/missions/${m}.yaml --out ${_out}/${m} --no-plots --extra-samples 5)
-  endforeach()
-  tubewalk_example_test(montecarlo_forward 0 --grep "state constraint violations 0" --
-                        ${_tw} montecarlo ${_ex}/missions/crazyflie_forward.yaml --runs 4 --out ${_out}/mc
-                        --extra-samples 5 --no-plots --quiet)
-endif()
+foreach(m crazyflie_forward obstacle)
+  tubewalk_example_test(mission_${m}_fly 0 --grep "certified yes" --file ${_out}/${m}/summary.json --
+                        ${_tw} mission ${_ex}/missions/${m}.yaml --out ${_out}/${m} --no-plots --extra-samples 5)
+endforeach()
+tubewalk_example_test(montecarlo_forward 0 --grep "state constraint violations 0" --file ${_out}/mc/montecarlo.json --
+                      ${_tw} montecarlo ${_ex}/missions/crazyflie_forward.yaml --runs 4 --out ${_out}/mc
+                      --extra-samples 5 --no-plots)
+
+# Studies.
+foreach(st cells_vs_pitch_error forward_sector)
+  tubewalk_example_test(study_${st} 0 --file ${_out}/study_${st}/study.md --
+                        ${_tw} study ${_ex}/studies/${st}.yaml --out ${_out}/study_${st} --quick --quiet)
+endforeach()
+tubewalk_example_test(study_horizon 0 --file ${_out}/study_horizon/horizon.md --
+                      ${_tw} study ${_ex}/studies/horizon.yaml --out ${_out}/study_horizon --quick --quiet)

@@ -13,7 +13,7 @@
 
 #include "gnuplot.hpp"
 #include "mission_run.hpp"
-#include "progress.hpp"
+#include "progress.hpp"  // apps/progress.hpp
 #include "tubewalk/core/error.hpp"
 
 namespace tubewalk::apps {
@@ -127,6 +127,15 @@ std::string fmt(double v, const char* f = "%.4g") {
 
 }  // namespace
 
+bool isHorizonStudy(const std::string& path) {
+  try {
+    const YAML::Node root = YAML::LoadFile(path);
+    return root.IsMap() && root["type"] && root["type"].IsScalar() && root["type"].as<std::string>() == "horizon";
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
 int runHorizonStudy(const std::string& study_path, const std::string& out_dir, bool quiet, bool quick, std::ostream& out,
                     std::ostream& err) {
   HorizonStudy st = loadStudy(study_path);
@@ -160,7 +169,7 @@ int runHorizonStudy(const std::string& study_path, const std::string& out_dir, b
   };
   std::vector<Row> rows;
   const int total = static_cast<int>(st.horizons.size() * st.penalties.size());
-  ProgressBar bar("horizon study", total * st.runs, !quiet);
+  ProgressBar bar(!quiet);
   int configs_done = 0;
   for (int N : st.horizons) {
     for (const Penalty& pen : st.penalties) {
@@ -171,12 +180,15 @@ int runHorizonStudy(const std::string& study_path, const std::string& out_dir, b
         for (auto& nd : d.nodes) nd.P = pen.factor * nd.L;
       const int base = configs_done * st.runs;
       MonteCarloStats s = monteCarlo(p, d, st.runs, st.seed, st.extra_samples, st.threads, nullptr,
-                                     [&](int k, int) { bar.update(base + k); });
+                                     [&](int k, int) {
+        bar.update(base + k, total * st.runs, "N_H " + std::to_string(N) + ", " + pen.label);
+      });
       rows.push_back({N, pen.label, s});
       ++configs_done;
     }
   }
 
+  bar.finish();
   std::ostringstream md, csv;
   md << "| N_H | terminal penalty | converged runs | state violations | input saturations | tube exits | fallback | mean cost |\n"
      << "|---|---|---|---|---|---|---|---|\n";

@@ -672,10 +672,11 @@ int runMonteCarloCommand(const MonteCarloOptions& o, std::ostream& out, std::ost
     err << "montecarlo " << o.mission_path << ": " << why << "\n";
     return rc;
   }
-  ProgressBar bar("flights", o.runs, !o.quiet);
+  ProgressBar bar(!o.quiet);
   std::vector<FlightStats> per;
   const MonteCarloStats s = monteCarlo(p, p.design, o.runs, o.seed, o.extra_samples, o.threads, &per,
-                                       [&](int d, int t) { (void)t; bar.update(d); });
+                                       [&](int d, int t) { bar.update(d, t, "flights"); });
+  bar.finish();
   const auto& names = p.design.state_names;
   const VectorXd bound = stateErrorBound(p);
   // Per-run CSV.

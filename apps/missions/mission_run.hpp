@@ -128,6 +128,9 @@ struct MonteCarloStats {
                                          std::vector<FlightStats>* per_run = nullptr,
                                          const std::function<void(int, int)>& progress = {});
 
+/// True when the YAML file at `path` has top-level `type: horizon` (false when unreadable).
+[[nodiscard]] bool isHorizonStudy(const std::string& path);
+
 /// Horizon study (examples/studies/horizon.yaml, `type: horizon`). `quick` (ctest): first and last
 /// horizon, 2 flights each. Returns the exit code.
 int runHorizonStudy(const std::string& study_path, const std::string& out_dir, bool quiet, bool quick, std::ostream& out,
