@@ -42,8 +42,10 @@ function(tubewalk_add_test name)
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} tubewalk_test_support GTest::gtest_main
                         tubewalk_warnings)
-  # gtest_discover_tests flattens a list value: escape the separators so every label sticks.
-  string(REPLACE ";" "\\;" labels "${ARG_LABELS}")
+  # gtest_discover_tests (CMake 3.25, post-build discovery) flattens a list-valued property, so
+  # only the first label would stick. ctest -L/-LE take regular expressions: one joined label
+  # such as "design-slow" is selected by `-L design`, `-L slow` and excluded by `-LE slow`.
+  string(REPLACE ";" "-" labels "${ARG_LABELS}")
   gtest_discover_tests(${name} PROPERTIES LABELS "${labels}"
                        DISCOVERY_TIMEOUT 60 WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 endfunction()
