@@ -2,6 +2,7 @@
 // closed loop of the tube MPC on the RK4 plant. The problem file gives the plant (model and its
 // parameters, D, U, ΔX for a design without sets); flags choose Coriolis, sub-steps, the
 // disturbance mode and seed, the initial offset and the length.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -17,6 +18,8 @@
 #include "tubewalk/core/model_registry.hpp"
 #include "tubewalk/core/reference.hpp"
 #include "tubewalk/graph/problem.hpp"
+#include "tubewalk/planning/mission.hpp"
+#include "tubewalk/planning/planner.hpp"
 #include "tubewalk/runtime/simulator.hpp"
 
 namespace tubewalk::apps {
@@ -34,6 +37,11 @@ struct SimulateOptions {
   int max_iterations = -1;
   bool no_warm_start = false;
   bool quiet = false;
+  // Online replanning (planning::replan): at the first sample boundary at or after replan_at, a
+  // new plan from the reference state there to the hover goal new_goal is spliced in.
+  std::string mission;
+  double replan_at = -1.0;
+  std::string new_goal;
 };
 
 std::string fmt(double v, const char* f = "%.4g") {
@@ -114,7 +122,55 @@ void runSimulate(const SimulateOptions& o, CommandContext& ctx) {
   so.steps = o.steps;
   so.extra_samples = o.extra_samples;
   so.initial_offset = parseOffset(o.offset, pr.model->stateNames());
-  const runtime::SimulationLog log = runtime::simulate(mpc, plant, so);
+  runtime::SimulationLog log;
+  bool replan_failed = false;
+  if (o.replan_at < 0.0) {
+    log = runtime::simulate(mpc, plant, so);
+  } else {
+    // Parse the new goal and the mission the replan needs.
+    if (o.mission.empty()) throw InputError("--mission", "", "is required with --replan-at");
+    double gx = 0.0, gz = 0.0;
+    {
+      const auto comma = o.new_goal.find(',');
+      try {
+        if (comma == std::string::npos) throw std::invalid_argument("no comma");
+        std::size_t u1 = 0, u2 = 0;
+        const std::string a = o.new_goal.substr(0, comma), b = o.new_goal.substr(comma + 1);
+        gx = std::stod(a, &u1);
+        gz = std::stod(b, &u2);
+        if (u1 != a.size() || u2 != b.size() || !std::isfinite(gx) || !std::isfinite(gz))
+          throw std::invalid_argument("trailing");
+      } catch (const std::exception&) {
+        throw InputError("--new-goal", o.new_goal, "must be X,Z (two finite numbers, metres)");
+      }
+    }
+    const planning::Mission mission = planning::loadMission(o.mission);
+    if (mission.problem.hash != pr.hash)
+      throw InputError("--mission", o.mission, "flies " + mission.problem_file + ", not " + o.problem);
+    const long ks = static_cast<long>(std::ceil(o.replan_at / design.sample_time - 1e-9));
+    // Segment 1: the current reference up to the splice; segment 2: the spliced reference.
+    runtime::SimulationOptions s1 = so;
+    s1.steps = static_cast<int>(std::min<long>(ks, so.steps >= 0 ? so.steps : ref.size() + so.extra_samples));
+    log = runtime::simulate(mpc, plant, s1);
+    const planning::PlanResult rp = planning::replan(mission, &design, ref, o.replan_at, gx, gz);
+    if (rp.status != planning::PlanStatus::kOk) {
+      replan_failed = true;
+      std::cerr << "replan at t = " << fmt(o.replan_at) << " s to (" << fmt(gx) << ", " << fmt(gz)
+                << "): " << planning::toString(rp.status) << ": " << rp.message << "; flying the current reference\n";
+    } else if (!o.quiet) {
+      std::cout << "replanned at sample " << ks << " (t = " << fmt(ks * design.sample_time) << " s) to (" << fmt(gx)
+                << ", " << fmt(gz) << "): " << rp.reference.size() << " samples, " << fmt(rp.plan_seconds + rp.refine_seconds, "%.2f")
+                << " s of planning\n";
+    }
+    const core::Reference& next = replan_failed ? ref : rp.reference;
+    runtime::TubeMpc mpc2(runtime::Scheduler(design, next, "replanned reference"), mo);
+    runtime::SimulationOptions s2;
+    s2.steps = so.steps >= 0 ? std::max(0, so.steps - s1.steps)
+                             : std::max<int>(0, next.size() + so.extra_samples - s1.steps);
+    s2.initial_state = log.size() > 0 ? log.final_state : VectorXd(next.x.front());
+    s2.first_sample = s1.steps;
+    log.append(runtime::simulate(mpc2, plant, s2));
+  }
   runtime::writeLog(log, o.output);
 
   const runtime::SimulationSummary s = runtime::summarize(log, mpc.scheduler().angleStates());
@@ -140,7 +196,7 @@ void runSimulate(const SimulateOptions& o, CommandContext& ctx) {
       std::cout << " " << inames[static_cast<std::size_t>(i)] << " [" << fmt(s.u_min[i]) << ", " << fmt(s.u_max[i]) << "]";
     std::cout << "\nlog: " << o.output << "\n";
   }
-  ctx.exit_code = kExitOk;
+  ctx.exit_code = replan_failed ? kExitInfeasible : kExitOk;
 }
 
 }  // namespace
@@ -166,6 +222,12 @@ void registerSimulateCommand(CLI::App& app, CommandContext& ctx) {
   c->add_option("--max-iterations", o->max_iterations, "QP iteration budget (default: the design's)")
       ->check(CLI::Range(1, 100000));
   c->add_flag("--no-warm-start", o->no_warm_start, "start every QP cold");
+  c->add_option("--mission", o->mission, "mission file, needed by --replan-at (planner settings, obstacles)")
+      ->check(CLI::ExistingFile);
+  c->add_option("--replan-at", o->replan_at, "online replanning: splice a new plan in at the first sample boundary "
+                                             "at or after T (s)")
+      ->check(CLI::Range(0.0, 1e9));
+  c->add_option("--new-goal", o->new_goal, "hover goal X,Z (m) of the replan");
   c->add_flag("-q,--quiet", o->quiet, "no summary on stdout");
   c->callback([o, &ctx] { runSimulate(*o, ctx); });
 }

@@ -38,3 +38,12 @@ foreach(st cells_vs_pitch_error forward_sector)
 endforeach()
 tubewalk_example_test(study_horizon 0 --file ${_out}/study_horizon/horizon.md --
                       ${_tw} study ${_ex}/studies/horizon.yaml --out ${_out}/study_horizon --quick --quiet)
+
+# Online replanning from the simulator: the forward flight is re-targeted to x = 0.5 m at t = 6 s.
+tubewalk_example_test(mission_forward_replan 0 --grep "replanned at sample 150" --file ${_out}/replan_log.csv --
+                      ${_tw} simulate ${_ex}/problems/crazyflie_forward.yaml --design ${_out}/forward_design.json
+                      --reference ${_out}/forward_ref.csv -o ${_out}/replan_log.csv
+                      --mission ${_ex}/missions/crazyflie_forward.yaml --replan-at 6 --new-goal 0.5,0 --disturbance uniform)
+set_tests_properties(example.problem_forward_design PROPERTIES FIXTURES_SETUP forward_design)
+set_tests_properties(example.mission_forward_plan PROPERTIES FIXTURES_SETUP forward_ref)
+set_tests_properties(example.mission_forward_replan PROPERTIES FIXTURES_REQUIRED "forward_design;forward_ref")

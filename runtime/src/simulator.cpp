@@ -21,6 +21,7 @@ std::string fmt(double v) {
 }  // namespace
 
 void SimulationOptions::validate(int n) const {
+  if (first_sample < 0) throw InputError("first_sample", std::to_string(first_sample), "must be >= 0");
   if (steps < -1) throw InputError("steps", std::to_string(steps), "must be >= 0 (or -1 for the reference length)");
   if (extra_samples < 0) throw InputError("extra_samples", std::to_string(extra_samples), "must be >= 0");
   if (initial_state.size() != 0 && initial_state.size() != n)
@@ -51,11 +52,11 @@ SimulationLog simulate(TubeMpc& controller, Plant& plant, const SimulationOption
   reserve(log.t), reserve(log.x), reserve(log.x_ref), reserve(log.u), reserve(log.u_ref), reserve(log.disturbance);
   reserve(log.node), reserve(log.status), reserve(log.qp_status), reserve(log.iterations), reserve(log.solve_seconds);
 
-  VectorXd x = options.initial_state.size() == n ? options.initial_state : s.xRef(0);
+  VectorXd x = options.initial_state.size() == n ? options.initial_state : s.xRef(options.first_sample);
   if (options.initial_offset.size() == n) x += options.initial_offset;
   VectorXd u(m), u_applied(m), d(n), x_next(n);
   controller.reset();
-  for (long k = 0; k < steps; ++k) {
+  for (long k = options.first_sample; k < options.first_sample + steps; ++k) {
     const StepResult r = controller.step(k, x, u);
     plant.step(x, u, x_next, &u_applied, &d);
     log.t.push_back(s.time(k));
@@ -71,7 +72,16 @@ SimulationLog simulate(TubeMpc& controller, Plant& plant, const SimulationOption
     log.solve_seconds.push_back(r.solve_seconds);
     x = x_next;
   }
+  log.final_state = x;
   return log;
+}
+
+void SimulationLog::append(const SimulationLog& tail) {
+  const auto cat = [](auto& a, const auto& b) { a.insert(a.end(), b.begin(), b.end()); };
+  cat(t, tail.t), cat(x, tail.x), cat(x_ref, tail.x_ref), cat(u, tail.u), cat(u_ref, tail.u_ref);
+  cat(disturbance, tail.disturbance), cat(node, tail.node), cat(status, tail.status), cat(qp_status, tail.qp_status);
+  cat(iterations, tail.iterations), cat(solve_seconds, tail.solve_seconds);
+  final_state = tail.final_state;
 }
 
 SimulationSummary summarize(const SimulationLog& log, const std::vector<bool>& angle_states) {

@@ -17,6 +17,7 @@ struct SimulationOptions {
   int extra_samples = 0;      ///< samples beyond the reference end (reference held), ≥ 0
   VectorXd initial_state;     ///< x(0) (n); empty: x_ref(0)
   VectorXd initial_offset;    ///< added to x(0) (n); empty: none
+  long first_sample = 0;      ///< k of the first simulated sample (continuing a flight, e.g. after a replan)
   /// Throws InputError naming the first violated rule.
   void validate(int n) const;
 };
@@ -30,7 +31,10 @@ struct SimulationLog {
   std::vector<SolveStatus> qp_status;
   std::vector<int> iterations;
   std::vector<double> solve_seconds;
+  VectorXd final_state;       ///< plant state after the last logged sample (where a continuation starts)
   [[nodiscard]] int size() const { return static_cast<int>(t.size()); }
+  /// Appends every per-sample entry of `tail` and takes its final state.
+  void append(const SimulationLog& tail);
 };
 
 /// Statistics of a log (errors with angle states wrapped).
@@ -46,7 +50,8 @@ struct SimulationSummary {
   double mean_solve_seconds = 0.0;
 };
 
-/// Runs the closed loop from k = 0. The controller's scheduler provides the reference.
+/// Runs the closed loop from k = options.first_sample. The controller's scheduler provides the
+/// reference; x(first_sample) is options.initial_state, else x_ref(first_sample) (+ offset).
 [[nodiscard]] SimulationLog simulate(TubeMpc& controller, Plant& plant, const SimulationOptions& options);
 
 [[nodiscard]] SimulationSummary summarize(const SimulationLog& log, const std::vector<bool>& angle_states);
