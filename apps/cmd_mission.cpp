@@ -21,6 +21,8 @@ void registerMissionCommand(CLI::App& app, CommandContext& ctx) {
   c->add_option("--seed", o->seed, "disturbance seed (default: the mission's)");
   c->add_flag("--no-plots", [o](std::int64_t) { o->plots = false; }, "skip the PNG plots");
   c->add_flag("--quiet", o->quiet, "print nothing but errors");
+  c->add_flag("--no-sets", o->no_sets,
+              "design without tube sets and fly with the untightened constraints (reported as not certified)");
   c->callback([o, &ctx] { ctx.exit_code = runMissionCommand(*o, std::cout, std::cerr); });
 }
 
@@ -40,6 +42,8 @@ void registerMonteCarloCommand(CLI::App& app, CommandContext& ctx) {
       ->check(CLI::Range(0, 100000));
   c->add_flag("--no-plots", [o](std::int64_t) { o->plots = false; }, "skip the PNG plot");
   c->add_flag("--quiet", o->quiet, "no progress display");
+  c->add_flag("--no-sets", o->no_sets,
+              "design without tube sets and fly with the untightened constraints (reported as not certified)");
   c->callback([o, &ctx] { ctx.exit_code = runMonteCarloCommand(*o, std::cout, std::cerr); });
 }
 

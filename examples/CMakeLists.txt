@@ -23,20 +23,26 @@ tubewalk_example_test(mission_forward_plan 0 --file ${_out}/forward_ref.csv --
                       ${_tw} plan ${_ex}/missions/crazyflie_forward.yaml -o ${_out}/forward_ref.csv)
 tubewalk_example_test(mission_obstacle_plan 0 --file ${_out}/obstacle_ref.csv --
                       ${_tw} plan ${_ex}/missions/obstacle.yaml -o ${_out}/obstacle_ref.csv)
+# The certified flight needs certified tube sets; for the forward problem they are proved
+# infeasible today (every RPI tube needs |Δx| ≥ 0.305 m > 0.3 m, see docs/results.md), so the
+# mission command refuses with exit 3 and says why. Flip to 0 when the sets certify.
+tubewalk_example_test(mission_crazyflie_forward_certified 3 --grep "tube sets are not certified" --
+                      ${_tw} mission ${_ex}/missions/crazyflie_forward.yaml --out ${_out}/forward_certified --no-plots)
+# The whole pipeline without sets (untightened constraints, reported as not certified).
 foreach(m crazyflie_forward obstacle)
-  tubewalk_example_test(mission_${m}_fly 0 --grep "certified yes" --file ${_out}/${m}/summary.json --
-                        ${_tw} mission ${_ex}/missions/${m}.yaml --out ${_out}/${m} --no-plots --extra-samples 5)
+  tubewalk_example_test(mission_${m}_fly 0 --grep "certified no" --grep "violations 0 state" --file ${_out}/${m}/summary.json
+                        -- ${_tw} mission ${_ex}/missions/${m}.yaml --out ${_out}/${m} --no-sets --extra-samples 5)
 endforeach()
 tubewalk_example_test(montecarlo_forward 0 --grep "state constraint violations 0" --file ${_out}/mc/montecarlo.json --
                       ${_tw} montecarlo ${_ex}/missions/crazyflie_forward.yaml --runs 4 --out ${_out}/mc
-                      --extra-samples 5 --no-plots)
+                      --extra-samples 5 --no-plots --no-sets)
 
 # Studies.
 foreach(st cells_vs_pitch_error forward_sector)
   tubewalk_example_test(study_${st} 0 --file ${_out}/study_${st}/study.md --
                         ${_tw} study ${_ex}/studies/${st}.yaml --out ${_out}/study_${st} --quick --quiet)
 endforeach()
-tubewalk_example_test(study_horizon 0 --file ${_out}/study_horizon/horizon.md --
+tubewalk_example_test(study_horizon 3 --grep "tube sets are not certified" --
                       ${_tw} study ${_ex}/studies/horizon.yaml --out ${_out}/study_horizon --quick --quiet)
 
 # Online replanning from the simulator: the forward flight is re-targeted to x = 0.5 m at t = 6 s.

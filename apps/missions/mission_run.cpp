@@ -120,7 +120,7 @@ int prepareMission(const PrepareOptions& o, PreparedMission& out, std::string* w
     const std::string cached = (fs::path(o.cache_dir) / "design.json").string();
     try {
       core::DesignArtifact d = core::readDesignArtifact(cached);
-      if (d.problem_hash == hash) {
+      if (d.problem_hash == hash && (o.no_sets || d.sets.computed)) {
         out.design = std::move(d);
         out.design_origin = "reused " + cached;
         have = true;
@@ -135,7 +135,9 @@ int prepareMission(const PrepareOptions& o, PreparedMission& out, std::string* w
     say("design: " + out.design_origin + " (problem hash " + hash + ")");
   } else {
     say("design: solving LMI (9) and the tube sets for " + m.problem_file);
-    const design::DesignResult r = design::designProblem(m.problem);
+    design::DesignRunOptions dro;
+    dro.compute_sets = !o.no_sets;
+    const design::DesignResult r = design::designProblem(m.problem, dro);
     out.design = r.artifact;
     out.design_origin = "designed";
     out.design_seconds = r.seconds;
@@ -459,6 +461,7 @@ int runMissionCommand(const MissionCommandOptions& o, std::ostream& out, std::os
   po.mission_path = o.mission_path;
   po.design_path = o.design_path;
   po.cache_dir = o.out_dir;
+  po.no_sets = o.no_sets;
   po.progress = [&](const std::string& s) {
     if (s.rfind("design", 0) == 0) stage = 1;
     if (s.rfind("plan", 0) == 0) stage = 2;
@@ -496,7 +499,8 @@ int runMissionCommand(const MissionCommandOptions& o, std::ostream& out, std::os
   const VectorXd rpi = rpiHalfWidths(p.design);
   const int usable = st.optimal + st.suboptimal;
   const bool inside = bound.size() == st.max_abs_error.size() && (st.max_abs_error.array() <= bound.array() + 1e-9).all();
-  const bool certified = p.design.feasible && (!p.design.sets.computed || p.design.sets.certified);
+  // Certified: LMI certificate and certified tube sets (a flight without sets is not).
+  const bool certified = p.design.feasible && p.design.sets.computed && p.design.sets.certified;
   json sj;
   sj["mission"] = o.mission_path;
   sj["problem"] = p.mission.problem_file;
@@ -583,7 +587,7 @@ int runMissionCommand(const MissionCommandOptions& o, std::ostream& out, std::os
 
   if (!o.quiet) {
     out << "mission " << (p.mission.name.empty() ? o.mission_path : p.mission.name) << ": certified "
-        << (certified ? "yes" : "no") << ", " << st.samples << " samples, violations " << st.state_violations << " state / "
+        << (certified ? "yes" : (p.design.sets.computed ? "no" : "no (no tube sets: untightened constraints)")) << ", " << st.samples << " samples, violations " << st.state_violations << " state / "
         << st.input_violations << " input, tube exits " << st.tube_exits << ", QP usable " << usable << "/" << st.samples
         << ", iterations max " << st.iterations_max << ", median " << fmt(median(st.solve_us), "%.1f") << " us\n";
     out << "  state      max|err|   bound\n";
@@ -663,6 +667,7 @@ int runMonteCarloCommand(const MonteCarloOptions& o, std::ostream& out, std::ost
   po.mission_path = o.mission_path;
   po.design_path = o.design_path;
   po.cache_dir = o.out_dir;
+  po.no_sets = o.no_sets;
   po.progress = [&](const std::string& s) {
     if (!o.quiet) err << s << "\n";
   };

@@ -34,6 +34,8 @@ struct PrepareOptions {
   std::string design_path;      ///< reuse this DESIGN.json when its problem hash matches
   std::string cache_dir;        ///< reuse CACHE/design.json when its hash matches (may be empty)
   bool write_outputs = true;    ///< write cache_dir/design.json and reference.csv
+  bool no_sets = false;         ///< design without tube sets: the flight uses the untightened
+                                ///< constraints and is reported as not certified
   std::function<void(const std::string&)> progress;  ///< stage messages
 };
 
@@ -89,6 +91,7 @@ struct MissionCommandOptions {
   std::string design_path;
   bool plots = true;
   bool quiet = false;
+  bool no_sets = false;     ///< see PrepareOptions::no_sets
   int extra_samples = 50;
   std::uint64_t seed = 0;   ///< 0: the mission's disturbance seed
 };
@@ -105,6 +108,7 @@ struct MonteCarloOptions {
   int extra_samples = 50;
   bool plots = true;
   bool quiet = false;
+  bool no_sets = false;     ///< see PrepareOptions::no_sets
 };
 int runMonteCarloCommand(const MonteCarloOptions& o, std::ostream& out, std::ostream& err);
 
