@@ -1,3 +1,4 @@
+#include "autodiff_jacobian.hpp"
 #include "tubewalk/core/discretization.hpp"
 
 #include <cmath>
@@ -34,20 +35,10 @@ VectorXd DiscreteModel::step(const VectorXd& x, const VectorXd& u) const {
 }
 
 void DiscreteModel::jacobians(const VectorXd& x, const VectorXd& u, MatrixXd& A, MatrixXd& B) const {
-  const Index n = x.size();
-  const Index m = u.size();
-  VectorX<AutoDiff> xa(n), ua(m), fa(n);
-  for (Index i = 0; i < n; ++i) xa[i] = AutoDiff(x[i], n + m, i);
-  for (Index i = 0; i < m; ++i) ua[i] = AutoDiff(u[i], n + m, n + i);
-  step<AutoDiff>(xa, ua, fa);
-  A.resize(n, n);
-  B.resize(n, m);
-  for (Index r = 0; r < n; ++r) {
-    VectorXd g = fa[r].derivatives();
-    if (g.size() == 0) g = VectorXd::Zero(n + m);
-    A.row(r) = g.head(n).transpose();
-    B.row(r) = g.tail(m).transpose();
-  }
+  detail::autodiffJacobians(
+      x, u,
+      [this](const VectorX<AutoDiff>& xa_, const VectorX<AutoDiff>& ua_, VectorX<AutoDiff>& fa_) { step<AutoDiff>(xa_, ua_, fa_); },
+      A, B);
 }
 
 }  // namespace tubewalk::core

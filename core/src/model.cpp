@@ -1,3 +1,4 @@
+#include "autodiff_jacobian.hpp"
 #include "tubewalk/core/model.hpp"
 
 #include <stdexcept>
@@ -34,20 +35,10 @@ void ContinuousModel::rhs(const VectorX<IntervalDual>& /*x*/, const VectorX<Inte
 std::optional<AffineJacobianParametrization> ContinuousModel::affineJacobian() const { return std::nullopt; }
 
 void ContinuousModel::jacobians(const VectorXd& x, const VectorXd& u, MatrixXd& A, MatrixXd& B) const {
-  const Index n = x.size();
-  const Index m = u.size();
-  VectorX<AutoDiff> xa(n), ua(m), fa(n);
-  for (Index i = 0; i < n; ++i) xa[i] = AutoDiff(x[i], n + m, i);
-  for (Index i = 0; i < m; ++i) ua[i] = AutoDiff(u[i], n + m, n + i);
-  rhs(xa, ua, fa);
-  A.resize(n, n);
-  B.resize(n, m);
-  for (Index r = 0; r < n; ++r) {
-    VectorXd g = fa[r].derivatives();
-    if (g.size() == 0) g = VectorXd::Zero(n + m);  // constant output
-    A.row(r) = g.head(n).transpose();
-    B.row(r) = g.tail(m).transpose();
-  }
+  detail::autodiffJacobians(
+      x, u,
+      [this](const VectorX<AutoDiff>& xa_, const VectorX<AutoDiff>& ua_, VectorX<AutoDiff>& fa_) { rhs(xa_, ua_, fa_); },
+      A, B);
 }
 
 }  // namespace tubewalk::core
