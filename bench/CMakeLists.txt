@@ -15,3 +15,10 @@ add_executable(tubewalk_bench_sets bench_sets.cpp)
 target_link_libraries(tubewalk_bench_sets PRIVATE tubewalk::design tubewalk::graph benchmark::benchmark
                       tubewalk_warnings)
 target_compile_definitions(tubewalk_bench_sets PRIVATE TUBEWALK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# QP solver: the callgrind counting driver of bench/qp_instructions.sh.
+add_executable(tubewalk_bench_qp_callgrind bench_qp_callgrind.cpp)
+target_link_libraries(tubewalk_bench_qp_callgrind PRIVATE tubewalk::runtime nlohmann_json::nlohmann_json
+                      tubewalk_warnings)
+target_compile_definitions(tubewalk_bench_qp_callgrind PRIVATE
+                           TUBEWALK_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")

@@ -16,3 +16,8 @@ if(TUBEWALK_BUILD_APPS)
     LABELS "runtime;apps;quick")
   add_dependencies(tubewalk_runtime_cli_tests tubewalk_cli)
 endif()
+# QP solver: random-QP KKT, float/double, status paths, shared benchmark family.
+tubewalk_add_test(tubewalk_runtime_qp_tests
+  SOURCES test_qp.cpp
+  LIBS tubewalk::runtime nlohmann_json::nlohmann_json
+  LABELS "runtime;quick")

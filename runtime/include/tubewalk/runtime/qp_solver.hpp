@@ -540,7 +540,9 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::factorize(const Problem& qp, bool barrie
     const auto w2 = W_.template segment<NX>(m_box_ + n, n);
     htt_ = w1 + w2;
     hxt_ = w2 - w1;
-    PN.diagonal() += qp.zq + htt_ - hxt_.cwiseAbs2().cwiseQuotient(htt_);
+    // Schur complement of the eliminated t: htt − hxt²/htt = 4 w1 w2 / (w1 + w2), without the
+    // cancellation of the difference form.
+    PN.diagonal() += qp.zq + (S(4) * w1.cwiseProduct(w2)).cwiseQuotient(htt_);
   }
   for (int r = 0; barrier && r < n_cf_; ++r) {
     const S w = W_(off_cf_ + r);
@@ -1010,9 +1012,13 @@ SolveStatus QpSolver<S, NX, NU, NH, NC0, NCF>::solve(const Problem& qp, WarmStar
       return info_.status;
     }
   }
+  bool warm_used = warm != WarmStart::kCold && have_solution_;
   initialPoint(qp, warm);
   const Index mu = m_used_;
   const S tau = S(0.995);
+  int short_steps = 0, stall = 0;
+  double best_gap = std::numeric_limits<double>::infinity();
+  S sigma_floor = S(0);
   const double tol = settings_.tolerance;
   SolveStatus status = SolveStatus::kMaxIterations;
   int it = 0;
@@ -1061,7 +1067,10 @@ SolveStatus QpSolver<S, NX, NU, NH, NC0, NCF>::solve(const Problem& qp, WarmStar
       const auto dla = dL_.head(mu).array();
       const S acc = ((sa + alpha * dsa) * (la + alpha * dla)).sum();
       const S ratio = mu_ > S(0) ? acc / m_active_ / mu_ : S(0);
-      const S smu = std::min(S(1), ratio * ratio * ratio) * mu_;
+      // σμ, kept above a floor of 0.1·tol per pair: below it the barrier weights λ/s explode and
+      // the factorisation breaks down before the (linear) residuals have converged.
+      const S mu_floor = S(0.1) * static_cast<S>(tol) / m_active_;
+      const S smu = std::max(mu_floor, std::min(S(1), std::max(sigma_floor, ratio * ratio * ratio)) * mu_);
       // Corrector: η = σμ − ΔS_aff ΔL_aff.
       ya = (Mask_.head(mu).array() * smu - dsa * dla) / sa - wa * ra - la;
       solveDirection(qp);
@@ -1093,6 +1102,32 @@ SolveStatus QpSolver<S, NX, NU, NH, NC0, NCF>::solve(const Problem& qp, WarmStar
     if (!std::isfinite(res_comp_ + static_cast<double>(alpha))) {
       status = SolveStatus::kNumericalFailure;
       break;
+    }
+    // No progress (tiny steps, or a gap that has not fallen below 0.9 × its best for 4
+    // iterations: Mehrotra's corrector can cycle from a poor warm start): restart cold once, and
+    // after that keep σ ≥ 0.3 (more centring).
+    if (res_comp_ < 0.9 * best_gap) {
+      best_gap = res_comp_;
+      stall = 0;
+    } else {
+      ++stall;
+    }
+    short_steps = alpha < S(1e-2) ? short_steps + 1 : 0;
+    if (short_steps >= 3 || stall >= 4) {
+      sigma_floor = S(0.3);
+      stall = 0;
+    }
+    if (warm_used && sigma_floor > S(0)) {
+      sigma_floor = S(0);
+      best_gap = std::numeric_limits<double>::infinity();
+      warm_used = false;
+      short_steps = 0;
+      initialPoint(qp, WarmStart::kCold);
+      exact = residuals(qp);
+      if (!exact) {
+        status = SolveStatus::kNumericalFailure;
+        break;
+      }
     }
   }
   info_.iterations = it + screen_iterations_;

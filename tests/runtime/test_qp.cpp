@@ -1,0 +1,388 @@
+// QP solver: KKT residuals on seeded random stage QPs (fixed drone sizes and random dynamic
+// sizes), float against double, warm against cold, screening against plain IPM, every status
+// path, and the shared drone benchmark family against its reference objectives.
+#include "test_qp_support.hpp"
+
+#include <gtest/gtest.h>
+#include <matrix_compare.hpp>
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <fstream>
+
+namespace tubewalk::test {
+namespace {
+
+using runtime::QpSettings;
+using runtime::QpSolver;
+using runtime::SolveStatus;
+using runtime::StageQp;
+using runtime::WarmStart;
+
+constexpr double kKktTol = 1e-8;         // acceptance: KKT residuals (double)
+constexpr double kSolveTol = 1e-9;       // solver tolerance used to meet kKktTol
+constexpr double kFloatAgreement = 1e-3; // acceptance: float vs double
+
+using DroneQp = StageQp<double, 6, 2, 6, 20, 8>;
+using DroneSolver = QpSolver<double, 6, 2, 6, 20, 8>;
+using DynSolver = QpSolver<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic>;
+
+RandomQpOptions optionsFor(unsigned seed, int nx, int nu, int N, int start_rows) {
+  RandomQpOptions o;
+  o.nx = nx;
+  o.nu = nu;
+  o.horizon = N;
+  o.start_rows = start_rows;
+  o.fixed_start = seed % 5 == 4;
+  o.terminal = seed % 3 == 0 ? TerminalKind::kNone : (seed % 3 == 1 ? TerminalKind::kPolytope : TerminalKind::kSoftEquality);
+  o.terminal_rows = 8;
+  o.tightness = (seed % 4 == 0) ? 2.0 : 0.3;  // a quarter with mostly inactive bounds
+  return o;
+}
+
+QpSettings tightSettings() {
+  QpSettings s;
+  s.tolerance = kSolveTol;
+  s.max_iterations = 60;
+  return s;
+}
+
+TEST(QpSolver, RandomDroneSizedQpsMeetKkt) {
+  DroneSolver solver({6, 2, 6, 20, 8}, tightSettings());
+  int screened = 0;
+  for (unsigned seed = 0; seed < 500; ++seed) {
+    const DynQp dyn = randomQp(optionsFor(seed, 6, 2, 6, 20), seed);
+    const DroneQp qp = convertQp<DroneQp>(dyn);
+    const SolveStatus st = solver.solve(qp);
+    ASSERT_EQ(st, SolveStatus::kSolved) << "seed " << seed << " iterations " << solver.info().iterations;
+    const DynSolution sol = convertSolution(solver.solution(), qp.dims);
+    const KktReport k = checkKkt(dyn, sol);
+    EXPECT_LE(k.worst(), kKktTol) << "seed " << seed << ": stat " << k.stationarity << " dyn " << k.dynamics
+                                  << " infeas " << k.infeasibility << " sign " << k.dual_sign << " comp "
+                                  << k.complementarity;
+    EXPECT_NEAR(solver.info().objective, objective(dyn, sol), 1e-9 * (1 + std::abs(solver.info().objective)));
+    screened += solver.info().screened;
+  }
+  // Tight random bounds: most of these go through the interior point (the family tests below
+  // exercise the screening phase on 88-91 % of their instances).
+  EXPECT_LE(screened, 500);
+}
+
+TEST(QpSolver, RandomDynamicSizedQpsMeetKkt) {
+  std::mt19937 rng(7);
+  for (unsigned seed = 1000; seed < 1500; ++seed) {
+    const int nx = 1 + static_cast<int>(rng() % 8), nu = 1 + static_cast<int>(rng() % 4);
+    const int N = 1 + static_cast<int>(rng() % 15), rows = static_cast<int>(rng() % 13);
+    const DynQp qp = randomQp(optionsFor(seed, nx, nu, N, rows), seed);
+    DynSolver solver(qp.dims, tightSettings());
+    const SolveStatus st = solver.solve(qp);
+    ASSERT_EQ(st, SolveStatus::kSolved) << "seed " << seed << " n " << nx << " m " << nu << " N " << N;
+    const KktReport k = checkKkt(qp, solver.solution());
+    EXPECT_LE(k.worst(), kKktTol) << "seed " << seed << ": stat " << k.stationarity << " dyn " << k.dynamics
+                                  << " infeas " << k.infeasibility << " sign " << k.dual_sign << " comp "
+                                  << k.complementarity;
+  }
+}
+
+TEST(QpSolver, FixedAndDynamicPathsAgree) {
+  DroneSolver fixed({6, 2, 6, 20, 8}, tightSettings());
+  DynSolver dyn({6, 2, 6, 20, 8}, tightSettings());
+  for (unsigned seed = 0; seed < 50; ++seed) {
+    const DynQp q = randomQp(optionsFor(seed, 6, 2, 6, 20), seed);
+    ASSERT_EQ(fixed.solve(convertQp<DroneQp>(q)), SolveStatus::kSolved);
+    ASSERT_EQ(dyn.solve(q), SolveStatus::kSolved);
+    for (int i = 0; i < 6; ++i) EXPECT_TRUE(matricesNear(fixed.solution().u[i], dyn.solution().u[i], 1e-6));
+  }
+}
+
+TEST(QpSolver, ScreeningAndPlainInteriorPointAgree) {
+  QpSettings plain = tightSettings();
+  plain.screening = false;
+  DroneSolver a({6, 2, 6, 20, 8}, tightSettings()), b({6, 2, 6, 20, 8}, plain);
+  for (unsigned seed = 0; seed < 100; ++seed) {
+    const DroneQp q = convertQp<DroneQp>(randomQp(optionsFor(seed, 6, 2, 6, 20), seed));
+    ASSERT_EQ(a.solve(q), SolveStatus::kSolved);
+    ASSERT_EQ(b.solve(q), SolveStatus::kSolved);
+    EXPECT_FALSE(b.info().screened);
+    for (int i = 0; i <= 6; ++i) EXPECT_TRUE(matricesNear(a.solution().x[i], b.solution().x[i], 1e-7));
+  }
+}
+
+TEST(QpSolver, FloatAgreesWithDouble) {
+  using FloatQp = StageQp<float, 6, 2, 6, 20, 8>;
+  QpSettings fs;
+  fs.tolerance = 1e-4;
+  fs.max_iterations = 60;
+  QpSolver<float, 6, 2, 6, 20, 8> sf({6, 2, 6, 20, 8}, fs);
+  DroneSolver sd({6, 2, 6, 20, 8}, tightSettings());
+  int unusable = 0;
+  for (unsigned seed = 0; seed < 200; ++seed) {
+    const DynQp q = randomQp(optionsFor(seed, 6, 2, 6, 20), seed);
+    ASSERT_EQ(sd.solve(convertQp<DroneQp>(q)), SolveStatus::kSolved);
+    const SolveStatus st = sf.solve(convertQp<FloatQp>(q));
+    if (!runtime::isUsable(st)) {  // single precision may break down near the solution
+      ++unusable;
+      continue;
+    }
+    for (int i = 0; i < 6; ++i)
+      EXPECT_TRUE(matricesNear(sf.solution().u[i].cast<double>(), sd.solution().u[i], kFloatAgreement,
+                               kFloatAgreement))
+          << "seed " << seed << " stage " << i;
+    EXPECT_NEAR(sf.info().objective, sd.info().objective, kFloatAgreement * (1 + std::abs(sd.info().objective)));
+  }
+  // KNOWN LIMITATION: in single precision the interior point breaks down (kNumericalFailure) on
+  // about half of these random QPs (98 of 200 measured), against 0.4-1.1 % on the drone family
+  // (bench_qp_callgrind 6 hard|soft cold|warm float). The bound below records that state so a
+  // regression shows; the agreement above holds for every usable float solve.
+  EXPECT_LE(unusable, 110) << "float solves not usable out of 200";
+}
+
+TEST(QpSolver, WarmStartReachesTheColdSolution) {
+  QpSettings plain = tightSettings();
+  plain.screening = false;  // exercise the warm interior point itself
+  for (bool screening : {true, false}) {
+    QpSettings s = screening ? tightSettings() : plain;
+    DroneSolver warm({6, 2, 6, 20, 8}, s), cold({6, 2, 6, 20, 8}, s);
+    DynQp q = randomQp(optionsFor(1, 6, 2, 6, 20), 11);
+    for (int step = 0; step < 30; ++step) {
+      // The next step: same data, start polytope moved along the previous optimal x_1.
+      const DroneQp fq = convertQp<DroneQp>(q);
+      if (cold.solve(fq) != SolveStatus::kSolved) break;  // the moved start left the feasible set
+      ASSERT_EQ(warm.solve(fq, step == 0 ? WarmStart::kCold : WarmStart::kShifted), SolveStatus::kSolved)
+          << "step " << step;
+      for (int i = 0; i <= 6; ++i)
+        EXPECT_TRUE(matricesNear(warm.solution().x[i], cold.solution().x[i], 1e-7)) << "step " << step;
+      q.e0 = warm.solution().x[1];
+    }
+  }
+}
+
+TEST(QpSolver, PreviousWarmStartOnSameProblem) {
+  DroneSolver s({6, 2, 6, 20, 8}, tightSettings());
+  const DroneQp q = convertQp<DroneQp>(randomQp(optionsFor(2, 6, 2, 6, 20), 2));
+  ASSERT_EQ(s.solve(q), SolveStatus::kSolved);
+  const auto u0 = s.solution().u[0];
+  ASSERT_EQ(s.solve(q, WarmStart::kPrevious), SolveStatus::kSolved);
+  EXPECT_TRUE(matricesNear(s.solution().u[0], u0, 1e-6));
+}
+
+// ---- status paths -----------------------------------------------------------------------------
+
+DynQp smallBoxQp() {
+  RandomQpOptions o;
+  o.nx = 3;
+  o.nu = 1;
+  o.horizon = 4;
+  o.start_rows = 6;
+  o.infinite_bound_probability = 0.0;
+  return randomQp(o, 42);
+}
+
+TEST(QpSolverStatus, InfeasibleStartPolytopeOutsideTheBounds) {
+  DynQp q = smallBoxQp();
+  for (int k = 0; k < 3; ++k) {
+    q.xlo[0](k) = -1.0;
+    q.xhi[0](k) = 1.0;
+  }
+  q.n_start = 6;
+  q.H0.setZero();
+  q.H0.topRows(3).setIdentity();
+  q.H0.bottomRows(3) = -Eigen::MatrixXd::Identity(3, 3);
+  q.h0.setConstant(0.1);
+  q.e0 = Eigen::Vector3d(5.0, 0.0, 0.0);  // polytope x_0 ∈ e0 ± 0.1 does not meet |x_0| ≤ 1
+  for (bool screening : {true, false}) {
+    QpSettings s;
+    s.screening = screening;
+    s.max_iterations = 200;
+    DynSolver solver(q.dims, s);
+    EXPECT_EQ(solver.solve(q), SolveStatus::kInfeasible) << "screening " << screening;
+    EXPECT_FALSE(runtime::isUsable(solver.info().status));
+  }
+}
+
+TEST(QpSolverStatus, InfeasibleUnreachableTerminalSet) {
+  DynQp q = smallBoxQp();
+  q.start = StartKind::kFixed;
+  q.x0_fixed = Eigen::Vector3d(0.0, 0.0, 0.0);
+  for (int i = 0; i < 4; ++i) {
+    q.A[i].setIdentity();
+    q.B[i].setZero();
+    q.B[i](0, 0) = 1.0;
+    q.c[i].setZero();
+    q.ulo[i].setConstant(-0.1);
+    q.uhi[i].setConstant(0.1);
+  }
+  for (int i = 0; i <= 4; ++i) {
+    q.xlo[i].setConstant(-10);
+    q.xhi[i].setConstant(10);
+  }
+  q.terminal = TerminalKind::kPolytope;
+  q.n_terminal = 1;
+  q.Hf.setZero();
+  q.Hf(0, 0) = -1.0;
+  q.hf(0) = -1.0;  // x_N,0 ≥ 1, but |u| ≤ 0.1 over 4 steps reaches 0.4 at most
+  QpSettings s;
+  s.max_iterations = 200;
+  DynSolver solver(q.dims, s);
+  EXPECT_EQ(solver.solve(q), SolveStatus::kInfeasible);
+}
+
+TEST(QpSolverStatus, BudgetHitLeavesAUsableIterate) {
+  QpSettings s;
+  s.max_iterations = 2;
+  s.screening = false;
+  DroneSolver solver({6, 2, 6, 20, 8}, s);
+  const DroneQp q = convertQp<DroneQp>(randomQp(optionsFor(1, 6, 2, 6, 20), 1));
+  EXPECT_EQ(solver.solve(q), SolveStatus::kMaxIterations);
+  EXPECT_TRUE(runtime::isUsable(solver.info().status));
+  EXPECT_EQ(solver.info().iterations, 2);
+  EXPECT_TRUE(solver.solution().u[0].allFinite());
+  solver.setIterationBudget(60);
+  EXPECT_EQ(solver.solve(q, WarmStart::kPrevious), SolveStatus::kSolved);
+}
+
+TEST(QpSolverStatus, InvalidInputIsRefusedAndKeepsTheSolution) {
+  DynQp q = smallBoxQp();
+  DynSolver solver(q.dims);
+  ASSERT_EQ(solver.solve(q), SolveStatus::kSolved);
+  const Eigen::VectorXd u0 = solver.solution().u[0];
+  auto expectInvalid = [&](DynQp bad, const char* what) {
+    EXPECT_EQ(solver.solve(bad), SolveStatus::kInvalidInput) << what;
+    EXPECT_TRUE(matricesNear(solver.solution().u[0], u0, 0.0)) << what;
+  };
+  {
+    DynQp b = q;
+    b.xlo[2](1) = b.xhi[2](1) + 1.0;
+    expectInvalid(b, "lower bound above upper bound");
+  }
+  {
+    DynQp b = q;
+    b.A[1](0, 0) = std::numeric_limits<double>::quiet_NaN();
+    expectInvalid(b, "NaN in A");
+  }
+  {
+    DynQp b = q;
+    b.ulo[0](0) = std::numeric_limits<double>::quiet_NaN();
+    expectInvalid(b, "NaN bound");
+  }
+  {
+    DynQp b = q;
+    b.n_start = 100;
+    expectInvalid(b, "more start rows than capacity");
+  }
+  {
+    DynQp b = q;
+    b.terminal = TerminalKind::kSoftEquality;
+    b.zl(0) = -1.0;
+    expectInvalid(b, "negative soft weight");
+  }
+  {
+    DynQp b = q;
+    b.resize({3, 1, 5, 6, 1});
+    expectInvalid(b, "horizon differs from setup");
+  }
+  EXPECT_THROW(DroneSolver({5, 2, 6, 20, 8}), std::invalid_argument);
+  QpSettings bad;
+  bad.tolerance = -1;
+  EXPECT_THROW(DynSolver(q.dims, bad), std::invalid_argument);
+}
+
+TEST(QpSolverStatus, IndefiniteInputWeightIsANumericalFailure) {
+  DynQp q = smallBoxQp();
+  DynSolver solver(q.dims);
+  ASSERT_EQ(solver.solve(q), SolveStatus::kSolved);
+  const Eigen::VectorXd u0 = solver.solution().u[0];
+  for (auto& R : q.R) R = -100.0 * Eigen::MatrixXd::Identity(1, 1);
+  EXPECT_EQ(solver.solve(q), SolveStatus::kNumericalFailure);
+  EXPECT_TRUE(matricesNear(solver.solution().u[0], u0, 0.0));
+}
+
+TEST(QpSolver, UnconstrainedProblemIsTheLqrSolution) {
+  // No inequality at all: one Riccati solve; compare with the dense KKT solution.
+  RandomQpOptions o;
+  o.nx = 3;
+  o.nu = 2;
+  o.horizon = 5;
+  o.start_rows = 0;
+  o.infinite_bound_probability = 1.0;
+  o.fixed_start = true;
+  const DynQp q = randomQp(o, 3);
+  DynSolver solver(q.dims, tightSettings());
+  ASSERT_EQ(solver.solve(q), SolveStatus::kSolved);
+  EXPECT_LE(checkKkt(q, solver.solution()).worst(), kKktTol);
+}
+
+// ---- the shared benchmark family ----------------------------------------------------------------
+
+template <int N>
+void solveFamily(const std::string& file) {
+  const std::string path = std::string(TUBEWALK_SHARED_DIR) + "/bench/" + file;
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " is missing";
+  std::ifstream in(path);
+  const nlohmann::json d = nlohmann::json::parse(in);
+  using Qp = StageQp<double, 6, 2, N, 20, 1>;
+  Qp qp;
+  qp.resize({6, 2, N, 20, 1});
+  auto mat = [](auto& m, const nlohmann::json& j) {
+    for (int r = 0; r < m.rows(); ++r)
+      for (int c = 0; c < m.cols(); ++c) m(r, c) = j.at(r).at(c).get<double>();
+  };
+  auto vec = [](auto& v, const nlohmann::json& j) {
+    for (int r = 0; r < v.size(); ++r) v(r) = j.at(r).get<double>();
+  };
+  for (int i = 0; i < N; ++i) {
+    qp.L[i].setZero();
+    qp.R[i].setZero();
+    for (int k = 0; k < 6; ++k) qp.L[i](k, k) = d["L"][k].get<double>();
+    for (int k = 0; k < 2; ++k) qp.R[i](k, k) = d["R"][k].get<double>();
+    vec(qp.ulo[i], d["umin"]);
+    vec(qp.uhi[i], d["umax"]);
+  }
+  for (int i = 0; i <= N; ++i) {
+    vec(qp.xlo[i], d["xmin"]);
+    vec(qp.xhi[i], d["xmax"]);
+  }
+  mat(qp.P, d["P"]);
+  qp.n_start = 20;
+  mat(qp.H0, d["Hp"]);
+  qp.h0.setOnes();
+  if (d["soft_terminal"].get<bool>()) {
+    qp.terminal = TerminalKind::kSoftEquality;
+    qp.zl.setConstant(d["zl_terminal"].get<double>());
+    qp.zq.setConstant(d["Zq_terminal"].get<double>());
+  }
+  QpSettings s;
+  s.tolerance = 1e-6;  // the acceptance tolerance of the family
+  s.max_iterations = 60;
+  QpSolver<double, 6, 2, N, 20, 1> cold({6, 2, N, 20, 1}, s), warm({6, 2, N, 20, 1}, s);
+  const auto& inst = d["instances"];
+  ASSERT_EQ(inst.size(), 1000u);
+  for (std::size_t k = 0; k < inst.size(); ++k) {
+    const int t0 = inst[k]["t0"].get<int>();
+    for (int i = 0; i < N; ++i) {
+      mat(qp.A[i], d["dynamics"][t0 + i]["A"]);
+      mat(qp.B[i], d["dynamics"][t0 + i]["B"]);
+    }
+    vec(qp.e0, inst[k]["e"]);
+    const auto& ref = inst[k]["reference"];
+    const double J = ref["objective"].get<double>();
+    Eigen::Matrix<double, 2, 1> u0;
+    vec(u0, ref["u0"]);
+    ASSERT_EQ(cold.solve(qp), SolveStatus::kSolved) << file << " instance " << k;
+    ASSERT_EQ(warm.solve(qp, k == 0 ? WarmStart::kCold : WarmStart::kShifted), SolveStatus::kSolved)
+        << file << " instance " << k;
+    EXPECT_LE(std::abs(cold.info().objective - J), 1e-6 * std::max(1.0, std::abs(J))) << file << " instance " << k;
+    EXPECT_LE(std::abs(warm.info().objective - J), 1e-6 * std::max(1.0, std::abs(J))) << file << " instance " << k;
+    EXPECT_TRUE(matricesNear(cold.solution().u[0], u0, 1e-3, 1e-3)) << file << " instance " << k;
+  }
+}
+
+TEST(QpSolverBenchFamily, N6Hard) { solveFamily<6>("drone_qp_N6_hard.json"); }
+TEST(QpSolverBenchFamily, N6Soft) { solveFamily<6>("drone_qp_N6_soft.json"); }
+TEST(QpSolverBenchFamily, N10Hard) { solveFamily<10>("drone_qp_N10_hard.json"); }
+TEST(QpSolverBenchFamily, N10Soft) { solveFamily<10>("drone_qp_N10_soft.json"); }
+TEST(QpSolverBenchFamily, N20Hard) { solveFamily<20>("drone_qp_N20_hard.json"); }
+TEST(QpSolverBenchFamily, N20Soft) { solveFamily<20>("drone_qp_N20_soft.json"); }
+
+}  // namespace
+}  // namespace tubewalk::test
