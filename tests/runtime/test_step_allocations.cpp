@@ -141,16 +141,15 @@ TEST(StepAllocations, CountersSeeAllocations) {
   EXPECT_GE(w.new_calls, 1);     // std::vector → operator new
 }
 
-// With the QP's x_0 screening phase off. With it on (the default), QpSolver::screen copies
-// x_0 into a local `const VecX x0_hint`, a heap VectorXd on the dynamic path: one malloc per
-// solve (qp_solver.hpp, reported to the QP owner); add `true` below once that is fixed.
+// With the QP's x_0 screening phase on (the default) and off.
 TEST(StepAllocations, NoHeapAllocationPerStepAfterSetup) {
+  for (bool screening : {true, false})
   for (core::TerminalMode mode : {core::TerminalMode::kSet, core::TerminalMode::kSoft, core::TerminalMode::kNone}) {
     const core::DesignArtifact d = lqrArtifact(3, true, mode);
     std::vector<int> walk(40, 0);
     for (std::size_t k = 10; k < 40; ++k) walk[k] = k < 20 ? 1 : 2;
     runtime::TubeMpcOptions options;
-    options.qp_screening = false;
+    options.qp_screening = screening;
     runtime::TubeMpc mpc(runtime::Scheduler(d, hoverReference(40, walk)), options);
     Eigen::VectorXd x = Eigen::VectorXd::Zero(6), u(2);
     x[1] = 0.2;
@@ -166,8 +165,8 @@ TEST(StepAllocations, NoHeapAllocationPerStepAfterSetup) {
         x[1] *= 0.9;  // a moving measurement (no allocation: in place)
       }
     });
-    EXPECT_EQ(w.new_calls, 0) << "terminal " << core::toString(mode);
-    EXPECT_EQ(w.malloc_calls, 0) << "terminal " << core::toString(mode);
+    EXPECT_EQ(w.new_calls, 0) << "terminal " << core::toString(mode) << ", screening " << screening;
+    EXPECT_EQ(w.malloc_calls, 0) << "terminal " << core::toString(mode) << ", screening " << screening;
     // The window covered every path: QP solved, invalid measurement, fallback, node switches.
     EXPECT_TRUE(runtime::isUsable(results[0].qp_status));
     EXPECT_EQ(results[15].status, runtime::StepStatus::kInvalidMeasurement);

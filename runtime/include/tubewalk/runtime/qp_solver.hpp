@@ -245,6 +245,7 @@ class QpSolver {
   VecCs bs_, ss_, ls_, rs_, ws_, ys_, dss_, dls_, ads_;
   Eigen::Matrix<Index, kCs, 1> smap_;
   VecX x0s_, dxs_, rds_, xu_, lamw_;
+  VecX x0_hint_;  ///< screening: x_0 before the sweep (sized at setup)
   MatXX AhT_, schur_;
   detail::StageArray<Index, NX> wset_;
   bool warm_hint_ = false;
@@ -315,6 +316,7 @@ void QpSolver<S, NX, NU, NH, NC0, NCF>::setup(const QpDims& d, const QpSettings&
   for (VecCs* v : {&bs_, &ss_, &ls_, &rs_, &ws_, &ys_, &dss_, &dls_, &ads_}) v->setZero(cs);
   smap_.setZero(cs);
   x0s_.setZero(n);
+  x0_hint_.setZero(n);
   xu_.setZero(n);
   lamw_.setZero(n);
   AhT_.setZero(n, n);
@@ -943,7 +945,7 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::screen(const Problem& qp) noexcept {
     X_.setZero();
     xs(X_, 0) = qp.e0;
   }
-  const VecX x0_hint = xs(X_, 0);
+  x0_hint_ = xs(X_, 0);
   X_.setZero();
   U_.setZero();
   Nu_.setZero();
@@ -970,7 +972,7 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::screen(const Problem& qp) noexcept {
   if (fixed) {
     forwardSweep(qp, nullptr);
   } else {
-    xs(X_, 0) = x0_hint;
+    xs(X_, 0) = x0_hint_;
     if (!denseStartQp()) return false;
     xs(X_, 0).setZero();
     forwardSweep(qp, &x0s_);
