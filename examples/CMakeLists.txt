@@ -4,6 +4,7 @@ set(_tw $<TARGET_FILE:tubewalk_cli>)
 set(_expect ${PROJECT_SOURCE_DIR}/tests/integration/expect_exit.sh)
 set(_ex ${CMAKE_CURRENT_SOURCE_DIR})
 set(_out ${PROJECT_BINARY_DIR}/examples-out)
+file(MAKE_DIRECTORY ${_out})
 
 function(tubewalk_example_test name code)
   add_test(NAME example.${name} COMMAND bash ${_expect} ${code} ${ARGN})
@@ -38,10 +39,12 @@ tubewalk_example_test(montecarlo_forward 0 --grep "state constraint violations 0
                       --extra-samples 5 --no-plots --no-sets)
 
 # Studies.
-foreach(st cells_vs_pitch_error forward_sector)
-  tubewalk_example_test(study_${st} 0 --file ${_out}/study_${st}/study.md --
-                        ${_tw} study ${_ex}/studies/${st}.yaml --out ${_out}/study_${st} --quick --quiet)
-endforeach()
+tubewalk_example_test(study_cells_vs_pitch_error 0 --file ${_out}/study_cells_vs_pitch_error/study.md --
+                      ${_tw} study ${_ex}/studies/cells_vs_pitch_error.yaml --out ${_out}/study_cells_vs_pitch_error
+                      --quick --quiet)
+# studies/forward_sector.yaml is the studies' base problem (an interval partition of the sector).
+tubewalk_example_test(study_base_forward_sector_design 0 --grep "certif" --
+                      ${_tw} design ${_ex}/studies/forward_sector.yaml --no-sets -o ${_out}/forward_sector.json)
 tubewalk_example_test(study_horizon 3 --grep "tube sets are not certified" --
                       ${_tw} study ${_ex}/studies/horizon.yaml --out ${_out}/study_horizon --quick --quiet)
 
