@@ -438,6 +438,17 @@ void plotAll(PlotContext& c, const FlightStats& st, const VectorXd& rpi) {
   (void)st;
 }
 
+/// Preparation of the mission and Monte-Carlo commands: reuse DIR/design.json, write outputs there.
+PrepareOptions prepareOptions(const std::string& mission, const std::string& design, const std::string& out_dir,
+                              bool no_sets) {
+  PrepareOptions po;
+  po.mission_path = mission;
+  po.design_path = design;
+  po.cache_dir = out_dir;
+  po.no_sets = no_sets;
+  return po;
+}
+
 std::string markdownRow(const std::vector<std::string>& cells) {
   std::string s = "|";
   for (const auto& c : cells) s += " " + c + " |";
@@ -457,11 +468,7 @@ int runMissionCommand(const MissionCommandOptions& o, std::ostream& out, std::os
     if (!o.quiet) err << "[" << std::min(stage, total_stages) << "/" << total_stages << "] " << s << "\n";
   };
   PreparedMission p;
-  PrepareOptions po;
-  po.mission_path = o.mission_path;
-  po.design_path = o.design_path;
-  po.cache_dir = o.out_dir;
-  po.no_sets = o.no_sets;
+  PrepareOptions po = prepareOptions(o.mission_path, o.design_path, o.out_dir, o.no_sets);
   po.progress = [&](const std::string& s) {
     if (s.rfind("design", 0) == 0) stage = 1;
     if (s.rfind("plan", 0) == 0) stage = 2;
@@ -663,11 +670,7 @@ int runMonteCarloCommand(const MonteCarloOptions& o, std::ostream& out, std::ost
   if (o.runs < 1) throw InputError("--runs", std::to_string(o.runs), "must be >= 1");
   ensureDir(o.out_dir);
   PreparedMission p;
-  PrepareOptions po;
-  po.mission_path = o.mission_path;
-  po.design_path = o.design_path;
-  po.cache_dir = o.out_dir;
-  po.no_sets = o.no_sets;
+  PrepareOptions po = prepareOptions(o.mission_path, o.design_path, o.out_dir, o.no_sets);
   po.progress = [&](const std::string& s) {
     if (!o.quiet) err << s << "\n";
   };
