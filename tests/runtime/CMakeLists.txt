@@ -21,3 +21,8 @@ tubewalk_add_test(tubewalk_runtime_qp_tests
   SOURCES test_qp.cpp
   LIBS tubewalk::runtime nlohmann_json::nlohmann_json
   LABELS "runtime;quick")
+# QP solver against Ipopt (independent solver) on the same 1000 random QPs.
+tubewalk_add_test(tubewalk_runtime_qp_ipopt_tests
+  SOURCES test_qp_ipopt.cpp
+  LIBS tubewalk::runtime PkgConfig::IPOPT
+  LABELS "runtime;quick")

@@ -16,7 +16,9 @@
 /// L_i, R_i, P must be symmetric; L_i, P positive semidefinite, R_i positive definite.
 #include <Eigen/Core>
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <type_traits>
@@ -284,6 +286,248 @@ void StageQpSolution<S, NX, NU, NH, NC0, NCF>::resize(const QpDims& d) {
   lam_soft_pos.setZero(d.nx);
   lam_soft_neg.setZero(d.nx);
   t.setZero(d.nx);
+}
+
+// ---- general sparse form (docs/qp-format.md) -------------------------------------------------
+
+/// One entry (row, col, value) of a sparse matrix in triplet form (0-based).
+struct Triplet {
+  int row = 0;
+  int col = 0;
+  double value = 0.0;
+};
+
+/// A StageQp written as a general sparse QP, for dumps and for other solvers (docs/qp-format.md):
+/// ```
+///   min ½ zᵀ H z + gᵀ z    s.t.  A_eq z = b_eq,   G z ≤ h,   lb ≤ z ≤ ub    (±∞ bounds allowed)
+///   z = [x_0 … x_N | u_0 … u_{N−1} | t (soft terminal only)]
+/// ```
+/// H is stored as its lower triangle (row ≥ col). Equality rows: x_0 = x0_fixed (StartKind::kFixed
+/// only), then the dynamics x_{i+1} − A_i x_i − B_i u_i = c_i, i = 0..N−1 (n rows each).
+/// Inequality rows: the start polytope H0 x_0 ≤ h0 + H0 e0 (n_start rows, StartKind::kPolytope), the
+/// terminal polytope Hf x_N ≤ hf, then for the soft terminal x_N − t ≤ 0 (n rows) and −x_N − t ≤ 0
+/// (n rows). The x_0 bounds are infinite with StartKind::kFixed (the solver ignores them).
+/// Built offline (allocates); not for the control loop.
+struct SparseQp {
+  int n = 0, m = 0, horizon = 0;  ///< stage sizes
+  int n_vars = 0;                 ///< size of z
+  std::vector<Triplet> H;         ///< lower triangle of the Hessian, n_vars × n_vars
+  std::vector<double> g;          ///< linear cost, n_vars
+  std::vector<double> lb, ub;     ///< variable bounds, n_vars (±infinity: none)
+  int n_eq = 0;                   ///< equality rows
+  std::vector<Triplet> A_eq;      ///< n_eq × n_vars
+  std::vector<double> b_eq;       ///< n_eq
+  int n_ineq = 0;                 ///< inequality rows
+  std::vector<Triplet> G;         ///< n_ineq × n_vars
+  std::vector<double> h;          ///< n_ineq
+  /// Offsets of x_i, u_i and t in z.
+  [[nodiscard]] int xOffset(int i) const noexcept { return i * n; }
+  [[nodiscard]] int uOffset(int i) const noexcept { return n * (horizon + 1) + i * m; }
+  [[nodiscard]] int tOffset() const noexcept { return n * (horizon + 1) + m * horizon; }
+};
+
+/// A primal-dual point of a SparseQp. Lagrangian ½zᵀHz + gᵀz + yᵀ(A_eq z − b_eq) + μᵀ(G z − h)
+/// + λ_loᵀ(lb − z) + λ_hiᵀ(z − ub) with μ, λ_lo, λ_hi ≥ 0 (0 on infinite bounds), so that
+/// stationarity reads H z + g + A_eqᵀ y + Gᵀ μ − λ_lo + λ_hi = 0.
+struct SparsePoint {
+  std::vector<double> z, y, mu, lam_lo, lam_hi;
+};
+
+/// Writes `qp` in the sparse form (always double).
+template <class Qp>
+[[nodiscard]] SparseQp toSparse(const Qp& qp) {
+  SparseQp s;
+  const int n = qp.dims.nx, m = qp.dims.nu, N = qp.dims.horizon;
+  const bool fixed = qp.start == StartKind::kFixed;
+  const bool soft = qp.terminal == TerminalKind::kSoftEquality;
+  const int n_start = fixed ? 0 : qp.n_start;
+  const int n_term = qp.terminal == TerminalKind::kPolytope ? qp.n_terminal : 0;
+  s.n = n;
+  s.m = m;
+  s.horizon = N;
+  s.n_vars = n * (N + 1) + m * N + (soft ? n : 0);
+  const auto nv = static_cast<std::size_t>(s.n_vars);
+  const double inf = std::numeric_limits<double>::infinity();
+  s.g.assign(nv, 0.0);
+  s.lb.assign(nv, -inf);
+  s.ub.assign(nv, inf);
+  auto d = [](auto v) { return static_cast<double>(v); };
+  auto addBlock = [&](std::vector<Triplet>& t, int r0, int c0, const auto& M, double scale, bool lower) {
+    for (int r = 0; r < M.rows(); ++r)
+      for (int c = 0; c < (lower ? r + 1 : M.cols()); ++c)
+        if (M(r, c) != 0) t.push_back({r0 + r, c0 + c, scale * d(M(r, c))});
+  };
+  // Objective (weights not halved in StageQp: H = 2L, 2R, 2P (+ zq), g = q, r, p (+ zl on t)).
+  for (int i = 0; i < N; ++i) {
+    addBlock(s.H, s.xOffset(i), s.xOffset(i), qp.L[i], 2.0, true);
+    addBlock(s.H, s.uOffset(i), s.uOffset(i), qp.R[i], 2.0, true);
+    for (int k = 0; k < n; ++k) s.g[static_cast<std::size_t>(s.xOffset(i) + k)] = d(qp.q[i](k));
+    for (int k = 0; k < m; ++k) s.g[static_cast<std::size_t>(s.uOffset(i) + k)] = d(qp.r[i](k));
+  }
+  {
+    Eigen::MatrixXd PN = 2.0 * qp.P.template cast<double>();
+    if (soft) PN.diagonal() += qp.zq.template cast<double>();
+    addBlock(s.H, s.xOffset(N), s.xOffset(N), PN, 1.0, true);
+    for (int k = 0; k < n; ++k) s.g[static_cast<std::size_t>(s.xOffset(N) + k)] = d(qp.p(k));
+    if (soft)
+      for (int k = 0; k < n; ++k) s.g[static_cast<std::size_t>(s.tOffset() + k)] = d(qp.zl(k));
+  }
+  // Bounds.
+  for (int i = 0; i <= N; ++i)
+    for (int k = 0; k < n; ++k) {
+      if (fixed && i == 0) continue;
+      s.lb[static_cast<std::size_t>(s.xOffset(i) + k)] = d(qp.xlo[i](k));
+      s.ub[static_cast<std::size_t>(s.xOffset(i) + k)] = d(qp.xhi[i](k));
+    }
+  for (int i = 0; i < N; ++i)
+    for (int k = 0; k < m; ++k) {
+      s.lb[static_cast<std::size_t>(s.uOffset(i) + k)] = d(qp.ulo[i](k));
+      s.ub[static_cast<std::size_t>(s.uOffset(i) + k)] = d(qp.uhi[i](k));
+    }
+  // Equality rows.
+  int row = 0;
+  if (fixed) {
+    for (int k = 0; k < n; ++k, ++row) {
+      s.A_eq.push_back({row, s.xOffset(0) + k, 1.0});
+      s.b_eq.push_back(d(qp.x0_fixed(k)));
+    }
+  }
+  for (int i = 0; i < N; ++i, row += n) {
+    for (int k = 0; k < n; ++k) s.A_eq.push_back({row + k, s.xOffset(i + 1) + k, 1.0});
+    addBlock(s.A_eq, row, s.xOffset(i), qp.A[i], -1.0, false);
+    addBlock(s.A_eq, row, s.uOffset(i), qp.B[i], -1.0, false);
+    for (int k = 0; k < n; ++k) s.b_eq.push_back(d(qp.c[i](k)));
+  }
+  s.n_eq = row;
+  // Inequality rows.
+  row = 0;
+  for (int r = 0; r < n_start; ++r, ++row) {
+    double rhs = d(qp.h0(r));
+    for (int k = 0; k < n; ++k) {
+      if (qp.H0(r, k) != 0) s.G.push_back({row, s.xOffset(0) + k, d(qp.H0(r, k))});
+      rhs += d(qp.H0(r, k)) * d(qp.e0(k));
+    }
+    s.h.push_back(rhs);
+  }
+  for (int r = 0; r < n_term; ++r, ++row) {
+    for (int k = 0; k < n; ++k)
+      if (qp.Hf(r, k) != 0) s.G.push_back({row, s.xOffset(N) + k, d(qp.Hf(r, k))});
+    s.h.push_back(d(qp.hf(r)));
+  }
+  if (soft) {
+    for (double sign : {1.0, -1.0})
+      for (int k = 0; k < n; ++k, ++row) {
+        s.G.push_back({row, s.xOffset(N) + k, sign});
+        s.G.push_back({row, s.tOffset() + k, -1.0});
+        s.h.push_back(0.0);
+      }
+  }
+  s.n_ineq = row;
+  return s;
+}
+
+/// The solver's solution of `qp` as a primal-dual point of toSparse(qp) (multiplier signs as in
+/// SparsePoint). With StartKind::kFixed the multiplier of x_0 = x0_fixed follows from stationarity
+/// in x_0.
+template <class Qp, class Solution>
+[[nodiscard]] SparsePoint toSparsePoint(const Qp& qp, const Solution& sol) {
+  const SparseQp s = toSparse(qp);
+  const int n = qp.dims.nx, m = qp.dims.nu, N = qp.dims.horizon;
+  const bool fixed = qp.start == StartKind::kFixed;
+  const bool soft = qp.terminal == TerminalKind::kSoftEquality;
+  const int n_start = fixed ? 0 : qp.n_start;
+  const int n_term = qp.terminal == TerminalKind::kPolytope ? qp.n_terminal : 0;
+  auto d = [](auto v) { return static_cast<double>(v); };
+  SparsePoint p;
+  const auto nv = static_cast<std::size_t>(s.n_vars);
+  p.z.assign(nv, 0.0);
+  p.lam_lo.assign(nv, 0.0);
+  p.lam_hi.assign(nv, 0.0);
+  auto at = [](std::vector<double>& v, int i) -> double& { return v[static_cast<std::size_t>(i)]; };
+  for (int i = 0; i <= N; ++i)
+    for (int k = 0; k < n; ++k) {
+      at(p.z, s.xOffset(i) + k) = d(sol.x[i](k));
+      if (fixed && i == 0) continue;
+      at(p.lam_lo, s.xOffset(i) + k) = d(sol.lam_xlo[i](k));
+      at(p.lam_hi, s.xOffset(i) + k) = d(sol.lam_xhi[i](k));
+    }
+  for (int i = 0; i < N; ++i)
+    for (int k = 0; k < m; ++k) {
+      at(p.z, s.uOffset(i) + k) = d(sol.u[i](k));
+      at(p.lam_lo, s.uOffset(i) + k) = d(sol.lam_ulo[i](k));
+      at(p.lam_hi, s.uOffset(i) + k) = d(sol.lam_uhi[i](k));
+    }
+  if (soft)
+    for (int k = 0; k < n; ++k) at(p.z, s.tOffset() + k) = d(sol.t(k));
+  if (fixed) {
+    // 2 L_0 x_0 + q_0 − A_0ᵀ ν_0 + y_0 = 0.
+    const Eigen::VectorXd x0 = sol.x[0].template cast<double>();
+    const Eigen::VectorXd y0 = -(2.0 * qp.L[0].template cast<double>() * x0 + qp.q[0].template cast<double>() -
+                                 qp.A[0].template cast<double>().transpose() * sol.nu[0].template cast<double>());
+    for (int k = 0; k < n; ++k) p.y.push_back(y0(k));
+  }
+  for (int i = 0; i < N; ++i)
+    for (int k = 0; k < n; ++k) p.y.push_back(d(sol.nu[i](k)));
+  for (int r = 0; r < n_start; ++r) p.mu.push_back(d(sol.lam_start(r)));
+  for (int r = 0; r < n_term; ++r) p.mu.push_back(d(sol.lam_terminal(r)));
+  if (soft) {
+    for (int k = 0; k < n; ++k) p.mu.push_back(d(sol.lam_soft_pos(k)));
+    for (int k = 0; k < n; ++k) p.mu.push_back(d(sol.lam_soft_neg(k)));
+  }
+  return p;
+}
+
+/// KKT residuals of a SparsePoint, each an ∞-norm: stationarity, primal (equalities, inequality
+/// and bound violations), dual sign, and complementarity max_j |λ_j · slack_j|.
+struct SparseKkt {
+  double stationarity = 0, primal = 0, dual_sign = 0, complementarity = 0;
+  [[nodiscard]] double worst() const noexcept {
+    return std::max(std::max(stationarity, primal), std::max(dual_sign, complementarity));
+  }
+};
+
+/// Recomputes every KKT residual of (s, p) from the sparse data alone.
+[[nodiscard]] inline SparseKkt checkSparseKkt(const SparseQp& s, const SparsePoint& p) {
+  SparseKkt k;
+  const auto nv = static_cast<std::size_t>(s.n_vars);
+  std::vector<double> grad(s.g), az(static_cast<std::size_t>(s.n_eq), 0.0), gz(static_cast<std::size_t>(s.n_ineq), 0.0);
+  for (const Triplet& t : s.H) {
+    const auto r = static_cast<std::size_t>(t.row), c = static_cast<std::size_t>(t.col);
+    grad[r] += t.value * p.z[c];
+    if (r != c) grad[c] += t.value * p.z[r];
+  }
+  for (const Triplet& t : s.A_eq) {
+    az[static_cast<std::size_t>(t.row)] += t.value * p.z[static_cast<std::size_t>(t.col)];
+    grad[static_cast<std::size_t>(t.col)] += t.value * p.y[static_cast<std::size_t>(t.row)];
+  }
+  for (const Triplet& t : s.G) {
+    gz[static_cast<std::size_t>(t.row)] += t.value * p.z[static_cast<std::size_t>(t.col)];
+    grad[static_cast<std::size_t>(t.col)] += t.value * p.mu[static_cast<std::size_t>(t.row)];
+  }
+  auto upd = [](double& a, double b) { a = std::max(a, std::abs(b)); };
+  for (std::size_t j = 0; j < nv; ++j) {
+    upd(k.stationarity, grad[j] - p.lam_lo[j] + p.lam_hi[j]);
+    for (int side = 0; side < 2; ++side) {
+      const double bound = side == 0 ? s.lb[j] : s.ub[j];
+      const double lam = side == 0 ? p.lam_lo[j] : p.lam_hi[j];
+      if (!std::isfinite(bound)) {
+        upd(k.complementarity, lam);
+        continue;
+      }
+      const double slack = side == 0 ? p.z[j] - bound : bound - p.z[j];
+      upd(k.primal, std::min(slack, 0.0));
+      upd(k.dual_sign, std::min(lam, 0.0));
+      upd(k.complementarity, lam * slack);
+    }
+  }
+  for (std::size_t r = 0; r < az.size(); ++r) upd(k.primal, az[r] - s.b_eq[r]);
+  for (std::size_t r = 0; r < gz.size(); ++r) {
+    const double slack = s.h[r] - gz[r];
+    upd(k.primal, std::min(slack, 0.0));
+    upd(k.dual_sign, std::min(p.mu[r], 0.0));
+    upd(k.complementarity, p.mu[r] * slack);
+  }
+  return k;
 }
 
 }  // namespace tubewalk::runtime
