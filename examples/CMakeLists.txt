@@ -34,6 +34,12 @@ foreach(m crazyflie_forward obstacle)
   tubewalk_example_test(mission_${m}_fly 0 --grep "certified no" --grep "violations 0 state" --file ${_out}/${m}/summary.json
                         -- ${_tw} mission ${_ex}/missions/${m}.yaml --out ${_out}/${m} --no-sets --extra-samples 5)
 endforeach()
+# Switched stage weights (docs/decisions.md 41): phases and the ramp in the report and weights.csv.
+tubewalk_example_test(mission_crazyflie_switched_weights_fly 0 --grep "certified no" --grep "violations 0 state"
+                      --grep "QP usable ([0-9]+)/\\1," --grep "2 stage-weight phases"
+                      --file ${_out}/crazyflie_switched_weights/weights.csv
+                      -- ${_tw} mission ${_ex}/missions/crazyflie_switched_weights.yaml
+                      --out ${_out}/crazyflie_switched_weights --no-sets --extra-samples 5 --no-plots)
 tubewalk_example_test(montecarlo_forward 0 --grep "state constraint violations 0" --file ${_out}/mc/montecarlo.json --
                       ${_tw} montecarlo ${_ex}/missions/crazyflie_forward.yaml --runs 4 --out ${_out}/mc
                       --extra-samples 5 --no-plots --no-sets)

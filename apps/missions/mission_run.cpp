@@ -163,6 +163,12 @@ int prepareMission(const PrepareOptions& o, PreparedMission& out, std::string* w
     return 3;
   }
   out.reference = pr.reference;
+  if (!m.stage_weights.phases.empty()) {
+    // Validate the weight schedule against the design and the planned duration before any flight.
+    const runtime::Scheduler check(out.design, out.reference, "reference.csv", weightSchedule(m));
+    say("weights: " + std::to_string(m.stage_weights.phases.size()) + " stage-weight phases, ramp " +
+        fmt(m.stage_weights.ramp) + " s, every weight below the certified L_i, R_i");
+  }
   if (o.write_outputs && !o.cache_dir.empty())
     core::writeReference(out.reference, (fs::path(o.cache_dir) / "reference.csv").string());
   say("plan: " + std::to_string(out.reference.size()) + " samples, " +
@@ -173,6 +179,22 @@ int prepareMission(const PrepareOptions& o, PreparedMission& out, std::string* w
 
 // ---------------------------------------------------------------------------------------------
 // Flights.
+
+runtime::WeightSchedule weightSchedule(const planning::Mission& m) {
+  runtime::WeightSchedule ws;
+  ws.file = m.file;
+  ws.ramp = m.stage_weights.ramp;
+  for (const auto& ph : m.stage_weights.phases) {
+    runtime::WeightPhase w;
+    w.name = ph.name;
+    w.start = ph.start;
+    w.state_factor = ph.state_factor;
+    w.input_factor = ph.input_factor;
+    w.line = ph.line;
+    ws.phases.push_back(std::move(w));
+  }
+  return ws;
+}
 
 VectorXd stateErrorBound(const PreparedMission& p) { return p.mission.problem.bounds.state_error; }
 
@@ -215,7 +237,7 @@ FlightStats fly(const PreparedMission& p, const core::DesignArtifact& design, co
   runtime::TubeMpcOptions mo;
   mo.input_limits = pr.bounds.input_limits;
   mo.state_error_bound = pr.bounds.state_error;
-  runtime::TubeMpc mpc(runtime::Scheduler(design, p.reference, "reference.csv"), mo);
+  runtime::TubeMpc mpc(runtime::Scheduler(design, p.reference, "reference.csv", weightSchedule(p.mission)), mo);
   const runtime::Scheduler& s = mpc.scheduler();
   const int n = s.stateDim();
   const int m = s.inputDim();
@@ -438,6 +460,88 @@ void plotAll(PlotContext& c, const FlightStats& st, const VectorXd& rpi) {
   (void)st;
 }
 
+/// First sample at or after time t (phase starts, decision 41's rounding).
+long firstSampleOf(double t, double ts) { return static_cast<long>(std::ceil(t / ts - 1e-9)); }
+
+/// DIR/weights.csv: per sample t, phase, blend and the scheduled weights relative to the design's
+/// (diagonals: L(k)_ii / L_σ(k),ii, R(k)_jj / R_σ(k),jj; for diagonal weights the factors).
+void writeWeights(const PreparedMission& p, const runtime::WeightSchedule& ws, int samples, const std::string& path) {
+  const runtime::Scheduler s(p.design, p.reference, "reference.csv", ws);
+  std::ostringstream c;
+  c << "t,phase,blend";
+  for (const auto& nm : p.design.state_names) c << ",L_" << nm;
+  for (const auto& nm : p.design.input_names) c << ",R_" << nm;
+  c << "\n";
+  for (long k = 0; k < samples; ++k) {
+    c << fmt(s.time(k), "%.6g") << "," << s.phase(k) << "," << fmt(s.blend(k), "%.6g");
+    const MatrixXd& L = s.stateWeight(k);
+    const MatrixXd& R = s.inputWeight(k);
+    for (Index i = 0; i < L.rows(); ++i) c << "," << fmt(L(i, i) / s.node(k).L(i, i), "%.6g");
+    for (Index i = 0; i < R.rows(); ++i) c << "," << fmt(R(i, i) / s.node(k).R(i, i), "%.6g");
+    c << "\n";
+  }
+  writeText(path, c.str());
+}
+
+std::string markdownRow(const std::vector<std::string>& cells);
+
+std::string factorText(const std::vector<std::string>& names, const VectorXd& f) {
+  std::string t;
+  bool some_one = false;
+  for (std::size_t i = 0; i < names.size() && static_cast<Index>(i) < f.size(); ++i) {
+    if (f[static_cast<Index>(i)] != 1.0)
+      t += (t.empty() ? "" : ", ") + names[i] + " " + fmt(f[static_cast<Index>(i)]);
+    else
+      some_one = true;
+  }
+  return t.empty() ? "1 (as designed)" : t + (some_one ? " (others 1)" : "");
+}
+
+std::string weightPhasesMarkdown(const PreparedMission& p, const runtime::WeightSchedule& ws) {
+  std::ostringstream md;
+  const double ts = p.design.sample_time;
+  md << "## Stage-weight phases\n\n";
+  md << "Factors of the design's L_i, R_i (each in (0, 1], so every scheduled weight and every blend "
+        "lies below the certified one: docs/decisions.md 41); ramp "
+     << fmt(ws.ramp) << " s (smoothstep) into each later phase. The closed-loop cost uses the scheduled weights.\n\n";
+  md << markdownRow({"phase", "name", "from [s]", "first sample", "ramp ends [s]", "state factors", "input factors"});
+  md << markdownRow({"---", "---", "---", "---", "---", "---", "---"});
+  for (std::size_t i = 0; i < ws.phases.size(); ++i) {
+    const auto& ph = ws.phases[i];
+    md << markdownRow({std::to_string(i), ph.name, fmt(ph.start), std::to_string(firstSampleOf(ph.start, ts)),
+                       i == 0 ? "-" : fmt(ph.start + ws.ramp), factorText(p.design.state_names, ph.state_factor),
+                       factorText(p.design.input_names, ph.input_factor)});
+  }
+  md << "\nPer-sample weights: `weights.csv` (diagonals of L(k), R(k) over the design's), plot `weights.png`.\n\n";
+  return md.str();
+}
+
+/// DIR/weights.png: scheduled weight factors over time (states top, inputs bottom).
+void plotWeights(PlotContext& c, const runtime::WeightSchedule& ws, const std::string& csv) {
+  const auto& d = c.p->design;
+  const int n = static_cast<int>(d.state_names.size());
+  const int m = static_cast<int>(d.input_names.size());
+  std::ostringstream s;
+  s << terminal(1000, 600) << "set output " << gpQuote(c.dir + "/weights.png") << "\n";
+  s << "set multiplot layout 2,1 title 'scheduled stage weights over the design''s (phase starts dashed)'\n";
+  s << "set yrange [0:1.05]\nset key outside right\nset xlabel 't [s]'\nset ylabel 'factor'\n";
+  for (std::size_t i = 1; i < ws.phases.size(); ++i)
+    s << "set arrow from " << ws.phases[i].start << ", graph 0 to " << ws.phases[i].start
+      << ", graph 1 nohead dt 2 lc rgb 'gray'\n";
+  const std::string L = gpQuote(csv);
+  s << "set title 'state weights L(k)_{ii} / L_{ii}'\nplot ";
+  for (int i = 0; i < n; ++i)
+    s << (i ? ", " : "") << L << " every ::1 using 1:" << 4 + i << " with lines lw 2 title '"
+      << d.state_names[static_cast<std::size_t>(i)] << "'";
+  s << "\nset title 'input weights R(k)_{jj} / R_{jj}'\nplot ";
+  for (int i = 0; i < m; ++i)
+    s << (i ? ", " : "") << L << " every ::1 using 1:" << 4 + n + i << " with lines lw 2 title '"
+      << d.input_names[static_cast<std::size_t>(i)] << "'";
+  s << "\nunset multiplot\n";
+  std::string why;
+  if (!runGnuplot(s.str(), &why)) c.errors.push_back("weights.png: " + why);
+}
+
 /// Preparation of the mission and Monte-Carlo commands: reuse DIR/design.json, write outputs there.
 PrepareOptions prepareOptions(const std::string& mission, const std::string& design, const std::string& out_dir,
                               bool no_sets) {
@@ -498,6 +602,8 @@ int runMissionCommand(const MissionCommandOptions& o, std::ostream& out, std::os
   const FlightStats st = fly(p, p.design, fc, &log);
   const std::string log_csv = o.out_dir + "/log.csv";
   runtime::writeLog(log, log_csv);
+  const runtime::WeightSchedule schedule = weightSchedule(p.mission);
+  if (!schedule.empty()) writeWeights(p, schedule, log.size(), o.out_dir + "/weights.csv");
 
   stage = 4;
   progress("report: summary.json, report.md");
@@ -540,6 +646,16 @@ int runMissionCommand(const MissionCommandOptions& o, std::ostream& out, std::os
               {"iterations_max", st.iterations_max},
               {"solve_us_median", median(st.solve_us)},
               {"solve_us_max", st.solve_us.empty() ? 0.0 : *std::max_element(st.solve_us.begin(), st.solve_us.end())}};
+  if (!schedule.empty()) {
+    json phases = json::array();
+    for (const auto& ph : schedule.phases)
+      phases.push_back({{"name", ph.name},
+                        {"from", ph.start},
+                        {"first_sample", firstSampleOf(ph.start, p.design.sample_time)},
+                        {"state_factor", namedVector(names, ph.state_factor)},
+                        {"input_factor", namedVector(p.design.input_names, ph.input_factor)}});
+    sj["stage_weights"] = {{"ramp", schedule.ramp}, {"phases", phases}};
+  }
   writeText(o.out_dir + "/summary.json", sj.dump(2) + "\n");
 
   std::ostringstream md;
@@ -579,7 +695,9 @@ int runMissionCommand(const MissionCommandOptions& o, std::ostream& out, std::os
      << st.invalid << " invalid; iterations max " << st.iterations_max << "; solve time median "
      << fmt(median(st.solve_us), "%.1f") << " µs\n";
   md << "- closed-loop cost Σ ΔxᵀLΔx + ΔuᵀRΔu: " << fmt(st.cost) << "\n\n";
+  if (!schedule.empty()) md << weightPhasesMarkdown(p, schedule);
   md << "## Plots\n\n![trajectory](trajectory.png)\n\n![states](states.png)\n\n![inputs](inputs.png)\n\n![tube](tube.png)\n";
+  if (!schedule.empty()) md << "\n![weights](weights.png)\n";
 
   std::vector<std::string> plot_errors;
   if (o.plots) {
@@ -587,6 +705,7 @@ int runMissionCommand(const MissionCommandOptions& o, std::ostream& out, std::os
     progress("plots: trajectory.png, states.png, inputs.png, tube.png");
     PlotContext pc{&p, o.out_dir, log_csv, {}};
     plotAll(pc, st, rpi);
+    if (!schedule.empty()) plotWeights(pc, schedule, o.out_dir + "/weights.csv");
     plot_errors = pc.errors;
     for (const auto& e : plot_errors) err << "warning: plot " << e << "\n";
   }
@@ -603,7 +722,9 @@ int runMissionCommand(const MissionCommandOptions& o, std::ostream& out, std::os
           << fmt(st.max_abs_error[static_cast<Index>(i)]) << " "
           << (bound.size() > static_cast<Index>(i) ? fmt(bound[static_cast<Index>(i)]) : "-") << "\n";
     out << "outputs in " << o.out_dir << ": design.json reference.csv log.csv report.md summary.json"
-        << (o.plots ? " trajectory.png states.png inputs.png tube.png" : "") << "\n";
+        << (schedule.empty() ? "" : " weights.csv")
+        << (o.plots ? " trajectory.png states.png inputs.png tube.png" : "")
+        << (o.plots && !schedule.empty() ? " weights.png" : "") << "\n";
   }
   return 0;
 }

@@ -14,6 +14,7 @@
 #include "tubewalk/core/reference.hpp"
 #include "tubewalk/planning/mission.hpp"
 #include "tubewalk/runtime/plant.hpp"
+#include "tubewalk/runtime/scheduler.hpp"
 #include "tubewalk/runtime/simulator.hpp"
 
 namespace tubewalk::apps {
@@ -74,6 +75,9 @@ struct FlightStats {
 /// horizon or penalty). Fills `log` when given.
 [[nodiscard]] FlightStats fly(const PreparedMission& prepared, const core::DesignArtifact& design,
                               const FlightConfig& config, runtime::SimulationLog* log = nullptr);
+
+/// The mission's `stage_weights` as the runtime's weight schedule (empty without phases).
+[[nodiscard]] runtime::WeightSchedule weightSchedule(const planning::Mission& m);
 
 /// ΔX half-widths (the guaranteed bound of |Δx|) of the mission's problem.
 [[nodiscard]] VectorXd stateErrorBound(const PreparedMission& p);

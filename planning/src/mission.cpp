@@ -172,7 +172,7 @@ Mission parseMission(const std::string& text, const std::string& source, const s
   }
   const Field root(doc, "", 1, &source);
   root.keys({"name", "problem", "start", "goal", "goal_free", "floor", "obstacles", "obstacle_margin", "duration",
-             "state_bounds", "input_bounds", "weights", "planner", "optimizer", "cells", "disturbance", "substeps"});
+             "state_bounds", "input_bounds", "weights", "planner", "optimizer", "cells", "disturbance", "substeps", "stage_weights"});
   Mission m;
   m.file = source;
   m.name = root["name"].present() ? root["name"].str() : std::filesystem::path(source).stem().string();
@@ -353,6 +353,53 @@ Mission parseMission(const std::string& text, const std::string& source, const s
       m.disturbance.scale = d["scale"].real(1.0);
       if (m.disturbance.scale < 0 || m.disturbance.scale > 1) d["scale"].fail("must be in [0, 1]");
       if (d["seed"].present()) m.disturbance.seed = static_cast<unsigned>(d["seed"].integer(0, 4294967295L));
+    }
+  }
+  if (root["stage_weights"].present()) {
+    // Rule (docs/decisions.md 41): the design certifies the problem's L_i, R_i; a phase may only
+    // scale them by factors in (0, 1] per state and input, so every scheduled weight (and every
+    // blend of two) is below the certified one and the decrease condition of (9) still holds.
+    const Field sw = root["stage_weights"];
+    sw.keys({"ramp", "phases"});
+    m.stage_weights.ramp = sw["ramp"].real(0.0);
+    if (m.stage_weights.ramp < 0.0) sw["ramp"].fail("must be >= 0 (s)");
+    const Field ph = sw["phases"];
+    if (!ph.present() || !ph.node.IsSequence() || ph.node.size() == 0) ph.fail("must be a non-empty list of phases");
+    const auto factors = [&](const Field& f, const std::vector<std::string>& nm, VectorXd& v) {
+      v = VectorXd::Ones(static_cast<Index>(nm.size()));
+      if (!f.present()) return;
+      f.requireMap();
+      for (const auto& kv : f.node) {
+        const std::string k = kv.first.Scalar();
+        const Field e = f[k];
+        const double x = e.real();
+        if (!(x > 0.0 && x <= 1.0))
+          e.fail("weight factors must be in (0, 1]: the design certifies the problem's weights L, R, and only "
+                 "L' <= L, R' <= R keep the LMI (9) decrease condition (docs/decisions.md 41)");
+        v[stateIndex(e, nm, k)] = x;
+      }
+    };
+    for (std::size_t p = 0; p < ph.node.size(); ++p) {
+      const Field f = ph.at(p);
+      f.keys({"name", "from", "state", "input"});
+      MissionWeightPhase w;
+      w.line = f.line;
+      w.name = f["name"].present() ? f["name"].str() : "phase " + std::to_string(p);
+      if (p == 0) {
+        w.start = f["from"].real(0.0);
+        if (w.start != 0.0) f["from"].fail("the first phase must start at 0 s");
+      } else {
+        if (!f["from"].present()) f["from"].fail("is required for every phase but the first (s)");
+        w.start = f["from"].real();
+        const double prev = m.stage_weights.phases.back().start;
+        if (!(w.start > prev) || w.start < prev + m.stage_weights.ramp)
+          f["from"].fail("must be later than the previous phase's start by at least the ramp (" +
+                         std::to_string(m.stage_weights.ramp) + " s)");
+        if (w.start > m.max_duration) f["from"].fail("must not be after duration.max");
+      }
+      factors(f["state"], names, w.state_factor);
+      factors(f["input"], inames, w.input_factor);
+      m.stage_weights.phases.push_back(std::move(w));
     }
   }
   return m;

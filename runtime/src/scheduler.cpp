@@ -1,7 +1,10 @@
 #include "tubewalk/runtime/scheduler.hpp"
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <memory>
 
@@ -20,7 +23,70 @@ void demandSize(const MatrixXd& M, Index rows, Index cols, const std::string& fi
   if (!M.allFinite()) throw InputError(field, "non-finite entry", "must be finite", source);
 }
 
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+/// D W D with D = diag(√f) (f empty: W).
+MatrixXd scaledWeight(const MatrixXd& W, const VectorXd& f) {
+  if (f.size() == 0) return W;
+  const VectorXd d = f.cwiseSqrt();
+  return d.asDiagonal() * W * d.asDiagonal();
+}
+
+/// λ_min(W − W') with W' = D W D; W' ⪯ W when ≥ −1e-12·max(1, ‖W‖).
+double coverMargin(const MatrixXd& W, const MatrixXd& Ws) {
+  const MatrixXd E = 0.5 * ((W - Ws) + (W - Ws).transpose());
+  const Eigen::SelfAdjointEigenSolver<MatrixXd> es(E, Eigen::EigenvaluesOnly);
+  return es.eigenvalues().minCoeff();
+}
+
 }  // namespace
+
+void WeightSchedule::validate(int n, int m) const {
+  const auto where = [&](std::size_t p) { return phases[p].line; };
+  if (!std::isfinite(ramp) || ramp < 0.0) throw InputError(field + ".ramp", num(ramp), "must be a finite number >= 0 (s)", file);
+  for (std::size_t p = 0; p < phases.size(); ++p) {
+    const WeightPhase& ph = phases[p];
+    const std::string f = field + ".phases[" + std::to_string(p) + "]";
+    if (p == 0 && ph.start != 0.0)
+      throw InputError(f + ".from", num(ph.start), "the first phase must start at 0 s", file, where(p));
+    if (p > 0) {
+      const double prev = phases[p - 1].start;
+      if (!std::isfinite(ph.start) || !(ph.start > prev) || ph.start < prev + ramp)
+        throw InputError(f + ".from", num(ph.start),
+                         "must be later than the previous phase's start (" + num(prev) + " s) by at least the ramp (" +
+                             num(ramp) + " s)",
+                         file, where(p));
+    }
+    const auto check = [&](const VectorXd& v, int dim, const std::string& key) {
+      if (v.size() == 0) return;
+      if (v.size() != dim)
+        throw InputError(f + "." + key, std::to_string(v.size()) + " factors", "must have " + std::to_string(dim) + " factors",
+                         file, where(p));
+      for (Index j = 0; j < v.size(); ++j)
+        if (!std::isfinite(v[j]) || !(v[j] > 0.0) || v[j] > 1.0)
+          throw InputError(f + "." + key + "[" + std::to_string(j) + "]", num(v[j]),
+                           "weight factors must be in (0, 1]: the design certifies its own weights L, R, and only "
+                           "L' <= L, R' <= R keep the LMI (9) decrease condition (docs/decisions.md 41)",
+                           file, where(p));
+    };
+    check(ph.state_factor, n, "state");
+    check(ph.input_factor, m, "input");
+  }
+}
+
+void WeightSchedule::blendAt(double t, int& phase, double& s) const noexcept {
+  phase = 0;
+  s = 1.0;
+  for (std::size_t p = 1; p < phases.size(); ++p)
+    if (t >= phases[p].start - 1e-9 * std::max(1.0, std::abs(phases[p].start))) phase = static_cast<int>(p);  // rounding
+  if (phase == 0) return;
+  const double tau = ramp > 0.0 ? std::clamp((t - phases[static_cast<std::size_t>(phase)].start) / ramp, 0.0, 1.0) : 1.0;
+  s = tau * tau * (3.0 - 2.0 * tau);
+}
 
 WalkError checkWalk(const core::DesignArtifact& design, const std::vector<int>& walk) {
   WalkError e;
@@ -47,8 +113,9 @@ WalkError checkWalk(const core::DesignArtifact& design, const std::vector<int>& 
   return e;
 }
 
-Scheduler::Scheduler(const core::DesignArtifact& design, const core::Reference& reference, const std::string& source)
-    : design_(design), reference_(reference) {
+Scheduler::Scheduler(const core::DesignArtifact& design, const core::Reference& reference, const std::string& source,
+                     WeightSchedule weights)
+    : design_(design), reference_(reference), weights_(std::move(weights)) {
   const std::string design_src = design_.problem_file.empty() ? "design" : "design of " + design_.problem_file;
   if (design_.nodes.empty()) throw InputError("nodes", "[]", "the design has no nodes", design_src);
   if (design_.mpc.horizon < 1)
@@ -131,6 +198,66 @@ Scheduler::Scheduler(const core::DesignArtifact& design, const core::Reference& 
 
   angle_states_ = design_.angle_states;
   if (angle_states_.size() != static_cast<std::size_t>(n_)) angle_states_ = model->angleMask();
+
+  if (!weights_.empty()) setupWeights();
+}
+
+void Scheduler::setupWeights() {
+  const WeightSchedule& ws = weights_;
+  ws.validate(n_, m_);
+  const std::size_t samples = walk_index_.size();
+  const double t_end = static_cast<double>(samples - 1) * sample_time_;
+  // Per phase and node: the scaled weights, each checked to lie below the design's.
+  const std::size_t phases = ws.phases.size(), nodes = design_.nodes.size();
+  std::vector<MatrixXd> Lp(phases * nodes), Rp(phases * nodes);
+  for (std::size_t p = 0; p < phases; ++p) {
+    const WeightPhase& ph = ws.phases[p];
+    const std::string f = ws.field + ".phases[" + std::to_string(p) + "]";
+    if (ph.start > t_end + 1e-9)
+      throw InputError(f + ".from", num(ph.start),
+                       "must be before the end of the reference (" + num(t_end) + " s after its first sample)", ws.file,
+                       ph.line);
+    for (std::size_t i = 0; i < nodes; ++i) {
+      const core::NodeDesign& nd = design_.nodes[i];
+      MatrixXd& L = Lp[p * nodes + i];
+      MatrixXd& R = Rp[p * nodes + i];
+      L = scaledWeight(nd.L, ph.state_factor);
+      R = scaledWeight(nd.R, ph.input_factor);
+      const double mL = coverMargin(nd.L, L), mR = coverMargin(nd.R, R);
+      if (mL < -1e-12 * std::max(1.0, nd.L.norm()))
+        throw InputError(f + ".state", "node " + std::to_string(nd.id) + ": lambda_min(L - L') = " + num(mL),
+                         "the scaled weight must not exceed the design's L (L' <= L keeps the LMI (9) decrease "
+                         "condition; with a non-diagonal L not every factor vector does)",
+                         ws.file, ph.line);
+      if (mR < -1e-12 * std::max(1.0, nd.R.norm()))
+        throw InputError(f + ".input", "node " + std::to_string(nd.id) + ": lambda_min(R - R') = " + num(mR),
+                         "the scaled weight must not exceed the design's R (R' <= R keeps the LMI (9) decrease "
+                         "condition; with a non-diagonal R not every factor vector does)",
+                         ws.file, ph.line);
+    }
+  }
+  L_.resize(samples);
+  R_.resize(samples);
+  phase_.resize(samples);
+  blend_.resize(samples);
+  for (std::size_t k = 0; k < samples; ++k) {
+    int p = 0;
+    double s = 1.0;
+    ws.blendAt(static_cast<double>(k) * sample_time_, p, s);
+    const std::size_t i = walk_index_[k];
+    const std::size_t cur = static_cast<std::size_t>(p) * nodes + i;
+    if (p == 0 || s >= 1.0) {
+      L_[k] = Lp[cur];
+      R_[k] = Rp[cur];
+    } else {  // convex combination of two covered weights: covered
+      const std::size_t prev = static_cast<std::size_t>(p - 1) * nodes + i;
+      L_[k] = (1.0 - s) * Lp[prev] + s * Lp[cur];
+      R_[k] = (1.0 - s) * Rp[prev] + s * Rp[cur];
+    }
+    phase_[k] = p;
+    blend_[k] = s;
+  }
+  scheduled_ = true;
 }
 
 int Scheduler::sample(long k) const noexcept {

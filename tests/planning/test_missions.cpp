@@ -128,6 +128,59 @@ TEST(Missions, BadMissionFieldsNameFileLineAndRule) {
                InputError);
 }
 
+const std::string kStageWeightsHead =
+    "problem: ../problems/crazyflie_forward.yaml\ngoal: {x: 1}\nduration: {min: 10}\nstage_weights:\n";
+
+InputError stageWeightsError(const std::string& body) {
+  try {
+    (void)parseMission(kStageWeightsHead + body, "sw.yaml", kMissions);
+  } catch (const InputError& e) {
+    return e;
+  }
+  return InputError("", "", "no error");
+}
+
+TEST(Missions, StageWeightPhasesParseByName) {
+  const Mission m = parseMission(kStageWeightsHead +
+                                     "  ramp: 1.5\n  phases:\n"
+                                     "    - {name: accurate, input: {T: 0.05, omega: 0.1}}\n"
+                                     "    - {name: gentle, from: 4.0, state: {x: 0.2, iz: 0.5}}\n",
+                                 "sw.yaml", kMissions);
+  ASSERT_EQ(m.stage_weights.phases.size(), 2u);
+  EXPECT_DOUBLE_EQ(m.stage_weights.ramp, 1.5);
+  const MissionWeightPhase& a = m.stage_weights.phases[0];
+  const MissionWeightPhase& b = m.stage_weights.phases[1];
+  EXPECT_EQ(a.name, "accurate");
+  EXPECT_EQ(a.start, 0.0);
+  EXPECT_EQ(a.state_factor, Eigen::VectorXd::Ones(6));
+  EXPECT_DOUBLE_EQ(a.input_factor[0], 0.05);
+  EXPECT_DOUBLE_EQ(a.input_factor[1], 0.1);
+  EXPECT_EQ(b.start, 4.0);
+  EXPECT_DOUBLE_EQ(b.state_factor[0], 0.2);  // x
+  EXPECT_DOUBLE_EQ(b.state_factor[5], 0.5);  // iz
+  EXPECT_DOUBLE_EQ(b.state_factor[1], 1.0);
+  EXPECT_EQ(b.input_factor, Eigen::VectorXd::Ones(2));
+  EXPECT_EQ(b.line, 8);
+  EXPECT_TRUE(loadMission(kMissions + "crazyflie_forward.yaml").stage_weights.phases.empty());
+}
+
+TEST(Missions, StageWeightFactorAboveOneIsRefusedWithFileLineFieldValueAndRule) {
+  const InputError e = stageWeightsError("  phases:\n    - {name: a}\n    - {from: 2, input: {T: 1.5}}\n");
+  EXPECT_EQ(e.file(), "sw.yaml");
+  EXPECT_EQ(e.line(), 7);
+  EXPECT_EQ(e.field(), "stage_weights.phases[1].input.T");
+  EXPECT_EQ(e.value(), "1.5");
+  EXPECT_NE(e.rule().find("(0, 1]"), std::string::npos) << e.what();
+  EXPECT_EQ(stageWeightsError("  phases:\n    - {state: {z: 0}}\n").field(), "stage_weights.phases[0].state.z");
+  EXPECT_EQ(stageWeightsError("  phases:\n    - {state: {q: 0.5}}\n").field(), "stage_weights.phases[0].state.q");
+  EXPECT_EQ(stageWeightsError("  phases:\n    - {from: 1}\n").field(), "stage_weights.phases[0].from");
+  EXPECT_EQ(stageWeightsError("  ramp: 2\n  phases:\n    - {}\n    - {from: 1}\n").field(),
+            "stage_weights.phases[1].from");  // closer than the ramp
+  EXPECT_EQ(stageWeightsError("  phases:\n    - {}\n    - {}\n").field(), "stage_weights.phases[1].from");
+  EXPECT_EQ(stageWeightsError("  phases: []\n").field(), "stage_weights.phases");
+  EXPECT_EQ(stageWeightsError("  ramp: -1\n  phases:\n    - {}\n").field(), "stage_weights.ramp");
+}
+
 TEST(Missions, ReferenceLeavingCellsIsRefusedWithSampleIndex) {
   const Mission m = loadMission(kMissions + "crazyflie_forward.yaml");
   const PlanResult r = planMission(m);

@@ -60,6 +60,37 @@ TEST(TubeMpc, BuildsTheStageDataAlongTheWalk) {
   EXPECT_TRUE(matricesNear(qp.H0.topRows(12), -d.sets.rpi.H, 0.0));
 }
 
+TEST(TubeMpc, StagesTakeTheScheduledWeightsOfTheirAbsoluteSample) {
+  const core::DesignArtifact d = lqrArtifact(1, true);
+  runtime::WeightSchedule ws;
+  ws.ramp = 0.2;  // 5 samples
+  runtime::WeightPhase a, b;
+  a.input_factor = Eigen::VectorXd::Constant(2, 0.1);
+  b.start = 0.4;  // sample 10
+  b.state_factor = Eigen::VectorXd::Constant(6, 0.2);
+  ws.phases = {a, b};
+  TubeMpc mpc(Scheduler(d, hoverReference(30), "REF.csv", ws));
+  const Scheduler& s = mpc.scheduler();
+  for (long k : {0L, 7L, 9L, 12L, 25L}) {
+    ASSERT_TRUE(mpc.buildQp(k, smallError()));
+    for (int i = 0; i < 6; ++i) {
+      EXPECT_TRUE(matricesNear(mpc.qp().L[static_cast<std::size_t>(i)], s.stateWeight(k + i), 0.0)) << k << "+" << i;
+      EXPECT_TRUE(matricesNear(mpc.qp().R[static_cast<std::size_t>(i)], s.inputWeight(k + i), 0.0)) << k << "+" << i;
+    }
+  }
+  // At k = 7 the horizon crosses the ramp: stage 0 (sample 7) has phase 0's R, stage 5 (sample
+  // 12) a blended one; the terminal penalty stays the design's.
+  ASSERT_TRUE(mpc.buildQp(7, smallError()));
+  EXPECT_TRUE(matricesNear(mpc.qp().R[0], 0.1 * stageR(), 1e-12));
+  EXPECT_GT(mpc.qp().R[5](0, 0), 0.1 * stageR()(0, 0) + 1.0);
+  EXPECT_LT(mpc.qp().L[5](0, 0), stageL()(0, 0) - 1.0);
+  EXPECT_TRUE(matricesNear(mpc.qp().P, d.nodes[0].P, 0.0));
+  // The step solves with them.
+  Eigen::VectorXd u(2);
+  const runtime::StepResult r = mpc.step(12, hoverReference(1).x[0] + smallError(), u);
+  EXPECT_TRUE(r.status == StepStatus::kOptimal || r.status == StepStatus::kSuboptimal) << toString(r.status);
+}
+
 TEST(TubeMpc, WrapsAngleErrors) {
   const core::DesignArtifact d = lqrArtifact(1);
   core::Reference r = hoverReference(3);

@@ -2,7 +2,9 @@
 // the reference points against finite differences, and refusal of invalid walks.
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
+#include <utility>
 
 #include "drone_fixture.hpp"
 #include "matrix_compare.hpp"
@@ -126,6 +128,146 @@ TEST(Scheduler, RefusesMismatchedNamesSpacingAndMatrixSizes) {
   r = hoverReference(3);
   d.nodes[0].K = Eigen::MatrixXd::Zero(2, 5);
   EXPECT_NE(errorOf(d, r).find("nodes[0].K"), std::string::npos) << errorOf(d, r);
+}
+
+// ---- Weight schedule (docs/decisions.md 41) ----
+
+/// Phase 0 from 0 s: L as designed, R × 0.1 (tracking-accurate); phase 1 from `start` with a
+/// `ramp`: L × 0.2, R as designed (input-gentle).
+runtime::WeightSchedule twoPhases(double start, double ramp) {
+  runtime::WeightSchedule ws;
+  ws.ramp = ramp;
+  ws.file = "mission.yaml";
+  runtime::WeightPhase a, b;
+  a.name = "accurate";
+  a.state_factor = Eigen::VectorXd::Ones(6);
+  a.input_factor = Eigen::VectorXd::Constant(2, 0.1);
+  a.line = 3;
+  b.name = "gentle";
+  b.start = start;
+  b.state_factor = Eigen::VectorXd::Constant(6, 0.2);
+  b.input_factor = Eigen::VectorXd::Ones(2);
+  b.line = 7;
+  ws.phases = {a, b};
+  return ws;
+}
+
+std::string scheduleError(const core::DesignArtifact& d, const core::Reference& r, const runtime::WeightSchedule& ws) {
+  try {
+    const Scheduler s(d, r, "REF.csv", ws);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(SchedulerWeights, RampsSmoothlyFromOnePhaseToTheNextAtTheRightSamples) {
+  const core::DesignArtifact d = lqrArtifact(2);
+  std::vector<int> walk(30, 0);
+  for (std::size_t k = 12; k < walk.size(); ++k) walk[k] = 1;
+  // Phase 1 from 0.4 s = sample 10, ramp 0.2 s = 5 samples: blended at samples 10..14.
+  const Scheduler s(d, hoverReference(30, walk), "REF.csv", twoPhases(0.4, 0.2));
+  const Eigen::MatrixXd L = stageL(), R = stageR();
+  double previous_s = 0.0;
+  for (long k = 0; k < 40; ++k) {
+    const long ks = std::min(k, 29L);
+    double blend = 1.0;  // of phase 1 over phase 0
+    int phase = 0;
+    if (ks >= 10) {
+      phase = 1;
+      const double tau = std::min(1.0, static_cast<double>(ks - 10) / 5.0);
+      blend = tau * tau * (3.0 - 2.0 * tau);
+    }
+    const double fx = phase == 0 ? 1.0 : (1.0 - blend) * 1.0 + blend * 0.2;
+    const double fu = phase == 0 ? 0.1 : (1.0 - blend) * 0.1 + blend * 1.0;
+    EXPECT_EQ(s.phase(k), phase) << "k = " << k;
+    EXPECT_NEAR(s.blend(k), blend, 1e-12) << "k = " << k;
+    EXPECT_TRUE(matricesNear(s.stateWeight(k), fx * L, 1e-12)) << "k = " << k << "\n" << s.stateWeight(k);
+    EXPECT_TRUE(matricesNear(s.inputWeight(k), fu * R, 1e-12)) << "k = " << k << "\n" << s.inputWeight(k);
+    if (phase == 1) {
+      EXPECT_GE(s.blend(k), previous_s) << "the ramp is monotone";
+      previous_s = s.blend(k);
+    }
+  }
+  // Concrete samples: last of phase 0, start of the ramp (still phase 0's weights), mid ramp, end.
+  EXPECT_TRUE(matricesNear(s.inputWeight(9), 0.1 * R, 1e-12));
+  EXPECT_TRUE(matricesNear(s.inputWeight(10), 0.1 * R, 1e-12));
+  EXPECT_NEAR(s.blend(12), 0.352, 1e-12);  // τ = 0.4: 0.16 · 2.2
+  EXPECT_TRUE(matricesNear(s.stateWeight(15), 0.2 * L, 1e-12));
+  EXPECT_NE(s.stateWeight(11)(0, 0), s.stateWeight(12)(0, 0));
+}
+
+TEST(SchedulerWeights, EveryScheduledWeightLiesBelowTheDesignsWeightOfItsNode) {
+  core::DesignArtifact d = lqrArtifact(2);
+  // A non-diagonal L on node 1: the scaled D L D must still be checked, and pass here.
+  d.nodes[1].L(0, 1) = d.nodes[1].L(1, 0) = 2.0;
+  std::vector<int> walk(30, 0);
+  for (std::size_t k = 15; k < walk.size(); ++k) walk[k] = 1;
+  const Scheduler s(d, hoverReference(30, walk), "REF.csv", twoPhases(0.4, 0.4));
+  for (long k = 0; k < 30; ++k) {
+    const core::NodeDesign& nd = s.node(k);
+    for (const auto& [W, Wd] : {std::pair{s.stateWeight(k), nd.L}, std::pair{s.inputWeight(k), nd.R}}) {
+      const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> gap(Wd - W), own(W);
+      EXPECT_GE(gap.eigenvalues().minCoeff(), -1e-12) << "k = " << k;
+      EXPECT_GT(own.eigenvalues().minCoeff(), 0.0) << "k = " << k << ": the weight stays positive definite";
+    }
+  }
+}
+
+TEST(SchedulerWeights, RefusesAFactorAboveOneOrNotPositiveNamingFileLineAndRule) {
+  const core::DesignArtifact d = lqrArtifact(1);
+  const core::Reference r = hoverReference(30);
+  runtime::WeightSchedule ws = twoPhases(0.4, 0.2);
+  ws.phases[1].input_factor[0] = 1.5;
+  std::string msg = scheduleError(d, r, ws);
+  EXPECT_NE(msg.find("mission.yaml:7"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("stage_weights.phases[1].input[0]"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("1.5"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("(0, 1]"), std::string::npos) << msg;
+  EXPECT_THROW(ws.validate(6, 2), InputError);
+  ws = twoPhases(0.4, 0.2);
+  ws.phases[0].state_factor[2] = 0.0;
+  msg = scheduleError(d, r, ws);
+  EXPECT_NE(msg.find("phases[0].state[2]"), std::string::npos) << msg;
+  ws = twoPhases(0.4, 0.2);
+  EXPECT_NO_THROW(ws.validate(6, 2));
+}
+
+TEST(SchedulerWeights, RefusesANonDiagonalWeightThatScalingWouldRaise) {
+  core::DesignArtifact d = lqrArtifact(1);
+  // L = [1 0.9; 0.9 1] in (x, z): scaling z by 0.01 gives L − D L D indefinite (det < 0).
+  d.nodes[0].L.topLeftCorner(2, 2) << 1.0, 0.9, 0.9, 1.0;
+  runtime::WeightSchedule ws = twoPhases(0.4, 0.2);
+  ws.phases[1].state_factor << 1.0, 0.01, 1.0, 1.0, 1.0, 1.0;
+  const std::string msg = scheduleError(d, hoverReference(30), ws);
+  EXPECT_NE(msg.find("phases[1].state"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("node 0"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("must not exceed"), std::string::npos) << msg;
+}
+
+TEST(SchedulerWeights, RefusesBadTimingOfPhases) {
+  const core::DesignArtifact d = lqrArtifact(1);
+  const core::Reference r = hoverReference(30);  // 29 · 0.04 = 1.16 s long
+  EXPECT_NE(scheduleError(d, r, twoPhases(2.0, 0.2)).find("before the end of the reference"), std::string::npos);
+  EXPECT_NE(scheduleError(d, r, twoPhases(0.1, 0.2)).find("at least the ramp"), std::string::npos);
+  runtime::WeightSchedule ws = twoPhases(0.4, 0.2);
+  ws.phases[0].start = 0.1;
+  EXPECT_NE(scheduleError(d, r, ws).find("first phase must start at 0"), std::string::npos);
+  ws = twoPhases(0.4, -1.0);
+  EXPECT_NE(scheduleError(d, r, ws).find("ramp"), std::string::npos);
+  // Ramp 0 switches at the phase start.
+  const Scheduler s(d, r, "REF.csv", twoPhases(0.4, 0.0));
+  EXPECT_TRUE(matricesNear(s.inputWeight(9), 0.1 * stageR(), 1e-12));
+  EXPECT_TRUE(matricesNear(s.inputWeight(10), stageR(), 1e-12));
+}
+
+TEST(SchedulerWeights, WithoutAScheduleTheDesignsWeightsApply) {
+  const core::DesignArtifact d = lqrArtifact(1);
+  const Scheduler s(d, hoverReference(5));
+  EXPECT_TRUE(s.weightSchedule().empty());
+  EXPECT_EQ(&s.stateWeight(3), &s.node(3).L);
+  EXPECT_EQ(s.phase(3), 0);
+  EXPECT_EQ(s.blend(3), 1.0);
 }
 
 }  // namespace

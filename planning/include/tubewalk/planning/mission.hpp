@@ -2,7 +2,8 @@
 /// @file mission.hpp
 /// A mission file (docs/mission-format.md): the problem it flies, start and hover goal,
 /// obstacles, floor, duration bounds, bounds and weights of the trajectory optimisation, the
-/// kinodynamic planner and its budget, and the disturbance settings of a simulation.
+/// kinodynamic planner and its budget, the disturbance settings of a simulation and the stage-weight
+/// schedule of the online MPC.
 #include <limits>
 #include <string>
 #include <vector>
@@ -20,6 +21,22 @@ struct MissionDisturbance {
   std::string mode = "uniform";  ///< "none" | "uniform" | "vertex" (as `tubewalk simulate --disturbance`)
   double scale = 1.0;            ///< fraction of the problem's D, in [0, 1]
   unsigned seed = 1;
+};
+
+/// One phase of section `stage_weights`: factors of the design's stage weights L, R.
+struct MissionWeightPhase {
+  std::string name;
+  double start = 0.0;      ///< `from`, s after the start of the flight (the first phase: 0)
+  VectorXd state_factor;   ///< n factors in (0, 1] (states not given: 1)
+  VectorXd input_factor;   ///< m factors in (0, 1] (inputs not given: 1)
+  int line = 0;            ///< line of the phase in the mission file
+};
+
+/// Section `stage_weights`: the online MPC's weight schedule (runtime::WeightSchedule; rule:
+/// docs/decisions.md 41). Empty phases: the design's weights throughout.
+struct MissionStageWeights {
+  double ramp = 0.0;       ///< s, smooth blend into each later phase
+  std::vector<MissionWeightPhase> phases;
 };
 
 struct Mission {
@@ -49,6 +66,7 @@ struct Mission {
   int substeps = 1;                 ///< RK4 sub-steps of the reference map
   std::vector<int> cells;           ///< certified cells when no design is given (empty: all nodes)
   MissionDisturbance disturbance;
+  MissionStageWeights stage_weights;
 };
 
 /// Loads and validates a mission file and the problem it names. Every error is an InputError

@@ -3,7 +3,9 @@
 /// Tube MPC step (SPEC §6). At sample k with measured state x:
 /// ```
 ///   Δx = x − x_ref(k)                       (angle states wrapped into (−π, π])
-///   solve (10) along the walk:              A_{k+i}, B_{k+i}, L_σ(k+i), R_σ(k+i), P_σ(k+N_H)
+///   solve (10) along the walk:              A_{k+i}, B_{k+i}, L(k+i), R(k+i), P_σ(k+N_H)
+///      (L(k), R(k) = L_σ(k), R_σ(k), or the scheduler's weight schedule: stage i uses the
+///       weights of the absolute sample k + i, so a ramp moves through the horizon unchanged)
 ///      tube start   Δx − x̄_0 ∈ Z_x          (or x̄_0 = Δx when the design says `fixed`)
 ///      x̄_i ∈ ΔX₋,  ū_i ∈ ΔU₋(k+i) = U ⊖ (margins of node σ(k+i)) − u_ref(k+i)
 ///      terminal     x̄_N ∈ X_f(σ(k+N_H))  |  soft x̄_N = s, ρ₁‖s‖₁ + ρ₂‖s‖²  |  none

@@ -10,6 +10,17 @@
 /// (trajectories end at a steady state). The walk is validated at construction: every node must
 /// be a node of the design and every consecutive pair an edge of the design graph (a successor).
 ///
+/// Weight schedule (SPEC §6, switched weight modes; docs/decisions.md 41): phases p = 0..P−1 with
+/// start times t_p and per-coordinate factors f_x,p ∈ (0, 1]^n, f_u,p ∈ (0, 1]^m. Phase p scales
+/// node i's design weights as L_i,p = D_x,p L_i D_x,p, R_i,p = D_u,p R_i D_u,p, D = diag(√f)
+/// (for diagonal weights: entry-wise f·L). Phase p > 0 ramps in over [t_p, t_p + ramp]:
+///   L(k) = (1 − s) L_σ(k),p−1 + s L_σ(k),p,   s = τ²(3 − 2τ),  τ = (t_k − t_p) / ramp
+/// (C¹ smoothstep; ramp 0 switches). t_k is the time of sample k after the first reference
+/// sample; weights are held beyond the end like the reference. Every phase weight satisfies
+/// L_i,p ⪯ L_i, R_i,p ⪯ R_i (checked at construction for every node), and so does every convex
+/// combination, so the decrease condition of (9), P_i − ΦᵀP_jΦ ⪰ L_i + KᵀR_iK, still bounds
+/// the scheduled stage cost: the schedule keeps the design's certificate.
+///
 /// Everything is computed at construction; every accessor is noexcept and allocation-free.
 #include <string>
 #include <utility>
@@ -20,6 +31,30 @@
 #include "tubewalk/core/types.hpp"
 
 namespace tubewalk::runtime {
+
+/// One phase of a stage-weight schedule (see the file comment).
+struct WeightPhase {
+  std::string name;
+  double start = 0.0;      ///< s after the first reference sample; the first phase starts at 0
+  VectorXd state_factor;   ///< n factors in (0, 1] of the design's L (empty: all 1)
+  VectorXd input_factor;   ///< m factors in (0, 1] of the design's R (empty: all 1)
+  int line = 0;            ///< line of the phase in WeightSchedule::file (errors), 0: unknown
+};
+
+/// Stage-weight schedule along the flight. Empty: the design's weights at every sample.
+struct WeightSchedule {
+  std::vector<WeightPhase> phases;  ///< by strictly increasing start
+  double ramp = 0.0;                ///< s, ≥ 0: length of the blend into each phase p > 0
+  std::string file;                 ///< file the schedule came from (errors)
+  std::string field = "stage_weights";  ///< its key in that file (errors)
+  [[nodiscard]] bool empty() const noexcept { return phases.empty(); }
+  /// Throws InputError (file, line, field, value, rule) for: factors outside (0, 1] or of the
+  /// wrong size, a first phase not starting at 0, starts not increasing by at least `ramp`,
+  /// a negative or non-finite ramp.
+  void validate(int n, int m) const;
+  /// Phase index p and blend s ∈ [0, 1] of phase p over p − 1 at time t ≥ 0 (s = 1: fully p).
+  void blendAt(double t, int& phase, double& s) const noexcept;
+};
 
 /// First failure of a walk against a design graph.
 struct WalkError {
@@ -39,8 +74,13 @@ class Scheduler {
   /// discretisation) at every reference sample. Throws InputError naming `source` (the reference
   /// file) for an invalid walk, mismatching state/input names, wrong sample spacing, or a design
   /// whose matrices have the wrong sizes.
+  ///
+  /// With a non-empty `weights` schedule, L(k) and R(k) follow it (file comment); it is
+  /// validated (WeightSchedule::validate), every phase must start before the end of the
+  /// reference, and every phase weight must satisfy L_i,p ⪯ L_i, R_i,p ⪯ R_i for every node
+  /// (λ_min(L_i − L_i,p) ≥ −1e-12·‖L_i‖), else InputError naming the schedule's file and phase.
   Scheduler(const core::DesignArtifact& design, const core::Reference& reference,
-            const std::string& source = "reference");
+            const std::string& source = "reference", WeightSchedule weights = {});
 
   [[nodiscard]] int stateDim() const noexcept { return n_; }
   [[nodiscard]] int inputDim() const noexcept { return m_; }
@@ -59,10 +99,20 @@ class Scheduler {
 
   /// K_σ(k), m×n.
   [[nodiscard]] const MatrixXd& gain(long k) const noexcept { return node(k).K; }
-  /// L_σ(k), n×n.
-  [[nodiscard]] const MatrixXd& stateWeight(long k) const noexcept { return node(k).L; }
-  /// R_σ(k), m×m.
-  [[nodiscard]] const MatrixXd& inputWeight(long k) const noexcept { return node(k).R; }
+  /// L(k): L_σ(k), or the scheduled weight at sample k (held at the end), n×n.
+  [[nodiscard]] const MatrixXd& stateWeight(long k) const noexcept {
+    return scheduled_ ? L_[static_cast<std::size_t>(sample(k))] : node(k).L;
+  }
+  /// R(k): R_σ(k), or the scheduled weight at sample k (held at the end), m×m.
+  [[nodiscard]] const MatrixXd& inputWeight(long k) const noexcept {
+    return scheduled_ ? R_[static_cast<std::size_t>(sample(k))] : node(k).R;
+  }
+  /// The weight schedule (empty: the design's weights).
+  [[nodiscard]] const WeightSchedule& weightSchedule() const noexcept { return weights_; }
+  /// Phase of the schedule at sample k (0 without a schedule).
+  [[nodiscard]] int phase(long k) const noexcept { return scheduled_ ? phase_[static_cast<std::size_t>(sample(k))] : 0; }
+  /// Blend s ∈ [0, 1] of phase(k) over phase(k) − 1 at sample k (1 without a schedule).
+  [[nodiscard]] double blend(long k) const noexcept { return scheduled_ ? blend_[static_cast<std::size_t>(sample(k))] : 1.0; }
   /// Terminal penalty of the problem solved at sample k: P_σ(k+N_H), n×n.
   [[nodiscard]] const MatrixXd& terminalPenalty(long k) const noexcept { return node(k + horizon_).P; }
   /// Terminal set of the problem solved at sample k: X_f(σ(k+N_H)) (may be empty: 0 rows).
@@ -84,6 +134,8 @@ class Scheduler {
   [[nodiscard]] const core::Reference& reference() const noexcept { return reference_; }
 
  private:
+  void setupWeights();
+
   core::DesignArtifact design_;
   core::Reference reference_;
   int n_ = 0;
@@ -93,6 +145,11 @@ class Scheduler {
   std::vector<std::size_t> walk_index_;  ///< per reference sample: index into design_.nodes
   std::vector<MatrixXd> A_, B_;          ///< per reference sample
   std::vector<bool> angle_states_;
+  WeightSchedule weights_;
+  bool scheduled_ = false;
+  std::vector<MatrixXd> L_, R_;          ///< per reference sample, when scheduled
+  std::vector<int> phase_;               ///< per reference sample, when scheduled
+  std::vector<double> blend_;            ///< per reference sample, when scheduled
 };
 
 }  // namespace tubewalk::runtime
