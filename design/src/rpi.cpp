@@ -8,6 +8,7 @@
 
 #include "tubewalk/core/angles.hpp"
 #include "tubewalk/core/assert.hpp"
+#include "tubewalk/design/jacobian_polytope.hpp"
 #include "tubewalk/design/lp_glpk.hpp"
 #include "tubewalk/design/tube_sets.hpp"
 
@@ -15,7 +16,8 @@ namespace tubewalk::design {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr int kPolicySwitch = 20;  ///< fixed-point iterations before trying policy iteration
+constexpr int kPolicySwitch = 20;
+constexpr int kSegmentPieces = 8;  ///< pieces of the mean-value segment in localModelMismatchBox  ///< fixed-point iterations before trying policy iteration
 
 /// Objectives Φᵀ t_j of every (node, row), duplicates within a (node, row) group removed.
 struct ObjectiveSet {
@@ -150,6 +152,162 @@ core::Box modelMismatchBox(const NodeLdi& ldi, const core::Box& X, const core::B
   return out;
 }
 
+namespace {
+
+/// Entry bounds [lo, hi] of the discrete Jacobian [A B] over a box (interval forward mode).
+struct EntryBounds {
+  MatrixXd lo, hi;  ///< n × (n + m)
+};
+
+EntryBounds jacobianBounds(const core::DiscreteModel& map, const core::Box& xs, const core::Box& us) {
+  const JacobianEnclosure e = intervalEnclosure(map, xs, us, false);
+  const Index n = e.A_lower.rows(), m = e.B_lower.cols();
+  EntryBounds b{MatrixXd(n, n + m), MatrixXd(n, n + m)};
+  b.lo << e.A_lower, e.B_lower;
+  b.hi << e.A_upper, e.B_upper;
+  return b;
+}
+
+}  // namespace
+
+core::Box localModelMismatchBox(const core::DiscreteModel& map, const core::Box& ref_states, const core::Box& ref_inputs,
+                                const core::Box& state_error, const core::Box& input_limits, const core::Box& Xbar,
+                                const core::Box& Ubar, int max_boxes, LocalMismatchInfo* info) {
+  const Index n = map.stateDim(), m = map.inputDim();
+  TUBEWALK_DEMAND(ref_states.dim() == n && state_error.dim() == n && Xbar.dim() == n, "localModelMismatchBox: state sizes");
+  TUBEWALK_DEMAND(ref_inputs.dim() == m && input_limits.dim() == m && Ubar.dim() == m, "localModelMismatchBox: input sizes");
+  TUBEWALK_DEMAND(max_boxes >= 1, "localModelMismatchBox: max_boxes >= 1");
+  const Index q = n + m;
+  // The reference box R = ref_states × ref_inputs and the deviation of one step: Δx ∈ ΔX, the
+  // applied input anywhere in U (it is saturated to U), so the segment of the mean-value theorem
+  // lies in (x_ref ⊕ ΔX) × U.
+  VectorXd lo(q), hi(q), dev_lo(q), dev_hi(q);
+  lo << ref_states.lower, ref_inputs.lower;
+  hi << ref_states.upper, ref_inputs.upper;
+  dev_lo << state_error.lower, VectorXd::Zero(m);
+  dev_hi << state_error.upper, VectorXd::Zero(m);
+  auto refBox = [&](const VectorXd& a, const VectorXd& b, core::Box& xs, core::Box& us) {
+    xs = core::Box(a.head(n), b.head(n));
+    us = core::Box(a.tail(m), b.tail(m));
+  };
+  // Which coordinates the Jacobian depends on over R (in interval arithmetic): fixing the
+  // coordinate at its centre must change the enclosure over the whole segment box.
+  core::Box fx, fu;
+  refBox(lo, hi, fx, fu);
+  const EntryBounds full = jacobianBounds(map, fx, fu);
+  std::vector<int> pieces(static_cast<std::size_t>(q), 1);
+  for (Index c = 0; c < q; ++c) {
+    if (!(hi[c] > lo[c])) continue;
+    VectorXd a = lo, b = hi;
+    a[c] = b[c] = 0.5 * (lo[c] + hi[c]);
+    core::Box sx, su;
+    refBox(a, b, sx, su);
+    const EntryBounds fixed = jacobianBounds(map, sx, su);
+    if ((fixed.lo - full.lo).cwiseAbs().maxCoeff() <= 1e-15 && (fixed.hi - full.hi).cwiseAbs().maxCoeff() <= 1e-15) continue;
+    // Pieces of width ≤ half the deviation of that coordinate (states) or 1/16 of the range (inputs).
+    const double d = c < n ? std::max(dev_hi[c] - dev_lo[c], 1e-12) / 4.0 : (hi[c] - lo[c]) / 16.0;
+    pieces[static_cast<std::size_t>(c)] = std::max(1, static_cast<int>(std::ceil((hi[c] - lo[c]) / d)));
+  }
+  auto total = [&]() {
+    double t = 1.0;
+    for (int p : pieces) t *= p;
+    return t;
+  };
+  while (total() > max_boxes) {  // halve the finest split until the budget holds
+    auto it = std::max_element(pieces.begin(), pieces.end());
+    *it = std::max(1, *it / 2);
+  }
+  const long count = static_cast<long>(total());
+  core::Box out(VectorXd::Zero(n), VectorXd::Zero(n));
+  VectorXd xi_lo(q), xi_hi(q);
+  xi_lo << Xbar.lower, Ubar.lower;
+  xi_hi << Xbar.upper, Ubar.upper;
+  double worst_entry = 0.0;
+  for (long s = 0; s < count; ++s) {
+    long r = s;
+    VectorXd a(q), b(q);
+    for (Index c = 0; c < q; ++c) {
+      const int p = pieces[static_cast<std::size_t>(c)];
+      const int k = static_cast<int>(r % p);
+      r /= p;
+      const double w = (hi[c] - lo[c]) / p;
+      a[c] = lo[c] + k * w;
+      b[c] = k + 1 == p ? hi[c] : lo[c] + (k + 1) * w;
+    }
+    core::Box rx, ru;
+    refBox(a, b, rx, ru);
+    const EntryBounds Jr = jacobianBounds(map, rx, ru);  // J at the reference
+    // J̄ − J_ref = ∫₀¹ (J(ξ_ref + sΔ) − J_ref) ds: on s ∈ [s_k, s_{k+1}] the point lies in the
+    // sub-box ⊕ s_{k+1}·(ΔX × U − u_ref), so the mean is bounded by the weighted sum of the piece
+    // bounds (about half of the one-piece bound for a Lipschitz Jacobian).
+    MatrixXd dlo = MatrixXd::Zero(n, q), dhi = MatrixXd::Zero(n, q);
+    for (int k = 0; k < kSegmentPieces; ++k) {
+      const double s1 = static_cast<double>(k + 1) / kSegmentPieces;
+      core::Box sx(a.head(n) + s1 * dev_lo.head(n), b.head(n) + s1 * dev_hi.head(n)), su = input_limits;
+      const EntryBounds Js = jacobianBounds(map, sx, su);
+      dlo += (Js.lo - Jr.hi) / kSegmentPieces;
+      dhi += (Js.hi - Jr.lo) / kSegmentPieces;
+    }
+    worst_entry = std::max(worst_entry, std::max(dlo.cwiseAbs().maxCoeff(), dhi.cwiseAbs().maxCoeff()));
+    for (Index row = 0; row < n; ++row) {
+      double wl = 0.0, wh = 0.0;  // interval Σ_c [dlo, dhi]_c · [ξ̄_lo, ξ̄_hi]_c
+      for (Index c = 0; c < q; ++c) {
+        const double p1 = dlo(row, c) * xi_lo[c], p2 = dlo(row, c) * xi_hi[c];
+        const double p3 = dhi(row, c) * xi_lo[c], p4 = dhi(row, c) * xi_hi[c];
+        wl += std::min(std::min(p1, p2), std::min(p3, p4));
+        wh += std::max(std::max(p1, p2), std::max(p3, p4));
+      }
+      out.lower[row] = std::min(out.lower[row], wl);
+      out.upper[row] = std::max(out.upper[row], wh);
+    }
+  }
+  // Outward rounding of the accumulated sums (a few ulps of the magnitudes involved).
+  for (Index row = 0; row < n; ++row) {
+    const double pad = 1e-14 * (1.0 + std::max(std::abs(out.lower[row]), std::abs(out.upper[row])));
+    out.lower[row] -= pad;
+    out.upper[row] += pad;
+  }
+  if (info != nullptr) {
+    info->boxes = count;
+    info->pieces = pieces;
+    info->worst_entry = worst_entry;
+  }
+  return out;
+}
+
+core::Box sampledDiscretizationErrorChange(const core::DiscreteModel& design_map, const core::DiscreteModel& plant,
+                                           const core::Box& ref_states, const core::Box& ref_inputs,
+                                           const core::Box& state_error, const core::Box& input_deviation,
+                                           const core::Box& input_limits, int samples, unsigned seed,
+                                           const std::vector<bool>& angle_states) {
+  const Index n = ref_states.dim(), m = ref_inputs.dim();
+  core::Box out(VectorXd::Zero(n), VectorXd::Zero(n));
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  auto draw = [&](const core::Box& b, VectorXd& v) {
+    for (Index i = 0; i < b.dim(); ++i) v[i] = b.lower[i] + uni(rng) * (b.upper[i] - b.lower[i]);
+  };
+  VectorXd xr(n), ur(m), dx(n), du(m);
+  for (int s = 0; s < samples; ++s) {
+    draw(ref_states, xr);
+    draw(ref_inputs, ur);
+    draw(state_error, dx);
+    draw(input_deviation, du);
+    const VectorXd x = xr + dx;
+    const VectorXd u = (ur + du).cwiseMax(input_limits.lower).cwiseMin(input_limits.upper);
+    VectorXd d = (plant.step(x, u) - design_map.step(x, u)) - (plant.step(xr, ur) - design_map.step(xr, ur));
+    for (Index i = 0; i < n; ++i) {
+      if (static_cast<std::size_t>(i) < angle_states.size() && angle_states[static_cast<std::size_t>(i)])
+        d[i] = core::wrapAngle(d[i]);
+      out.lower[i] = std::min(out.lower[i], d[i]);
+      out.upper[i] = std::max(out.upper[i], d[i]);
+    }
+  }
+  out.lower *= 1.1;  // a sample bound, widened by 10 % (decision 30): still not sound
+  out.upper *= 1.1;
+  return out;
+}
+
 core::Box sampledDiscretizationError(const core::DiscreteModel& design_map, const core::DiscreteModel& plant,
                                      const core::Box& X, const core::Box& U, int samples, unsigned seed,
                                      const std::vector<bool>& angle_states) {
@@ -254,7 +412,50 @@ RpiResult templateRpi(const MatrixXd& T, const std::vector<std::vector<MatrixXd>
   const bool have_duals = dynamic_cast<GlpkLpSolver*>(&lp) != nullptr;
   bool stopped = false;
   bool tried_policy = false;
+  // Outer certificate from an extrapolated limit: the increasing iteration converges
+  // geometrically (rate ρ_j per row), so c∞ ≈ c_k + Δ_k ρ/(1 − ρ); a slightly inflated c∞ with
+  // F(c) ≤ c is RPI (checked by LP), and F is monotone, so downward steps F(c), F(F(c)), … stay
+  // RPI and approach the fixed point from above.
+  VectorXd c_prev, d_prev;
+  auto tryExtrapolated = [&](int k) -> bool {
+    if (c_prev.size() != c.size() || d_prev.size() != c.size()) return false;
+    const VectorXd d = c - c_prev;
+    VectorXd lim = c;
+    for (Index j = 0; j < c.size(); ++j) {
+      double rho = d_prev[j] > 1e-300 ? d[j] / d_prev[j] : 0.0;
+      rho = std::clamp(rho, 0.0, 0.995);
+      lim[j] = c[j] + d[j] * rho / (1.0 - rho);
+    }
+    for (double f : {1.02, 1.05, 1.1, 1.2, 1.4, 1.7}) {
+      VectorXd cand = f * lim;
+      if (!mapF(o, T, cand, w_support, lp, F)) return false;
+      if ((F - cand).maxCoeff() > 0.0) continue;
+      // Certified RPI; tighten by downward steps while each stays certified.
+      VectorXd best = cand;
+      int down = 0;
+      for (; down < 30; ++down) {
+        VectorXd next = F;
+        VectorXd Fn;
+        if (!mapF(o, T, next, w_support, lp, Fn) || (Fn - next).maxCoeff() > 0.0) break;
+        const double gain = (best - next).maxCoeff();
+        best = next;
+        F = Fn;
+        if (gain <= 1e-3 * best.cwiseAbs().maxCoeff()) break;
+      }
+      r.method = "extrapolated outer bound x" + std::to_string(f).substr(0, 4) + " after " + std::to_string(k) +
+                 " fixed-point iterations, " + std::to_string(down) + " downward steps";
+      r.iterations = k;
+      r.tau = 0.0;
+      r.mu = f - 1.0;
+      r.set = core::HPolytope(T, best);
+      r.worst_violation = rpiViolation(r.set, closed_loops, w_support, lp);
+      r.certified = r.worst_violation <= 0.0;
+      if (r.certified) return true;
+    }
+    return false;
+  };
   for (int k = 0; k < max_iterations; ++k) {
+    if (k > 0 && (k == 15 || k == 30 || k % 60 == 0) && tryExtrapolated(k)) return r;
     if (k == kPolicySwitch && have_duals && !tried_policy) {
       // Slow or divergent fixed-point iteration: try policy iteration from the current duals.
       tried_policy = true;
@@ -286,8 +487,12 @@ RpiResult templateRpi(const MatrixXd& T, const std::vector<std::vector<MatrixXd>
         break;
       }
     }
-    c = F.cwiseMax(c);
+    const VectorXd cn = F.cwiseMax(c);
+    if (c_prev.size() == c.size()) d_prev = c - c_prev;
+    c_prev = c;
+    c = cn;
   }
+  if (!stopped && tryExtrapolated(max_iterations)) return r;
   if (!stopped) {
     if (r.tau >= hmin) {
       r.message = "RPI iteration did not settle in " + std::to_string(max_iterations) +

@@ -88,30 +88,32 @@ TubeSetResult computeTubeSets(const TubeSetInput& in, const graph::SetOptions& o
     NodeTubeReport& rep = res.nodes[i];
     rep.id = nd.ldi.id;
     rep.disturbance_user = D;
-    rep.model_mismatch = modelMismatchBox(nd.ldi, in.state_error, Unom);
+    rep.model_mismatch_vertex = modelMismatchBox(nd.ldi, in.state_error, Unom);
+    rep.model_mismatch = rep.model_mismatch_vertex;
     rep.disturbance_sampled = core::Box(VectorXd::Zero(n), VectorXd::Zero(n));
-    if (in.design_map != nullptr && in.plant != nullptr && nd.region.dim() == n && nd.input_region.dim() == m &&
-        opt.disturbance_samples > 0) {
-      // Unbounded region coordinates (the map does not depend on them): sample ±ΔX around 0.
-      core::Box X = nd.region, U = nd.input_region;
-      for (Index j = 0; j < n; ++j)
-        if (!std::isfinite(X.lower[j]) || !std::isfinite(X.upper[j])) {
-          X.lower[j] = in.state_error.lower[j];
-          X.upper[j] = in.state_error.upper[j];
-        }
-      // Inputs: u_ref ⊕ ΔU_nom (the nominal input deviation box), within the Jacobian input region.
+    core::Box R = nd.reference_region.dim() == n ? nd.reference_region
+                  : nd.region.dim() == n          ? referenceRegion(nd.region, in.state_error)
+                                                  : core::Box();
+    for (Index j = 0; j < R.dim(); ++j)  // unbounded: the map does not depend on it; the reference at 0
+      if (!std::isfinite(R.lower[j]) || !std::isfinite(R.upper[j])) R.lower[j] = R.upper[j] = 0.0;
+    const bool finiteR = R.dim() == n;
+    if (in.design_map != nullptr && finiteR) {
+      // ū ∈ U − u_ref for any u_ref ∈ U (the QP keeps u_ref + ū in U).
+      const core::Box Ubar(in.input_limits.lower - in.input_limits.upper, in.input_limits.upper - in.input_limits.lower);
+      rep.model_mismatch_local =
+          localModelMismatchBox(*in.design_map, R, in.input_limits, in.state_error, in.input_limits, in.state_error, Ubar);
+      rep.model_mismatch = core::Box(rep.model_mismatch_vertex.lower.cwiseMax(rep.model_mismatch_local.lower),
+                                     rep.model_mismatch_vertex.upper.cwiseMin(rep.model_mismatch_local.upper));
+    }
+    if (in.design_map != nullptr && in.plant != nullptr && finiteR && opt.disturbance_samples > 0) {
+      // The reference obeys the plant (planned with RK4): what enters the error is the change of
+      // the discretisation error between the reference and the perturbed point. Inputs: u_ref
+      // and the applied input within ΔU_nom of the node's steady input (decision 30).
       const VectorXd uc = nd.u_ref_range.dim() == m ? nd.u_ref_range.center() : in.input_limits.center();
-      for (Index j = 0; j < m; ++j) {
-        if (!std::isfinite(U.lower[j]) || !std::isfinite(U.upper[j])) {
-          U.lower[j] = in.input_limits.lower[j];
-          U.upper[j] = in.input_limits.upper[j];
-        }
-        U.lower[j] = std::max(U.lower[j], uc[j] + Unom.lower[j]);
-        U.upper[j] = std::min(U.upper[j], uc[j] + Unom.upper[j]);
-        if (U.lower[j] > U.upper[j]) U.lower[j] = U.upper[j] = uc[j];
-      }
-      rep.disturbance_sampled = sampledDiscretizationError(*in.design_map, *in.plant, X, U, opt.disturbance_samples,
-                                                           in.seed + static_cast<unsigned>(i), in.angle_states);
+      const core::Box Uref((uc + Unom.lower).cwiseMax(in.input_limits.lower), (uc + Unom.upper).cwiseMin(in.input_limits.upper));
+      rep.disturbance_sampled =
+          sampledDiscretizationErrorChange(*in.design_map, *in.plant, R, Uref, in.state_error, Unom, in.input_limits,
+                                           opt.disturbance_samples, in.seed + static_cast<unsigned>(i), in.angle_states);
     }
     rep.effective = D + rep.disturbance_sampled + rep.model_mismatch;
     W[i] = rep.effective;
@@ -121,6 +123,9 @@ TubeSetResult computeTubeSets(const TubeSetInput& in, const graph::SetOptions& o
   // contain the minimal RPI set of the nominal closed loop Φ_i = A_i − B_i K_i with W_i, whose
   // support is Σ_k h_{W_i}((Φ_iᵏ)ᵀ d). If that already exceeds ΔX, the tube cannot fit: a fast
   // and certain infeasibility result, with the offending coordinate.
+  res.rpi_lower_support = VectorXd::Zero(n);
+  std::string lower_fail;
+  double lower_worst = 0.0;
   for (std::size_t i = 0; i < N; ++i) {
     const TubeNodeInput& nd = in.nodes[i];
     if (std::find(nd.successors.begin(), nd.successors.end(), nd.ldi.id) == nd.successors.end()) continue;
@@ -133,17 +138,21 @@ TubeSetResult computeTubeSets(const TubeSetInput& in, const graph::SetOptions& o
         for (int k = 0; k < 20000; ++k) {
           const double inc = W[i].support(d);
           sum += inc;
-          if (sum > bound || std::abs(inc) <= 1e-14 * std::max(1.0, std::abs(sum))) break;
+          if (std::abs(inc) <= 1e-9 * std::max(1e-12, std::abs(sum)) || sum > 1e3 * bound) break;
           d = PhiT * d;
         }
-        res.rpi_lower_bound = std::max(res.rpi_lower_bound, sum / std::max(bound, 1e-300));
-        if (sum > bound)
-          return finish(TubeSetStatus::kInfeasible,
-                        "state constraint " + std::to_string(j) + (sign > 0 ? " (upper)" : " (lower)") +
-                            ": every RPI tube needs at least " + fmt(sum) + " (minimal RPI set of node " +
-                            std::to_string(nd.ldi.id) + "'s nominal loop with its W) but the bound is " + fmt(bound));
+        res.rpi_lower_support[j] = std::max(res.rpi_lower_support[j], sum);
+        const double ratio = sum / std::max(bound, 1e-300);
+        res.rpi_lower_bound = std::max(res.rpi_lower_bound, ratio);
+        if (sum > bound && ratio >= lower_worst) {
+          lower_worst = ratio;
+          lower_fail = "state constraint " + std::to_string(j) + (sign > 0 ? " (upper)" : " (lower)") +
+                       ": every RPI tube needs at least " + fmt(sum) + " (minimal RPI set of node " +
+                       std::to_string(nd.ldi.id) + "'s nominal loop with its W) but the bound is " + fmt(bound);
+        }
       }
   }
+  if (!lower_fail.empty()) return finish(TubeSetStatus::kInfeasible, lower_fail);
 
   // 2. RPI tube common to all nodes.
   std::vector<MatrixXd> Ks, Ps;
@@ -290,6 +299,14 @@ TubeSetResult computeTubeSets(const TubeSetInput& in, const graph::SetOptions& o
   return finish(res.rpi_certified ? TubeSetStatus::kCertified : TubeSetStatus::kNotCertified, "");
 }
 
+core::Box referenceRegion(const core::Box& region, const core::Box& state_error) {
+  TUBEWALK_DEMAND(region.dim() == state_error.dim(), "referenceRegion: sizes");
+  core::Box r(region.lower - state_error.lower, region.upper - state_error.upper);
+  for (Index j = 0; j < r.dim(); ++j)
+    if (!(r.lower[j] <= r.upper[j])) r.lower[j] = r.upper[j] = 0.5 * (region.lower[j] + region.upper[j]);
+  return r;
+}
+
 TubeSetInput tubeSetInputFor(const graph::Problem& problem, const std::vector<NodeLdi>& ldi,
                              const std::vector<core::NodeDesign>& designs) {
   TUBEWALK_DEMAND(ldi.size() == designs.size(), "tubeSetInputFor: ldi and designs differ in size");
@@ -357,10 +374,16 @@ std::string summarizeTubeSets(const TubeSetResult& r, const std::vector<std::str
   s << "\n";
   for (const NodeTubeReport& n : r.nodes) {
     s << "  node " << n.id << ": W widths " << widths(n.effective) << "\n";
-    s << "          W_mm " << widths(n.model_mismatch) << "; sampled discretisation error (SAMPLED) "
-      << widths(n.disturbance_sampled) << "\n";
+    s << "          W_mm " << widths(n.model_mismatch) << " (cell vertices " << widths(n.model_mismatch_vertex);
+    if (n.model_mismatch_local.dim() > 0) s << "; local " << widths(n.model_mismatch_local);
+    s << ")\n          change of the discretisation error (SAMPLED) " << widths(n.disturbance_sampled) << "\n";
   }
-  s << "  minimal-RPI lower bound / dX bound (worst coordinate): " << fmt(r.rpi_lower_bound, 3) << "\n";
+  s << "  minimal-RPI lower bound / dX bound (worst coordinate): " << fmt(r.rpi_lower_bound, 3);
+  if (r.rpi_lower_support.size() > 0) {
+    s << "; half-widths";
+    for (Index j = 0; j < r.rpi_lower_support.size(); ++j) s << " " << nameOf(names, j, "x") << "=" << fmt(r.rpi_lower_support[j], 3);
+  }
+  s << "\n";
   if (r.sets.rpi.rows() > 0)
     s << "  Z_x: " << r.sets.rpi.rows() << " rows, " << r.rpi_iterations << " iterations, mu = " << fmt(r.rpi_mu, 3)
     << ", LP check max(F(c)-c) = " << fmt(r.rpi_worst_violation, 3) << (r.rpi_certified ? " (RPI certified)" : " (NOT certified)")

@@ -33,7 +33,13 @@ struct TubeNodeInput {
   core::Box u_ref_range;        ///< range of u_ref(k) while the walk is at this node (m), absolute
   core::Box region;             ///< state box of the Jacobian polytope (absolute), for sampling
   core::Box input_region;       ///< input box of the Jacobian polytope (absolute), for sampling
+  /// States x_ref may take while the walk is at this node (absolute). Empty: region ⊖ ΔX per
+  /// coordinate (a coordinate narrower than 2 ΔX collapses to its centre), see referenceRegion().
+  core::Box reference_region;
 };
+
+/// region ⊖ state_error per coordinate; coordinates where that is empty collapse to the centre.
+[[nodiscard]] core::Box referenceRegion(const core::Box& region, const core::Box& state_error);
 
 /// Plain-data input of computeTubeSets.
 struct TubeSetInput {
@@ -54,7 +60,9 @@ struct NodeTubeReport {
   int id = 0;
   core::Box disturbance_user;      ///< D
   core::Box disturbance_sampled;   ///< sampled discretisation error box (design map vs plant), SAMPLED
-  core::Box model_mismatch;        ///< W_mm,i, exact bound over the vertices
+  core::Box model_mismatch;        ///< W_mm,i: vertex bound ∩ local bound (both sound)
+  core::Box model_mismatch_vertex; ///< W_mm,i over the cell's vertices (modelMismatchBox)
+  core::Box model_mismatch_local;  ///< W_mm,i from the local Jacobian variation (localModelMismatchBox; empty if not run)
   core::Box effective;             ///< W_i = D ⊕ sampled ⊕ W_mm,i
   VectorXd input_tightening;       ///< 2m [lower; upper] margins h_Z(∓K_iᵀ e_j)
   core::Box input_set;             ///< ΔU₋,i for X_f: ū with u_ref + ū ∈ U ⊖ K_i Z_x ∀ u_ref in range
@@ -82,6 +90,7 @@ struct TubeSetResult {
   double rpi_worst_violation = 0.0;  ///< max(F(c*) − c*) of the certified set (≤ 0: RPI)
   bool rpi_certified = false;
   core::Box rpi_box;               ///< bounding box of Z_x
+  VectorXd rpi_lower_support;      ///< per state: max over nodes and signs of the minimal-RPI support
   double rpi_lower_bound = 0.0;    ///< max_j (support of a minimal RPI set in ±e_j) / ΔX bound_j (> 1: infeasible)
   double ellipsoid_rho = 0.0;      ///< ellipsoidal tube {eᵀ P e ≤ ρ}, common over nodes (0: none)
   bool ellipsoid_valid = false;
@@ -125,6 +134,39 @@ void applyTubeSets(const TubeSetResult& r, core::DesignArtifact& artifact);
 /// convex functions over vertices (pairs), hence exact for the box.
 [[nodiscard]] core::Box modelMismatchBox(const NodeLdi& ldi, const core::Box& X, const core::Box& U,
                                          bool nominal_only = false);
+
+/// Facts of localModelMismatchBox.
+struct LocalMismatchInfo {
+  long boxes = 0;             ///< sub-boxes of the reference region evaluated
+  std::vector<int> pieces;    ///< split count per coordinate (n states, then m inputs)
+  double worst_entry = 0.0;   ///< largest |J_segment − J_ref| entry bound
+};
+
+/// Sound box bound of the model-mismatch term of the tube, W_mm = (J̄ − J_ref) [x̄; ū], where the
+/// QP predicts with J_ref = ∂f(x_ref, u_ref) and the error obeys the mean Jacobian J̄ of the
+/// segment from (x_ref, u_ref) to (x_ref + Δx, u): x_ref ∈ ref_states, u_ref ∈ ref_inputs,
+/// Δx ∈ state_error, u ∈ input_limits; x̄ ∈ Xbar, ū ∈ Ubar. The reference box is split into
+/// sub-boxes along the coordinates the Jacobian depends on (pieces of a quarter of the deviation
+/// width, at most `max_boxes` sub-boxes); per sub-box the entry-wise interval enclosures of J over
+/// the sub-box and over the segment box bound J̄ − J_ref, and the interval product with [x̄; ū]
+/// bounds each row. First order in ΔX where the vertex bound (modelMismatchBox) is first order
+/// in the cell width.
+[[nodiscard]] core::Box localModelMismatchBox(const core::DiscreteModel& map, const core::Box& ref_states,
+                                              const core::Box& ref_inputs, const core::Box& state_error,
+                                              const core::Box& input_limits, const core::Box& Xbar,
+                                              const core::Box& Ubar, int max_boxes = 20000,
+                                              LocalMismatchInfo* info = nullptr);
+
+/// Sampled box of the change of the discretisation error δ = f_plant − f_design between the
+/// reference point and the perturbed point: δ(x_ref + Δx, u_ref + Δu) − δ(x_ref, u_ref), with
+/// x_ref ∈ ref_states, u_ref ∈ ref_inputs, Δx ∈ state_error, Δu ∈ input_deviation (u clipped to
+/// input_limits). This is what enters the error dynamics when the reference obeys the plant
+/// (planned with RK4): δ at the reference itself is in the reference, not in the error.
+/// NOT sound: a sample bound, widened by 10 %.
+[[nodiscard]] core::Box sampledDiscretizationErrorChange(
+    const core::DiscreteModel& design_map, const core::DiscreteModel& plant, const core::Box& ref_states,
+    const core::Box& ref_inputs, const core::Box& state_error, const core::Box& input_deviation,
+    const core::Box& input_limits, int samples, unsigned seed, const std::vector<bool>& angle_states);
 
 /// Sampled box of f_design(x, u) − f_plant(x, u) over x ∈ X, u ∈ U (NOT sound: a sample bound).
 [[nodiscard]] core::Box sampledDiscretizationError(const core::DiscreteModel& design_map,
