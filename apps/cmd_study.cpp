@@ -11,6 +11,7 @@
 #include "commands.hpp"
 #include "missions/mission_run.hpp"
 #include "progress.hpp"
+#include "tubewalk/core/error.hpp"
 #include "tubewalk/design/study.hpp"
 
 namespace tubewalk::apps {
@@ -21,13 +22,15 @@ struct StudyCliOptions {
   std::string out;
   bool quiet = false;
   bool quick = false;
+  bool no_sets = false;
 };
 
 void runStudyCommand(const StudyCliOptions& o, CommandContext& ctx) {
   if (isHorizonStudy(o.study)) {
-    ctx.exit_code = runHorizonStudy(o.study, o.out, o.quiet, o.quick, std::cout, std::cerr);
+    ctx.exit_code = runHorizonStudy(o.study, o.out, o.quiet, o.quick, std::cout, std::cerr, o.no_sets);
     return;
   }
+  if (o.no_sets) throw InputError("--no-sets", o.study, "applies to horizon studies (type: horizon) only");
   design::StudySpec spec = design::loadStudy(o.study);
   if (o.quick) {  // ctest quick mode: the ends of every axis, a coarse bisection
     for (auto& a : spec.grid)
@@ -66,6 +69,9 @@ void registerStudyCommand(CLI::App& app, CommandContext& ctx) {
   cmd->add_flag("-q,--quiet", o->quiet, "no progress bar");
   cmd->add_flag("--quick", o->quick, "quick mode (ctest): the ends of every grid axis, a coarse bisection; "
                                      "horizon studies: first and last horizon, 2 flights each");
+  cmd->add_flag("--no-sets", o->no_sets,
+                "horizon studies: design without tube sets and fly with the untightened constraints (not certified; "
+                "stated in the table header)");
   cmd->callback([o, &ctx] { runStudyCommand(*o, ctx); });
 }
 

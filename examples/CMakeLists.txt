@@ -18,6 +18,10 @@ tubewalk_example_test(problem_8cells_design 3 --grep "infeasible" -- ${_tw} desi
                       --no-sets -o ${_out}/ring_design.json)
 tubewalk_example_test(problem_forward_design 0 --grep "certif" --file ${_out}/forward_design.json --
                       ${_tw} design ${_ex}/problems/crazyflie_forward.yaml -o ${_out}/forward_design.json)
+# Custom 16-cell partition (unequal cells, fine around hover): 8 used cells, LMI (9) certified.
+tubewalk_example_test(problem_16cells_graph 0 --grep "8 nodes" -- ${_tw} graph ${_ex}/problems/crazyflie_16cells.yaml)
+tubewalk_example_test(problem_16cells_design 0 --grep "certificate: holds" --file ${_out}/16cells_design.json --
+                      ${_tw} design ${_ex}/problems/crazyflie_16cells.yaml --no-sets -o ${_out}/16cells_design.json)
 
 # Missions.
 tubewalk_example_test(mission_forward_plan 0 --file ${_out}/forward_ref.csv --
@@ -34,6 +38,11 @@ foreach(m crazyflie_forward obstacle)
   tubewalk_example_test(mission_${m}_fly 0 --grep "certified no" --grep "violations 0 state" --file ${_out}/${m}/summary.json
                         -- ${_tw} mission ${_ex}/missions/${m}.yaml --out ${_out}/${m} --no-sets --extra-samples 5)
 endforeach()
+# The 16-cell mission: its walk switches between cells 7 and 8 (hover is their boundary).
+tubewalk_example_test(mission_crazyflie_16cells_fly 0 --grep "certified no" --grep "violations 0 state"
+                      --grep "QP usable ([0-9]+)/\\1," --file ${_out}/crazyflie_16cells/summary.json
+                      -- ${_tw} mission ${_ex}/missions/crazyflie_16cells.yaml --out ${_out}/crazyflie_16cells --no-sets
+                      --extra-samples 5 --no-plots)
 # Switched stage weights (docs/decisions.md 41): phases and the ramp in the report and weights.csv.
 tubewalk_example_test(mission_crazyflie_switched_weights_fly 0 --grep "certified no" --grep "violations 0 state"
                       --grep "QP usable ([0-9]+)/\\1," --grep "2 stage-weight phases"
@@ -53,6 +62,10 @@ tubewalk_example_test(study_base_forward_sector_design 0 --grep "certif" --
                       ${_tw} design ${_ex}/studies/forward_sector.yaml --no-sets -o ${_out}/forward_sector.json)
 tubewalk_example_test(study_horizon 3 --grep "tube sets are not certified" --
                       ${_tw} study ${_ex}/studies/horizon.yaml --out ${_out}/study_horizon --quick --quiet)
+# The same study without tube sets (untightened constraints, said in the table header).
+tubewalk_example_test(study_horizon_no_sets 0 --grep "Without tube sets" --grep "\\| 10 \\| LMI P_i \\|"
+                      --file ${_out}/study_horizon_no_sets/horizon.csv --
+                      ${_tw} study ${_ex}/studies/horizon.yaml --out ${_out}/study_horizon_no_sets --quick --quiet --no-sets)
 
 # Online replanning from the simulator: the forward flight is re-targeted to x = 0.5 m at t = 6 s.
 tubewalk_example_test(mission_forward_replan 0 --grep "replanned at sample 150" --file ${_out}/replan_log.csv --

@@ -137,7 +137,7 @@ bool isHorizonStudy(const std::string& path) {
 }
 
 int runHorizonStudy(const std::string& study_path, const std::string& out_dir, bool quiet, bool quick, std::ostream& out,
-                    std::ostream& err) {
+                    std::ostream& err, bool no_sets) {
   HorizonStudy st = loadStudy(study_path);
   if (quick) {  // ctest quick mode: first and last horizon, 2 flights each
     st.runs = std::min(st.runs, 2);
@@ -152,6 +152,7 @@ int runHorizonStudy(const std::string& study_path, const std::string& out_dir, b
   PrepareOptions po;
   po.mission_path = st.mission;
   po.cache_dir = out_dir;
+  po.no_sets = no_sets;
   po.progress = [&](const std::string& s) {
     if (!quiet) err << s << "\n";
   };
@@ -190,42 +191,74 @@ int runHorizonStudy(const std::string& study_path, const std::string& out_dir, b
 
   bar.finish();
   std::ostringstream md, csv;
-  md << "| N_H | terminal penalty | converged runs | state violations | input saturations | tube exits | fallback | mean cost |\n"
-     << "|---|---|---|---|---|---|---|---|\n";
+  const VectorXd bound = stateErrorBound(p);
+  // Largest per-run max |Δx_i| / ΔX_i over all runs and states (> 1: a state constraint was left).
+  const auto errorRatio = [&](const MonteCarloStats& s) {
+    if (bound.size() != s.max_abs_error.size() || bound.size() == 0) return 0.0;
+    return (s.max_abs_error.array() / bound.array()).maxCoeff();
+  };
+  md << "| N_H | terminal penalty | converged runs | max final \\|Δx_i\\|/ΔX_i | state violations | max \\|Δx_i\\|/ΔX_i "
+        "| input saturations | tube exits | fallback | mean cost |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|\n";
   csv << "horizon,penalty,runs,converged,state_violations,input_violations,tube_exits,fallback,unusable,mean_cost,"
-         "max_final_error_ratio\n";
+         "max_final_error_ratio,max_error_ratio\n";
   for (const Row& r : rows) {
     md << "| " << r.N << " | " << (r.penalty == "lmi" ? "LMI P_i" : "P = " + r.penalty) << " | " << r.s.converged << "/"
-       << r.s.runs << " | " << r.s.state_violations << " | " << r.s.input_violations << " | " << r.s.tube_exits << " | "
-       << r.s.fallback << " | " << fmt(r.s.mean_cost) << " |\n";
+       << r.s.runs << " | " << fmt(r.s.max_final_error_ratio, "%.3g") << " | " << r.s.state_violations << " | "
+       << fmt(errorRatio(r.s), "%.3g") << " | "
+       << r.s.input_violations << " | " << r.s.tube_exits << " | " << r.s.fallback << " | " << fmt(r.s.mean_cost)
+       << " |\n";
     csv << r.N << "," << r.penalty << "," << r.s.runs << "," << r.s.converged << "," << r.s.state_violations << ","
         << r.s.input_violations << "," << r.s.tube_exits << "," << r.s.fallback << "," << r.s.unusable << ","
-        << fmt(r.s.mean_cost, "%.8g") << "," << fmt(r.s.max_final_error_ratio, "%.6g") << "\n";
+        << fmt(r.s.mean_cost, "%.8g") << "," << fmt(r.s.max_final_error_ratio, "%.6g") << ","
+        << fmt(errorRatio(r.s), "%.6g") << "\n";
   }
   std::ostringstream head;
-  head << "# Horizon study\n\nMission `" << st.mission << "`, " << st.runs << " Monte-Carlo flights per row (seed "
-       << st.seed << "; random admissible initial errors, uniform and vertex-switching disturbances), terminal mode "
+  head << "# Horizon study\n\n";
+  if (no_sets)
+    head << "**Without tube sets (`--no-sets`): not certified.** The design has no Z_x, ΔX₋, ΔU₋ or X_f; "
+            "every MPC runs with the untightened ΔX and U of the problem, x̄_0 = Δx and no terminal set, so the "
+            "rows compare the terminal penalties only. Tube exits are not measured (no Z_x).\n\n";
+  head << "Mission `" << st.mission << "`, design " << p.design_origin << " (LMI worst margin "
+       << fmt(p.design.certificate.worst_margin) << "). " << st.runs << " Monte-Carlo flights per row, base seed "
+       << st.seed << ": run r draws its initial error with seed " << st.seed << " + 7919 r ("
+       << (no_sets || p.design.sets.rpi.rows() == 0 ? "uniform in 10 % of ΔX" : "uniform in Z_x ⊕ (X_f ∩ ΔX₋)")
+       << ") and its disturbance with seed " << st.seed
+       << " + r (even r uniform in D, odd r switching between vertices of D); every row flies the same runs. "
+       << st.extra_samples << " hover samples after the reference; terminal mode "
        << core::toString(st.terminal.empty() ? p.design.mpc.terminal : core::parseTerminalMode(st.terminal))
-       << ". A run has converged when its final |Δx_i| ≤ 5 % of ΔX_i for every state.\n\n";
+       << ". Penalties: the certified LMI P_i, P = L_i, P = c·L_i. A run has converged when its final |Δx_i| ≤ 5 % of ΔX_i "
+          "for every state (the disturbance floor of the slow absement iz is near that line); max final |Δx_i|/ΔX_i is "
+          "the worst over runs and states at the last sample (≥ 1: the run ended outside ΔX); cost = mean over runs of "
+          "Σ_k Δxᵀ L Δx + Δuᵀ R Δu.\n\n";
   {
     std::ofstream f(out_dir + "/horizon.md");
     f << head.str() << md.str() << "\n![horizon](horizon.png)\n";
     std::ofstream c(out_dir + "/horizon.csv");
     c << csv.str();
   }
-  // Plot: mean cost and converged fraction over N_H per penalty.
+  // Plot over N_H per penalty: worst max |Δx_i|/ΔX_i (constraint satisfaction: below 1), worst
+  // final |Δx_i|/ΔX_i (stability) and the mean closed-loop cost.
   {
     std::ostringstream s;
-    s << "set terminal pngcairo size 1100,450 enhanced font 'sans,10'\nset output " << gpQuote(out_dir + "/horizon.png")
-      << "\nset datafile separator ','\nset grid\nset multiplot layout 1,2 title 'horizon study'\n";
-    s << "set xlabel 'N_H'\nset ylabel 'converged fraction'\nset yrange [0:1.05]\nplot ";
-    for (std::size_t i = 0; i < st.penalties.size(); ++i)
-      s << (i ? ", " : "") << gpQuote(out_dir + "/horizon.csv") << " every ::1 using 1:(strcol(2) eq '"
-        << st.penalties[i].label << "' ? $4/$3 : NaN) with linespoints lw 2 title '" << st.penalties[i].label << "'";
-    s << "\nset autoscale y\nset ylabel 'mean closed-loop cost'\nset logscale y\nplot ";
-    for (std::size_t i = 0; i < st.penalties.size(); ++i)
-      s << (i ? ", " : "") << gpQuote(out_dir + "/horizon.csv") << " every ::1 using 1:(strcol(2) eq '"
-        << st.penalties[i].label << "' ? $10 : NaN) with linespoints lw 2 title '" << st.penalties[i].label << "'";
+    s << "set terminal pngcairo size 1500,450 enhanced font 'sans,10'\nset output " << gpQuote(out_dir + "/horizon.png")
+      << "\nset datafile separator ','\nset grid\nset multiplot layout 1,3 title 'horizon study"
+      << (no_sets ? " (--no-sets: untightened constraints, not certified)" : "") << "'\n";
+    s << "set xlabel 'N_H'\nset logscale y\nset key top right\n";
+    const std::pair<int, const char*> ratio_panels[] = {{12, "max |{/Symbol D}x_i|/{/Symbol D}X_i (worst run)"},
+                                                        {11, "final |{/Symbol D}x_i|/{/Symbol D}X_i (worst run)"}};
+    // Rows are ordered horizon-major: penalty i is every P-th data line from line 1 + i (line 0: header).
+    const std::size_t P = st.penalties.size();
+    const auto curves = [&](int col) {
+      std::ostringstream c;
+      for (std::size_t i = 0; i < P; ++i)
+        c << ", " << gpQuote(out_dir + "/horizon.csv") << " every " << P << "::" << 1 + i << " using 1:" << col
+          << " with linespoints lw 2 lc " << i + 1 << " title '" << st.penalties[i].label << "'";
+      return c.str();
+    };
+    for (const auto& [col, label] : ratio_panels)
+      s << "set ylabel '" << label << "'\nplot 1 with lines lc rgb 'red' dt 2 title 'bound'" << curves(col) << "\n";
+    s << "set ylabel 'mean closed-loop cost'\nplot " << curves(10).substr(2);
     s << "\nunset multiplot\n";
     std::string e;
     if (!runGnuplot(s.str(), &e)) err << "warning: plot horizon.png: " << e << "\n";

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -120,12 +121,14 @@ int prepareMission(const PrepareOptions& o, PreparedMission& out, std::string* w
     const std::string cached = (fs::path(o.cache_dir) / "design.json").string();
     try {
       core::DesignArtifact d = core::readDesignArtifact(cached);
-      if (d.problem_hash == hash && (o.no_sets || d.sets.computed)) {
+      if (d.problem_hash == hash && d.sets.computed == !o.no_sets) {  // --no-sets reuses only a design without sets
         out.design = std::move(d);
         out.design_origin = "reused " + cached;
         have = true;
       } else {
-        say("design: " + cached + " belongs to another problem (hash " + d.problem_hash + "), designing anew");
+        say("design: " + cached + (d.problem_hash != hash ? " belongs to another problem (hash " + d.problem_hash + ")"
+                                                            : std::string(d.sets.computed ? " has tube sets" : " has no tube sets")) +
+            ", designing anew");
       }
     } catch (const InputError& e) {
       say(std::string("design: ignoring unreadable ") + e.what());
@@ -803,8 +806,10 @@ int runMonteCarloCommand(const MonteCarloOptions& o, std::ostream& out, std::ost
   }
   ProgressBar bar(!o.quiet);
   std::vector<FlightStats> per;
+  const auto t0 = std::chrono::steady_clock::now();
   const MonteCarloStats s = monteCarlo(p, p.design, o.runs, o.seed, o.extra_samples, o.threads, &per,
                                        [&](int d, int t) { bar.update(d, t, "flights"); });
+  const double flight_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   bar.finish();
   const auto& names = p.design.state_names;
   const VectorXd bound = stateErrorBound(p);
@@ -826,9 +831,13 @@ int runMonteCarloCommand(const MonteCarloOptions& o, std::ostream& out, std::ost
   }
   std::ostringstream md;
   md << "# Monte-Carlo: " << o.mission_path << "\n\n";
-  md << o.runs << " flights, seed " << o.seed
-     << ", random initial errors in Z_x ⊕ (X_f ∩ ΔX₋), disturbances uniform in D (even runs) and switching between "
-        "vertices of D (odd runs), "
+  if (p.design.sets.rpi.rows() == 0)
+    md << "**Without tube sets" << (o.no_sets ? " (`--no-sets`)" : "")
+       << ": not certified.** Untightened ΔX and U, x̄_0 = Δx, no terminal set; tube exits are not measured.\n\n";
+  md << o.runs << " flights, seed " << o.seed << " (run r: initial error seed " << o.seed << " + 7919 r, disturbance seed "
+     << o.seed << " + r), random initial errors "
+     << (p.design.sets.rpi.rows() == 0 ? "uniform in 10 % of ΔX" : "in Z_x ⊕ (X_f ∩ ΔX₋)")
+     << ", disturbances uniform in D (even runs) and switching between vertices of D (odd runs), "
      << o.extra_samples << " samples of hover after the reference.\n\n";
   md << markdownRow({"quantity", "runs affected", "samples"}) << markdownRow({"---", "---", "---"});
   md << markdownRow({"state constraint violations", std::to_string(s.runs_with_state_violation), std::to_string(s.state_violations)});
@@ -860,6 +869,7 @@ int runMonteCarloCommand(const MonteCarloOptions& o, std::ostream& out, std::ost
   j["max_abs_error"] = namedVector(names, s.max_abs_error);
   j["tube_bound"] = namedVector(names, bound);
   j["qp"] = {{"iterations_max", s.iterations_max}, {"solve_us_median", s.solve_us_median}};
+  j["flight_seconds"] = flight_seconds;
   writeText(o.out_dir + "/montecarlo.json", j.dump(2) + "\n");
   if (o.plots && bound.size() > 0) {
     // Per-run max |error| normalised by the bound, per state: every point must stay below 1.
@@ -877,7 +887,8 @@ int runMonteCarloCommand(const MonteCarloOptions& o, std::ostream& out, std::ost
     const std::string script = "set datafile separator ','\n" + s2.str();
     if (!runGnuplot(script, &e)) err << "warning: plot montecarlo.png: " << e << "\n";
   }
-  out << "montecarlo " << o.mission_path << ": " << s.runs << " runs, " << s.samples << " samples\n";
+  out << "montecarlo " << o.mission_path << ": " << s.runs << " runs, " << s.samples << " samples, flights "
+      << fmt(flight_seconds, "%.2f") << " s wall\n";
   out << "  state constraint violations " << s.state_violations << " (runs " << s.runs_with_state_violation << ")\n";
   out << "  input constraint violations " << s.input_violations << " (runs " << s.runs_with_input_violation << ")\n";
   out << "  tube exits " << s.tube_exits << " (runs " << s.runs_with_tube_exit << ")\n";

@@ -140,8 +140,9 @@ struct MonteCarloStats {
 [[nodiscard]] bool isHorizonStudy(const std::string& path);
 
 /// Horizon study (examples/studies/horizon.yaml, `type: horizon`). `quick` (ctest): first and last
-/// horizon, 2 flights each. Returns the exit code.
+/// horizon, 2 flights each. `no_sets`: design without tube sets and fly with the untightened
+/// constraints (PrepareOptions::no_sets), stated in the table's header. Returns the exit code.
 int runHorizonStudy(const std::string& study_path, const std::string& out_dir, bool quiet, bool quick, std::ostream& out,
-                    std::ostream& err);
+                    std::ostream& err, bool no_sets = false);
 
 }  // namespace tubewalk::apps
