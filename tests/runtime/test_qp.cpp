@@ -7,6 +7,7 @@
 #include <matrix_compare.hpp>
 #include <nlohmann/json.hpp>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 
@@ -108,33 +109,80 @@ TEST(QpSolver, ScreeningAndPlainInteriorPointAgree) {
   }
 }
 
-TEST(QpSolver, FloatAgreesWithDouble) {
-  using FloatQp = StageQp<float, 6, 2, 6, 20, 8>;
+/// Float against double: max over every entry of x and u of |float − double|, divided by
+/// 1 + max |double's x, u| (the norm of the acceptance, 1e-3).
+template <class SolF, class SolD>
+double floatDistance(const SolF& f, const SolD& d, int N) {
+  double diff = 0, scale = 0;
+  for (int i = 0; i <= N; ++i) {
+    diff = std::max(diff, (f.x[i].template cast<double>() - d.x[i].template cast<double>()).cwiseAbs().maxCoeff());
+    scale = std::max(scale, d.x[i].template cast<double>().cwiseAbs().maxCoeff());
+  }
+  for (int i = 0; i < N; ++i) {
+    diff = std::max(diff, (f.u[i].template cast<double>() - d.u[i].template cast<double>()).cwiseAbs().maxCoeff());
+    scale = std::max(scale, d.u[i].template cast<double>().cwiseAbs().maxCoeff());
+  }
+  return diff / (1.0 + scale);
+}
+
+QpSettings floatSettings() {
   QpSettings fs;
   fs.tolerance = 1e-4;
   fs.max_iterations = 60;
-  QpSolver<float, 6, 2, 6, 20, 8> sf({6, 2, 6, 20, 8}, fs);
+  return fs;
+}
+
+TEST(QpSolver, FloatAgreesWithDouble) {
+  // The 500 drone-sized random QPs: every float solve is usable and within 1e-3 of double
+  // (measured: 0 of 500 not kSolved, worst distance 7.7e-4).
+  using FloatQp = StageQp<float, 6, 2, 6, 20, 8>;
+  QpSolver<float, 6, 2, 6, 20, 8> sf({6, 2, 6, 20, 8}, floatSettings());
   DroneSolver sd({6, 2, 6, 20, 8}, tightSettings());
-  int unusable = 0;
-  for (unsigned seed = 0; seed < 200; ++seed) {
+  int not_solved = 0;
+  double worst = 0;
+  for (unsigned seed = 0; seed < 500; ++seed) {
     const DynQp q = randomQp(optionsFor(seed, 6, 2, 6, 20), seed);
     ASSERT_EQ(sd.solve(convertQp<DroneQp>(q)), SolveStatus::kSolved);
     const SolveStatus st = sf.solve(convertQp<FloatQp>(q));
-    if (!runtime::isUsable(st)) {  // single precision may break down near the solution
-      ++unusable;
-      continue;
-    }
-    for (int i = 0; i < 6; ++i)
-      EXPECT_TRUE(matricesNear(sf.solution().u[i].cast<double>(), sd.solution().u[i], kFloatAgreement,
-                               kFloatAgreement))
-          << "seed " << seed << " stage " << i;
+    ASSERT_TRUE(runtime::isUsable(st)) << "seed " << seed << ": " << runtime::toString(st);
+    not_solved += st != SolveStatus::kSolved;
+    const double dist = floatDistance(sf.solution(), sd.solution(), 6);
+    EXPECT_LE(dist, kFloatAgreement) << "seed " << seed;
+    worst = std::max(worst, dist);
     EXPECT_NEAR(sf.info().objective, sd.info().objective, kFloatAgreement * (1 + std::abs(sd.info().objective)));
   }
-  // KNOWN LIMITATION: in single precision the interior point breaks down (kNumericalFailure) on
-  // about half of these random QPs (98 of 200 measured), against 0.4-1.1 % on the drone family
-  // (bench_qp_callgrind 6 hard|soft cold|warm float). The bound below records that state so a
-  // regression shows; the agreement above holds for every usable float solve.
-  EXPECT_LE(unusable, 110) << "float solves not usable out of 200";
+  EXPECT_LE(not_solved, 5) << "float solves that hit the budget out of 500";
+  std::printf("float, drone-sized: %d of 500 not kSolved, worst distance to double %.3g\n", not_solved, worst);
+}
+
+TEST(QpSolver, FloatOnRandomSizes) {
+  // The 500 random-size QPs. KNOWN LIMITATION (measured): every float solve is usable, but 17 of
+  // 500 end at the budget (kMaxIterations) and 16 of 500 are farther than 1e-3 from double (worst
+  // 3.2e-2): on these QPs the total gap sᵀλ ≤ 1e-4 leaves weakly active constraints off by
+  // O(√gap), and a tighter gap is beyond single precision. The bounds record that state.
+  std::mt19937 rng(7);
+  using FloatDyn = StageQp<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic>;
+  int not_solved = 0, off = 0;
+  double worst = 0;
+  for (unsigned seed = 1000; seed < 1500; ++seed) {
+    const int nx = 1 + static_cast<int>(rng() % 8), nu = 1 + static_cast<int>(rng() % 4);
+    const int N = 1 + static_cast<int>(rng() % 15), rows = static_cast<int>(rng() % 13);
+    const DynQp q = randomQp(optionsFor(seed, nx, nu, N, rows), seed);
+    DynSolver sd(q.dims, tightSettings());
+    QpSolver<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic> sf(q.dims,
+                                                                                                       floatSettings());
+    ASSERT_EQ(sd.solve(q), SolveStatus::kSolved);
+    const SolveStatus st = sf.solve(convertQp<FloatDyn>(q));
+    ASSERT_TRUE(runtime::isUsable(st)) << "seed " << seed << ": " << runtime::toString(st);
+    not_solved += st != SolveStatus::kSolved;
+    const double dist = floatDistance(sf.solution(), sd.solution(), N);
+    off += dist > kFloatAgreement;
+    worst = std::max(worst, dist);
+    EXPECT_LE(dist, 0.1) << "seed " << seed;
+  }
+  EXPECT_LE(not_solved, 20) << "float solves that hit the budget out of 500";
+  EXPECT_LE(off, 20) << "float solves farther than 1e-3 from double out of 500";
+  std::printf("float, random sizes: %d of 500 not kSolved, %d farther than 1e-3, worst %.3g\n", not_solved, off, worst);
 }
 
 TEST(QpSolver, WarmStartReachesTheColdSolution) {
@@ -355,6 +403,10 @@ void solveFamily(const std::string& file) {
   s.tolerance = 1e-6;  // the acceptance tolerance of the family
   s.max_iterations = 60;
   QpSolver<double, 6, 2, N, 20, 1> cold({6, 2, N, 20, 1}, s), warm({6, 2, N, 20, 1}, s);
+  using QpF = StageQp<float, 6, 2, N, 20, 1>;
+  QpSolver<float, 6, 2, N, 20, 1> fcold({6, 2, N, 20, 1}, floatSettings()), fwarm({6, 2, N, 20, 1}, floatSettings());
+  int float_not_solved = 0, float_off = 0;
+  double float_worst = 0;
   const auto& inst = d["instances"];
   ASSERT_EQ(inst.size(), 1000u);
   for (std::size_t k = 0; k < inst.size(); ++k) {
@@ -374,7 +426,28 @@ void solveFamily(const std::string& file) {
     EXPECT_LE(std::abs(cold.info().objective - J), 1e-6 * std::max(1.0, std::abs(J))) << file << " instance " << k;
     EXPECT_LE(std::abs(warm.info().objective - J), 1e-6 * std::max(1.0, std::abs(J))) << file << " instance " << k;
     EXPECT_TRUE(matricesNear(cold.solution().u[0], u0, 1e-3, 1e-3)) << file << " instance " << k;
+    // Float, cold and warm: kSolved, objective within 1e-3 relative of double; the solution
+    // distance (floatDistance) within 1e-3 on all but a few per cent of the solves (see below).
+    const QpF fq = convertQp<QpF>(qp);
+    for (auto* fs : {&fcold, &fwarm}) {
+      const SolveStatus st = fs->solve(fq, (fs == &fwarm && k > 0) ? WarmStart::kShifted : WarmStart::kCold);
+      ASSERT_TRUE(runtime::isUsable(st)) << file << " float instance " << k << ": " << runtime::toString(st);
+      float_not_solved += st != SolveStatus::kSolved;
+      EXPECT_LE(std::abs(fs->info().objective - J), kFloatAgreement * std::max(1.0, std::abs(J)))
+          << file << " float instance " << k;
+      const double dist = floatDistance(fs->solution(), cold.solution(), N);
+      EXPECT_LE(dist, 10 * kFloatAgreement) << file << " float instance " << k;
+      float_off += dist > kFloatAgreement;
+      float_worst = std::max(float_worst, dist);
+    }
   }
+  EXPECT_EQ(float_not_solved, 0) << file << ": float solves not kSolved (cold + warm, out of 2000)";
+  // KNOWN LIMITATION (measured 3-45 per 1000 IPM-solved instances): at the float tolerance 1e-4
+  // the gap leaves u up to 5e-3 off on weakly determined inputs; a tighter tolerance is beyond
+  // single precision (1e-6 fails on up to 41 % of the N = 20 soft solves).
+  EXPECT_LE(float_off, 120) << file << ": float solves farther than 1e-3 from double (out of 2000)";
+  std::printf("%s float: %d of 2000 not kSolved, %d farther than 1e-3, worst distance to double %.3g\n",
+              file.c_str(), float_not_solved, float_off, float_worst);
 }
 
 TEST(QpSolverBenchFamily, N6Hard) { solveFamily<6>("drone_qp_N6_hard.json"); }

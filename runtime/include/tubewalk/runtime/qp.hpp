@@ -167,7 +167,9 @@ struct StageQpSolution {
 /// Solver options; validate() returns the first violated rule or nullptr.
 struct QpSettings {
   int max_iterations = 30;   ///< iteration budget per solve (≥ 1)
-  double tolerance = 1e-6;   ///< KKT tolerance: ‖stationarity‖∞, ‖primal residual‖∞ and the gap sᵀλ
+  /// KKT tolerance: ‖stationarity‖∞, ‖primal residual‖∞ and the gap sᵀλ. Scalar = float tests the
+  /// stationarity relative to the magnitude of its terms (see qp_solver.hpp); use about 1e-4 there.
+  double tolerance = 1e-6;
   double warm_margin = 1e-2; ///< warm start: slacks and multipliers are pushed to ≥ this value
   /// Try first the problem with only the x_0 constraints (exact Riccati value function plus a dense
   /// n-variable QP); keep it when every other constraint holds and the KKT test passes, else run

@@ -9,6 +9,12 @@
 /// and the eliminated ℓ₁ epigraph variable at stage N). That LQ is solved by one backward
 /// Riccati factorisation (P_i, K_i, chol(R_i + B_iᵀP_{i+1}B_i)) and two cheap vector sweeps
 /// (affine predictor, then combined corrector): O(N (n³ + n²m)) flops per iteration.
+///
+/// Single precision (Scalar = float, docs/decisions.md): the Riccati recursion uses the Joseph
+/// form (sum of semidefinite terms), a factorisation breakdown is retried once with a small
+/// proximal weight, and the stationarity test is relative to the magnitude of its terms
+/// (‖∇L‖∞ ≤ tol · max(1, ‖∇J‖∞, ‖λ‖∞ max|H|, ‖ν‖∞ max|A, B|)); the primal and gap tests stay
+/// absolute. Double precision is unchanged by all three.
 /// Everything is sized at setup(); solve() is noexcept and never allocates.
 #include <tubewalk/runtime/qp.hpp>
 
@@ -253,6 +259,10 @@ class QpSolver {
   int screen_iterations_ = 0;
   Scalar mu_ = 0, sigma_mu_ = 0;
   double res_stat_ = 0, res_prim_ = 0, res_comp_ = 0;
+  // Float only: stationarity is tested against tol · stat_scale_ (magnitude of its terms, from
+  // the gradients, multipliers and the data scales hmax_ = max|H0, Hf|, abmax_ = max|A, B|).
+  double stat_scale_ = 1, hmax_ = 1, abmax_ = 1;
+  Scalar reg_ = 0;  ///< float only: proximal weight of a regularised factorisation (0: none)
 };
 
 // =============================================================================================
@@ -362,6 +372,15 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::loadProblem(const Problem& qp) noexcept 
     if ((qp.zl.array() < S(0)).any() || (qp.zq.array() < S(0)).any()) return false;
   }
   if (!std::isfinite(acc)) return false;
+  if constexpr (std::is_same_v<S, float>) {
+    double ab = 1, hm = 1;
+    for (int i = 0; i < N; ++i)
+      ab = std::max({ab, static_cast<double>(qp.A[i].cwiseAbs().maxCoeff()), static_cast<double>(qp.B[i].cwiseAbs().maxCoeff())});
+    if (n_c0_ > 0) hm = std::max(hm, static_cast<double>(qp.H0.topRows(n_c0_).cwiseAbs().maxCoeff()));
+    if (n_cf_ > 0) hm = std::max(hm, static_cast<double>(qp.Hf.topRows(n_cf_).cwiseAbs().maxCoeff()));
+    abmax_ = ab;
+    hmax_ = hm;
+  }
 
   // Bounds: mask and sanitised constant terms (v = Sig x + B0 ≥ 0).
   const S inf = std::numeric_limits<S>::infinity();
@@ -517,6 +536,12 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::residuals(const Problem& qp) noexcept {
     cm = static_cast<double>(S_.head(mu).dot(L_.head(mu)));
   }
   res_stat_ = st;
+  if constexpr (std::is_same_v<S, float>) {
+    double sc = std::max(static_cast<double>(gJX_.cwiseAbs().maxCoeff()), static_cast<double>(gJU_.cwiseAbs().maxCoeff()));
+    if (mu > 0) sc = std::max(sc, static_cast<double>(L_.head(mu).cwiseAbs().maxCoeff()) * hmax_);
+    sc = std::max(sc, static_cast<double>(Nu_.cwiseAbs().maxCoeff()) * abmax_);
+    stat_scale_ = std::max(1.0, sc);
+  }
   res_prim_ = pr;
   res_comp_ = cm;
   mu_ = m_active_ > S(0) ? S_.head(mu).dot(L_.head(mu)) / m_active_ : S(0);
@@ -533,6 +558,10 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::factorize(const Problem& qp, bool barrie
     W_.head(mu).setZero();
   WX_ = W_.segment(0, nx_all_) + W_.segment(nx_all_, nx_all_);
   WU_ = W_.segment(2 * nx_all_, nu_all_) + W_.segment(2 * nx_all_ + nu_all_, nu_all_);
+  if (reg_ > S(0)) {  // proximal term ρ‖dz‖² on every stage (float retry after a breakdown)
+    WX_.array() += reg_;
+    WU_.array() += reg_;
+  }
   // Terminal Hessian.
   MatXX& PN = Pm_[N];
   PN = S(2) * qp.P;
@@ -553,7 +582,6 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::factorize(const Problem& qp, bool barrie
   }
   for (int i = N - 1; i >= 0; --i) {
     const MatXX& P = Pm_[i + 1];
-    PA_.noalias() = P * qp.A[i];
     PB_.noalias() = P * qp.B[i];
     Re_ = S(2) * qp.R[i];
     Re_.diagonal() += us(WU_, i);
@@ -574,8 +602,23 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::factorize(const Problem& qp, bool barrie
         for (int j = 0; j < n; ++j) Pi.col(j) += (w * h(j)) * h;
       }
     }
-    Pi.noalias() += qp.A[i].transpose() * PA_;
-    Pi.noalias() -= GhT_ * GhT_.transpose();
+    if constexpr (std::is_same_v<S, float>) {
+      // Joseph form P_i = Q_i + Kᵀ R̃ K + (A + BK)ᵀ P (A + BK): a sum of semidefinite terms. The
+      // classical form Q + AᵀPA − ĜᵀĜ cancels the large barrier weights of P (up to 1e10 near the
+      // solution), which in single precision leaves P_i indefinite and breaks the next Cholesky.
+      Qs_ = qp.A[i];
+      Qs_.noalias() += qp.B[i] * K_[i];
+      PA_.noalias() = P * Qs_;
+      Pi.noalias() += Qs_.transpose() * PA_;
+      Re_ = S(2) * qp.R[i];
+      Re_.diagonal() += us(WU_, i);
+      GhT_.noalias() = K_[i].transpose() * Re_;
+      Pi.noalias() += GhT_ * K_[i];
+    } else {
+      PA_.noalias() = P * qp.A[i];
+      Pi.noalias() += qp.A[i].transpose() * PA_;
+      Pi.noalias() -= GhT_ * GhT_.transpose();
+    }
   }
   if (!fixed_start_) {
     llt0_ = Pm_[0];
@@ -989,7 +1032,7 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::screen(const Problem& qp) noexcept {
     for (Index r = 0; r < mc_; ++r) L_(smap_(r)) = ls_(r);
   if (!residuals(qp)) return false;
   const double tol = settings_.tolerance;
-  return res_stat_ <= tol && res_prim_ <= tol && res_comp_ <= tol;
+  return res_stat_ <= tol * stat_scale_ && res_prim_ <= tol && res_comp_ <= tol;
 }
 
 template <class S, int NX, int NU, int NH, int NC0, int NCF>
@@ -1033,14 +1076,14 @@ SolveStatus QpSolver<S, NX, NU, NH, NC0, NCF>::solve(const Problem& qp, WarmStar
     return info_.status;
   }
   for (;; ++it) {
-    bool converged = res_stat_ <= tol && res_prim_ <= tol && res_comp_ <= tol;
+    bool converged = res_stat_ <= tol * stat_scale_ && res_prim_ <= tol && res_comp_ <= tol;
     if (converged && !exact) {
       if (!residuals(qp)) {
         status = SolveStatus::kNumericalFailure;
         break;
       }
       exact = true;
-      converged = res_stat_ <= tol && res_prim_ <= tol && res_comp_ <= tol;
+      converged = res_stat_ <= tol * stat_scale_ && res_prim_ <= tol && res_comp_ <= tol;
     }
     if (converged) {
       status = SolveStatus::kSolved;
@@ -1051,9 +1094,21 @@ SolveStatus QpSolver<S, NX, NU, NH, NC0, NCF>::solve(const Problem& qp, WarmStar
       status = SolveStatus::kInfeasible;
       break;
     }
+    bool regularised = false;
     if (!factorize(qp)) {
-      status = SolveStatus::kNumericalFailure;
-      break;
+      bool ok = false;
+      if constexpr (std::is_same_v<S, float>) {
+        // Breakdown in single precision: retry once with a proximal weight ρ = 10 ε max λ/s on
+        // every stage (an inexact, damped Newton step); the residuals are then recomputed.
+        reg_ = S(10) * std::numeric_limits<S>::epsilon() * std::max(S(1), W_.head(mu).maxCoeff());
+        ok = factorize(qp);
+        reg_ = S(0);
+        regularised = true;
+      }
+      if (!ok) {
+        status = SolveStatus::kNumericalFailure;
+        break;
+      }
     }
     auto ya = Y_.head(mu).array();
     const auto wa = W_.head(mu).array();
@@ -1101,6 +1156,13 @@ SolveStatus QpSolver<S, NX, NU, NH, NC0, NCF>::solve(const Problem& qp, WarmStar
     res_stat_ *= static_cast<double>(shrink);
     res_prim_ *= static_cast<double>(shrink);
     exact = false;
+    if (regularised) {  // the (1 − α) update assumes an exact Newton step
+      if (!residuals(qp)) {
+        status = SolveStatus::kNumericalFailure;
+        break;
+      }
+      exact = true;
+    }
     if (!std::isfinite(res_comp_ + static_cast<double>(alpha))) {
       status = SolveStatus::kNumericalFailure;
       break;
