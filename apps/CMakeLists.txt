@@ -6,6 +6,7 @@ add_executable(tubewalk_cli
   main.cpp
   cmd_plan.cpp
   cmd_simulate.cpp
+  cmd_qpdump.cpp
   cmd_graph.cpp
   cmd_sets.cpp
   cmd_design.cpp

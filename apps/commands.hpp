@@ -25,6 +25,9 @@ void registerSetsCommand(CLI::App& app, CommandContext& ctx);
 /// `tubewalk simulate PROBLEM.yaml --design DESIGN.json --reference REF.csv -o LOG.csv` (apps/cmd_simulate.cpp).
 void registerSimulateCommand(CLI::App& app, CommandContext& ctx);
 
+/// `tubewalk qp-dump PROBLEM.yaml --design DESIGN.json --reference REF.csv --step K -o QP.json` (apps/cmd_qpdump.cpp).
+void registerQpDumpCommand(CLI::App& app, CommandContext& ctx);
+
 /// `tubewalk plan MISSION.yaml [--design DESIGN.json] -o REF.csv [--plot FILE.png]` (apps/cmd_plan.cpp).
 void registerPlanCommand(CLI::App& app, CommandContext& ctx);
 

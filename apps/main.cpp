@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   CommandContext ctx;
   registerSimulateCommand(app, ctx);
+  registerQpDumpCommand(app, ctx);
   registerGraphCommand(app, ctx);
   registerSetsCommand(app, ctx);
   registerDesignCommand(app, ctx);

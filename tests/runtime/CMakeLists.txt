@@ -26,3 +26,11 @@ tubewalk_add_test(tubewalk_runtime_qp_ipopt_tests
   SOURCES test_qp_ipopt.cpp
   LIBS tubewalk::runtime PkgConfig::IPOPT
   LABELS "runtime;quick")
+# `tubewalk qp-dump` end to end: stored solution against the stored QP (KKT) and Ipopt.
+if(TUBEWALK_BUILD_APPS)
+  tubewalk_add_test(tubewalk_runtime_qp_dump_tests
+    SOURCES test_qp_dump.cpp
+    LIBS tubewalk::runtime PkgConfig::IPOPT nlohmann_json::nlohmann_json
+    LABELS "runtime;apps;quick")
+  add_dependencies(tubewalk_runtime_qp_dump_tests tubewalk_cli)
+endif()
