@@ -1,5 +1,6 @@
-// Tube-set computation time: the forward drone problem (design once, sets timed) and the
-// pendulum example. Target: forward problem ≤ 5 s (issue 4).
+// Tube-set computation time: the forward drone problems (design once, sets timed): the tube
+// problem of the paper's mission (crazyflie_forward_tube.yaml, certified) and the paper's 8-cell
+// problem (crazyflie_forward.yaml, infeasibility found by the minimal-RPI bound). Target: ≤ 5 s.
 #include <benchmark/benchmark.h>
 
 #include <memory>
@@ -21,10 +22,10 @@ struct Forward {
   design::TubeSetInput in;
 };
 
-const Forward& forward() {
-  static const Forward f = [] {
+Forward makeForward(const char* file) {
+  {
     Forward x;
-    x.problem = graph::loadProblem(std::string(TUBEWALK_SOURCE_DIR) + "/examples/problems/crazyflie_forward.yaml");
+    x.problem = graph::loadProblem(std::string(TUBEWALK_SOURCE_DIR) + "/examples/problems/" + file);
     design::DesignRunOptions ro;
     ro.compute_sets = false;
     x.design = design::designProblem(x.problem, ro);
@@ -34,12 +35,10 @@ const Forward& forward() {
     x.in.design_map = x.map.get();
     x.in.plant = x.plant.get();
     return x;
-  }();
-  return f;
+  }
 }
 
-void BM_TubeSetsForward(benchmark::State& state) {
-  const Forward& f = forward();
+void runSets(benchmark::State& state, const Forward& f) {
   design::TubeSetResult r;
   for (auto _ : state) {
     design::GlpkLpSolver lp;
@@ -49,8 +48,20 @@ void BM_TubeSetsForward(benchmark::State& state) {
   state.SetLabel(design::toString(r.status));
   state.counters["rpi_rows"] = static_cast<double>(r.sets.rpi.rows());
   state.counters["lower_bound_ratio"] = r.rpi_lower_bound;
+  state.counters["seconds"] = r.seconds;
 }
-BENCHMARK(BM_TubeSetsForward)->Unit(benchmark::kMillisecond);
+
+void BM_TubeSetsForwardTube(benchmark::State& state) {
+  static const Forward f = makeForward("crazyflie_forward_tube.yaml");
+  runSets(state, f);
+}
+BENCHMARK(BM_TubeSetsForwardTube)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+void BM_TubeSetsForward8Cells(benchmark::State& state) {
+  static const Forward f = makeForward("crazyflie_forward.yaml");
+  runSets(state, f);
+}
+BENCHMARK(BM_TubeSetsForward8Cells)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -211,6 +211,7 @@ std::string toJson(const DesignArtifact& d) {
   if (d.sets.tightened_state.rows() > 0) s["tightened_state"] = poly(d.sets.tightened_state);
   if (d.sets.input_limits.dim() > 0) s["input_limits"] = box(d.sets.input_limits);
   if (d.sets.input_tightening.size() > 0) s["input_tightening"] = vec(d.sets.input_tightening);
+  if (d.sets.input_error.dim() > 0) s["input_error"] = box(d.sets.input_error);
   j["sets"] = s;
   return j.dump(2);
 }
@@ -348,6 +349,9 @@ DesignArtifact designFromJson(const std::string& text, const std::string& source
     d.sets.tightened_state = s.poly("tightened_state");
     d.sets.input_limits = s.box("input_limits");
     d.sets.input_tightening = s.vectorOr("input_tightening");
+    d.sets.input_error = s.box("input_error");
+    if (d.sets.input_error.dim() != 0 && d.sets.input_error.dim() != d.sets.input_limits.dim() && d.sets.input_limits.dim() != 0)
+      s.fail("input_error", std::to_string(d.sets.input_error.dim()) + " entries", "must have the size of input_limits");
   }
   return d;
 }

@@ -162,7 +162,21 @@ TubeSetResult computeTubeSets(const TubeSetInput& in, const graph::SetOptions& o
     Ps.push_back(in.nodes[i].P);
     loops[i] = closedLoops(in.nodes[i].ldi, in.nodes[i].K);
   }
-  const MatrixXd T = templateDirections(n, Ks, Ps, opt.extra_directions);
+  std::vector<VectorXd> extra = opt.extra_directions;
+  for (std::size_t i = 0; i < N && opt.template_powers > 0; ++i) {
+    const MatrixXd PhiT = (in.nodes[i].ldi.A_nominal - in.nodes[i].ldi.B_nominal * in.nodes[i].K).transpose();
+    for (Index j = 0; j < n; ++j) {
+      VectorXd d = VectorXd::Unit(n, j);
+      for (int k = 1; k <= opt.template_powers; ++k) {
+        d = PhiT * d;
+        const double nd = d.norm();
+        if (!(nd > 1e-12)) break;
+        d /= nd;
+        extra.push_back(d);
+      }
+    }
+  }
+  const MatrixXd T = templateDirections(n, Ks, Ps, extra);
   std::vector<VectorXd> wsup(N, VectorXd(T.rows()));
   for (std::size_t i = 0; i < N; ++i)
     for (Index j = 0; j < T.rows(); ++j) wsup[i][j] = W[i].support(T.row(j).transpose());
@@ -208,6 +222,8 @@ TubeSetResult computeTubeSets(const TubeSetInput& in, const graph::SetOptions& o
                    fmt(std::max(res.rpi_box.upper[j], -res.rpi_box.lower[j])) + " vs bound " +
                    fmt(in.state_error.upper[j]) + ")";
   res.sets.input_tightening = VectorXd::Zero(2 * m);
+  const bool have_urel = in.input_error.dim() == m;
+  if (have_urel) res.sets.input_error = in.input_error;
   std::vector<core::Box> dU(N);
   for (std::size_t i = 0; i < N; ++i) {
     const MatrixXd& K = in.nodes[i].K;
@@ -220,13 +236,19 @@ TubeSetResult computeTubeSets(const TubeSetInput& in, const graph::SetOptions& o
     const core::Box& ur = in.nodes[i].u_ref_range.dim() == m ? in.nodes[i].u_ref_range
                                                               : core::Box(in.input_limits.center(), in.input_limits.center());
     dU[i] = core::Box(in.input_limits.lower + marg.head(m) - ur.lower, in.input_limits.upper - marg.tail(m) - ur.upper);
+    // The applied input must stay in ΔU_nom (W assumes it): ū ∈ ΔU_nom ⊖ K_i Z_x as well.
+    if (have_urel) {
+      dU[i].lower = dU[i].lower.cwiseMax(in.input_error.lower + marg.head(m));
+      dU[i].upper = dU[i].upper.cwiseMin(in.input_error.upper - marg.tail(m));
+    }
     res.nodes[i].input_set = dU[i];
     for (Index j = 0; j < m; ++j)
       if (!(dU[i].lower[j] <= 0.0 && 0.0 <= dU[i].upper[j]) && infeasible.empty())
         infeasible = "tightened input constraint " + std::to_string(j) + " at node " + std::to_string(in.nodes[i].ldi.id) +
                      " excludes the reference: u_ref in [" + fmt(ur.lower[j]) + ", " + fmt(ur.upper[j]) +
                      "] but U ⊖ K Z_x = [" + fmt(in.input_limits.lower[j] + marg[j]) + ", " +
-                     fmt(in.input_limits.upper[j] - marg[m + j]) + "]";
+                     fmt(in.input_limits.upper[j] - marg[m + j]) + "] and ΔU ⊖ K Z_x = [" +
+                     fmt(Unom.lower[j] + marg[j]) + ", " + fmt(Unom.upper[j] - marg[m + j]) + "] (relative)";
   }
   if (!infeasible.empty()) return finish(TubeSetStatus::kInfeasible, infeasible);
 

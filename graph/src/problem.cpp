@@ -673,7 +673,7 @@ Problem parseProblem(const std::string& text, const std::string& source) {
     if (fsets.present()) {
       fsets.requireMap();
       fsets.checkKeys({"compute", "max_iterations", "terminal_row_cap", "terminal_all_vertices", "terminal_per_node",
-                       "disturbance_samples", "extra_directions"});
+                       "disturbance_samples", "extra_directions", "template_powers"});
       SetOptions& so = pr.sets;
       so.compute = fsets["compute"].boolean(so.compute);
       so.max_iterations = fsets["max_iterations"].integer(so.max_iterations, 1, 1000000);
@@ -681,6 +681,7 @@ Problem parseProblem(const std::string& text, const std::string& source) {
       so.terminal_all_vertices = fsets["terminal_all_vertices"].boolean(so.terminal_all_vertices);
       so.terminal_per_node = fsets["terminal_per_node"].boolean(so.terminal_per_node);
       so.disturbance_samples = fsets["disturbance_samples"].integer(so.disturbance_samples, 0, 100000000);
+      so.template_powers = fsets["template_powers"].integer(so.template_powers, 0, 20);
       const Field fx = fsets["extra_directions"];
       if (fx.present()) {
         fx.requireSequence();

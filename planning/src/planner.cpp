@@ -204,6 +204,16 @@ std::vector<int> certifiedCells(const Mission& m, const core::DesignArtifact* de
 
 core::Box referenceStateBounds(const Mission& m, const std::vector<int>& certified) {
   core::Box b = m.state_bounds;
+  // The tracking error may add ΔX to the reference: keep x_ref inside jacobian_ranges ⊖ ΔX, where
+  // the node polytopes (and the tube's disturbance bound) hold.
+  const graph::Bounds& pb = m.problem.bounds;
+  if (pb.jacobian_ranges.dim() == b.dim() && pb.state_error.size() == b.dim())
+    for (Index j = 0; j < b.dim(); ++j) {
+      const double lo = pb.jacobian_ranges.lower[j] + std::abs(pb.state_error[j]);
+      const double hi = pb.jacobian_ranges.upper[j] - std::abs(pb.state_error[j]);
+      if (std::isfinite(lo) && lo < hi) b.lower[j] = std::max(b.lower[j], lo);
+      if (std::isfinite(hi) && lo < hi) b.upper[j] = std::min(b.upper[j], hi);
+    }
   const auto& coords = m.problem.graph.coordinates();
   if (coords.size() != 1 || certified.empty()) return b;
   const auto& c = coords.front();

@@ -102,6 +102,19 @@ TubeMpc::TubeMpc(Scheduler scheduler, TubeMpcOptions options)
       }
     }
   }
+  // ΔU (relative input box the disturbance bound assumes), tightened by the node's margins.
+  constexpr double kInfU = std::numeric_limits<double>::infinity();
+  node_rel_lo_.assign(d.nodes.size(), VectorXd::Constant(m_, -kInfU));
+  node_rel_hi_.assign(d.nodes.size(), VectorXd::Constant(m_, kInfU));
+  if (have_sets && sets.input_error.dim() != 0) {
+    if (sets.input_error.dim() != m_)
+      throw InputError("sets.input_error", std::to_string(sets.input_error.dim()) + " entries",
+                       "must have m = " + std::to_string(m_) + " entries");
+    for (std::size_t i = 0; i < d.nodes.size(); ++i) {
+      node_rel_lo_[i] = sets.input_error.lower + node_tight_lo_[i];
+      node_rel_hi_[i] = sets.input_error.upper - node_tight_hi_[i];
+    }
+  }
 
   // State constraints ΔX₋ (boxes).
   if (have_sets) {
@@ -187,8 +200,8 @@ void TubeMpc::fillStages(long k) noexcept {
     if (have_u) {
       const std::size_t node = scheduler_.nodeIndex(ki);
       const VectorXd& ur = scheduler_.uRef(ki);
-      qp_.ulo[s] = u_limits_.lower + node_tight_lo_[node] - ur;
-      qp_.uhi[s] = u_limits_.upper - node_tight_hi_[node] - ur;
+      qp_.ulo[s] = (u_limits_.lower + node_tight_lo_[node] - ur).cwiseMax(node_rel_lo_[node]);
+      qp_.uhi[s] = (u_limits_.upper - node_tight_hi_[node] - ur).cwiseMin(node_rel_hi_[node]);
     }
   }
   qp_.P = scheduler_.terminalPenalty(k);

@@ -5,6 +5,6 @@ tubewalk_add_test(tubewalk_sets_tests
 
 # Forward drone problem (runs the LMI design first: ~5-20 s on a loaded machine).
 tubewalk_add_test(tubewalk_sets_drone_tests
-  SOURCES test_sets_drone.cpp
+  SOURCES test_sets_drone.cpp test_sets_drone_tube.cpp
   LIBS tubewalk::design
   LABELS "sets;slow")

@@ -49,7 +49,8 @@ PendulumCase makeCase() {
   nd.input_region = core::Box::symmetric(Eigen::VectorXd::Constant(1, 3.0));
   c.in.nodes = {nd};
   c.in.state_error = core::Box::symmetric(half);
-  c.in.input_error = core::Box::symmetric(Eigen::VectorXd::Constant(1, 1.0));
+  // ΔU: any applied input in U (|u − u_ref| ≤ 3 with u_ref = 0); ū then lives in ΔU ⊖ K Z_x.
+  c.in.input_error = core::Box::symmetric(Eigen::VectorXd::Constant(1, 3.0));
   c.in.input_limits = core::Box::symmetric(Eigen::VectorXd::Constant(1, 3.0));
   c.in.disturbance = core::Box::symmetric(Eigen::Vector2d(0.001, 0.005));
   c.in.angle_states = {true, false};
@@ -85,7 +86,7 @@ TEST(SetsPipeline, PendulumSetsCertifiedAndMonteCarloHolds) {
   const core::Box xt(-r.sets.tightened_state.h.tail(2), r.sets.tightened_state.h.head(2));
   for (int k = 0; k < 10000; ++k) {
     const Eigen::VectorXd xbar = test::sampleBox(xt, rng);
-    const Eigen::VectorXd ubar = test::sampleBox(c.in.input_error, rng);
+    const Eigen::VectorXd ubar = test::sampleBox(nd.input_set, rng);
     const Eigen::VectorXd e = test::samplePolytope(Z, zb, rng);
     const Eigen::VectorXd u = ubar - K * e;
     const Eigen::VectorXd xp = c.plant->step(xbar + e, u) + test::sampleBox(c.in.disturbance, rng);

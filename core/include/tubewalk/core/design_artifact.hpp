@@ -81,6 +81,10 @@ struct TubeSets {
   HPolytope tightened_state;    ///< ΔX₋ = ΔX ⊖ Z_x
   Box input_limits;             ///< absolute U (not relative to u_ref)
   VectorXd input_tightening;    ///< 2m: [lower; upper] margins, max over all nodes
+  /// ΔU: box of the applied input deviation u − u_ref (relative; dim 0: none). The runtime keeps
+  /// the nominal ū inside ΔU ⊖ K_i Z_x (with the node's margins), so the applied input stays in ΔU
+  /// whenever the error stays in Z_x (the disturbance bound W assumes that).
+  Box input_error;
   double seconds = 0.0;
   std::string message;          ///< why not certified / which constraint is empty
 };

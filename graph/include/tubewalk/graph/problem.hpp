@@ -54,6 +54,8 @@ struct SetOptions {
   bool terminal_per_node = true;   ///< graph variant: one X_f per node
   int disturbance_samples = 2000;  ///< samples of the discretisation error vs the RK4 plant
   std::vector<VectorXd> extra_directions;  ///< user template directions (n each)
+  /// Also the images (Φ_iᵀ)ᵏ (±e_j), k = 1..template_powers, of the nominal closed loops.
+  int template_powers = 0;
 };
 
 struct Problem {

@@ -122,6 +122,7 @@ class TubeMpc {
   bool use_tube_start_ = false;
   bool untightened_ = false;
   std::vector<VectorXd> node_tight_lo_, node_tight_hi_;  ///< per design node: input margins (m)
+  std::vector<VectorXd> node_rel_lo_, node_rel_hi_;      ///< per design node: ΔU ⊖ K Z_x (relative; ±inf: none)
   // Work vectors (sized at setup).
   VectorXd dx_, e_, Ke_;
   bool have_previous_ = false;

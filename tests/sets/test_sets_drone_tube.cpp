@@ -1,0 +1,192 @@
+// The forward tube problem (examples/problems/crazyflie_forward_tube.yaml): the tube sets are
+// certified by LP, and Monte-Carlo samples of the nonlinear maps confirm them: X_f under the
+// auxiliary law on the nonlinear design map (nominal case), Z_x for the true error under the RK4
+// plant with random references, nominal states and inputs, tube errors and disturbances in D.
+#include <gtest/gtest.h>
+
+#include <iostream>
+#include <random>
+
+#include "tubewalk/core/angles.hpp"
+#include "tubewalk/design/design.hpp"
+#include "tubewalk/design/lp_glpk.hpp"
+#include "tubewalk/design/tube_sets.hpp"
+
+using namespace tubewalk;
+
+namespace {
+
+struct TubeFixture {
+  graph::Problem prob;
+  design::DesignResult dr;
+  design::TubeSetInput in;
+  std::shared_ptr<core::DiscreteModel> map, plant;
+  design::TubeSetResult sets;
+};
+
+const TubeFixture& fixture() {
+  static const TubeFixture f = [] {
+    TubeFixture x;
+    x.prob = graph::loadProblem(std::string(TUBEWALK_SOURCE_DIR) + "/examples/problems/crazyflie_forward_tube.yaml");
+    design::DesignRunOptions ro;
+    ro.compute_sets = false;
+    x.dr = design::designProblem(x.prob, ro);
+    x.in = design::tubeSetInputFor(x.prob, x.dr.ldi, x.dr.artifact.nodes);
+    x.map = std::make_shared<core::DiscreteModel>(x.prob.model, x.prob.discretization);
+    x.plant = std::make_shared<core::DiscreteModel>(design::makePlantFor(x.prob));
+    x.in.design_map = x.map.get();
+    x.in.plant = x.plant.get();
+    design::GlpkLpSolver lp;
+    x.sets = design::computeTubeSets(x.in, x.prob.sets, lp);
+    return x;
+  }();
+  return f;
+}
+
+/// Points of a polytope: convex combinations of LP support points (all inside by convexity);
+/// one in five is a support point itself (on the boundary).
+class PolytopeSampler {
+ public:
+  PolytopeSampler(const core::HPolytope& S, int directions, unsigned seed) : rng_(seed) {
+    design::GlpkLpSolver lp;
+    std::normal_distribution<double> g(0.0, 1.0);
+    for (int k = 0; k < directions; ++k) {
+      VectorXd d(S.dim());
+      for (Index i = 0; i < d.size(); ++i) d[i] = g(rng_);
+      if (k < 2 * S.dim()) d = (k % 2 ? -1.0 : 1.0) * VectorXd::Unit(S.dim(), k / 2);
+      const core::LpResult r = S.support(d, lp);
+      if (r.optimal()) points_.push_back(r.x);
+    }
+  }
+  VectorXd draw() {
+    std::uniform_int_distribution<std::size_t> pick(0, points_.size() - 1);
+    std::exponential_distribution<double> ex(1.0);
+    std::uniform_real_distribution<double> uni(0.0, 1.0);
+    if (uni(rng_) < 0.2) return points_[pick(rng_)];
+    VectorXd x = VectorXd::Zero(points_.front().size());
+    double sum = 0.0;
+    for (int k = 0; k < 4; ++k) {
+      const double w = ex(rng_);
+      x += w * points_[pick(rng_)];
+      sum += w;
+    }
+    return x / sum;
+  }
+  [[nodiscard]] std::size_t size() const { return points_.size(); }
+
+ private:
+  std::mt19937 rng_;
+  std::vector<VectorXd> points_;
+};
+
+/// max_r (H_r x − h_r) / ‖H_r‖: ≤ 0 inside.
+double violation(const core::HPolytope& S, const VectorXd& x) {
+  double worst = -1e300;
+  for (Index r = 0; r < S.rows(); ++r) worst = std::max(worst, (S.H.row(r).dot(x) - S.h[r]) / S.H.row(r).norm());
+  return worst;
+}
+
+}  // namespace
+
+TEST(SetsDroneTube, EverySetIsCertifiedByLp) {
+  const TubeFixture& f = fixture();
+  const std::string summary = design::summarizeTubeSets(f.sets, f.dr.artifact.state_names);
+  ASSERT_TRUE(f.dr.certified());
+  ASSERT_EQ(f.sets.status, design::TubeSetStatus::kCertified) << summary;
+  EXPECT_TRUE(f.sets.rpi_certified);
+  // Independent LP check of F(Z) ⊆ Z at every vertex with every node's W.
+  design::GlpkLpSolver lp;
+  const core::HPolytope& Z = f.sets.sets.rpi;
+  std::vector<std::vector<MatrixXd>> loops;
+  std::vector<VectorXd> wz;
+  for (std::size_t i = 0; i < f.in.nodes.size(); ++i) {
+    loops.push_back(design::closedLoops(f.in.nodes[i].ldi, f.in.nodes[i].K));
+    VectorXd w(Z.rows());
+    for (Index j = 0; j < Z.rows(); ++j) w[j] = f.sets.nodes[i].effective.support(Z.H.row(j).transpose());
+    wz.push_back(w);
+  }
+  EXPECT_LE(design::rpiViolation(Z, loops, wz, lp), 0.0) << summary;
+  // Bounded, inside ΔX, tightened sets contain 0.
+  const core::Box bb = Z.boundingBox(lp);
+  for (Index j = 0; j < 6; ++j) {
+    EXPECT_LT(bb.upper[j], f.in.state_error.upper[j]) << "state " << j;
+    EXPECT_GT(bb.lower[j], f.in.state_error.lower[j]) << "state " << j;
+  }
+  EXPECT_TRUE(f.sets.sets.tightened_state.contains(VectorXd::Zero(6)));
+  for (const design::NodeTubeReport& n : f.sets.nodes) {
+    EXPECT_TRUE(n.terminal_invariant && n.terminal_admissible && n.terminal_nonempty && n.terminal_bounded) << summary;
+    EXPECT_TRUE(n.input_set.contains(VectorXd::Zero(2))) << summary;
+  }
+  EXPECT_NE(summary.find("RPI certified"), std::string::npos) << summary;
+}
+
+TEST(SetsDroneTube, TerminalSetHoldsForTheNonlinearMapUnderTheAuxiliaryLaw) {
+  const TubeFixture& f = fixture();
+  ASSERT_EQ(f.sets.status, design::TubeSetStatus::kCertified);
+  const design::NodeTubeReport& node = f.sets.nodes.front();
+  const core::HPolytope& Xf = node.terminal_set;
+  const MatrixXd& K = f.in.nodes.front().K;
+  PolytopeSampler sampler(Xf, 80, 11);
+  ASSERT_GT(sampler.size(), 12u);
+  // Nominal case: the hover reference of node 0 (a fixed point of the design map).
+  const VectorXd xr = VectorXd::Zero(6);
+  const VectorXd ur = f.dr.artifact.nodes.front().u_center;
+  ASSERT_LT((f.map->step(xr, ur) - xr).norm(), 1e-12);
+  double worst = -1e300;
+  for (int s = 0; s < 10000; ++s) {
+    const VectorXd e = sampler.draw();
+    const VectorXd u = ur - K * e;
+    const VectorXd ep = f.map->step(xr + e, u) - xr;
+    worst = std::max(worst, violation(Xf, ep));
+  }
+  // Inside up to the second-order terms of the nonlinear map (0.1 mm / 0.1 mrad).
+  std::cout << "X_f: worst normalised violation of 10000 nonlinear steps " << worst << "\n";
+  EXPECT_LE(worst, 1e-4);
+}
+
+TEST(SetsDroneTube, TrueErrorUnderTheRk4PlantStaysInTheTube) {
+  const TubeFixture& f = fixture();
+  ASSERT_EQ(f.sets.status, design::TubeSetStatus::kCertified);
+  const core::HPolytope& Z = f.sets.sets.rpi;
+  const MatrixXd& K = f.in.nodes.front().K;
+  const core::Box& D = f.in.disturbance;
+  const core::Box cell = f.prob.graph.node(0).cell;
+  // Nominal states in ΔX₋ and nominal inputs in ΔU₋ (relative part, around the reference).
+  const core::HPolytope& Xt = f.sets.sets.tightened_state;
+  const core::Box Xtb(-Xt.h.tail(6), Xt.h.head(6));
+  const core::Box Ut(f.sets.sets.input_error.lower + f.sets.nodes.front().input_tightening.head(2),
+                     f.sets.sets.input_error.upper - f.sets.nodes.front().input_tightening.tail(2));
+  PolytopeSampler sampler(Z, 120, 5);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  auto in = [&](double lo, double hi) { return lo + uni(rng) * (hi - lo); };
+  const VectorXd uc = f.dr.artifact.nodes.front().u_center;
+  double worst = -1e300;
+  int outside = 0;
+  for (int s = 0; s < 10000; ++s) {
+    VectorXd xr = VectorXd::Zero(6), ur(2), xb(6), ub(2), d(6);
+    xr[0] = in(-1, 1);
+    xr[1] = in(-0.5, 0.5);
+    xr[2] = in(cell.lower[0], cell.upper[0]);
+    xr[3] = in(-0.1, 0.1);
+    xr[4] = in(-0.1, 0.1);
+    xr[5] = in(-0.2, 0.2);
+    ur << uc[0] + in(-0.02, 0.02), in(-0.3, 0.3);
+    for (Index i = 0; i < 6; ++i) xb[i] = in(Xtb.lower[i], Xtb.upper[i]);
+    for (Index i = 0; i < 2; ++i) ub[i] = in(Ut.lower[i], Ut.upper[i]);
+    for (Index i = 0; i < 6; ++i) d[i] = in(D.lower[i], D.upper[i]);
+    const VectorXd e = sampler.draw();
+    MatrixXd A, B;
+    f.map->jacobians(xr, ur, A, B);
+    const VectorXd xr_next = f.plant->step(xr, ur);
+    const VectorXd x_next = f.plant->step(xr + xb + e, ur + ub - K * e) + d;
+    VectorXd dx = x_next - xr_next;
+    dx[2] = core::wrapAngle(dx[2]);
+    const VectorXd ep = dx - (A * xb + B * ub);
+    const double v = violation(Z, ep);
+    worst = std::max(worst, v);
+    if (v > 1e-12) ++outside;
+  }
+  std::cout << "Z_x: worst normalised violation of 10000 RK4-plant steps " << worst << "\n";
+  EXPECT_EQ(outside, 0) << "worst violation " << worst;
+}
