@@ -1,6 +1,7 @@
 // `tubewalk design PROBLEM.yaml [--no-sets] [-o DESIGN.json]`: Jacobian polytopes, LMI (9) on
 // CSDP, the double-precision certificate, the infeasibility diagnosis and the tube sets.
-// Exit 0: certified design; 3: infeasible (reported, the artifact is still written); 2: bad input.
+// Exit 0: certified design (LMI certificate and, when computed, the tube sets); 3: infeasible or
+// not certified (reported, the artifact is still written); 2: bad input.
 #include <iostream>
 #include <memory>
 #include <string>
@@ -46,8 +47,15 @@ void runDesign(const DesignCliOptions& o, CommandContext& ctx) {
     core::writeDesignArtifact(r.artifact, o.output);
     std::cout << "wrote " << o.output << "\n";
   }
-  std::cout << (r.certified() ? "certified" : "NOT certified: infeasible") << " (design " << r.seconds << " s)\n";
-  ctx.exit_code = r.certified() ? kExitOk : kExitInfeasible;
+  const bool sets_ok = !r.sets_attempted || r.artifact.sets.certified;
+  if (!r.certified())
+    std::cout << "NOT certified: infeasible";
+  else if (!sets_ok)
+    std::cout << "LMI certified, tube sets NOT certified (" << r.sets_status << ")";
+  else
+    std::cout << "certified" << (r.sets_attempted ? " (LMI and tube sets)" : " (LMI; no tube sets)");
+  std::cout << " (design " << r.seconds << " s)\n";
+  ctx.exit_code = r.certified() && sets_ok ? kExitOk : kExitInfeasible;
 }
 
 }  // namespace

@@ -16,8 +16,15 @@ tubewalk_example_test(problem_8cells_graph 0 --grep "8 nodes" -- ${_tw} graph ${
 tubewalk_example_test(problem_forward_graph 0 --grep "3 nodes" -- ${_tw} graph ${_ex}/problems/crazyflie_forward.yaml)
 tubewalk_example_test(problem_8cells_design 3 --grep "infeasible" -- ${_tw} design ${_ex}/problems/crazyflie_8cells.yaml
                       --no-sets -o ${_out}/ring_design.json)
-tubewalk_example_test(problem_forward_design 0 --grep "certif" --file ${_out}/forward_design.json --
-                      ${_tw} design ${_ex}/problems/crazyflie_forward.yaml -o ${_out}/forward_design.json)
+# The paper's 8-cell forward problem: LMI certified, tube sets infeasible (minimal-RPI bound), exit 3.
+tubewalk_example_test(problem_forward_design 3 --grep "LMI certified, tube sets NOT certified" --grep "needs at least"
+                      --file ${_out}/forward_8cells_design.json --
+                      ${_tw} design ${_ex}/problems/crazyflie_forward.yaml -o ${_out}/forward_8cells_design.json)
+# The tube problem of the paper's mission: LMI and tube sets certified.
+tubewalk_example_test(problem_forward_tube_graph 0 --grep "1 nodes" -- ${_tw} graph ${_ex}/problems/crazyflie_forward_tube.yaml)
+tubewalk_example_test(problem_forward_tube_design 0 --grep "certified \\(LMI and tube sets\\)" --grep "RPI certified"
+                      --grep "X_f\\(0\\): [0-9]+ rows, invariant yes" --file ${_out}/forward_design.json --
+                      ${_tw} design ${_ex}/problems/crazyflie_forward_tube.yaml -o ${_out}/forward_design.json)
 # Custom 16-cell partition (unequal cells, fine around hover): 8 used cells, LMI (9) certified.
 tubewalk_example_test(problem_16cells_graph 0 --grep "8 nodes" -- ${_tw} graph ${_ex}/problems/crazyflie_16cells.yaml)
 tubewalk_example_test(problem_16cells_design 0 --grep "certificate: holds" --file ${_out}/16cells_design.json --
@@ -28,10 +35,9 @@ tubewalk_example_test(mission_forward_plan 0 --file ${_out}/forward_ref.csv --
                       ${_tw} plan ${_ex}/missions/crazyflie_forward.yaml -o ${_out}/forward_ref.csv)
 tubewalk_example_test(mission_obstacle_plan 0 --file ${_out}/obstacle_ref.csv --
                       ${_tw} plan ${_ex}/missions/obstacle.yaml -o ${_out}/obstacle_ref.csv)
-# The certified flight needs certified tube sets; for the forward problem they are proved
-# infeasible today (every RPI tube needs |Δx| ≥ 0.305 m > 0.3 m, see docs/results.md), so the
-# mission command refuses with exit 3 and says why. Flip to 0 when the sets certify.
-tubewalk_example_test(mission_crazyflie_forward_certified 3 --grep "tube sets are not certified" --
+# The paper's mission, certified (tube problem crazyflie_forward_tube.yaml, docs/results.md).
+tubewalk_example_test(mission_crazyflie_forward_certified 0 --grep "certified yes" --grep "violations 0 state / 0 input, tube exits 0"
+                      --grep "QP usable ([0-9]+)/\\1," --file ${_out}/forward_certified/summary.json --
                       ${_tw} mission ${_ex}/missions/crazyflie_forward.yaml --out ${_out}/forward_certified --no-plots)
 # The whole pipeline without sets (untightened constraints, reported as not certified).
 foreach(m crazyflie_forward obstacle)
@@ -49,9 +55,10 @@ tubewalk_example_test(mission_crazyflie_switched_weights_fly 0 --grep "certified
                       --file ${_out}/crazyflie_switched_weights/weights.csv
                       -- ${_tw} mission ${_ex}/missions/crazyflie_switched_weights.yaml
                       --out ${_out}/crazyflie_switched_weights --no-sets --extra-samples 5 --no-plots)
-tubewalk_example_test(montecarlo_forward 0 --grep "state constraint violations 0" --file ${_out}/mc/montecarlo.json --
-                      ${_tw} montecarlo ${_ex}/missions/crazyflie_forward.yaml --runs 4 --out ${_out}/mc
-                      --extra-samples 5 --no-plots --no-sets)
+tubewalk_example_test(montecarlo_forward 0 --grep "state constraint violations 0" --grep "input constraint violations 0"
+                      --grep "tube exits 0" --grep "unusable QPs 0" --file ${_out}/mc/montecarlo.json --
+                      ${_tw} montecarlo ${_ex}/missions/crazyflie_forward.yaml --runs 8 --out ${_out}/mc
+                      --extra-samples 5 --no-plots)
 
 # Studies.
 tubewalk_example_test(study_cells_vs_pitch_error 0 --file ${_out}/study_cells_vs_pitch_error/study.md --
@@ -60,7 +67,7 @@ tubewalk_example_test(study_cells_vs_pitch_error 0 --file ${_out}/study_cells_vs
 # studies/forward_sector.yaml is the studies' base problem (an interval partition of the sector).
 tubewalk_example_test(study_base_forward_sector_design 0 --grep "certif" --
                       ${_tw} design ${_ex}/studies/forward_sector.yaml --no-sets -o ${_out}/forward_sector.json)
-tubewalk_example_test(study_horizon 3 --grep "tube sets are not certified" --
+tubewalk_example_test(study_horizon 0 --grep "\\| 10 \\| LMI P_i \\|" --file ${_out}/study_horizon/horizon.csv --
                       ${_tw} study ${_ex}/studies/horizon.yaml --out ${_out}/study_horizon --quick --quiet)
 # The same study without tube sets (untightened constraints, said in the table header).
 tubewalk_example_test(study_horizon_no_sets 0 --grep "Without tube sets" --grep "\\| 10 \\| LMI P_i \\|"
@@ -69,16 +76,16 @@ tubewalk_example_test(study_horizon_no_sets 0 --grep "Without tube sets" --grep 
 
 # Online replanning from the simulator: the forward flight is re-targeted to x = 0.5 m at t = 6 s.
 tubewalk_example_test(mission_forward_replan 0 --grep "replanned at sample 150" --file ${_out}/replan_log.csv --
-                      ${_tw} simulate ${_ex}/problems/crazyflie_forward.yaml --design ${_out}/forward_design.json
+                      ${_tw} simulate ${_ex}/problems/crazyflie_forward_tube.yaml --design ${_out}/forward_design.json
                       --reference ${_out}/forward_ref.csv -o ${_out}/replan_log.csv
                       --mission ${_ex}/missions/crazyflie_forward.yaml --replan-at 6 --new-goal 0.5,0 --disturbance uniform)
-set_tests_properties(example.problem_forward_design PROPERTIES FIXTURES_SETUP forward_design)
+set_tests_properties(example.problem_forward_tube_design PROPERTIES FIXTURES_SETUP forward_design)
 set_tests_properties(example.mission_forward_plan PROPERTIES FIXTURES_SETUP forward_ref)
 set_tests_properties(example.mission_forward_replan PROPERTIES FIXTURES_REQUIRED "forward_design;forward_ref")
 # The QP of step 100 of the forward flight (docs/qp-format.md); the design's sets are not certified,
 # so the step runs untightened (decision 22).
 tubewalk_example_test(qp_dump_forward 0 --grep "QP solved" --file ${_out}/forward_qp.json --
-                      ${_tw} qp-dump ${_ex}/problems/crazyflie_forward.yaml --design ${_out}/forward_design.json
+                      ${_tw} qp-dump ${_ex}/problems/crazyflie_forward_tube.yaml --design ${_out}/forward_design.json
                       --reference ${_out}/forward_ref.csv --step 100 --offset z=0.05 --disturbance uniform
                       -o ${_out}/forward_qp.json)
 set_tests_properties(example.qp_dump_forward PROPERTIES FIXTURES_REQUIRED "forward_design;forward_ref")

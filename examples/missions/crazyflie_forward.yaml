@@ -1,10 +1,12 @@
 # The paper's mission: one metre forward at constant altitude, hover to hover (docs/mission-format.md).
-# Altitude is relative to the cruise altitude (z = 0, docs/decisions.md 4). The forward problem
-# certifies cells {7, 0, 1} with |v_f|, |v_u| <= 0.1 m/s in its Jacobian region (SPEC section 4);
-# the reference keeps |v| <= 0.06 m/s so that the tracking error has room inside that range, and
+# Altitude is relative to the cruise altitude (z = 0, docs/decisions.md 4). It flies on the tube
+# problem (../problems/crazyflie_forward_tube.yaml): one node, the central pitch cell |theta| < 0.098
+# rad of a 32-cell ring, whose tube sets certify (docs/results.md); the paper's 8-cell problem
+# (crazyflie_forward.yaml) certifies the LMI but admits no tube inside its error bounds. The planner
+# keeps |v| <= 0.06 m/s (inside jacobian_ranges - state_error = 0.1 m/s) and theta in the cell;
 # the final time is free in [10, 40] s.
 name: crazyflie_forward
-problem: ../problems/crazyflie_forward.yaml
+problem: ../problems/crazyflie_forward_tube.yaml
 start: {x: 0.0, z: 0.0}
 goal: {x: 1.0, z: 0.0}
 goal_free: [iz]
