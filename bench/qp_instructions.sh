@@ -2,9 +2,17 @@
 # Instructions per QP solve (per-step load + solve, callgrind instrumentation on only there) on
 # the shared drone family. Prints `cold <instructions/solve>` and `warm <instructions/solve>`.
 #   bench/qp_instructions.sh [BUILD_DIR] [N=6] [hard|soft] [double|float]
+#   bench/qp_instructions.sh BUILD_DIR all     # every N in {6,10,20} x {hard,soft} x {double,float}:
+#                                              # one line "N term scalar cold <i> warm <i>" each
 # BUILD_DIR defaults to ./build; it must contain bin/tubewalk_bench_qp_callgrind (Release).
 set -euo pipefail
 build=${1:-build}
+if [[ "${2:-}" == all ]]; then
+  for N in 6 10 20; do for term in hard soft; do for scalar in double float; do
+    echo "$N $term $scalar $("$0" "$build" "$N" "$term" "$scalar" 2>/dev/null | tr '\n' ' ')"
+  done; done; done
+  exit 0
+fi
 N=${2:-6}
 term=${3:-hard}
 scalar=${4:-double}
