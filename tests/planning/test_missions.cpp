@@ -78,6 +78,20 @@ Mission withText(const std::string& extra_yaml, const std::string& base = "crazy
   return parseMission(ss.str() + extra_yaml, "test.yaml", kMissions);
 }
 
+/// The forward mission on the paper's 8-cell problem (cells {7, 0, 1}) instead of the one-node tube
+/// problem it flies by default: for the tests of certified-cell logic across several cells.
+Mission forward8Cells(const std::string& extra_yaml = "") {
+  std::ifstream in(kMissions + "crazyflie_forward.yaml");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string text = ss.str();
+  const std::string tube = "crazyflie_forward_tube.yaml";
+  const auto at = text.find("problem: ../problems/" + tube);
+  EXPECT_NE(at, std::string::npos);
+  if (at != std::string::npos) text.replace(text.find(tube, at), tube.size(), "crazyflie_forward.yaml");
+  return parseMission(text + extra_yaml, "test.yaml", kMissions);
+}
+
 TEST(Missions, GoalInsideObstacleIsInvalidGoal) {
   const Mission m = withText("obstacles:\n  - {name: rock, circle: {center: [1.0, 0.0], radius: 0.1}}\n");
   const PlanResult r = planMission(m);
@@ -86,7 +100,7 @@ TEST(Missions, GoalInsideObstacleIsInvalidGoal) {
 }
 
 TEST(Missions, GoalOutsideCertifiedCellsIsInvalidGoal) {
-  Mission m = withText("cells: [1]\n");
+  Mission m = forward8Cells("cells: [1]\n");
   m.state_bounds.lower[2] = -1.0;
   m.state_bounds.upper[2] = 1.0;
   m.start[2] = 0.5;  // pitched start in cell 1; the hover goal lies in cell 0
@@ -241,7 +255,7 @@ core::DesignArtifact designFor(const Mission& m) {
 }
 
 TEST(Missions, CertifiedCellsFromDesign) {
-  const Mission m = loadMission(kMissions + "crazyflie_forward.yaml");
+  const Mission m = forward8Cells();
   core::DesignArtifact d = designFor(m);
   d.feasible = true;
   EXPECT_EQ(certifiedCells(m, &d), (std::vector<int>{7, 0, 1}));
