@@ -82,8 +82,8 @@ tubewalk_example_test(mission_forward_replan 0 --grep "replanned at sample 150" 
 set_tests_properties(example.problem_forward_tube_design PROPERTIES FIXTURES_SETUP forward_design)
 set_tests_properties(example.mission_forward_plan PROPERTIES FIXTURES_SETUP forward_ref)
 set_tests_properties(example.mission_forward_replan PROPERTIES FIXTURES_REQUIRED "forward_design;forward_ref")
-# The QP of step 100 of the forward flight (docs/qp-format.md); the design's sets are not certified,
-# so the step runs untightened (decision 22).
+# The QP of step 100 of the forward flight on the tube design (docs/qp-format.md): tube-start and
+# terminal polytopes (220 inequality rows), solved by the screening phase.
 tubewalk_example_test(qp_dump_forward 0 --grep "QP solved" --file ${_out}/forward_qp.json --
                       ${_tw} qp-dump ${_ex}/problems/crazyflie_forward_tube.yaml --design ${_out}/forward_design.json
                       --reference ${_out}/forward_ref.csv --step 100 --offset z=0.05 --disturbance uniform
