@@ -16,6 +16,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cli_parse.hpp"
 #include "commands.hpp"
 #include "missions/mission_run.hpp"
 #include "tubewalk/core/design_artifact.hpp"
@@ -82,31 +83,6 @@ json triplets(const std::vector<runtime::Triplet>& t, int rows, int cols) {
   json a = json::array();
   for (const auto& e : t) a.push_back(json::array({e.row, e.col, e.value}));
   return json{{"rows", rows}, {"cols", cols}, {"triplets", a}};
-}
-
-/// "z=0.2,x=-0.1" → offset over the state names (as `tubewalk simulate --offset`).
-VectorXd parseOffset(const std::string& text, const std::vector<std::string>& names) {
-  VectorXd off = VectorXd::Zero(static_cast<Index>(names.size()));
-  std::istringstream in(text);
-  std::string item;
-  while (!text.empty() && std::getline(in, item, ',')) {
-    const auto eq = item.find('=');
-    if (eq == std::string::npos) throw InputError("--offset", item, "must be name=value[,name=value...]");
-    std::size_t idx = names.size();
-    for (std::size_t i = 0; i < names.size(); ++i)
-      if (names[i] == item.substr(0, eq)) idx = i;
-    if (idx == names.size()) throw InputError("--offset", item.substr(0, eq), "unknown state");
-    try {
-      std::size_t used = 0;
-      const std::string value = item.substr(eq + 1);
-      const double v = std::stod(value, &used);
-      if (used != value.size() || !std::isfinite(v)) throw std::invalid_argument("trailing");
-      off[static_cast<Index>(idx)] = v;
-    } catch (const std::exception&) {
-      throw InputError("--offset", item, "value must be a finite number");
-    }
-  }
-  return off;
 }
 
 /// Variable names of z: x_i[state], u_i[input], t[state] (docs/qp-format.md).
@@ -235,7 +211,7 @@ void runQpDump(const QpDumpOptions& o, CommandContext& ctx) {
   // controller (so the warm start is the one the simulation would use).
   runtime::SimulationOptions so;
   so.steps = static_cast<int>(o.step);
-  so.initial_offset = parseOffset(o.offset, pr.model->stateNames());
+  so.initial_offset = parseStateOffset(o.offset, pr.model->stateNames());
   const runtime::SimulationLog log = runtime::simulate(mpc, plant, so);
   const VectorXd x = log.final_state;
   VectorXd u(mpc.scheduler().inputDim());

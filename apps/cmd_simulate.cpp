@@ -12,6 +12,7 @@
 #include <sstream>
 #include <string>
 
+#include "cli_parse.hpp"
 #include "commands.hpp"
 #include "tubewalk/core/design_artifact.hpp"
 #include "tubewalk/core/error.hpp"
@@ -48,37 +49,6 @@ std::string fmt(double v, const char* f = "%.4g") {
   char buf[64];
   std::snprintf(buf, sizeof buf, f, v);
   return buf;
-}
-
-/// "z=0.2,x=-0.1" → offset vector over the state names.
-VectorXd parseOffset(const std::string& text, const std::vector<std::string>& names) {
-  VectorXd off = VectorXd::Zero(static_cast<Index>(names.size()));
-  if (text.empty()) return off;
-  std::istringstream in(text);
-  std::string item;
-  while (std::getline(in, item, ',')) {
-    const auto eq = item.find('=');
-    if (eq == std::string::npos) throw InputError("--offset", item, "must be name=value[,name=value...]");
-    const std::string name = item.substr(0, eq);
-    const std::string value = item.substr(eq + 1);
-    std::size_t idx = names.size();
-    for (std::size_t i = 0; i < names.size(); ++i)
-      if (names[i] == name) idx = i;
-    if (idx == names.size()) {
-      std::string known;
-      for (const auto& s : names) known += (known.empty() ? "" : ", ") + s;
-      throw InputError("--offset", name, "unknown state; known: " + known);
-    }
-    try {
-      std::size_t used = 0;
-      const double v = std::stod(value, &used);
-      if (used != value.size() || !std::isfinite(v)) throw std::invalid_argument("trailing");
-      off[static_cast<Index>(idx)] = v;
-    } catch (const std::exception&) {
-      throw InputError("--offset", item, "value must be a finite number");
-    }
-  }
-  return off;
 }
 
 void runSimulate(const SimulateOptions& o, CommandContext& ctx) {
@@ -121,7 +91,7 @@ void runSimulate(const SimulateOptions& o, CommandContext& ctx) {
   runtime::SimulationOptions so;
   so.steps = o.steps;
   so.extra_samples = o.extra_samples;
-  so.initial_offset = parseOffset(o.offset, pr.model->stateNames());
+  so.initial_offset = parseStateOffset(o.offset, pr.model->stateNames());
   runtime::SimulationLog log;
   bool replan_failed = false;
   if (o.replan_at < 0.0) {

@@ -21,38 +21,17 @@ using runtime::StageQp;
 using runtime::WarmStart;
 
 constexpr double kKktTol = 1e-8;         // acceptance: KKT residuals (double)
-constexpr double kSolveTol = 1e-9;       // solver tolerance used to meet kKktTol
 constexpr double kFloatAgreement = 1e-3; // acceptance: float vs double
 
 using DroneQp = StageQp<double, 6, 2, 6, 20, 8>;
 using DroneSolver = QpSolver<double, 6, 2, 6, 20, 8>;
 using DynSolver = QpSolver<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic>;
 
-RandomQpOptions optionsFor(unsigned seed, int nx, int nu, int N, int start_rows) {
-  RandomQpOptions o;
-  o.nx = nx;
-  o.nu = nu;
-  o.horizon = N;
-  o.start_rows = start_rows;
-  o.fixed_start = seed % 5 == 4;
-  o.terminal = seed % 3 == 0 ? TerminalKind::kNone : (seed % 3 == 1 ? TerminalKind::kPolytope : TerminalKind::kSoftEquality);
-  o.terminal_rows = 8;
-  o.tightness = (seed % 4 == 0) ? 2.0 : 0.3;  // a quarter with mostly inactive bounds
-  return o;
-}
-
-QpSettings tightSettings() {
-  QpSettings s;
-  s.tolerance = kSolveTol;
-  s.max_iterations = 60;
-  return s;
-}
-
 TEST(QpSolver, RandomDroneSizedQpsMeetKkt) {
-  DroneSolver solver({6, 2, 6, 20, 8}, tightSettings());
+  DroneSolver solver({6, 2, 6, 20, 8}, tightQpSettings());
   int screened = 0;
   for (unsigned seed = 0; seed < 500; ++seed) {
-    const DynQp dyn = randomQp(optionsFor(seed, 6, 2, 6, 20), seed);
+    const DynQp dyn = randomQp(seededQpOptions(seed, 6, 2, 6, 20), seed);
     const DroneQp qp = convertQp<DroneQp>(dyn);
     const SolveStatus st = solver.solve(qp);
     ASSERT_EQ(st, SolveStatus::kSolved) << "seed " << seed << " iterations " << solver.info().iterations;
@@ -74,8 +53,8 @@ TEST(QpSolver, RandomDynamicSizedQpsMeetKkt) {
   for (unsigned seed = 1000; seed < 1500; ++seed) {
     const int nx = 1 + static_cast<int>(rng() % 8), nu = 1 + static_cast<int>(rng() % 4);
     const int N = 1 + static_cast<int>(rng() % 15), rows = static_cast<int>(rng() % 13);
-    const DynQp qp = randomQp(optionsFor(seed, nx, nu, N, rows), seed);
-    DynSolver solver(qp.dims, tightSettings());
+    const DynQp qp = randomQp(seededQpOptions(seed, nx, nu, N, rows), seed);
+    DynSolver solver(qp.dims, tightQpSettings());
     const SolveStatus st = solver.solve(qp);
     ASSERT_EQ(st, SolveStatus::kSolved) << "seed " << seed << " n " << nx << " m " << nu << " N " << N;
     const KktReport k = checkKkt(qp, solver.solution());
@@ -86,10 +65,10 @@ TEST(QpSolver, RandomDynamicSizedQpsMeetKkt) {
 }
 
 TEST(QpSolver, FixedAndDynamicPathsAgree) {
-  DroneSolver fixed({6, 2, 6, 20, 8}, tightSettings());
-  DynSolver dyn({6, 2, 6, 20, 8}, tightSettings());
+  DroneSolver fixed({6, 2, 6, 20, 8}, tightQpSettings());
+  DynSolver dyn({6, 2, 6, 20, 8}, tightQpSettings());
   for (unsigned seed = 0; seed < 50; ++seed) {
-    const DynQp q = randomQp(optionsFor(seed, 6, 2, 6, 20), seed);
+    const DynQp q = randomQp(seededQpOptions(seed, 6, 2, 6, 20), seed);
     ASSERT_EQ(fixed.solve(convertQp<DroneQp>(q)), SolveStatus::kSolved);
     ASSERT_EQ(dyn.solve(q), SolveStatus::kSolved);
     for (int i = 0; i < 6; ++i) EXPECT_TRUE(matricesNear(fixed.solution().u[i], dyn.solution().u[i], 1e-6));
@@ -97,11 +76,11 @@ TEST(QpSolver, FixedAndDynamicPathsAgree) {
 }
 
 TEST(QpSolver, ScreeningAndPlainInteriorPointAgree) {
-  QpSettings plain = tightSettings();
+  QpSettings plain = tightQpSettings();
   plain.screening = false;
-  DroneSolver a({6, 2, 6, 20, 8}, tightSettings()), b({6, 2, 6, 20, 8}, plain);
+  DroneSolver a({6, 2, 6, 20, 8}, tightQpSettings()), b({6, 2, 6, 20, 8}, plain);
   for (unsigned seed = 0; seed < 100; ++seed) {
-    const DroneQp q = convertQp<DroneQp>(randomQp(optionsFor(seed, 6, 2, 6, 20), seed));
+    const DroneQp q = convertQp<DroneQp>(randomQp(seededQpOptions(seed, 6, 2, 6, 20), seed));
     ASSERT_EQ(a.solve(q), SolveStatus::kSolved);
     ASSERT_EQ(b.solve(q), SolveStatus::kSolved);
     EXPECT_FALSE(b.info().screened);
@@ -137,11 +116,11 @@ TEST(QpSolver, FloatAgreesWithDouble) {
   // (measured: 0 of 500 not kSolved, worst distance 7.7e-4).
   using FloatQp = StageQp<float, 6, 2, 6, 20, 8>;
   QpSolver<float, 6, 2, 6, 20, 8> sf({6, 2, 6, 20, 8}, floatSettings());
-  DroneSolver sd({6, 2, 6, 20, 8}, tightSettings());
+  DroneSolver sd({6, 2, 6, 20, 8}, tightQpSettings());
   int not_solved = 0;
   double worst = 0;
   for (unsigned seed = 0; seed < 500; ++seed) {
-    const DynQp q = randomQp(optionsFor(seed, 6, 2, 6, 20), seed);
+    const DynQp q = randomQp(seededQpOptions(seed, 6, 2, 6, 20), seed);
     ASSERT_EQ(sd.solve(convertQp<DroneQp>(q)), SolveStatus::kSolved);
     const SolveStatus st = sf.solve(convertQp<FloatQp>(q));
     ASSERT_TRUE(runtime::isUsable(st)) << "seed " << seed << ": " << runtime::toString(st);
@@ -167,8 +146,8 @@ TEST(QpSolver, FloatOnRandomSizes) {
   for (unsigned seed = 1000; seed < 1500; ++seed) {
     const int nx = 1 + static_cast<int>(rng() % 8), nu = 1 + static_cast<int>(rng() % 4);
     const int N = 1 + static_cast<int>(rng() % 15), rows = static_cast<int>(rng() % 13);
-    const DynQp q = randomQp(optionsFor(seed, nx, nu, N, rows), seed);
-    DynSolver sd(q.dims, tightSettings());
+    const DynQp q = randomQp(seededQpOptions(seed, nx, nu, N, rows), seed);
+    DynSolver sd(q.dims, tightQpSettings());
     QpSolver<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic> sf(q.dims,
                                                                                                        floatSettings());
     ASSERT_EQ(sd.solve(q), SolveStatus::kSolved);
@@ -186,12 +165,12 @@ TEST(QpSolver, FloatOnRandomSizes) {
 }
 
 TEST(QpSolver, WarmStartReachesTheColdSolution) {
-  QpSettings plain = tightSettings();
+  QpSettings plain = tightQpSettings();
   plain.screening = false;  // exercise the warm interior point itself
   for (bool screening : {true, false}) {
-    QpSettings s = screening ? tightSettings() : plain;
+    QpSettings s = screening ? tightQpSettings() : plain;
     DroneSolver warm({6, 2, 6, 20, 8}, s), cold({6, 2, 6, 20, 8}, s);
-    DynQp q = randomQp(optionsFor(1, 6, 2, 6, 20), 11);
+    DynQp q = randomQp(seededQpOptions(1, 6, 2, 6, 20), 11);
     for (int step = 0; step < 30; ++step) {
       // The next step: same data, start polytope moved along the previous optimal x_1.
       const DroneQp fq = convertQp<DroneQp>(q);
@@ -206,8 +185,8 @@ TEST(QpSolver, WarmStartReachesTheColdSolution) {
 }
 
 TEST(QpSolver, PreviousWarmStartOnSameProblem) {
-  DroneSolver s({6, 2, 6, 20, 8}, tightSettings());
-  const DroneQp q = convertQp<DroneQp>(randomQp(optionsFor(2, 6, 2, 6, 20), 2));
+  DroneSolver s({6, 2, 6, 20, 8}, tightQpSettings());
+  const DroneQp q = convertQp<DroneQp>(randomQp(seededQpOptions(2, 6, 2, 6, 20), 2));
   ASSERT_EQ(s.solve(q), SolveStatus::kSolved);
   const auto u0 = s.solution().u[0];
   ASSERT_EQ(s.solve(q, WarmStart::kPrevious), SolveStatus::kSolved);
@@ -280,7 +259,7 @@ TEST(QpSolverStatus, BudgetHitLeavesAUsableIterate) {
   s.max_iterations = 2;
   s.screening = false;
   DroneSolver solver({6, 2, 6, 20, 8}, s);
-  const DroneQp q = convertQp<DroneQp>(randomQp(optionsFor(1, 6, 2, 6, 20), 1));
+  const DroneQp q = convertQp<DroneQp>(randomQp(seededQpOptions(1, 6, 2, 6, 20), 1));
   EXPECT_EQ(solver.solve(q), SolveStatus::kMaxIterations);
   EXPECT_TRUE(runtime::isUsable(solver.info().status));
   EXPECT_EQ(solver.info().iterations, 2);
@@ -355,7 +334,7 @@ TEST(QpSolver, UnconstrainedProblemIsTheLqrSolution) {
   o.infinite_bound_probability = 1.0;
   o.fixed_start = true;
   const DynQp q = randomQp(o, 3);
-  DynSolver solver(q.dims, tightSettings());
+  DynSolver solver(q.dims, tightQpSettings());
   ASSERT_EQ(solver.solve(q), SolveStatus::kSolved);
   EXPECT_LE(checkKkt(q, solver.solution()).worst(), kKktTol);
 }

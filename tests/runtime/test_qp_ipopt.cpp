@@ -22,27 +22,6 @@ using DroneQp = runtime::StageQp<double, 6, 2, 6, 20, 8>;
 using DroneSolver = QpSolver<double, 6, 2, 6, 20, 8>;
 using DynSolver = QpSolver<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic>;
 
-// The generator options of test_qp.cpp (same seeds, same problems).
-RandomQpOptions optionsFor(unsigned seed, int nx, int nu, int N, int start_rows) {
-  RandomQpOptions o;
-  o.nx = nx;
-  o.nu = nu;
-  o.horizon = N;
-  o.start_rows = start_rows;
-  o.fixed_start = seed % 5 == 4;
-  o.terminal = seed % 3 == 0 ? TerminalKind::kNone : (seed % 3 == 1 ? TerminalKind::kPolytope : TerminalKind::kSoftEquality);
-  o.terminal_rows = 8;
-  o.tightness = (seed % 4 == 0) ? 2.0 : 0.3;
-  return o;
-}
-
-QpSettings tightSettings() {
-  QpSettings s;
-  s.tolerance = 1e-9;
-  s.max_iterations = 60;
-  return s;
-}
-
 /// max |ours − Ipopt| over x and u, divided by 1 + max |Ipopt's x, u|.
 double primalDistance(const runtime::SparseQp& s, const std::vector<double>& ours, const std::vector<double>& ref) {
   const auto nxu = static_cast<std::size_t>(s.tOffset());
@@ -76,10 +55,10 @@ void compareWithIpopt(const Qp& qp, const Sol& sol, const std::string& what, Tal
 }
 
 TEST(QpSolverIpopt, RandomDroneSizedQpsAgreeWithIpopt) {
-  DroneSolver solver({6, 2, 6, 20, 8}, tightSettings());
+  DroneSolver solver({6, 2, 6, 20, 8}, tightQpSettings());
   Tally tally;
   for (unsigned seed = 0; seed < 500; ++seed) {
-    const DroneQp qp = convertQp<DroneQp>(randomQp(optionsFor(seed, 6, 2, 6, 20), seed));
+    const DroneQp qp = convertQp<DroneQp>(randomQp(seededQpOptions(seed, 6, 2, 6, 20), seed));
     ASSERT_EQ(solver.solve(qp), SolveStatus::kSolved) << "seed " << seed;
     compareWithIpopt(qp, solver.solution(), "seed " + std::to_string(seed), tally);
   }
@@ -95,8 +74,8 @@ TEST(QpSolverIpopt, RandomDynamicSizedQpsAgreeWithIpopt) {
   for (unsigned seed = 1000; seed < 1500; ++seed) {
     const int nx = 1 + static_cast<int>(rng() % 8), nu = 1 + static_cast<int>(rng() % 4);
     const int N = 1 + static_cast<int>(rng() % 15), rows = static_cast<int>(rng() % 13);
-    const DynQp qp = randomQp(optionsFor(seed, nx, nu, N, rows), seed);
-    DynSolver solver(qp.dims, tightSettings());
+    const DynQp qp = randomQp(seededQpOptions(seed, nx, nu, N, rows), seed);
+    DynSolver solver(qp.dims, tightQpSettings());
     ASSERT_EQ(solver.solve(qp), SolveStatus::kSolved) << "seed " << seed;
     compareWithIpopt(qp, solver.solution(),
                      "seed " + std::to_string(seed) + " n " + std::to_string(nx) + " m " + std::to_string(nu) + " N " +

@@ -32,6 +32,30 @@ struct RandomQpOptions {
   double tightness = 0.3;       ///< bound margin around the feasible trajectory (small: many active)
 };
 
+/// The generator options of the seeded random-QP suites (test_qp.cpp, test_qp_ipopt.cpp: same
+/// seeds, same problems): every fifth a fixed start, terminal none / polytope / soft by seed mod 3,
+/// a quarter with mostly inactive bounds.
+inline RandomQpOptions seededQpOptions(unsigned seed, int nx, int nu, int N, int start_rows) {
+  RandomQpOptions o;
+  o.nx = nx;
+  o.nu = nu;
+  o.horizon = N;
+  o.start_rows = start_rows;
+  o.fixed_start = seed % 5 == 4;
+  o.terminal = seed % 3 == 0 ? TerminalKind::kNone : (seed % 3 == 1 ? TerminalKind::kPolytope : TerminalKind::kSoftEquality);
+  o.terminal_rows = 8;
+  o.tightness = (seed % 4 == 0) ? 2.0 : 0.3;
+  return o;
+}
+
+/// Solver settings of those suites: KKT tolerance 1e-9 (to meet the 1e-8 acceptance), 60 iterations.
+inline runtime::QpSettings tightQpSettings() {
+  runtime::QpSettings s;
+  s.tolerance = 1e-9;
+  s.max_iterations = 60;
+  return s;
+}
+
 /// A strictly convex QP (L, R, P ≻ 0) with a known feasible point: a random trajectory is drawn,
 /// then bounds, start polytope and terminal polytope are placed around it with random margins,
 /// so that many constraints are active at the optimum while the problem stays feasible.
