@@ -106,10 +106,17 @@ TubeMpc::TubeMpc(Scheduler scheduler, TubeMpcOptions options)
   constexpr double kInfU = std::numeric_limits<double>::infinity();
   node_rel_lo_.assign(d.nodes.size(), VectorXd::Constant(m_, -kInfU));
   node_rel_hi_.assign(d.nodes.size(), VectorXd::Constant(m_, kInfU));
+  fallback_rel_lo_ = VectorXd::Constant(m_, -kInfU);
+  fallback_rel_hi_ = VectorXd::Constant(m_, kInfU);
   if (have_sets && sets.input_error.dim() != 0) {
     if (sets.input_error.dim() != m_)
       throw InputError("sets.input_error", std::to_string(sets.input_error.dim()) + " entries",
                        "must have m = " + std::to_string(m_) + " entries");
+    if (!(sets.input_error.lower.array() <= 0.0).all() || !(sets.input_error.upper.array() >= 0.0).all())
+      throw InputError("sets.input_error", "a bound of the wrong sign", "must contain 0 (lower <= 0 <= upper)");
+    // The fallback keeps the applied input in u_ref ⊕ ΔU, untightened: its error may be anywhere.
+    fallback_rel_lo_ = sets.input_error.lower;
+    fallback_rel_hi_ = sets.input_error.upper;
     for (std::size_t i = 0; i < d.nodes.size(); ++i) {
       node_rel_lo_[i] = sets.input_error.lower + node_tight_lo_[i];
       node_rel_hi_[i] = sets.input_error.upper - node_tight_hi_[i];
@@ -235,9 +242,24 @@ bool TubeMpc::buildQp(long k, const Eigen::Ref<const VectorXd>& x) noexcept {
   return true;
 }
 
-void TubeMpc::auxiliaryLaw(long k, Eigen::Ref<VectorXd> u) noexcept {
+void TubeMpc::auxiliaryLaw(long k, Eigen::Ref<VectorXd> u, StepResult& res) noexcept {
   Ke_.noalias() = scheduler_.gain(k) * dx_;
-  u = scheduler_.uRef(k) - Ke_;
+  const VectorXd& ur = scheduler_.uRef(k);
+  u = ur - Ke_;
+  const bool have_u = u_limits_.dim() == m_;
+  res.saturated = false;
+  res.input_error_clamped = false;
+  for (Index j = 0; j < m_; ++j) {
+    const double raw = u[j];
+    // u_ref ⊕ ΔU first, then U: the clamp to their intersection where they meet, U where not.
+    double v = std::min(std::max(raw, ur[j] + fallback_rel_lo_[j]), ur[j] + fallback_rel_hi_[j]);
+    if (v != raw) res.input_error_clamped = true;
+    if (have_u) {
+      if (raw < u_limits_.lower[j] || raw > u_limits_.upper[j]) res.saturated = true;
+      v = std::clamp(v, u_limits_.lower[j], u_limits_.upper[j]);
+    }
+    u[j] = v;
+  }
 }
 
 StepResult TubeMpc::step(long k, const Eigen::Ref<const VectorXd>& x, Eigen::Ref<VectorXd> u) noexcept {
@@ -284,12 +306,12 @@ StepResult TubeMpc::step(long k, const Eigen::Ref<const VectorXd>& x, Eigen::Ref
     res.objective = info.objective;
     have_previous_ = true;
     previous_k_ = k;
+    res.saturated = saturate(u);
   } else {
     res.status = StepStatus::kFallback;
-    auxiliaryLaw(k, u);
+    auxiliaryLaw(k, u, res);
     have_previous_ = false;
   }
-  res.saturated = saturate(u);
   res.solve_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return res;
 }

@@ -206,6 +206,68 @@ TEST(TubeMpc, FallsBackToTheSaturatedAuxiliaryLawWhenTheQpIsNotUsable) {
   EXPECT_TRUE(ok.status == StepStatus::kOptimal || ok.status == StepStatus::kSuboptimal);
 }
 
+/// The 2 m altitude error of the fallback test: the tube start cannot hold, the QP is infeasible.
+Eigen::VectorXd farState() {
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(6);
+  x[1] = 2.0;
+  x[3] = 0.05;
+  return x;
+}
+
+TEST(TubeMpc, FallbackWithTubeSetsStaysInTheAppliedInputBoxAroundTheReference) {
+  // With sets, W assumes |u − u_ref| ∈ ΔU (sets.input_error): the fallback clamps to U ∩ (u_ref ⊕ ΔU).
+  core::DesignArtifact d = lqrArtifact(1);
+  Eigen::VectorXd du(2);
+  du << 0.05, 0.6;
+  d.sets.input_error = core::Box::symmetric(du);
+  core::Reference r = hoverReference(20);
+  for (auto& u : r.u) u[0] += 0.02;  // u_ref off the node centre: the box moves with the reference
+  TubeMpc mpc(Scheduler(d, r));
+  Eigen::VectorXd u(2);
+  const Eigen::VectorXd x = farState();
+  const runtime::StepResult res = mpc.step(0, x, u);
+  ASSERT_EQ(res.status, StepStatus::kFallback) << runtime::toString(res.qp_status);
+  const Eigen::VectorXd aux = r.u[0] - d.nodes[0].K * x;
+  // The unclamped law leaves ΔU (and U for the thrust): the test needs both clamps to act.
+  ASSERT_GT(std::abs(aux[0] - r.u[0][0]), du[0]);
+  ASSERT_TRUE(aux[0] > 0.6 || aux[0] < 0.0) << aux.transpose();
+  const Eigen::VectorXd lo = (r.u[0] - du).cwiseMax(d.sets.input_limits.lower);
+  const Eigen::VectorXd hi = (r.u[0] + du).cwiseMin(d.sets.input_limits.upper);
+  EXPECT_TRUE(matricesNear(u, aux.cwiseMax(lo).cwiseMin(hi), kLawTol)) << u.transpose() << " aux " << aux.transpose();
+  EXPECT_LE((u - r.u[0]).cwiseAbs()[0], du[0] + kLawTol);
+  EXPECT_LE((u - r.u[0]).cwiseAbs()[1], du[1] + kLawTol);
+  EXPECT_TRUE(res.input_error_clamped);
+  EXPECT_TRUE(res.saturated) << "the command left U: counted as an input violation (decision 38)";
+  // Back to the QP inside the constraints: no fallback flag.
+  const auto ok = mpc.step(1, r.x[1] + smallError(), u);
+  EXPECT_TRUE(ok.status == StepStatus::kOptimal || ok.status == StepStatus::kSuboptimal);
+  EXPECT_FALSE(ok.input_error_clamped);
+}
+
+TEST(TubeMpc, FallbackWithoutTubeSetsSaturatesToUOnly) {
+  // A design without sets: ΔU is not assumed by anything; a stale input_error is ignored.
+  core::DesignArtifact d = lqrArtifact(1, false);
+  d.sets.input_error = core::Box::symmetric(Eigen::VectorXd::Constant(2, 1e-3));
+  runtime::TubeMpcOptions o;
+  o.input_limits = core::Box((Eigen::VectorXd(2) << 0.0, -3.0).finished(), (Eigen::VectorXd(2) << 0.6, 3.0).finished());
+  o.state_error_bound = stateErrorBound();
+  TubeMpc mpc(Scheduler(d, hoverReference(20)), o);
+  Eigen::VectorXd u(2);
+  const Eigen::VectorXd x = farState();
+  const runtime::StepResult res = mpc.step(0, x, u);
+  ASSERT_EQ(res.status, StepStatus::kFallback) << runtime::toString(res.qp_status);
+  const Eigen::VectorXd aux = hoverInput() - d.nodes[0].K * x;
+  EXPECT_TRUE(matricesNear(u, aux.cwiseMax(o.input_limits.lower).cwiseMin(o.input_limits.upper), kLawTol));
+  EXPECT_FALSE(res.input_error_clamped);
+  EXPECT_TRUE(res.saturated);
+}
+
+TEST(TubeMpc, RefusesAnInputErrorBoxWithoutZero) {
+  core::DesignArtifact d = lqrArtifact(1);
+  d.sets.input_error = core::Box((Eigen::VectorXd(2) << 0.01, -0.6).finished(), (Eigen::VectorXd(2) << 0.05, 0.6).finished());
+  EXPECT_THROW(TubeMpc(Scheduler(d, hoverReference(5))), InputError);
+}
+
 TEST(TubeMpc, WithoutSetsUsesTheUntightenedOptionBoxes) {
   const core::DesignArtifact d = lqrArtifact(1, false);
   runtime::TubeMpcOptions o;

@@ -12,7 +12,9 @@
 ///   u = sat_U( u_ref(k) + ū*_0 − K_σ(k) (Δx − x̄*_0) )
 /// ```
 /// When the QP is not usable (infeasible, numerical failure) the step applies the auxiliary law
-/// `sat_U(u_ref(k) − K_σ(k) Δx)` and says so. A measurement with NaN/Inf is refused: the step
+/// u_ref(k) − K_σ(k) Δx saturated to U ∩ (u_ref(k) ⊕ ΔU) when the design has tube sets with ΔU
+/// (`sets.input_error`: the applied-input box the disturbance bound W assumes, decision 46), to U
+/// otherwise, and says so (kFallback; `input_error_clamped` when the ΔU part acted). A measurement with NaN/Inf is refused: the step
 /// returns kInvalidMeasurement, applies sat_U(u_ref(k)) and keeps nothing of it (the next solve
 /// starts cold). Without tube sets in the design (not computed, or computed without ΔX₋ because
 /// the set computation failed) the constraints fall back to the untightened
@@ -48,7 +50,9 @@ struct StepResult {
   SolveStatus qp_status = SolveStatus::kInvalidInput;  ///< status of the QP (if it ran)
   int iterations = 0;          ///< QP iterations
   int node = -1;               ///< σ(k)
-  bool saturated = false;      ///< sat_U changed the input
+  bool saturated = false;      ///< the command (law (11) or the auxiliary law) left U: sat_U acted
+  /// Fallback only: the auxiliary law left u_ref ⊕ ΔU and was clamped into it (design with sets).
+  bool input_error_clamped = false;
   bool untightened = false;    ///< design had no sets: untightened boxes
   bool no_terminal_set = false;///< terminal mode `set` without X_f for σ(k+N_H): no terminal constraint
   double objective = 0.0;      ///< QP objective (valid when usable)
@@ -107,7 +111,9 @@ class TubeMpc {
 
  private:
   void fillStages(long k) noexcept;
-  void auxiliaryLaw(long k, Eigen::Ref<VectorXd> u) noexcept;
+  /// u = u_ref(k) − K Δx clamped to U ∩ (u_ref(k) ⊕ ΔU) (U alone where they do not meet);
+  /// sets res.saturated (the command left U) and res.input_error_clamped.
+  void auxiliaryLaw(long k, Eigen::Ref<VectorXd> u, StepResult& res) noexcept;
 
   Scheduler scheduler_;
   TubeMpcOptions options_;
@@ -123,6 +129,7 @@ class TubeMpc {
   bool untightened_ = false;
   std::vector<VectorXd> node_tight_lo_, node_tight_hi_;  ///< per design node: input margins (m)
   std::vector<VectorXd> node_rel_lo_, node_rel_hi_;      ///< per design node: ΔU ⊖ K Z_x (relative; ±inf: none)
+  VectorXd fallback_rel_lo_, fallback_rel_hi_;           ///< ΔU of the fallback (m; ±inf: none)
   // Work vectors (sized at setup).
   VectorXd dx_, e_, Ke_;
   bool have_previous_ = false;
