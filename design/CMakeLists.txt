@@ -10,6 +10,7 @@ tubewalk_add_module(design
     src/lp_glpk.cpp
     src/moas.cpp
     src/rpi.cpp
+    src/set_lp.cpp
     src/tube_sets.cpp
   PUBLIC_DEPS tubewalk::graph tubewalk::core
   PRIVATE_DEPS tubewalk_ext_glpk tubewalk_ext_csdp yaml-cpp)

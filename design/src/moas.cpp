@@ -1,10 +1,15 @@
 // Maximal admissible invariant sets of (graph) linear difference inclusions by pruned row
 // growing with LP redundancy tests (SPEC §5), redundancy removal and support functions.
+// The growth keeps each node's set in one warm-started GLPK problem (GrowingPolytope, set_lp.hpp)
+// and adds a round's candidate rows deepest cut first, each re-tested against the rows already
+// added (decision 47); the final sets are pruned and checked with the caller's LP solver from
+// scratch.
 #include <algorithm>
 #include <cmath>
-#include <deque>
 #include <limits>
+#include <numeric>
 
+#include "set_lp.hpp"
 #include "tubewalk/core/assert.hpp"
 #include "tubewalk/design/lp_glpk.hpp"
 #include "tubewalk/design/tube_sets.hpp"
@@ -13,38 +18,37 @@ namespace tubewalk::design {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+/// Relaxation of a row's own bound while probing whether the other rows imply it (keeps the
+/// probe bounded; any positive value works).
+constexpr double kProbeRelax = 1.0;
 
-void appendRow(core::HPolytope& S, const VectorXd& f, double g) {
-  const Index r = S.rows();
-  const Index n = f.size();
-  MatrixXd H(r + 1, n);
-  VectorXd h(r + 1);
-  if (r > 0) {
-    H.topRows(r) = S.H;
-    h.head(r) = S.h;
+/// Right-hand-side scale of a node's LP: max |g| over its constraints (GLPK's tolerances are
+/// absolute, decision 34).
+double rhsScaleOf(const VectorXd& h) {
+  double m = 0.0;
+  for (Index i = 0; i < h.size(); ++i)
+    if (std::isfinite(h[i])) m = std::max(m, std::abs(h[i]));
+  return m > 0.0 ? m : 1.0;
+}
+
+/// Drops every active row that the other active rows imply (up to tol), in insertion order.
+/// Returns false when the set is empty (nothing dropped then).
+bool pruneInPlace(GrowingPolytope& P, double tol) {
+  for (int k : P.activeRows()) {
+    const double v = P.maximizeRelaxed(k, kProbeRelax);
+    if (v == -kInf) return false;
+    if (std::isfinite(v) && v <= P.bound(k) + tol) P.drop(k);
   }
-  H.row(r) = f.transpose();
-  h[r] = g;
-  S = core::HPolytope(std::move(H), std::move(h));
+  return true;
 }
 
-}  // namespace
-
-VectorXd supportRows(const core::HPolytope& S, const MatrixXd& D, core::LpSolver& lp) {
-  return maximizeRows(lp, D, S.H, S.h);
-}
-
-core::HPolytope removeRedundantRows(const core::HPolytope& S, core::LpSolver& lp, double tol) {
-  const Index r = S.rows();
-  const Index n = S.dim();
-  if (r == 0) return S;
-  // Normalise rows and drop exact duplicates first (keep the tighter bound).
-  std::vector<VectorXd> f;
-  std::vector<double> g;
-  for (Index i = 0; i < r; ++i) {
+/// Normalised rows with exact duplicates merged (the tighter bound kept); false if a zero row
+/// has a negative bound (empty set).
+bool normalisedRows(const core::HPolytope& S, std::vector<VectorXd>& f, std::vector<double>& g) {
+  for (Index i = 0; i < S.rows(); ++i) {
     const double nrm = S.H.row(i).norm();
     if (!(nrm > 0.0)) {
-      if (S.h[i] < 0.0) return S;  // 0 ≤ negative: empty set, leave as is
+      if (S.h[i] < 0.0) return false;
       continue;
     }
     VectorXd fi = S.H.row(i).transpose() / nrm;
@@ -60,27 +64,58 @@ core::HPolytope removeRedundantRows(const core::HPolytope& S, core::LpSolver& lp
       g.push_back(gi);
     }
   }
+  return true;
+}
+
+}  // namespace
+
+VectorXd supportRows(const core::HPolytope& S, const MatrixXd& D, core::LpSolver& lp) {
+  return maximizeRows(lp, D, S.H, S.h);
+}
+
+core::HPolytope removeRedundantRows(const core::HPolytope& S, core::LpSolver& lp, double tol) {
+  const Index r = S.rows();
+  const Index n = S.dim();
+  if (r == 0) return S;
+  std::vector<VectorXd> f;
+  std::vector<double> g;
+  if (!normalisedRows(S, f, g)) return S;  // 0 ≤ negative: empty set, leave as is
+  if (f.empty()) return core::HPolytope(MatrixXd(0, n), VectorXd(0));
   // Row k is redundant if max f_kᵀx over the other kept rows (plus f_kᵀx ≤ g_k + 1 to keep the
-  // LP bounded) stays ≤ g_k + tol.
+  // LP bounded) stays ≤ g_k + tol. With GLPK one warm-started problem answers every probe.
   std::vector<bool> keep(f.size(), true);
-  for (std::size_t k = 0; k < f.size(); ++k) {
-    Index cnt = 0;
-    for (std::size_t q = 0; q < f.size(); ++q)
-      if (keep[q]) ++cnt;
-    MatrixXd H(cnt, n);
-    VectorXd h(cnt);
-    Index at = 0;
-    for (std::size_t q = 0; q < f.size(); ++q) {
-      if (!keep[q]) continue;
-      H.row(at) = f[q].transpose();
-      h[at] = q == k ? g[q] + 1.0 : g[q];
-      ++at;
+  if (dynamic_cast<GlpkLpSolver*>(&lp) != nullptr) {
+    GrowingPolytope P(n, rhsScaleOf(Eigen::Map<const VectorXd>(g.data(), static_cast<Index>(g.size()))));
+    for (std::size_t q = 0; q < f.size(); ++q) P.addRow(f[q], g[q]);
+    for (std::size_t k = 0; k < f.size(); ++k) {
+      const double v = P.maximizeRelaxed(static_cast<int>(k), kProbeRelax);
+      if (v == -kInf) return S;  // empty: nothing sensible to prune
+      if (std::isfinite(v) && v <= g[k] + tol) {
+        P.drop(static_cast<int>(k));
+        keep[k] = false;
+      }
     }
-    const core::LpResult res = lp.maximize(f[k], H, h);
-    if (res.status == core::LpStatus::kInfeasible) return S;  // empty: nothing sensible to prune
-    if (res.optimal() && res.value <= g[k] + tol) keep[k] = false;
+  } else {
+    for (std::size_t k = 0; k < f.size(); ++k) {
+      Index cnt = 0;
+      for (std::size_t q = 0; q < f.size(); ++q)
+        if (keep[q]) ++cnt;
+      MatrixXd H(cnt, n);
+      VectorXd h(cnt);
+      Index at = 0;
+      for (std::size_t q = 0; q < f.size(); ++q) {
+        if (!keep[q]) continue;
+        H.row(at) = f[q].transpose();
+        h[at] = q == k ? g[q] + kProbeRelax : g[q];
+        ++at;
+      }
+      const core::LpResult res = lp.maximize(f[k], H, h);
+      if (res.status == core::LpStatus::kInfeasible) return S;
+      if (res.optimal() && res.value <= g[k] + tol) keep[k] = false;
+    }
   }
-  // Safety net against LP inaccuracy: every removed row must be implied by the kept ones.
+  // Safety net against LP inaccuracy: every removed row must be implied by the kept ones, checked
+  // on a freshly loaded problem.
   for (int pass = 0; pass < 3; ++pass) {
     Index kept = 0;
     for (bool b : keep) kept += b ? 1 : 0;
@@ -127,99 +162,132 @@ MoasResult graphMoas(const std::vector<core::HPolytope>& constraints,
                      const std::vector<std::vector<int>>& successors, const MoasOptions& opt, core::LpSolver& lp) {
   const std::size_t N = constraints.size();
   TUBEWALK_DEMAND(closed_loops.size() == N && successors.size() == N, "graphMoas: list sizes");
-  MoasResult out;
-  std::vector<std::vector<int>> preds(N);
   for (std::size_t i = 0; i < N; ++i)
-    for (int j : successors[i]) {
+    for (int j : successors[i])
       TUBEWALK_DEMAND(j >= 0 && static_cast<std::size_t>(j) < N, "graphMoas: successor index");
-      preds[static_cast<std::size_t>(j)].push_back(static_cast<int>(i));
-    }
+  MoasResult out;
   out.sets.resize(N);
-  // Rows waiting to be propagated to the predecessors: (node, f, g).
-  struct Pending {
-    int node;
-    VectorXd f;
-    double g;
+  if (N == 0) {
+    out.converged = out.invariant = true;
+    return out;
+  }
+  const Index n = constraints.front().dim();
+  std::vector<GrowingPolytope> X;
+  // Not converged: the sets as far as they grew (not invariant; empty where emptiness was found).
+  auto fail = [&](const std::string& msg) {
+    out.converged = false;
+    out.message = msg;
+    for (std::size_t i = 0; i < X.size(); ++i) out.sets[i] = X[i].polytope();
+    return out;
   };
-  std::deque<Pending> queue;
+  // X(i) starts as the pruned constraint set; every row of it is "fresh": its preimages under the
+  // loops of node i's predecessors are still to be proposed.
+  std::vector<std::vector<int>> fresh(N);
+  std::vector<Index> rows_at_prune(N, 0);
+  X.reserve(N);
   for (std::size_t i = 0; i < N; ++i) {
-    out.sets[i] = removeRedundantRows(constraints[i], lp, opt.redundancy_tol);
-    for (Index r = 0; r < out.sets[i].rows(); ++r)
-      queue.push_back({static_cast<int>(i), out.sets[i].H.row(r).transpose(), out.sets[i].h[r]});
+    const core::HPolytope Ci = removeRedundantRows(constraints[i], lp, opt.redundancy_tol);
+    X.emplace_back(n, rhsScaleOf(constraints[i].h));
+    for (Index r = 0; r < Ci.rows(); ++r) {
+      const double nrm = Ci.H.row(r).norm();
+      if (!(nrm > 0.0)) {
+        if (Ci.h[r] < 0.0) return fail("terminal set of node index " + std::to_string(i) + " is empty");
+        continue;
+      }
+      fresh[i].push_back(X[i].addRow(Ci.H.row(r).transpose() / nrm, Ci.h[r] / nrm));
+    }
+    rows_at_prune[i] = X[i].rows();
   }
   out.converged = true;
-  // Rounds: take every pending row, form the candidates (Φ_{i,v}ᵀ f, g) for every predecessor i,
-  // evaluate them against X(i) in one batch, add the non-redundant ones and queue them.
-  while (!queue.empty()) {
-    if (++out.rounds > opt.max_rounds) {
-      out.converged = false;
-      out.message = "round limit " + std::to_string(opt.max_rounds) + " reached";
-      break;
-    }
-    std::vector<Pending> batch(queue.begin(), queue.end());
-    queue.clear();
+  struct Candidate {
+    VectorXd f;
+    double g;
+    double depth;  // max over X(i) of fᵀx − g: how deep the row cuts (normalised f)
+  };
+  // Rounds (breadth first, so round t holds the rows of words of length t): each node i takes the
+  // rows added to its successors in the previous round, maps them by every loop of node i, and
+  // adds the ones that cut X(i), deepest first, each re-tested against the rows added before it.
+  // A fresh row that a later prune removes is implied by rows that are themselves propagated, so
+  // its preimages are implied too and it is not propagated.
+  for (;;) {
+    bool any = false;
+    for (const auto& fr : fresh) any = any || !fr.empty();
+    if (!any) break;
+    if (++out.rounds > opt.max_rounds) return fail("round limit " + std::to_string(opt.max_rounds) + " reached");
+    std::vector<std::vector<std::pair<VectorXd, double>>> src(N);
+    for (std::size_t j = 0; j < N; ++j)
+      for (int h : fresh[j])
+        if (X[j].active(h)) src[j].emplace_back(X[j].normal(h), X[j].bound(h));
+    std::vector<std::vector<int>> next(N);
     for (std::size_t i = 0; i < N; ++i) {
-      std::vector<VectorXd> cf;
-      std::vector<double> cg;
-      for (const Pending& p : batch) {
-        if (std::find(successors[i].begin(), successors[i].end(), p.node) == successors[i].end()) continue;
-        for (const MatrixXd& Phi : closed_loops[i]) {
-          VectorXd f = Phi.transpose() * p.f;
-          double g = p.g;
-          const double nrm = f.norm();
-          if (!(nrm > 1e-13)) {
-            if (g < 0.0) {
-              out.converged = false;
-              out.message = "terminal set of node index " + std::to_string(i) + " is empty";
-              return out;
+      std::vector<Candidate> cand;
+      for (int j : successors[i])
+        for (const auto& [f0, g0] : src[static_cast<std::size_t>(j)])
+          for (const MatrixXd& Phi : closed_loops[i]) {
+            VectorXd f = Phi.transpose() * f0;
+            const double nrm = f.norm();
+            if (!(nrm > 1e-13)) {
+              if (g0 < 0.0) return fail("terminal set of node index " + std::to_string(i) + " is empty");
+              continue;
             }
-            continue;
+            f /= nrm;
+            const double g = g0 / nrm;
+            const double v = X[i].maximize(f);
+            if (v == -kInf) return fail("terminal set of node index " + std::to_string(i) + " became empty");
+            const double depth = std::isnan(v) ? kInf : v - g;
+            if (depth > opt.redundancy_tol) cand.push_back({std::move(f), g, depth});
           }
-          f /= nrm;
-          g /= nrm;
-          cf.push_back(std::move(f));
-          cg.push_back(g);
+      if (cand.empty()) continue;
+      std::sort(cand.begin(), cand.end(), [](const Candidate& a, const Candidate& b) { return a.depth > b.depth; });
+      bool added_any = false;
+      for (const Candidate& c : cand) {
+        double v = kInf;
+        if (added_any) {
+          v = X[i].maximize(c.f);
+          if (v == -kInf) return fail("terminal set of node index " + std::to_string(i) + " became empty");
+        }
+        if (!added_any || std::isnan(v) || v > c.g + opt.redundancy_tol) {
+          next[i].push_back(X[i].addRow(c.f, c.g));
+          added_any = true;
         }
       }
-      if (cf.empty()) continue;
-      MatrixXd C(static_cast<Index>(cf.size()), static_cast<Index>(cf.front().size()));
-      for (std::size_t k = 0; k < cf.size(); ++k) C.row(static_cast<Index>(k)) = cf[k].transpose();
-      const VectorXd vals = supportRows(out.sets[i], C, lp);
-      std::size_t added = 0;
-      for (std::size_t k = 0; k < cf.size(); ++k) {
-        const double v = vals[static_cast<Index>(k)];
-        if (v == -kInf) {
-          out.converged = false;
-          out.message = "terminal set of node index " + std::to_string(i) + " became empty";
-          return out;
-        }
-        if (std::isnan(v) || v > cg[k] + opt.redundancy_tol) {
-          appendRow(out.sets[i], cf[k], cg[k]);
-          queue.push_back({static_cast<int>(i), cf[k], cg[k]});
-          ++added;
-        }
+      // Prune when the set has grown by half since the last prune (rows cut by the new ones go).
+      if (X[i].rows() > opt.row_cap || 2 * X[i].rows() > 3 * rows_at_prune[i]) {
+        if (!pruneInPlace(X[i], opt.redundancy_tol))
+          return fail("terminal set of node index " + std::to_string(i) + " became empty");
+        std::vector<int> remap;
+        X[i] = X[i].compacted(&remap);
+        std::vector<int> kept;
+        for (int h : next[i])
+          if (remap[static_cast<std::size_t>(h)] >= 0) kept.push_back(remap[static_cast<std::size_t>(h)]);
+        next[i] = std::move(kept);
+        rows_at_prune[i] = X[i].rows();
       }
-      if (added > 0 && out.sets[i].rows() > opt.row_cap / 2) {
-        // Prune before the next round; pending rows that became redundant are still valid.
-        out.sets[i] = removeRedundantRows(out.sets[i], lp, opt.redundancy_tol);
-      }
-      if (out.sets[i].rows() > opt.row_cap) {
-        out.converged = false;
-        out.message = "row cap " + std::to_string(opt.row_cap) + " reached at node index " + std::to_string(i);
-        queue.clear();
-        break;
-      }
+      if (X[i].rows() > opt.row_cap)
+        return fail("row cap " + std::to_string(opt.row_cap) + " reached at node index " + std::to_string(i));
     }
-    if (!out.converged) break;
+    fresh = std::move(next);
   }
-  for (std::size_t i = 0; i < N; ++i) out.sets[i] = removeRedundantRows(out.sets[i], lp, opt.redundancy_tol);
-  // Final invariance check: h_{X(i)}(Φ_{i,v}ᵀ f) ≤ g for every row (f, g) of every X(j), j ∈ N⁺(i).
-  out.worst_violation = -kInf;
+  for (std::size_t i = 0; i < N; ++i) out.sets[i] = removeRedundantRows(X[i].polytope(), lp, opt.redundancy_tol);
+  out.worst_violation = graphInvarianceViolation(out.sets, closed_loops, successors, lp);
+  out.invariant = out.worst_violation <= 1e-8;
+  if (!out.invariant && out.message.empty())
+    out.message = "invariance check failed by " + std::to_string(out.worst_violation);
+  return out;
+}
+
+double graphInvarianceViolation(const std::vector<core::HPolytope>& sets,
+                                const std::vector<std::vector<MatrixXd>>& closed_loops,
+                                const std::vector<std::vector<int>>& successors, core::LpSolver& lp) {
+  const std::size_t N = sets.size();
+  TUBEWALK_DEMAND(closed_loops.size() == N && successors.size() == N, "graphInvarianceViolation: list sizes");
+  double worst = -kInf;
   for (std::size_t i = 0; i < N; ++i) {
     std::vector<VectorXd> cf;
     std::vector<double> cg;
     for (int j : successors[i]) {
-      const core::HPolytope& Xj = out.sets[static_cast<std::size_t>(j)];
+      TUBEWALK_DEMAND(j >= 0 && static_cast<std::size_t>(j) < N, "graphInvarianceViolation: successor index");
+      const core::HPolytope& Xj = sets[static_cast<std::size_t>(j)];
       for (Index r = 0; r < Xj.rows(); ++r)
         for (const MatrixXd& Phi : closed_loops[i]) {
           cf.push_back(Phi.transpose() * Xj.H.row(r).transpose());
@@ -227,19 +295,71 @@ MoasResult graphMoas(const std::vector<core::HPolytope>& constraints,
         }
     }
     if (cf.empty()) continue;
-    MatrixXd C(static_cast<Index>(cf.size()), static_cast<Index>(cf.front().size()));
+    MatrixXd C(static_cast<Index>(cf.size()), sets[i].dim());
     for (std::size_t k = 0; k < cf.size(); ++k) C.row(static_cast<Index>(k)) = cf[k].transpose();
-    const VectorXd vals = supportRows(out.sets[i], C, lp);
+    const VectorXd vals = supportRows(sets[i], C, lp);
     for (std::size_t k = 0; k < cf.size(); ++k) {
       const double v = vals[static_cast<Index>(k)];
-      const double viol = std::isnan(v) ? kInf : v - cg[k];
-      out.worst_violation = std::max(out.worst_violation, viol);
+      worst = std::max(worst, std::isnan(v) ? kInf : v - cg[k]);
     }
   }
-  if (out.worst_violation == -kInf) out.worst_violation = 0.0;
+  return worst == -kInf ? 0.0 : worst;
+}
+
+MoasResult scaledTubeTerminalSets(const core::HPolytope& Z, const std::vector<core::HPolytope>& constraints,
+                                  const std::vector<std::vector<MatrixXd>>& closed_loops,
+                                  const std::vector<std::vector<int>>& successors, core::LpSolver& lp,
+                                  std::vector<double>* scales) {
+  const std::size_t N = constraints.size();
+  TUBEWALK_DEMAND(closed_loops.size() == N && successors.size() == N, "scaledTubeTerminalSets: list sizes");
+  MoasResult out;
+  out.sets.resize(N);
+  // Largest scale that fits each node's constraints: α Z ⊆ C(i) iff α h_Z(G_r) ≤ g_r for every row.
+  std::vector<double> fit(N, kInf);
+  for (std::size_t i = 0; i < N; ++i) {
+    const VectorXd hz = supportRows(Z, constraints[i].H, lp);
+    for (Index r = 0; r < hz.size(); ++r) {
+      const double g = constraints[i].h[r];
+      if (std::isnan(hz[r]) || hz[r] == kInf) fit[i] = std::min(fit[i], g >= 0.0 ? 0.0 : -kInf);
+      else if (hz[r] > 0.0) fit[i] = std::min(fit[i], g / hz[r]);
+      else if (g < 0.0) fit[i] = -kInf;  // h_Z ≤ 0 < −g: no scale fits
+    }
+  }
+  // α_i = min over the nodes reachable from i (graph search from every node; graphs are small).
+  std::vector<double> alpha(N, kInf);
+  for (std::size_t i = 0; i < N; ++i) {
+    std::vector<bool> seen(N, false);
+    std::vector<std::size_t> stack = {i};
+    seen[i] = true;
+    while (!stack.empty()) {
+      const std::size_t k = stack.back();
+      stack.pop_back();
+      alpha[i] = std::min(alpha[i], fit[k]);
+      for (int j : successors[k]) {
+        TUBEWALK_DEMAND(j >= 0 && static_cast<std::size_t>(j) < N, "scaledTubeTerminalSets: successor index");
+        if (!seen[static_cast<std::size_t>(j)]) {
+          seen[static_cast<std::size_t>(j)] = true;
+          stack.push_back(static_cast<std::size_t>(j));
+        }
+      }
+    }
+    alpha[i] *= 1.0 - 1e-6;
+  }
+  if (scales != nullptr) *scales = alpha;
+  for (std::size_t i = 0; i < N; ++i) {
+    if (!(alpha[i] > 0.0) || !std::isfinite(alpha[i])) {
+      out.converged = false;
+      out.message = "scaled tube terminal set: no positive scale of Z_x fits the constraints of node index " +
+                    std::to_string(i);
+      for (std::size_t k = 0; k < N; ++k) out.sets[k] = core::HPolytope(Z.H, std::max(0.0, alpha[k]) * Z.h);
+      return out;
+    }
+    out.sets[i] = core::HPolytope(Z.H, alpha[i] * Z.h);
+  }
+  out.converged = true;
+  out.worst_violation = graphInvarianceViolation(out.sets, closed_loops, successors, lp);
   out.invariant = out.worst_violation <= 1e-8;
-  if (!out.invariant && out.message.empty())
-    out.message = "invariance check failed by " + std::to_string(out.worst_violation);
+  if (!out.invariant) out.message = "invariance check failed by " + std::to_string(out.worst_violation);
   return out;
 }
 

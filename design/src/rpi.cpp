@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <random>
 
 #include "tubewalk/core/angles.hpp"
@@ -11,6 +12,7 @@
 #include "tubewalk/design/jacobian_polytope.hpp"
 #include "tubewalk/design/lp_glpk.hpp"
 #include "tubewalk/design/tube_sets.hpp"
+#include "set_lp.hpp"
 
 namespace tubewalk::design {
 namespace {
@@ -83,6 +85,12 @@ bool policyIteration(const ObjectiveSet& o, const MatrixXd& T, const std::vector
   for (Index j = 0; j < r; ++j) obj[j] = -1.0 / cmin[j];
   bool have = false;
   double best = kInf;
+  // With GLPK the LP stays loaded between rounds and only the rows whose multipliers changed are
+  // replaced: the previous optimal basis is a warm start (the policies of consecutive rounds
+  // differ in few rows).
+  std::unique_ptr<GrowingPolytope> warm;
+  MatrixXd A_prev;
+  const bool glpk = dynamic_cast<GlpkLpSolver*>(&lp) != nullptr;
   for (used = 0; used < rounds; ++used) {
     for (Index k = 0; k < K; ++k) {
       A.row(k) = duals.row(k);
@@ -91,7 +99,21 @@ bool policyIteration(const ObjectiveSet& o, const MatrixXd& T, const std::vector
     }
     A.bottomRows(r) = -MatrixXd::Identity(r, r);
     b.tail(r) = -cmin;
-    const core::LpResult res = lp.maximize(obj, A, b);
+    core::LpResult res;
+    if (glpk) {
+      if (!warm) {
+        warm = std::make_unique<GrowingPolytope>(r, std::max(b.cwiseAbs().maxCoeff(), 1e-300));
+        for (Index k = 0; k < K + r; ++k) warm->addRow(A.row(k).transpose(), b[k]);
+      } else {
+        for (Index k = 0; k < K; ++k)
+          if (A.row(k) != A_prev.row(k)) warm->setRow(static_cast<int>(k), A.row(k).transpose(), b[k]);
+      }
+      A_prev = A;
+      res.value = warm->maximize(obj, &res.x);
+      res.status = std::isfinite(res.value) ? core::LpStatus::kOptimal : core::LpStatus::kError;
+    } else {
+      res = lp.maximize(obj, A, b);
+    }
     if (!res.optimal()) break;
     const double val = -res.value;
     VectorXd F;

@@ -297,12 +297,23 @@ TubeSetResult computeTubeSets(const TubeSetInput& in, const graph::SetOptions& o
     moas = one;
     moas.sets.assign(N, one.sets.empty() ? core::HPolytope() : one.sets.front());
   }
+  // The maximal set is the SPEC's choice; when it outgrows its row cap (thin constraint sets and
+  // several nodes' loops multiply its rows, decision 47), a scaled copy of the certified tube is
+  // an admissible invariant family too (invariant for every vertex loop, so for the QP's
+  // prediction Jacobians as well).
+  std::vector<double> scales;
+  if (!moas.converged && res.rpi_certified && moas.message.find("empty") == std::string::npos) {
+    const std::string why = moas.message;
+    moas = scaledTubeTerminalSets(Z, C, tloops, succ, lp, &scales);
+    res.message = "X_f: maximal admissible set " + why + "; X_f(i) = alpha_i Z_x instead";
+  }
   bool terminal_ok = moas.converged && moas.invariant;
   bool terminal_empty = false;
   for (std::size_t i = 0; i < N; ++i) {
     NodeTubeReport& rep = res.nodes[i];
     if (i >= moas.sets.size()) break;
     rep.terminal_set = moas.sets[i];
+    if (i < scales.size()) rep.terminal_scale = scales[i];
     rep.terminal_rows = static_cast<int>(rep.terminal_set.rows());
     rep.terminal_invariant = moas.converged && moas.invariant;
     rep.terminal_worst_violation = moas.worst_violation;
@@ -425,7 +436,9 @@ std::string summarizeTubeSets(const TubeSetResult& r, const std::vector<std::str
   }
   for (const NodeTubeReport& n : r.nodes) {
     if (n.terminal_rows == 0 && !n.terminal_nonempty) continue;
-    s << "  X_f(" << n.id << "): " << n.terminal_rows << " rows, invariant " << (n.terminal_invariant ? "yes" : "NO")
+    s << "  X_f(" << n.id << "): " << n.terminal_rows << " rows";
+    if (n.terminal_scale > 0.0) s << " (" << fmt(n.terminal_scale, 4) << " Z_x)";
+    s << ", invariant " << (n.terminal_invariant ? "yes" : "NO")
       << " (worst " << fmt(n.terminal_worst_violation, 3) << "), admissible " << (n.terminal_admissible ? "yes" : "NO")
       << ", bounded " << (n.terminal_bounded ? "yes" : "NO");
     if (n.terminal_bounded) s << "\n          widths " << widths(n.terminal_box);

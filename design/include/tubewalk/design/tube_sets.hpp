@@ -74,6 +74,9 @@ struct NodeTubeReport {
   bool terminal_nonempty = false;
   bool terminal_bounded = false;
   core::Box terminal_box;          ///< bounding box of X_f(i)
+  /// 0: X_f(i) is the maximal admissible invariant set; > 0: X_f(i) = terminal_scale · Z_x
+  /// (scaledTubeTerminalSets, used when the maximal set hit its row cap).
+  double terminal_scale = 0.0;
 };
 
 enum class TubeSetStatus { kCertified, kNotCertified, kInfeasible };
@@ -260,6 +263,26 @@ struct MoasResult {
                                    const std::vector<std::vector<MatrixXd>>& closed_loops,
                                    const std::vector<std::vector<int>>& successors, const MoasOptions& opt,
                                    core::LpSolver& lp);
+
+/// max over i, j ∈ N⁺(i), loops v of node i and rows (f, g) of X(j) of h_{X(i)}(Φ_{i,v}ᵀ f) − g
+/// (LPs on freshly loaded problems): ≤ 0 (up to rounding) means Φ_{i,v} X(i) ⊆ X(j) everywhere.
+/// Indices as in graphMoas; +inf when an LP fails.
+[[nodiscard]] double graphInvarianceViolation(const std::vector<core::HPolytope>& sets,
+                                              const std::vector<std::vector<MatrixXd>>& closed_loops,
+                                              const std::vector<std::vector<int>>& successors, core::LpSolver& lp);
+
+/// Terminal sets from a certified RPI tube Z = {H e ≤ h} when the maximal admissible set is too
+/// complex (decision 47): X(i) = α_i Z with α_C(i) = (1 − 10⁻⁶) min_r g_r / h_Z(f_r) the largest
+/// scale that fits C(i) = {G_i x ≤ g_i}, and α_i = min of α_C(j) over the nodes j reachable from
+/// i (i included). Z is RPI for every vertex of every node, so Φ Z ⊆ Z ⊖ W ⊆ Z and, Z being
+/// a polytope containing 0, Φ(α_i Z) ⊆ α_i Z ⊆ α_j Z for every successor j: the family is
+/// invariant along every walk of the graph for every vertex loop, not only the nominal one.
+/// The result's converged/invariant/worst_violation come from graphInvarianceViolation with
+/// the given loops; empty sets (α ≤ 0) are reported in the message.
+[[nodiscard]] MoasResult scaledTubeTerminalSets(const core::HPolytope& Z, const std::vector<core::HPolytope>& constraints,
+                                                const std::vector<std::vector<MatrixXd>>& closed_loops,
+                                                const std::vector<std::vector<int>>& successors, core::LpSolver& lp,
+                                                std::vector<double>* scales = nullptr);
 
 /// Removes rows that an LP shows redundant (keeps the first of duplicates). Empty set: unchanged.
 [[nodiscard]] core::HPolytope removeRedundantRows(const core::HPolytope& S, core::LpSolver& lp,
