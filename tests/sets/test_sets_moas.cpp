@@ -121,3 +121,131 @@ TEST(SetsMoas, RowCapIsReportedNotCertified) {
   EXPECT_FALSE(r.converged);
   EXPECT_NE(r.message.find("row cap"), std::string::npos);
 }
+
+namespace {
+
+/// Two nodes with two vertex loops each and a common certified template RPI tube (as the drone's
+/// multi-node problems have): the input of scaledTubeTerminalSets.
+struct TwoNodeTube {
+  std::vector<std::vector<Eigen::MatrixXd>> loops;
+  std::vector<core::Box> W;
+  core::HPolytope Z;
+};
+
+TwoNodeTube makeTwoNodeTube(design::GlpkLpSolver& lp) {
+  Eigen::MatrixXd A1(2, 2), A2(2, 2), B(2, 1);
+  A1 << 1, 0.1, 0, 1;
+  A2 << 1, 0.1, -0.05, 0.98;
+  B << 0.005, 0.1;
+  const Eigen::MatrixXd Q = Eigen::Matrix2d::Identity(), R = Eigen::MatrixXd::Identity(1, 1);
+  Eigen::MatrixXd P1, P2;
+  const Eigen::MatrixXd K1 = test::dlqr(A1, B, Q, R, &P1), K2 = test::dlqr(A2, B, Q, R, &P2);
+  TwoNodeTube t;
+  t.loops = {{A1 - B * K1, 1.02 * A1 - B * K1}, {A2 - B * K2, 0.99 * A2 - B * K2}};
+  t.W = {core::Box::symmetric(Eigen::Vector2d(0.01, 0.02)), core::Box::symmetric(Eigen::Vector2d(0.02, 0.01))};
+  const Eigen::MatrixXd T = design::templateDirections(2, {K1, K2}, {P1, P2}, {});
+  std::vector<Eigen::VectorXd> w(2, Eigen::VectorXd(T.rows()));
+  for (int i = 0; i < 2; ++i)
+    for (Eigen::Index j = 0; j < T.rows(); ++j) w[static_cast<std::size_t>(i)][j] = t.W[static_cast<std::size_t>(i)].support(T.row(j).transpose());
+  const design::RpiResult r = design::templateRpi(T, t.loops, w, 500, 0.05, lp);
+  EXPECT_TRUE(r.certified) << r.message;
+  t.Z = r.set;
+  return t;
+}
+
+}  // namespace
+
+TEST(SetsMoas, ScaledTubeTerminalSetsFitAndHoldAlongWalksForEveryVertexLoop) {
+  design::GlpkLpSolver lp;
+  const TwoNodeTube t = makeTwoNodeTube(lp);
+  // Node 0 → {0, 1}, node 1 → {1}: node 1's tighter constraints bound α_0 too; α_1 only its own.
+  const core::HPolytope C0 = core::HPolytope::fromBox(core::Box::symmetric(Eigen::Vector2d(0.05, 0.1)));
+  const core::HPolytope C1 = core::HPolytope::fromBox(core::Box::symmetric(Eigen::Vector2d(0.02, 0.2)));
+  const std::vector<std::vector<int>> succ = {{0, 1}, {1}};
+  std::vector<double> alpha;
+  const design::MoasResult r = design::scaledTubeTerminalSets(t.Z, {C0, C1}, t.loops, succ, lp, &alpha);
+  ASSERT_TRUE(r.converged && r.invariant) << r.message;
+  ASSERT_EQ(alpha.size(), 2u);
+  const core::Box bz = t.Z.boundingBox(lp);
+  const double fit0 = std::min(0.05 / bz.upper[0], 0.1 / bz.upper[1]);
+  const double fit1 = std::min(0.02 / bz.upper[0], 0.2 / bz.upper[1]);
+  // α = (1 − 10⁻⁶) × the largest fitting scale: strictly inside, within 2·10⁻⁶ of it.
+  EXPECT_LT(alpha[1], fit1);
+  EXPECT_NEAR(alpha[1], fit1, 2e-6 * fit1);
+  EXPECT_LT(alpha[0], std::min(fit0, fit1));
+  EXPECT_NEAR(alpha[0], std::min(fit0, fit1), 2e-6 * fit0);
+  // Admissible: each set in its node's constraints.
+  for (std::size_t i = 0; i < 2; ++i) {
+    const core::Box b = r.sets[i].boundingBox(lp);
+    const core::Box c = (i == 0 ? C0 : C1).boundingBox(lp);
+    for (Eigen::Index j = 0; j < 2; ++j) {
+      EXPECT_LE(b.upper[j], c.upper[j] + 1e-12);
+      EXPECT_GE(b.lower[j], c.lower[j] - 1e-12);
+    }
+  }
+  // Invariant along random walks for random convex combinations of the vertex loops (not only
+  // the nominal loop), independently of the LP check.
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  const core::Box bb0 = r.sets[0].boundingBox(lp);
+  for (int k = 0; k < 2000; ++k) {
+    Eigen::VectorXd x = test::samplePolytope(r.sets[0], bb0, rng);
+    std::size_t node = 0;
+    for (int s = 0; s < 30; ++s) {
+      const double lam = uni(rng);
+      x = (lam * t.loops[node][0] + (1 - lam) * t.loops[node][1]) * x;
+      node = succ[node].size() == 2 && uni(rng) < 0.5 ? 1 : static_cast<std::size_t>(succ[node].front());
+      ASSERT_TRUE(r.sets[node].contains(x, 1e-12)) << "walk " << k << " step " << s;
+    }
+  }
+  // The LP check can fail: a set scaled past the invariance (a larger X(0) than X(1) with 0 → 1).
+  std::vector<core::HPolytope> bad = r.sets;
+  bad[0] = core::HPolytope(t.Z.H, 3.0 * alpha[0] * t.Z.h);
+  EXPECT_GT(design::graphInvarianceViolation(bad, t.loops, succ, lp), 1e-6);
+}
+
+TEST(SetsMoas, ScaledTubeTerminalSetsReportAnEmptyFit) {
+  design::GlpkLpSolver lp;
+  const TwoNodeTube t = makeTwoNodeTube(lp);
+  // A constraint that excludes the origin: no positive scale of Z fits.
+  Eigen::MatrixXd H(1, 2);
+  H << 1, 0;
+  const core::HPolytope C(H, Eigen::VectorXd::Constant(1, -0.01));
+  const design::MoasResult r = design::scaledTubeTerminalSets(t.Z, {C, C}, t.loops, {{0, 1}, {0, 1}}, lp);
+  EXPECT_FALSE(r.converged);
+  EXPECT_NE(r.message.find("no positive scale"), std::string::npos) << r.message;
+}
+
+TEST(SetsMoas, GraphVariantOnThreeSwitchedNodesMatchesTheCommonSet) {
+  // A complete three-node graph whose nodes have the same constraints: the per-node sets must all
+  // equal the maximal set common to the three loops (computed as one node with every loop).
+  design::GlpkLpSolver lp;
+  const TwoVertexLdi l = makeLdi();
+  const std::vector<std::vector<Eigen::MatrixXd>> loops = {{l.Phi1}, {l.Phi2}, {0.5 * (l.Phi1 + l.Phi2)}};
+  const std::vector<std::vector<int>> succ = {{0, 1, 2}, {0, 1, 2}, {0, 1, 2}};
+  const design::MoasResult g = design::graphMoas({l.C, l.C, l.C}, loops, succ, design::MoasOptions{}, lp);
+  ASSERT_TRUE(g.converged && g.invariant) << g.message;
+  const design::MoasResult one =
+      design::graphMoas({l.C}, {{l.Phi1, l.Phi2, 0.5 * (l.Phi1 + l.Phi2)}}, {{0}}, design::MoasOptions{}, lp);
+  ASSERT_TRUE(one.converged && one.invariant) << one.message;
+  // X(i) = C ∩ Φ_i⁻¹(∩_j X(j)) ⊇ the common set; and the intersection of the X(i) equals it.
+  std::mt19937 rng(4);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  for (int k = 0; k < 30; ++k) {
+    const Eigen::Vector2d d(gauss(rng), gauss(rng));
+    const core::LpResult c = one.sets[0].support(d, lp);
+    ASSERT_TRUE(c.optimal());
+    Eigen::MatrixXd H(g.sets[0].rows() + g.sets[1].rows() + g.sets[2].rows(), 2);
+    Eigen::VectorXd h(H.rows());
+    H << g.sets[0].H, g.sets[1].H, g.sets[2].H;
+    h << g.sets[0].h, g.sets[1].h, g.sets[2].h;
+    const core::LpResult all = core::HPolytope(H, h).support(d, lp);
+    ASSERT_TRUE(all.optimal());
+    EXPECT_NEAR(all.value, c.value, 1e-8) << "direction " << k;
+    for (std::size_t i = 0; i < 3; ++i) {
+      const core::LpResult gi = g.sets[i].support(d, lp);
+      ASSERT_TRUE(gi.optimal());
+      EXPECT_GE(gi.value, c.value - 1e-8);
+    }
+  }
+}
