@@ -1,0 +1,192 @@
+// The three-node tube problem (examples/problems/crazyflie_forward_3nodes.yaml, nodes {63, 0, 1}
+// of a 64-cell pitch ring, complete graph): every set is re-checked by LP and by Monte-Carlo
+// samples of the nonlinear maps: the tube Z_x for the true error under the RK4 plant with random
+// references in every node's cell, and the terminal sets X_f(i) under the auxiliary law on the
+// nonlinear design map for every edge i → j. One test: the set computation (~30 s) runs once.
+#include <gtest/gtest.h>
+
+#include <iostream>
+#include <random>
+
+#include "tubewalk/core/angles.hpp"
+#include "tubewalk/design/design.hpp"
+#include "tubewalk/design/lp_glpk.hpp"
+#include "tubewalk/design/tube_sets.hpp"
+
+using namespace tubewalk;
+
+namespace {
+
+/// Points of a polytope: convex combinations of LP support points (inside by convexity), one in
+/// five a support point itself (on the boundary).
+class PolytopeSampler {
+ public:
+  PolytopeSampler(const core::HPolytope& S, int directions, unsigned seed) : rng_(seed) {
+    design::GlpkLpSolver lp;
+    std::normal_distribution<double> g(0.0, 1.0);
+    for (int k = 0; k < directions; ++k) {
+      VectorXd d(S.dim());
+      for (Index i = 0; i < d.size(); ++i) d[i] = g(rng_);
+      if (k < 2 * S.dim()) d = (k % 2 ? -1.0 : 1.0) * VectorXd::Unit(S.dim(), k / 2);
+      const core::LpResult r = S.support(d, lp);
+      if (r.optimal()) points_.push_back(r.x);
+    }
+  }
+  VectorXd draw() {
+    std::uniform_int_distribution<std::size_t> pick(0, points_.size() - 1);
+    std::exponential_distribution<double> ex(1.0);
+    std::uniform_real_distribution<double> uni(0.0, 1.0);
+    if (uni(rng_) < 0.2) return points_[pick(rng_)];
+    VectorXd x = VectorXd::Zero(points_.front().size());
+    double sum = 0.0;
+    for (int k = 0; k < 4; ++k) {
+      const double w = ex(rng_);
+      x += w * points_[pick(rng_)];
+      sum += w;
+    }
+    return x / sum;
+  }
+  [[nodiscard]] std::size_t size() const { return points_.size(); }
+
+ private:
+  std::mt19937 rng_;
+  std::vector<VectorXd> points_;
+};
+
+/// max_r (H_r x − h_r) / ‖H_r‖: ≤ 0 inside.
+double violation(const core::HPolytope& S, const VectorXd& x) {
+  double worst = -1e300;
+  for (Index r = 0; r < S.rows(); ++r) worst = std::max(worst, (S.H.row(r).dot(x) - S.h[r]) / S.H.row(r).norm());
+  return worst;
+}
+
+}  // namespace
+
+TEST(SetsDroneGraph, ThreeNodeTubeSetsAreCertifiedByLpAndHoldForTheNonlinearLoop) {
+  const graph::Problem prob =
+      graph::loadProblem(std::string(TUBEWALK_SOURCE_DIR) + "/examples/problems/crazyflie_forward_3nodes.yaml");
+  design::DesignRunOptions ro;
+  ro.compute_sets = false;
+  const design::DesignResult dr = design::designProblem(prob, ro);
+  ASSERT_TRUE(dr.certified());
+  design::TubeSetInput in = design::tubeSetInputFor(prob, dr.ldi, dr.artifact.nodes);
+  const core::DiscreteModel map(prob.model, prob.discretization);
+  const core::DiscreteModel plant = design::makePlantFor(prob);
+  in.design_map = &map;
+  in.plant = &plant;
+  design::GlpkLpSolver lp;
+  const design::TubeSetResult sets = design::computeTubeSets(in, prob.sets, lp);
+  const std::string summary = design::summarizeTubeSets(sets, dr.artifact.state_names);
+  ASSERT_EQ(sets.status, design::TubeSetStatus::kCertified) << summary;
+  const std::size_t N = in.nodes.size();
+  ASSERT_EQ(N, 3u);
+  // The graph is complete: any node may follow any node (rate bound 0.12 rad per sample > cell).
+  for (const design::TubeNodeInput& nd : in.nodes) ASSERT_EQ(nd.successors.size(), 3u) << "node " << nd.ldi.id;
+
+  // 1. Z_x: independent LP check of F(Z) ⊆ Z for every vertex loop of every node with its own W.
+  const core::HPolytope& Z = sets.sets.rpi;
+  std::vector<std::vector<MatrixXd>> loops;
+  std::vector<VectorXd> wz;
+  for (std::size_t i = 0; i < N; ++i) {
+    loops.push_back(design::closedLoops(in.nodes[i].ldi, in.nodes[i].K));
+    VectorXd w(Z.rows());
+    for (Index j = 0; j < Z.rows(); ++j) w[j] = sets.nodes[i].effective.support(Z.H.row(j).transpose());
+    wz.push_back(w);
+  }
+  EXPECT_LE(design::rpiViolation(Z, loops, wz, lp), 0.0) << summary;
+  const core::Box bz = Z.boundingBox(lp);
+  for (Index j = 0; j < 6; ++j) {
+    EXPECT_LT(bz.upper[j], in.state_error.upper[j]) << "state " << j;
+    EXPECT_GT(bz.lower[j], in.state_error.lower[j]) << "state " << j;
+  }
+  const core::HPolytope& Xt = sets.sets.tightened_state;
+  ASSERT_TRUE(Xt.contains(VectorXd::Zero(6)));
+
+  // 2. X_f(i) = α_i Z row by row (so F(Z) ⊆ Z above makes every X_f(i) invariant for every vertex
+  // loop: Φ α Z ⊆ α (Z ⊖ W) ⊆ α Z), one α for the complete graph, and admissible: inside ΔX₋
+  // and −K_i X_f(i) inside ΔU₋,i (support functions by LP).
+  const double alpha = sets.nodes.front().terminal_scale;
+  ASSERT_GT(alpha, 0.0) << summary;
+  for (std::size_t i = 0; i < N; ++i) {
+    const design::NodeTubeReport& rep = sets.nodes[i];
+    SCOPED_TRACE("node " + std::to_string(rep.id));
+    EXPECT_TRUE(rep.terminal_invariant && rep.terminal_admissible && rep.terminal_nonempty && rep.terminal_bounded);
+    ASSERT_EQ(rep.terminal_set.rows(), Z.rows());
+    EXPECT_EQ(rep.terminal_scale, alpha);
+    EXPECT_LE((rep.terminal_set.H - Z.H).lpNorm<Eigen::Infinity>(), 0.0);
+    EXPECT_LE((rep.terminal_set.h - alpha * Z.h).lpNorm<Eigen::Infinity>(), 1e-15);
+    const core::Box bf = rep.terminal_set.boundingBox(lp);
+    for (Index j = 0; j < 6; ++j) {
+      EXPECT_LE(bf.upper[j], Xt.h[j] + 1e-12) << "state " << j;
+      EXPECT_GE(bf.lower[j], -Xt.h[6 + j] - 1e-12) << "state " << j;
+    }
+    for (Index j = 0; j < 2; ++j) {
+      const VectorXd k = in.nodes[i].K.row(j).transpose();
+      const core::LpResult up = rep.terminal_set.support(-k, lp);  // max of ū_j = −K_j e
+      const core::LpResult lo = rep.terminal_set.support(k, lp);   // −min
+      ASSERT_TRUE(up.optimal() && lo.optimal());
+      EXPECT_LE(up.value, rep.input_set.upper[j] + 1e-12) << "input " << j;
+      EXPECT_GE(-lo.value, rep.input_set.lower[j] - 1e-12) << "input " << j;
+    }
+  }
+
+  // 3. Monte-Carlo of the nonlinear loop, every node: random references in the node's cell (the
+  // reference region: |v| ≤ jacobian range − ΔX = 0.1 m/s, u_ref within ΔU of hover as the
+  // mission's), nominal states in ΔX₋, nominal inputs in ΔU₋,i, tube errors in Z_x, disturbances in
+  // D; the true error of the RK4 plant minus the QP's linear prediction must land in Z_x.
+  // And e ∈ X_f(i) under u = u_ref − K_i e on the nonlinear design map must land in every X_f(j),
+  // up to the second-order terms of the map.
+  const core::Box Xtb(-Xt.h.tail(6), Xt.h.head(6));
+  const core::Box& D = in.disturbance;
+  PolytopeSampler zs(Z, 120, 5);
+  PolytopeSampler fs(sets.nodes.front().terminal_set, 80, 11);
+  ASSERT_GT(zs.size(), 12u);
+  ASSERT_GT(fs.size(), 12u);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  auto in_ = [&](double lo, double hi) { return lo + uni(rng) * (hi - lo); };
+  double worst_tube = -1e300, worst_terminal = -1e300;
+  int outside = 0;
+  for (int s = 0; s < 12000; ++s) {
+    const std::size_t i = static_cast<std::size_t>(s % 3);
+    const design::TubeNodeInput& nd = in.nodes[i];
+    const core::Box cell = prob.graph.node(nd.ldi.id).cell;
+    const MatrixXd& K = nd.K;
+    const VectorXd uc = dr.artifact.nodes[i].u_center;
+    const core::Box Ut(in.input_error.lower + sets.nodes[i].input_tightening.head(2),
+                       in.input_error.upper - sets.nodes[i].input_tightening.tail(2));
+    VectorXd xr = VectorXd::Zero(6), ur(2), xb(6), ub(2), d(6);
+    xr[0] = in_(-1, 1);
+    xr[1] = in_(-0.5, 0.5);
+    xr[2] = in_(cell.lower[0], cell.upper[0]);
+    xr[3] = in_(-0.1, 0.1);
+    xr[4] = in_(-0.1, 0.1);
+    xr[5] = in_(-0.2, 0.2);
+    ur << uc[0] + in_(-0.02, 0.02), in_(-0.6, 0.6);
+    for (Index k = 0; k < 6; ++k) xb[k] = in_(Xtb.lower[k], Xtb.upper[k]);
+    for (Index k = 0; k < 2; ++k) ub[k] = in_(Ut.lower[k], Ut.upper[k]);
+    for (Index k = 0; k < 6; ++k) d[k] = in_(D.lower[k], D.upper[k]);
+    MatrixXd A, B;
+    map.jacobians(xr, ur, A, B);
+    // Tube: the true error's deviation from the nominal prediction.
+    const VectorXd e = zs.draw();
+    const VectorXd xr_next = plant.step(xr, ur);
+    VectorXd dx = plant.step(xr + xb + e, ur + ub - K * e) + d - xr_next;
+    dx[2] = core::wrapAngle(dx[2]);
+    const double v = violation(Z, dx - (A * xb + B * ub));
+    worst_tube = std::max(worst_tube, v);
+    if (v > 1e-12) ++outside;
+    // Terminal: nominal state in X_f(i) under the auxiliary law on the nonlinear design map.
+    const VectorXd ef = fs.draw();
+    VectorXd ep = map.step(xr + ef, ur - K * ef) - map.step(xr, ur);
+    ep[2] = core::wrapAngle(ep[2]);
+    for (int j : nd.successors)
+      for (std::size_t q = 0; q < N; ++q)
+        if (in.nodes[q].ldi.id == j) worst_terminal = std::max(worst_terminal, violation(sets.nodes[q].terminal_set, ep));
+  }
+  std::cout << "Z_x: worst normalised violation of 12000 RK4-plant steps " << worst_tube << "\n"
+            << "X_f: worst normalised violation of 12000 nonlinear steps " << worst_terminal << "\n";
+  EXPECT_EQ(outside, 0) << "worst violation " << worst_tube;
+  // Second-order terms of the map over X_f (a few mm wide): far below 1e-5 (0.01 mm / 0.01 mrad).
+  EXPECT_LE(worst_terminal, 1e-5);
+}
