@@ -89,3 +89,25 @@ tubewalk_example_test(qp_dump_forward 0 --grep "QP solved" --file ${_out}/forwar
                       --reference ${_out}/forward_ref.csv --step 100 --offset z=0.05 --disturbance uniform
                       -o ${_out}/forward_qp.json)
 set_tests_properties(example.qp_dump_forward PROPERTIES FIXTURES_REQUIRED "forward_design;forward_ref")
+
+# The three-node tube problem and its forward flight (docs/results.md): LMI and tube sets certified
+# on nodes {63, 0, 1} of a 64-cell ring, X_f(i) = alpha Z_x (the maximal sets outgrow their row cap,
+# docs/decisions.md 47); the flight walks 0 1 0 63 0 with 0 violations and 0 tube exits. The design
+# takes ~35 s (label slow); the mission reuses it.
+tubewalk_example_test(problem_forward_3nodes_graph 0 --grep "nodes: 3" -- ${_tw} graph ${_ex}/problems/crazyflie_forward_3nodes.yaml)
+tubewalk_example_test(problem_forward_3nodes_design 0 --grep "certified \\(LMI and tube sets\\)" --grep "RPI certified"
+                      --grep "X_f\\(63\\): [0-9]+ rows \\([0-9.]+ Z_x\\), invariant yes"
+                      --file ${_out}/forward_3nodes_design.json --
+                      ${_tw} design ${_ex}/problems/crazyflie_forward_3nodes.yaml -o ${_out}/forward_3nodes_design.json)
+tubewalk_example_test(mission_crazyflie_forward_3nodes_certified 0 --grep "certified yes"
+                      --grep "violations 0 state / 0 input, tube exits 0" --grep "QP usable ([0-9]+)/\\1,"
+                      --file ${_out}/forward_3nodes/report.md --
+                      ${_tw} mission ${_ex}/missions/crazyflie_forward_3nodes.yaml --design ${_out}/forward_3nodes_design.json
+                      --out ${_out}/forward_3nodes --no-plots)
+tubewalk_example_test(mission_crazyflie_forward_3nodes_walk 0 --grep "walk: 0 1 0 63 0" --
+                      grep "walk:" ${_out}/forward_3nodes/report.md)
+set_tests_properties(example.problem_forward_3nodes_design PROPERTIES FIXTURES_SETUP forward_3nodes_design
+                     LABELS "examples;slow")
+set_tests_properties(example.mission_crazyflie_forward_3nodes_certified PROPERTIES
+                     FIXTURES_REQUIRED forward_3nodes_design FIXTURES_SETUP forward_3nodes_flight)
+set_tests_properties(example.mission_crazyflie_forward_3nodes_walk PROPERTIES FIXTURES_REQUIRED forward_3nodes_flight)

@@ -1,0 +1,39 @@
+# A certified multi-node tube problem (docs/results.md, "A three-node graph with certified tube
+# sets"): the tube problem of the paper's mission (crazyflie_forward_tube.yaml) on a finer ring, so
+# that the forward flight walks over three nodes instead of staying in one.
+#  - 64 pitch cells of 0.098 rad (5.6 deg) and the nodes {63, 0, 1}: |theta| < 0.147 rad. The
+#    rate bound makes the graph complete (one sample moves theta by up to 0.12 rad > one cell),
+#    so every node may follow every node and the tube Z_x is common to the three nodes;
+#  - with 32 cells and nodes {31, 0, 1} the outer cells' polytopes reach |theta| = 0.34 rad and the
+#    common tube does not fit (|dtheta| 0.066 > 0.05); with 64 cells it fits: dX- keeps theta
+#    +-0.0016 rad and v_u +-0.0031 m/s for the nominal trajectory (thin, but it contains 0);
+#  - the maximal admissible terminal sets of the three nodes' loops outgrow any row cap (rows
+#    double every round on these thin constraints), so X_f(i) is the certified tube scaled to fit
+#    the constraints (0.015 Z_x), invariant for every vertex loop of every node (decision 47);
+#  - everything else as in crazyflie_forward_tube.yaml (bounds, D, input_error, weights).
+name: crazyflie_forward_3nodes
+model:
+  name: crazyflie_longitudinal
+  parameters: {mass: 0.034, gravity: 9.81, coriolis: false}
+sample_time: 0.04
+discretization: {method: euler, substeps: 1}
+partition:
+  coordinate: theta
+  cells: 64
+  offset: 0.0
+  wrap: true
+  use: [63, 0, 1]
+  edges: {rate_bound: 3.0}
+bounds:
+  state_error: {x: 0.3, z: 0.2, theta: 0.05, v_f: 0.2, v_u: 0.2, iz: 0.2}
+  input_limits: {T: [0.0, 0.6], omega: [-3.0, 3.0]}
+  input_error: {T: 0.05, omega: 0.6}
+  disturbance: {x: 1.0e-4, z: 1.0e-4, theta: 1.0e-4, v_f: 1.0e-4, v_u: 1.0e-4, iz: 0}
+  jacobian_ranges: {v_f: [-0.3, 0.3], v_u: [-0.3, 0.3]}
+weights:
+  L: [40, 40, 1, 10, 10, 20]
+  R: [89.88850370226833, 0.1]
+sets:
+  template_powers: 3
+mpc:
+  horizon: 6
