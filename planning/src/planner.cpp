@@ -8,6 +8,8 @@
 #include <set>
 #include <sstream>
 
+#include <yaml-cpp/yaml.h>
+
 #include "tubewalk/core/angles.hpp"
 #include "tubewalk/core/discretization.hpp"
 #include "tubewalk/core/error.hpp"
@@ -25,6 +27,48 @@ std::string num(double v) {
   std::ostringstream s;
   s << v;
   return s.str();
+}
+
+std::string range(double lo, double hi) { return "[" + num(lo) + ", " + num(hi) + "]"; }
+
+/// 1-based line of `keys` (a path of mapping keys) in the YAML file, 0 when it cannot be found.
+/// Only for messages: the problem was already loaded and validated from this file.
+int yamlLine(const std::string& file, const std::vector<std::string>& keys) {
+  try {
+    YAML::Node node = YAML::LoadFile(file);
+    for (const auto& k : keys) {
+      if (!node.IsMap() || !node[k]) return 0;
+      node = node[k];
+    }
+    return node.Mark().line >= 0 ? node.Mark().line + 1 : 0;
+  } catch (const YAML::Exception&) {
+    return 0;
+  }
+}
+
+/// Mission input bounds ∩ referenceInputBox of every certified node. Throws InputError naming
+/// bounds.input_error of the problem when the intersection is empty.
+core::Box referenceInputBounds(const Mission& m, const std::vector<int>& certified, const core::Box& base,
+                               const std::string& base_field) {
+  core::Box b = base;
+  const auto inames = m.problem.model->inputNames();
+  for (int id : certified) {
+    if (!m.problem.graph.hasNode(id)) continue;
+    const core::Box nb = referenceInputBox(m.problem, id);
+    if (nb.dim() != b.dim()) continue;
+    b.lower = b.lower.cwiseMax(nb.lower);
+    b.upper = b.upper.cwiseMin(nb.upper);
+    for (Index j = 0; j < b.dim(); ++j)
+      if (!(b.lower[j] < b.upper[j])) {
+        const std::string& name = inames[static_cast<std::size_t>(j)];
+        throw InputError("bounds.input_error." + name, num(m.problem.bounds.input_error[j]),
+                         "u_center ± input_error of node " + std::to_string(id) + " " + range(nb.lower[j], nb.upper[j]) +
+                             " leaves no room inside the " + base_field + " of " + name +
+                             " (a reference input must lie in both: the tube design assumes it)",
+                         m.problem.file, yamlLine(m.problem.file, {"bounds", "input_error", name}));
+      }
+  }
+  return b;
 }
 
 KinoProblem kinoProblem(const Mission& m, const std::vector<int>& certified, const core::Box& sb) {
@@ -45,7 +89,8 @@ KinoProblem kinoProblem(const Mission& m, const std::vector<int>& certified, con
     }
     kp.sampling_bounds = b;
   }
-  kp.input_bounds = m.planner_inputs;
+  kp.input_bounds =
+      m.use_planner ? referenceInputBounds(m, certified, m.planner_inputs, "planner.input_bounds") : m.planner_inputs;
   kp.position_x = m.position_x;
   kp.position_z = m.position_z;
   kp.obstacles = m.obstacles;
@@ -56,7 +101,7 @@ KinoProblem kinoProblem(const Mission& m, const std::vector<int>& certified, con
   return kp;
 }
 
-OcpProblem ocpProblem(const Mission& m, const core::Box& sb) {
+OcpProblem ocpProblem(const Mission& m, const std::vector<int>& certified, const core::Box& sb) {
   OcpProblem op;
   op.model = m.problem.model;
   op.sample_time = m.problem.discretization.sample_time;
@@ -66,7 +111,7 @@ OcpProblem ocpProblem(const Mission& m, const core::Box& sb) {
   op.goal_free = m.goal_free;
   op.u_goal = m.goal_input;
   op.state_bounds = sb;
-  op.input_bounds = m.input_bounds;
+  op.input_bounds = referenceInputBounds(m, certified, m.input_bounds, "mission input_bounds");
   op.position_x = m.position_x;
   op.position_z = m.position_z;
   op.obstacles = m.obstacles;
@@ -80,7 +125,8 @@ OcpProblem ocpProblem(const Mission& m, const core::Box& sb) {
 }
 
 /// The pipeline from m.start (optionally with a fixed first input).
-PlanResult planFrom(const Mission& m, const std::vector<int>& certified, const std::optional<VectorXd>& u_start) {
+PlanResult planSteps(const Mission& m, const std::vector<int>& certified, const std::optional<VectorXd>& u_start,
+                     bool tube_sets) {
   PlanResult res;
   res.certified = certified;
   if (certified.empty()) {
@@ -88,7 +134,7 @@ PlanResult planFrom(const Mission& m, const std::vector<int>& certified, const s
     res.message = "no certified cells: the design certifies no node";
     return res;
   }
-  const core::Box sb = referenceStateBounds(m, certified);
+  const core::Box sb = referenceStateBounds(m, certified, tube_sets, &res.warnings);
   {
     // Validity against the mission's own bounds, so that a scheduling coordinate outside the
     // certified cells is reported as such (sb already clips it to the cells).
@@ -129,7 +175,7 @@ PlanResult planFrom(const Mission& m, const std::vector<int>& certified, const s
     }
     warm = &res.kino->path;
   }
-  OcpProblem op = ocpProblem(m, sb);
+  OcpProblem op = ocpProblem(m, certified, sb);
   op.u_start = u_start;
   res.ocp = optimizeTrajectory(op, m.optimizer, warm);
   res.refine_seconds = res.ocp.seconds;
@@ -160,6 +206,16 @@ PlanResult planFrom(const Mission& m, const std::vector<int>& certified, const s
   if (res.kino) res.message = res.kino->message + "; " + res.message;
   return res;
 }
+
+/// planSteps, with the consistency warnings appended to the message (success or not).
+PlanResult planFrom(const Mission& m, const std::vector<int>& certified, const std::optional<VectorXd>& u_start,
+                    bool tube_sets) {
+  PlanResult res = planSteps(m, certified, u_start, tube_sets);
+  for (const auto& w : res.warnings) res.message += (res.message.empty() ? "warning: " : "; warning: ") + w;
+  return res;
+}
+
+bool hasTubeSets(const core::DesignArtifact* design) { return design != nullptr && design->sets.computed; }
 
 }  // namespace
 
@@ -202,18 +258,50 @@ std::vector<int> certifiedCells(const Mission& m, const core::DesignArtifact* de
   return m.problem.graph.ids();
 }
 
-core::Box referenceStateBounds(const Mission& m, const std::vector<int>& certified) {
+core::Box referenceStateBounds(const Mission& m, const std::vector<int>& certified, bool tube_sets,
+                               std::vector<std::string>* warnings) {
   core::Box b = m.state_bounds;
   // The tracking error may add ΔX to the reference: keep x_ref inside jacobian_ranges ⊖ ΔX, where
   // the node polytopes (and the tube's disturbance bound) hold.
   const graph::Bounds& pb = m.problem.bounds;
-  if (pb.jacobian_ranges.dim() == b.dim() && pb.state_error.size() == b.dim())
+  if (pb.jacobian_ranges.dim() == b.dim() && pb.state_error.size() == b.dim()) {
+    const auto names = m.problem.model->stateNames();
     for (Index j = 0; j < b.dim(); ++j) {
-      const double lo = pb.jacobian_ranges.lower[j] + std::abs(pb.state_error[j]);
-      const double hi = pb.jacobian_ranges.upper[j] - std::abs(pb.state_error[j]);
-      if (std::isfinite(lo) && lo < hi) b.lower[j] = std::max(b.lower[j], lo);
-      if (std::isfinite(hi) && lo < hi) b.upper[j] = std::min(b.upper[j], hi);
+      const double rlo = pb.jacobian_ranges.lower[j], rhi = pb.jacobian_ranges.upper[j];
+      if (!std::isfinite(rlo) || !std::isfinite(rhi)) continue;
+      const double e = std::abs(pb.state_error[j]);
+      const double lo = rlo + e, hi = rhi - e;
+      // Rounding: ±0.1 ⊖ 0.1 is exactly {0}; a width within 1e-12 of the range counts as a point.
+      const double tol = 1e-12 * std::max({1.0, std::abs(rlo), std::abs(rhi)});
+      if (hi - lo > tol) {
+        b.lower[j] = std::max(b.lower[j], lo);
+        b.upper[j] = std::min(b.upper[j], hi);
+        continue;
+      }
+      const std::string& name = names[static_cast<std::size_t>(j)];
+      const bool point = hi - lo >= -tol;
+      const double mid = 0.5 * (rlo + rhi);
+      const std::string what = "jacobian_ranges minus state_error (" + num(e) + ") is " +
+                               (point ? "the single point " + num(mid) : std::string("empty")) +
+                               ": a reference that moves in " + name + " puts x_ref + Δx outside the range where the "
+                               "node polytopes (LMI (9)) hold";
+      const int line = yamlLine(m.problem.file, {"bounds", "jacobian_ranges", name});
+      const InputError msg("bounds.jacobian_ranges." + name, range(rlo, rhi),
+                           what + (tube_sets ? (point ? "; with tube sets the reference is held at " + num(mid) +
+                                                            " (the design's reference region)"
+                                                      : std::string("; the tube sets cannot cover any reference: "
+                                                                    "widen the range to more than 2·state_error"))
+                                             : "; not clipped (without tube sets nothing relies on it, the flight is not "
+                                               "certified); widen the range to more than 2·state_error for a tube design"),
+                           m.problem.file, line);
+      if (tube_sets && !point) throw msg;
+      if (tube_sets) {
+        b.lower[j] = std::max(b.lower[j], mid);
+        b.upper[j] = std::min(b.upper[j], mid);
+      }
+      if (warnings != nullptr) warnings->push_back(msg.what());
     }
+  }
   const auto& coords = m.problem.graph.coordinates();
   if (coords.size() != 1 || certified.empty()) return b;
   const auto& c = coords.front();
@@ -277,6 +365,13 @@ ReferenceCheck checkReference(const Mission& m, const std::vector<int>& certifie
     const double uv = std::max((m.input_bounds.lower - u).maxCoeff(), (u - m.input_bounds.upper).maxCoeff());
     ck.max_input_violation = std::max(ck.max_input_violation, std::max(0.0, uv));
     if (uv > kInputTol) fail(k, "input outside the input bounds by " + num(uv));
+    if (m.problem.graph.hasNode(r.node[ku])) {
+      const core::Box ub = referenceInputBox(m.problem, r.node[ku]);
+      if (ub.dim() == u.size()) {
+        const double ev = std::max((ub.lower - u).maxCoeff(), (u - ub.upper).maxCoeff());
+        ck.max_input_error_violation = std::max(ck.max_input_error_violation, std::max(0.0, ev));
+      }
+    }
     for (Index i = 0; i < x.size(); ++i) {
       const double v = std::max(m.state_bounds.lower[i] - x[i], x[i] - m.state_bounds.upper[i]);
       ck.max_state_violation = std::max(ck.max_state_violation, std::max(0.0, v));
@@ -293,6 +388,14 @@ ReferenceCheck checkReference(const Mission& m, const std::vector<int>& certifie
       fail(k, "node column says " + std::to_string(r.node[ku]) + " but the state lies in cell " + std::to_string(cell));
     walk.push_back(cell);
   }
+  if (int k = -1; ck.ok) {
+    const std::string why = referenceInputErrorViolation(m.problem, r, &k);
+    if (!why.empty()) {
+      ck.ok = false;
+      ck.sample = k;
+      ck.message = why;
+    }
+  }
   if (ck.ok) {
     const graph::PartitionGraph g = m.problem.graph.subgraph(certified);
     const graph::WalkCheck wc = g.validateWalk(walk);
@@ -301,9 +404,46 @@ ReferenceCheck checkReference(const Mission& m, const std::vector<int>& certifie
   return ck;
 }
 
+core::Box referenceInputBox(const graph::Problem& p, int id) {
+  const graph::Node& nd = p.graph.node(id);
+  const core::Box& U = p.bounds.input_limits;
+  const Index mi = nd.u_center.size();
+  if (mi == 0 || p.bounds.input_error.size() != mi) return U;
+  const VectorXd e = p.bounds.input_error.cwiseAbs();
+  core::Box b(nd.u_center - e, nd.u_center + e);
+  if (U.dim() == mi) {
+    b.lower = b.lower.cwiseMax(U.lower);
+    b.upper = b.upper.cwiseMin(U.upper);
+  }
+  return b;
+}
+
+std::string referenceInputErrorViolation(const graph::Problem& p, const core::Reference& r, int* sample) {
+  const auto inames = p.model->inputNames();
+  for (int k = 0; k < r.size(); ++k) {
+    const auto ku = static_cast<std::size_t>(k);
+    if (ku >= r.node.size() || !p.graph.hasNode(r.node[ku])) continue;
+    const core::Box b = referenceInputBox(p, r.node[ku]);
+    const VectorXd& u = r.u[ku];
+    if (b.dim() != u.size()) continue;
+    for (Index j = 0; j < u.size(); ++j) {
+      if (u[j] >= b.lower[j] - kInputTol && u[j] <= b.upper[j] + kInputTol) continue;
+      if (sample != nullptr) *sample = k;
+      const std::string& name = inames[static_cast<std::size_t>(j)];
+      const double c = p.graph.node(r.node[ku]).u_center[j];
+      return "sample " + std::to_string(k) + " (node " + std::to_string(r.node[ku]) + "): input " + name + " = " +
+             num(u[j]) + ": must lie in u_center ± input_error = " + num(c) + " ± " +
+             num(std::abs(p.bounds.input_error[j])) + " = " + range(b.lower[j], b.upper[j]) +
+             " (bounds.input_error." + name + " of " + p.file +
+             "): the tube design's sampled discretisation-error bound assumes the reference input there";
+    }
+  }
+  return "";
+}
+
 PlanResult planMission(const Mission& m, const core::DesignArtifact* design) {
   const std::vector<int> certified = certifiedCells(m, design);
-  PlanResult res = planFrom(m, certified, std::nullopt);
+  PlanResult res = planFrom(m, certified, std::nullopt, hasTubeSets(design));
   if (res.status == PlanStatus::kOk) {
     res.check = checkReference(m, certified, res.reference);
     if (!res.check.ok) {
@@ -349,7 +489,7 @@ PlanResult replan(const Mission& m, const core::DesignArtifact* design, const co
   if (m2.max_duration < m2.min_duration)
     throw InputError("replan.max_duration", num(m2.max_duration), "must be >= the minimum duration " + num(m2.min_duration));
   const std::vector<int> certified = certifiedCells(m, design);
-  PlanResult res = planFrom(m2, certified, current.u[static_cast<std::size_t>(ks)]);
+  PlanResult res = planFrom(m2, certified, current.u[static_cast<std::size_t>(ks)], hasTubeSets(design));
   if (res.status != PlanStatus::kOk) return res;
   core::Reference spliced;
   spliced.state_names = current.state_names;

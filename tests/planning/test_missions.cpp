@@ -286,3 +286,130 @@ TEST(Missions, CertifiedCellsFromDesign) {
 
 }  // namespace
 }  // namespace tubewalk::planning
+
+namespace tubewalk::planning {
+namespace {
+
+// ---- u_ref within u_center ± input_error (the tube design's sampled box, decision 47) ----
+
+double maxInputErrorExcess(const Mission& m, const core::Reference& r) {
+  double worst = -1.0;
+  for (int k = 0; k < r.size(); ++k) {
+    const core::Box b = referenceInputBox(m.problem, r.node[k]);
+    worst = std::max(worst, std::max((b.lower - r.u[k]).maxCoeff(), (r.u[k] - b.upper).maxCoeff()));
+  }
+  return worst;
+}
+
+TEST(ReferenceInputs, PlannedReferenceKeepsUrefWithinInputErrorOfItsNode) {
+  Mission m = loadMission(kMissions + "crazyflie_forward.yaml");  // tube problem: T ± 0.05 N, omega ± 0.6 rad/s
+  const PlanResult free = planMission(m);
+  ASSERT_EQ(free.status, PlanStatus::kOk) << free.message;
+  EXPECT_LE(maxInputErrorExcess(m, free.reference), 1e-9);
+  double max_omega = 0.0;
+  for (const auto& u : free.reference.u) max_omega = std::max(max_omega, std::abs(u[1]));
+  ASSERT_GT(max_omega, 1e-3);
+  // Half the pitch rate the flight used: the bound is active, and Ipopt must honour it.
+  m.problem.bounds.input_error[1] = 0.5 * max_omega;
+  const ReferenceCheck refused = checkReference(m, {0}, free.reference);
+  EXPECT_FALSE(refused.ok);
+  EXPECT_NE(refused.message.find("input omega"), std::string::npos) << refused.message;
+  EXPECT_NE(refused.message.find("input_error"), std::string::npos) << refused.message;
+  EXPECT_GT(refused.max_input_error_violation, 0.0);
+  const PlanResult bounded = planMission(m);
+  ASSERT_EQ(bounded.status, PlanStatus::kOk) << bounded.message;
+  EXPECT_TRUE(bounded.check.ok) << bounded.check.message;
+  EXPECT_LE(bounded.check.max_input_error_violation, 1e-9);
+  double bounded_omega = 0.0;
+  for (const auto& u : bounded.reference.u) bounded_omega = std::max(bounded_omega, std::abs(u[1]));
+  EXPECT_LE(bounded_omega, 0.5 * max_omega + 1e-9);
+  EXPECT_GT(bounded_omega, 0.45 * max_omega) << "the bound is active";
+  std::printf("omega: free max %.4f rad/s, bounded to %.4f: max %.4f\n", max_omega, 0.5 * max_omega, bounded_omega);
+}
+
+TEST(ReferenceInputs, ViolationNamesSampleNodeInputValueAndRule) {
+  const Mission m = loadMission(kMissions + "crazyflie_forward.yaml");
+  core::Reference r;
+  r.state_names = m.problem.model->stateNames();
+  r.input_names = m.problem.model->inputNames();
+  for (int k = 0; k < 4; ++k) {
+    r.t.push_back(0.04 * k);
+    r.x.push_back(VectorXd::Zero(6));
+    r.u.push_back(m.problem.graph.node(0).u_center);
+    r.node.push_back(0);
+  }
+  EXPECT_EQ(referenceInputErrorViolation(m.problem, r), "");
+  r.u[2][0] += 0.06;  // T ± 0.05 N
+  int k = -1;
+  const std::string why = referenceInputErrorViolation(m.problem, r, &k);
+  EXPECT_EQ(k, 2);
+  EXPECT_EQ(why.rfind("sample 2 (node 0): input T = ", 0), 0u) << why;
+  EXPECT_NE(why.find("u_center ± input_error"), std::string::npos) << why;
+  EXPECT_NE(why.find("bounds.input_error.T of " + m.problem.file), std::string::npos) << why;
+}
+
+TEST(ReferenceInputs, InputErrorOutsideTheMissionInputBoundsIsAnInputError) {
+  Mission m = loadMission(kMissions + "crazyflie_forward.yaml");
+  m.input_bounds.lower[0] = 0.40;  // the node's T box is [0.2835, 0.3835]
+  try {
+    (void)planMission(m);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "bounds.input_error.T");
+    EXPECT_EQ(e.file(), m.problem.file);
+    EXPECT_GT(e.line(), 0);
+    EXPECT_NE(e.rule().find("mission input_bounds"), std::string::npos) << e.what();
+  }
+}
+
+// ---- jacobian_ranges ⊖ ΔX degenerate or empty (decision 47) ----
+
+TEST(ReferenceBounds, DegenerateJacobianRangeWarnsWithoutSetsAndHoldsTheStateWithSets) {
+  const Mission m = forward8Cells();  // crazyflie_forward.yaml: v ∈ [-0.1, 0.1], ΔX 0.1
+  std::vector<std::string> w;
+  const core::Box b = referenceStateBounds(m, {7, 0, 1}, false, &w);
+  ASSERT_EQ(w.size(), 2u);
+  EXPECT_EQ(w[0].rfind(m.problem.file + ":21: bounds.jacobian_ranges.v_f: [-0.1, 0.1]: ", 0), 0u) << w[0];
+  EXPECT_NE(w[0].find("single point 0"), std::string::npos) << w[0];
+  EXPECT_NE(w[1].find("bounds.jacobian_ranges.v_u"), std::string::npos) << w[1];
+  EXPECT_DOUBLE_EQ(b.upper[3], 0.06);  // not clipped: the mission's own bound (--no-sets flights keep flying)
+  std::vector<std::string> ws;
+  const core::Box bs = referenceStateBounds(m, {7, 0, 1}, true, &ws);
+  EXPECT_EQ(ws.size(), 2u);
+  EXPECT_EQ(bs.lower[3], 0.0);
+  EXPECT_EQ(bs.upper[3], 0.0);
+  EXPECT_EQ(bs.upper[4], 0.0);
+  // The tube problem (±0.3 ⊖ 0.2) is clipped to ±0.1 without a warning.
+  const Mission t = loadMission(kMissions + "crazyflie_forward.yaml");
+  std::vector<std::string> wt;
+  const core::Box bt = referenceStateBounds(t, {0}, true, &wt);
+  EXPECT_TRUE(wt.empty());
+  EXPECT_NEAR(bt.upper[3], 0.06, 1e-12);  // mission bound 0.06 inside 0.1
+}
+
+TEST(ReferenceBounds, EmptyJacobianRangeIsAnErrorWithTubeSetsOnly) {
+  Mission m = forward8Cells();
+  m.problem.bounds.jacobian_ranges.lower[3] = -0.05;
+  m.problem.bounds.jacobian_ranges.upper[3] = 0.05;
+  std::vector<std::string> w;
+  (void)referenceStateBounds(m, {7, 0, 1}, false, &w);
+  ASSERT_EQ(w.size(), 2u);
+  EXPECT_NE(w[0].find("is empty"), std::string::npos) << w[0];
+  try {
+    (void)referenceStateBounds(m, {7, 0, 1}, true, nullptr);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "bounds.jacobian_ranges.v_f");
+    EXPECT_EQ(e.value(), "[-0.05, 0.05]");
+    EXPECT_EQ(e.line(), 21);
+    EXPECT_NE(e.rule().find("2·state_error"), std::string::npos) << e.what();
+  }
+  // planMission with a design that has tube sets reaches the same error.
+  core::DesignArtifact d = designFor(m);
+  d.feasible = true;
+  d.sets.computed = true;
+  EXPECT_THROW((void)planMission(m, &d), InputError);
+}
+
+}  // namespace
+}  // namespace tubewalk::planning

@@ -35,6 +35,8 @@ struct ReferenceCheck {
   double min_obstacle_clearance = std::numeric_limits<double>::infinity();  ///< min distance − margin
   double max_input_violation = 0.0;
   double max_state_violation = 0.0;
+  /// max over samples of the distance of u_ref(k) outside referenceInputBox(node(k)).
+  double max_input_error_violation = 0.0;
 };
 
 struct PlanResult {
@@ -45,6 +47,9 @@ struct PlanResult {
   OcpResult ocp;
   ReferenceCheck check;
   std::vector<int> certified;    ///< node ids used
+  /// Consistency warnings of the problem for this plan (referenceStateBounds), each
+  /// `FILE:LINE: field: value: rule`; also appended to `message`.
+  std::vector<std::string> warnings;
   double plan_seconds = 0.0;     ///< OMPL
   double refine_seconds = 0.0;   ///< Ipopt
 };
@@ -55,16 +60,39 @@ struct PlanResult {
 [[nodiscard]] std::vector<int> certifiedCells(const Mission& m, const core::DesignArtifact* design);
 
 /// The bounds the reference must satisfy: mission state bounds ∩ the interval of contiguous
-/// certified cells that contains the start's scheduling coordinate (one scheduling coordinate).
-[[nodiscard]] core::Box referenceStateBounds(const Mission& m, const std::vector<int>& certified);
+/// certified cells that contains the start's scheduling coordinate (one scheduling coordinate)
+/// ∩ jacobian_ranges ⊖ ΔX (so that x_ref + Δx stays where the node polytopes hold).
+/// jacobian_ranges ⊖ ΔX of a state can be degenerate (a point: range width = 2·state_error, as in
+/// crazyflie_forward.yaml) or empty (narrower) (docs/decisions.md 47):
+///  - without tube sets (`tube_sets` false): the state is not clipped; a warning
+///    `FILE:LINE: bounds.jacobian_ranges.<state>: [lo, hi]: rule` is added to `warnings`;
+///  - with tube sets: a point clips the state to it (the design's reference region is that point)
+///    with the same warning; an empty set throws that InputError (no reference keeps x_ref + ΔX in
+///    the Jacobian region: the tube problem is unusable).
+[[nodiscard]] core::Box referenceStateBounds(const Mission& m, const std::vector<int>& certified, bool tube_sets = false,
+                                             std::vector<std::string>* warnings = nullptr);
 
-/// Checks dynamics (RK4 at T_s, ≤ 1e-6), input and state bounds, obstacle clearance and the walk
-/// (every node certified, every consecutive pair an edge of the graph).
+/// Box of reference inputs the tube design of problem `p` assumes at node `id`: u_center ± bounds.input_error
+/// ∩ U (the design's sampled discretisation-error change, decisions 30, 42, 46).
+[[nodiscard]] core::Box referenceInputBox(const graph::Problem& p, int id);
+
+/// The first sample whose u_ref(k) leaves referenceInputBox(p, r.node[k]) by more than 1e-9 (samples at
+/// nodes the problem does not have are skipped). Returns "" when none, else
+/// "sample K (node I): input T = V: must lie in u_center ± input_error = [LO, HI] (bounds.input_error of
+/// FILE): ..." and sets *sample.
+[[nodiscard]] std::string referenceInputErrorViolation(const graph::Problem& p, const core::Reference& r,
+                                                       int* sample = nullptr);
+
+/// Checks dynamics (RK4 at T_s, ≤ 1e-6), input and state bounds, u_ref within u_center ± input_error of
+/// its node (referenceInputBox), obstacle clearance and the walk (every node certified, every
+/// consecutive pair an edge of the graph).
 [[nodiscard]] ReferenceCheck checkReference(const Mission& m, const std::vector<int>& certified,
                                             const core::Reference& r);
 
 /// Plans the mission. Never throws for an unreachable goal or a failed solve (status); throws
-/// InputError for inconsistent input.
+/// InputError for inconsistent input. Ipopt's input bounds are the mission's input bounds ∩
+/// referenceInputBox of every certified node (and OMPL's planner.input_bounds likewise), so a
+/// planned u_ref stays where the design's disturbance bound holds.
 [[nodiscard]] PlanResult planMission(const Mission& m, const core::DesignArtifact* design = nullptr);
 
 /// Budget of an online replan.
