@@ -35,10 +35,7 @@ using nlohmann::json;
 struct QpDumpOptions {
   std::string problem, design, reference, output;
   long step = 0;
-  std::string coriolis = "problem";
-  int substeps = 10;
-  std::string disturbance = "none";
-  std::uint64_t seed = 1;
+  PlantCliOptions plant;
   std::string offset;
   int max_iterations = -1;
   bool no_warm_start = false;
@@ -181,6 +178,7 @@ void runQpDump(const QpDumpOptions& o, CommandContext& ctx) {
     if (!design.problem_hash.empty() && design.problem_hash != problem->hash)
       std::cerr << "warning: " << o.design << " was designed for a different problem file\n";
     ref = core::readReference(o.reference, design.state_names, design.input_names);
+    warnReferenceInputs(*problem, design, ref, o.reference, std::cerr);
   }
   const graph::Problem& pr = prepared ? prepared->mission.problem : *problem;
 
@@ -193,19 +191,7 @@ void runQpDump(const QpDumpOptions& o, CommandContext& ctx) {
       runtime::Scheduler(design, ref, ref_source, prepared ? weightSchedule(prepared->mission) : runtime::WeightSchedule{}),
       mo);
 
-  std::map<std::string, double> params = pr.model->parameters();
-  if (o.coriolis != "problem") {
-    if (!params.count("coriolis"))
-      throw InputError("--coriolis", o.coriolis, "model " + pr.model->name() + " has no coriolis option");
-    params["coriolis"] = o.coriolis == "on" ? 1.0 : 0.0;
-  }
-  runtime::PlantOptions po;
-  po.substeps = o.substeps;
-  po.disturbance = runtime::parseDisturbanceMode(o.disturbance);
-  po.disturbance_box = pr.bounds.disturbance;
-  po.seed = o.seed;
-  po.input_limits = mpc.inputLimits();
-  runtime::Plant plant(core::makeModel(pr.model->name(), params), design.sample_time, po);
+  runtime::Plant plant = makePlant(pr, o.plant, design.sample_time, mpc.inputLimits());
 
   // The closed loop of `tubewalk simulate` over samples 0..K−1, then step K on the same
   // controller (so the warm start is the one the simulation would use).
@@ -299,12 +285,7 @@ void registerQpDumpCommand(CLI::App& app, CommandContext& ctx) {
       ->required()
       ->check(CLI::Range(0L, 100000000L));
   c->add_option("-o,--output", o->output, "QP file (JSON)")->required();
-  c->add_option("--coriolis", o->coriolis, "plant Coriolis terms: on, off, or as in the problem")
-      ->check(CLI::IsMember({"on", "off", "problem"}));
-  c->add_option("--substeps", o->substeps, "RK4 sub-steps per sample of the plant")->check(CLI::Range(1, 100000));
-  c->add_option("--disturbance", o->disturbance, "none, uniform (in D) or vertex (worst-case vertices of D)")
-      ->check(CLI::IsMember({"none", "uniform", "vertex"}));
-  c->add_option("--seed", o->seed, "disturbance generator seed");
+  addPlantOptions(c, o->plant);
   c->add_option("--offset", o->offset, "initial state offset from x_ref(0), e.g. z=0.2,x=0.1");
   c->add_option("--max-iterations", o->max_iterations, "QP iteration budget (default: the design's)")
       ->check(CLI::Range(1, 100000));

@@ -28,10 +28,7 @@ namespace {
 
 struct SimulateOptions {
   std::string problem, design, reference, output;
-  std::string coriolis = "problem";
-  int substeps = 10;
-  std::string disturbance = "none";
-  std::uint64_t seed = 1;
+  PlantCliOptions plant;
   int steps = -1;
   int extra_samples = 0;
   std::string offset;
@@ -61,6 +58,7 @@ void runSimulate(const SimulateOptions& o, CommandContext& ctx) {
               << ", " << o.problem << " has " << pr.hash << ")\n";
   if (!design.feasible) std::cerr << "warning: " << o.design << " is not a feasible design; simulating anyway\n";
   const core::Reference ref = core::readReference(o.reference, design.state_names, design.input_names);
+  warnReferenceInputs(pr, design, ref, o.reference, std::cerr);
 
   runtime::TubeMpcOptions mo;
   mo.input_limits = pr.bounds.input_limits;
@@ -73,20 +71,8 @@ void runSimulate(const SimulateOptions& o, CommandContext& ctx) {
               << ", tube start x0 = measured error\n";
 
   // Plant: the problem's model with its parameters, Coriolis as asked.
-  std::map<std::string, double> params = pr.model->parameters();
-  if (o.coriolis != "problem") {
-    if (!params.count("coriolis"))
-      throw InputError("--coriolis", o.coriolis, "model " + pr.model->name() + " has no coriolis option");
-    params["coriolis"] = o.coriolis == "on" ? 1.0 : 0.0;
-  }
-  std::shared_ptr<const core::ContinuousModel> plant_model = core::makeModel(pr.model->name(), params);
-  runtime::PlantOptions po;
-  po.substeps = o.substeps;
-  po.disturbance = runtime::parseDisturbanceMode(o.disturbance);
-  po.disturbance_box = pr.bounds.disturbance;
-  po.seed = o.seed;
-  po.input_limits = mpc.inputLimits();
-  runtime::Plant plant(plant_model, design.sample_time, po);
+  const std::map<std::string, double> params = plantParameters(pr, o.plant);
+  runtime::Plant plant = makePlant(pr, o.plant, design.sample_time, mpc.inputLimits());
 
   runtime::SimulationOptions so;
   so.steps = o.steps;
@@ -146,8 +132,9 @@ void runSimulate(const SimulateOptions& o, CommandContext& ctx) {
   const runtime::SimulationSummary s = runtime::summarize(log, mpc.scheduler().angleStates());
   if (!o.quiet) {
     std::cout << "simulated " << s.samples << " samples (" << fmt(s.samples * design.sample_time) << " s), plant "
-              << pr.model->name() << " coriolis " << (params.count("coriolis") && params["coriolis"] != 0.0 ? "on" : "off")
-              << ", RK4 x" << o.substeps << ", disturbance " << o.disturbance << " (seed " << o.seed << ")\n";
+              << pr.model->name() << " coriolis " << (params.count("coriolis") && params.at("coriolis") != 0.0 ? "on" : "off")
+              << ", RK4 x" << o.plant.substeps << ", disturbance " << o.plant.disturbance << " (seed " << o.plant.seed
+              << ")\n";
     std::cout << "steps: " << s.optimal << " optimal, " << s.suboptimal << " suboptimal, " << s.fallback << " fallback, "
               << s.invalid << " invalid measurement\n";
     std::cout << "QP iterations: mean " << fmt(s.mean_iterations, "%.2f") << ", max " << s.max_iterations
@@ -178,12 +165,7 @@ void registerSimulateCommand(CLI::App& app, CommandContext& ctx) {
   c->add_option("--design", o->design, "design artifact (DESIGN.json)")->required()->check(CLI::ExistingFile);
   c->add_option("--reference", o->reference, "reference with its walk (REF.csv)")->required()->check(CLI::ExistingFile);
   c->add_option("-o,--output", o->output, "log file (CSV, one row per sample)")->required();
-  c->add_option("--coriolis", o->coriolis, "plant Coriolis terms: on, off, or as in the problem")
-      ->check(CLI::IsMember({"on", "off", "problem"}));
-  c->add_option("--substeps", o->substeps, "RK4 sub-steps per sample of the plant")->check(CLI::Range(1, 100000));
-  c->add_option("--disturbance", o->disturbance, "none, uniform (in D) or vertex (worst-case vertices of D)")
-      ->check(CLI::IsMember({"none", "uniform", "vertex"}));
-  c->add_option("--seed", o->seed, "disturbance generator seed");
+  addPlantOptions(c, o->plant);
   c->add_option("--steps", o->steps, "samples to simulate (default: reference length + --extra-samples)")
       ->check(CLI::Range(0, 100000000));
   c->add_option("--extra-samples", o->extra_samples, "samples after the reference end (reference held)")

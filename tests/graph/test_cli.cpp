@@ -115,4 +115,37 @@ TEST(GraphCli, HelpAndVersion) {
   EXPECT_EQ(v.out.rfind("tubewalk ", 0), 0u) << v.out;
 }
 
+/// The `[Option Group: plant]` block of a subcommand's help, up to the next blank line.
+std::string plantGroup(const std::string& help) {
+  const auto at = help.find("[Option Group: plant]");
+  if (at == std::string::npos) return "";
+  const auto end = help.find("\n\n", at);
+  return help.substr(at, end == std::string::npos ? std::string::npos : end - at);
+}
+
+TEST(GraphCli, SimulateAndQpDumpShareOnePlantOptionGroup) {
+  // One registration (apps/cli_parse.hpp addPlantOptions): the same flags, checks and help text.
+  const CliRun sim = run("simulate --help");
+  const CliRun dump = run("qp-dump --help");
+  ASSERT_EQ(sim.rc, 0);
+  ASSERT_EQ(dump.rc, 0);
+  const std::string g = plantGroup(sim.out);
+  for (const char* flag : {"--coriolis", "--substeps", "--disturbance", "--seed"})
+    EXPECT_NE(g.find(flag), std::string::npos) << flag << " not in the plant group:\n" << sim.out;
+  EXPECT_EQ(g, plantGroup(dump.out));
+  // The same checks: an out-of-range sub-step count and an unknown mode are usage errors of both.
+  const std::string p = example("crazyflie_forward.yaml");
+  const std::string out = tempPath("plant.out");
+  for (const std::string bad : {"--substeps 0", "--disturbance gaussian", "--coriolis maybe"}) {
+    const CliRun s = run("simulate " + p + " --design " + p + " --reference " + p + " -o " + out + " " + bad, true);
+    const CliRun d = run("qp-dump " + p + " --step 1 -o " + out + " " + bad, true);
+    EXPECT_NE(s.rc, 0) << bad;
+    EXPECT_EQ(s.rc, d.rc) << bad << "\n" << s.out << d.out;
+    const std::string flag = bad.substr(0, bad.find(' '));
+    EXPECT_NE(s.out.find(flag), std::string::npos) << s.out;
+    EXPECT_NE(d.out.find(flag), std::string::npos) << d.out;
+  }
+  std::filesystem::remove(out);
+}
+
 }  // namespace
