@@ -1,9 +1,14 @@
 // Tube-set computation time: the forward drone problems (design once, sets timed): the tube
-// problem of the paper's mission (crazyflie_forward_tube.yaml, certified) and the paper's 8-cell
-// problem (crazyflie_forward.yaml, infeasibility found by the minimal-RPI bound). Target: ≤ 5 s.
+// problem of the paper's mission (crazyflie_forward_tube.yaml, certified), the paper's 8-cell
+// problem (crazyflie_forward.yaml, infeasibility found by the minimal-RPI bound), the three-node
+// tube problem (crazyflie_forward_3nodes.yaml, certified with X_f = alpha Z_x) and its maximal
+// admissible terminal sets alone (graphMoas up to the row cap: rows double every round).
+// Target: ≤ 5 s for the one-node problem.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <memory>
+#include <vector>
 
 #include "tubewalk/core/discretization.hpp"
 #include "tubewalk/design/design.hpp"
@@ -49,6 +54,9 @@ void runSets(benchmark::State& state, const Forward& f) {
   state.counters["rpi_rows"] = static_cast<double>(r.sets.rpi.rows());
   state.counters["lower_bound_ratio"] = r.rpi_lower_bound;
   state.counters["seconds"] = r.seconds;
+  int rows = 0;
+  for (const design::NodeTubeReport& n : r.nodes) rows = std::max(rows, n.terminal_rows);
+  state.counters["terminal_rows"] = rows;
 }
 
 void BM_TubeSetsForwardTube(benchmark::State& state) {
@@ -62,6 +70,53 @@ void BM_TubeSetsForward8Cells(benchmark::State& state) {
   runSets(state, f);
 }
 BENCHMARK(BM_TubeSetsForward8Cells)->Unit(benchmark::kMillisecond);
+
+void BM_TubeSetsForward3Nodes(benchmark::State& state) {
+  static const Forward f = makeForward("crazyflie_forward_3nodes.yaml");
+  runSets(state, f);
+}
+BENCHMARK(BM_TubeSetsForward3Nodes)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+/// The maximal admissible terminal sets of the three-node problem alone, row cap = range(0):
+/// constraints ΔX₋ ∩ {−K_i x ∈ ΔU₋,i} of the certified sets, nominal loops, complete graph.
+void BM_MoasForward3Nodes(benchmark::State& state) {
+  static const Forward f = makeForward("crazyflie_forward_3nodes.yaml");
+  static const design::TubeSetResult sets = [] {
+    design::GlpkLpSolver lp;
+    return design::computeTubeSets(f.in, f.problem.sets, lp);
+  }();
+  const std::size_t N = f.in.nodes.size();
+  std::vector<core::HPolytope> C(N);
+  std::vector<std::vector<MatrixXd>> loops(N);
+  std::vector<std::vector<int>> succ(N);
+  for (std::size_t i = 0; i < N; ++i) {
+    const design::TubeNodeInput& nd = f.in.nodes[i];
+    const core::HPolytope& Xt = sets.sets.tightened_state;
+    MatrixXd H(Xt.rows() + 4, 6);
+    VectorXd h(Xt.rows() + 4);
+    H << Xt.H, -nd.K, nd.K;
+    h << Xt.h, sets.nodes[i].input_set.upper, -sets.nodes[i].input_set.lower;
+    C[i] = core::HPolytope(H, h);
+    loops[i] = {nd.ldi.A_nominal - nd.ldi.B_nominal * nd.K};
+    for (int id : nd.successors)
+      for (std::size_t k = 0; k < N; ++k)
+        if (f.in.nodes[k].ldi.id == id) succ[i].push_back(static_cast<int>(k));
+  }
+  design::MoasOptions mo;
+  mo.row_cap = static_cast<int>(state.range(0));
+  design::MoasResult r;
+  for (auto _ : state) {
+    design::GlpkLpSolver lp;
+    r = design::graphMoas(C, loops, succ, mo, lp);
+    benchmark::DoNotOptimize(r.rounds);
+  }
+  state.SetLabel(r.converged ? "converged" : r.message);
+  state.counters["rounds"] = r.rounds;
+  int rows = 0;
+  for (const core::HPolytope& s : r.sets) rows = std::max(rows, static_cast<int>(s.rows()));
+  state.counters["rows"] = rows;
+}
+BENCHMARK(BM_MoasForward3Nodes)->Arg(400)->Arg(2000)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 }  // namespace
 

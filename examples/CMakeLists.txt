@@ -92,7 +92,7 @@ set_tests_properties(example.qp_dump_forward PROPERTIES FIXTURES_REQUIRED "forwa
 
 # The three-node tube problem and its forward flight (docs/results.md): LMI and tube sets certified
 # on nodes {63, 0, 1} of a 64-cell ring, X_f(i) = alpha Z_x (the maximal sets outgrow their row cap,
-# docs/decisions.md 47); the flight walks 0 1 0 63 0 with 0 violations and 0 tube exits. The design
+# docs/decisions.md 48); the flight walks 0 1 0 63 0 with 0 violations and 0 tube exits. The design
 # takes ~35 s (label slow); the mission reuses it.
 tubewalk_example_test(problem_forward_3nodes_graph 0 --grep "nodes: 3" -- ${_tw} graph ${_ex}/problems/crazyflie_forward_3nodes.yaml)
 tubewalk_example_test(problem_forward_3nodes_design 0 --grep "certified \\(LMI and tube sets\\)" --grep "RPI certified"

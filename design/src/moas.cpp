@@ -2,7 +2,7 @@
 // growing with LP redundancy tests (SPEC §5), redundancy removal and support functions.
 // The growth keeps each node's set in one warm-started GLPK problem (GrowingPolytope, set_lp.hpp)
 // and adds a round's candidate rows deepest cut first, each re-tested against the rows already
-// added (decision 47); the final sets are pruned and checked with the caller's LP solver from
+// added (decision 48); the final sets are pruned and checked with the caller's LP solver from
 // scratch.
 #include <algorithm>
 #include <cmath>

@@ -298,7 +298,7 @@ TubeSetResult computeTubeSets(const TubeSetInput& in, const graph::SetOptions& o
     moas.sets.assign(N, one.sets.empty() ? core::HPolytope() : one.sets.front());
   }
   // The maximal set is the SPEC's choice; when it outgrows its row cap (thin constraint sets and
-  // several nodes' loops multiply its rows, decision 47), a scaled copy of the certified tube is
+  // several nodes' loops multiply its rows, decision 48), a scaled copy of the certified tube is
   // an admissible invariant family too (invariant for every vertex loop, so for the QP's
   // prediction Jacobians as well).
   std::vector<double> scales;

@@ -9,7 +9,7 @@
 #    +-0.0016 rad and v_u +-0.0031 m/s for the nominal trajectory (thin, but it contains 0);
 #  - the maximal admissible terminal sets of the three nodes' loops outgrow any row cap (rows
 #    double every round on these thin constraints), so X_f(i) is the certified tube scaled to fit
-#    the constraints (0.015 Z_x), invariant for every vertex loop of every node (decision 47);
+#    the constraints (0.015 Z_x), invariant for every vertex loop of every node (decision 48);
 #  - everything else as in crazyflie_forward_tube.yaml (bounds, D, input_error, weights).
 name: crazyflie_forward_3nodes
 model:

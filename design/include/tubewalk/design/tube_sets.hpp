@@ -272,7 +272,7 @@ struct MoasResult {
                                               const std::vector<std::vector<int>>& successors, core::LpSolver& lp);
 
 /// Terminal sets from a certified RPI tube Z = {H e ≤ h} when the maximal admissible set is too
-/// complex (decision 47): X(i) = α_i Z with α_C(i) = (1 − 10⁻⁶) min_r g_r / h_Z(f_r) the largest
+/// complex (decision 48): X(i) = α_i Z with α_C(i) = (1 − 10⁻⁶) min_r g_r / h_Z(f_r) the largest
 /// scale that fits C(i) = {G_i x ≤ g_i}, and α_i = min of α_C(j) over the nodes j reachable from
 /// i (i included). Z is RPI for every vertex of every node, so Φ Z ⊆ Z ⊖ W ⊆ Z and, Z being
 /// a polytope containing 0, Φ(α_i Z) ⊆ α_i Z ⊆ α_j Z for every successor j: the family is
