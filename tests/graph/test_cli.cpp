@@ -148,4 +148,54 @@ TEST(GraphCli, SimulateAndQpDumpShareOnePlantOptionGroup) {
   std::filesystem::remove(out);
 }
 
+TEST(GraphCli, SimulateWarnsWhenAUserReferenceLeavesTheInputErrorBox) {
+  // A tube design (sets.input_error T ± 0.05 N) and its planned reference; three samples of the
+  // thrust moved 0.07 N off the node's u_center: simulate flies it and warns (decision 47).
+  const std::string design = tempPath("tube_design.json");
+  const std::string ref = tempPath("tube_ref.csv");
+  const std::string bad = tempPath("tube_bad_ref.csv");
+  const std::string log = tempPath("tube_log.csv");
+  const std::string problem = example("crazyflie_forward_tube.yaml");
+  ASSERT_EQ(run("design " + problem + " -o " + design).rc, 0);
+  ASSERT_EQ(run("plan " + std::string(TUBEWALK_SOURCE_DIR) + "/examples/missions/crazyflie_forward.yaml --design " +
+                design + " -o " + ref)
+                .rc,
+            0);
+  const CliRun good = run("simulate " + problem + " --design " + design + " --reference " + ref + " -o " + log + " -q", true);
+  EXPECT_EQ(good.rc, 0);
+  EXPECT_EQ(good.out.find("warning"), std::string::npos) << good.out;
+  {
+    std::ifstream in(ref);
+    std::ofstream out(bad);
+    std::string line;
+    std::getline(in, line);
+    out << line << "\n";
+    std::vector<std::string> cols;
+    std::stringstream hs(line);
+    for (std::string c; std::getline(hs, c, ',');) cols.push_back(c);
+    const auto col = static_cast<std::size_t>(std::find(cols.begin(), cols.end(), "u_ref_T") - cols.begin());
+    ASSERT_LT(col, cols.size());
+    for (int k = 0; std::getline(in, line); ++k) {
+      if (k >= 100 && k <= 102) {
+        std::vector<std::string> f;
+        std::stringstream ls(line);
+        for (std::string c; std::getline(ls, c, ',');) f.push_back(c);
+        std::ostringstream v;
+        v.precision(17);
+        v << std::stod(f[col]) + 0.07;
+        f[col] = v.str();
+        line.clear();
+        for (std::size_t i = 0; i < f.size(); ++i) line += (i ? "," : "") + f[i];
+      }
+      out << line << "\n";
+    }
+  }
+  const CliRun w = run("simulate " + problem + " --design " + design + " --reference " + bad + " -o " + log + " -q", true);
+  EXPECT_EQ(w.rc, 0) << w.out;
+  EXPECT_NE(w.out.find("warning: " + bad + ": sample 100 (node 0): input T = "), std::string::npos) << w.out;
+  EXPECT_NE(w.out.find("bounds.input_error.T"), std::string::npos) << w.out;
+  EXPECT_NE(w.out.find("(3 of "), std::string::npos) << w.out;
+  for (const auto& f : {design, ref, bad, log}) std::filesystem::remove(f);
+}
+
 }  // namespace
