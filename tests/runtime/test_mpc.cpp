@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <numbers>
 
@@ -238,6 +239,8 @@ TEST(TubeMpc, FallbackWithTubeSetsStaysInTheAppliedInputBoxAroundTheReference) {
   EXPECT_LE((u - r.u[0]).cwiseAbs()[1], du[1] + kLawTol);
   EXPECT_TRUE(res.input_error_clamped);
   EXPECT_TRUE(res.saturated) << "the command left U: counted as an input violation (decision 38)";
+  std::printf("fallback: u_ref - K dx = (%.4f, %.4f), applied (%.4f, %.4f), u_ref (%.4f, %.4f)\n", aux[0], aux[1], u[0],
+              u[1], r.u[0][0], r.u[0][1]);
   // Back to the QP inside the constraints: no fallback flag.
   const auto ok = mpc.step(1, r.x[1] + smallError(), u);
   EXPECT_TRUE(ok.status == StepStatus::kOptimal || ok.status == StepStatus::kSuboptimal);
