@@ -18,7 +18,8 @@ namespace tubewalk::design {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr int kPolicySwitch = 20;
+constexpr int kPolicyFirst = 10;   ///< fixed-point iterations before the first policy-iteration attempt
+constexpr int kPolicySwitch = 20;  ///< and before the second, when the first did not certify
 constexpr int kSegmentPieces = 8;  ///< pieces of the mean-value segment in localModelMismatchBox  ///< fixed-point iterations before trying policy iteration
 
 /// Objectives Φᵀ t_j of every (node, row), duplicates within a (node, row) group removed.
@@ -433,7 +434,6 @@ RpiResult templateRpi(const MatrixXd& T, const std::vector<std::vector<MatrixXd>
   MatrixXd duals;
   const bool have_duals = dynamic_cast<GlpkLpSolver*>(&lp) != nullptr;
   bool stopped = false;
-  bool tried_policy = false;
   // Outer certificate from an extrapolated limit: the increasing iteration converges
   // geometrically (rate ρ_j per row), so c∞ ≈ c_k + Δ_k ρ/(1 − ρ); a slightly inflated c∞ with
   // F(c) ≤ c is RPI (checked by LP), and F is monotone, so downward steps F(c), F(F(c)), … stay
@@ -478,9 +478,9 @@ RpiResult templateRpi(const MatrixXd& T, const std::vector<std::vector<MatrixXd>
   };
   for (int k = 0; k < max_iterations; ++k) {
     if (k > 0 && (k == 15 || k == 30 || k % 60 == 0) && tryExtrapolated(k)) return r;
-    if (k == kPolicySwitch && have_duals && !tried_policy) {
-      // Slow or divergent fixed-point iteration: try policy iteration from the current duals.
-      tried_policy = true;
+    if ((k == kPolicyFirst || k == kPolicySwitch) && have_duals) {
+      // Slow or divergent fixed-point iteration: try policy iteration from the current duals (at
+      // iteration 10, and again at 20 when the duals of iteration 10 gave no certified set).
       VectorXd cp;
       int used = 0;
       if (policyIteration(o, T, w_support, duals, 50, lp, cp, used)) {

@@ -4,6 +4,7 @@
 
 #include <memory>
 #include <random>
+#include <string>
 
 #include "sets_test_util.hpp"
 #include "tubewalk/core/model_registry.hpp"
@@ -115,10 +116,29 @@ TEST(SetsMismatch, DiscretisationErrorChangeIsZeroForTheSameMapAndShrinksWithThe
   EXPECT_GT(wh, 0.3 * wf);
 }
 
+namespace {
+
+/// GLPK behind the plain core::LpSolver interface: templateRpi sees no GlpkLpSolver, so it has no
+/// LP multipliers and cannot try policy iteration (only the fixed point and its extrapolation).
+class PlainGlpk final : public core::LpSolver {
+ public:
+  core::LpResult maximize(const VectorXd& c, const MatrixXd& A, const VectorXd& b) override {
+    return glpk_.maximize(c, A, b);
+  }
+  [[nodiscard]] std::string name() const override { return "glpk (plain)"; }
+
+ private:
+  design::GlpkLpSolver glpk_;
+};
+
+}  // namespace
+
 TEST(SetsMismatch, SlowLoopIsCertifiedByTheExtrapolatedOuterBound) {
   // A slow loop (eigenvalues 0.995 and 0.9): the increasing iteration needs thousands of steps
   // before the inflation applies (τ < min h_W); the extrapolated outer bound certifies early. For
   // this nonnegative Φ the box-template fixed point is the minimal RPI support: c = (I − Φ)⁻¹ w.
+  // Without multipliers (PlainGlpk) the extrapolation must do it; with GlpkLpSolver policy
+  // iteration is tried first (iteration 10, decision 48) and must certify a set as tight.
   Eigen::Matrix2d Phi;
   Phi << 0.995, 0.1, 0.0, 0.9;
   const core::Box W = core::Box::symmetric(Eigen::Vector2d(1.0, 0.5));
@@ -126,19 +146,27 @@ TEST(SetsMismatch, SlowLoopIsCertifiedByTheExtrapolatedOuterBound) {
   std::vector<VectorXd> ws(1, VectorXd(T.rows()));
   for (Index j = 0; j < T.rows(); ++j) ws[0][j] = W.support(T.row(j).transpose());
   design::GlpkLpSolver lp;
-  const design::RpiResult res = design::templateRpi(T, {{MatrixXd(Phi)}}, ws, 120, 0.05, lp);
-  ASSERT_TRUE(res.certified) << res.message;
-  EXPECT_NE(res.method.find("extrapolated"), std::string::npos) << res.method;
-  EXPECT_LE(design::rpiViolation(res.set, {{MatrixXd(Phi)}}, ws, lp), 0.0);
-  // Contains the minimal RPI set (support Σ_k h_W((Φᵀ)ᵏ d)) and is not much larger in ±e_1.
-  for (int sign : {1, -1}) {
-    VectorXd d = sign * Eigen::Vector2d(1, 0), dk = d;
-    double mrpi = 0.0;
-    for (int k = 0; k < 20000; ++k, dk = Phi.transpose() * dk) mrpi += W.support(dk);
-    const core::LpResult s = res.set.support(d, lp);
-    ASSERT_TRUE(s.optimal());
-    EXPECT_GE(s.value, mrpi * (1 - 1e-9));
-    EXPECT_LE(s.value, 1.5 * mrpi);
-    EXPECT_NEAR(mrpi, 300.0, 1e-6);
+  PlainGlpk plain;
+  for (const bool with_duals : {false, true}) {
+    SCOPED_TRACE(with_duals ? "GlpkLpSolver" : "plain LpSolver");
+    const design::RpiResult res =
+        with_duals ? design::templateRpi(T, {{MatrixXd(Phi)}}, ws, 120, 0.05, lp)
+                   : design::templateRpi(T, {{MatrixXd(Phi)}}, ws, 120, 0.05, plain);
+    ASSERT_TRUE(res.certified) << res.message;
+    if (!with_duals) {
+      EXPECT_NE(res.method.find("extrapolated"), std::string::npos) << res.method;
+    }
+    EXPECT_LE(design::rpiViolation(res.set, {{MatrixXd(Phi)}}, ws, lp), 0.0);
+    // Contains the minimal RPI set (support Σ_k h_W((Φᵀ)ᵏ d)) and is not much larger in ±e_1.
+    for (int sign : {1, -1}) {
+      VectorXd d = sign * Eigen::Vector2d(1, 0), dk = d;
+      double mrpi = 0.0;
+      for (int k = 0; k < 20000; ++k, dk = Phi.transpose() * dk) mrpi += W.support(dk);
+      const core::LpResult s = res.set.support(d, lp);
+      ASSERT_TRUE(s.optimal());
+      EXPECT_GE(s.value, mrpi * (1 - 1e-9));
+      EXPECT_LE(s.value, 1.5 * mrpi);
+      EXPECT_NEAR(mrpi, 300.0, 1e-6);
+    }
   }
 }
