@@ -257,7 +257,10 @@ struct MoasResult {
 /// Graph MOAS: largest family X(i) ⊆ C(i) (C(i) = {G_i x ≤ g_i}) with Φ_{i,v} X(i) ⊆ X(j) for all
 /// vertices v of node i and successors j (indices into the given lists). Pruned row growing: each
 /// new row (f, γ) of X(j) proposes (Φ_{i,v}ᵀ f, γ) to every predecessor i, kept when an LP shows
-/// it is not redundant; at the end redundant rows are removed and invariance is checked by LP.
+/// it is not redundant (a round's candidates deepest cut first, each against the rows kept before
+/// it, in one warm-started LP per node; decision 48); at the end redundant rows are removed and
+/// invariance is checked by LP on freshly loaded problems. A row cap or round limit ends with
+/// converged = false and the sets as far as they grew.
 /// For one node with a self-loop this is the MOAS of the LDI {Φ_v} (Gilbert–Tan / Pluymers).
 [[nodiscard]] MoasResult graphMoas(const std::vector<core::HPolytope>& constraints,
                                    const std::vector<std::vector<MatrixXd>>& closed_loops,
