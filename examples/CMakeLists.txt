@@ -111,3 +111,8 @@ set_tests_properties(example.problem_forward_3nodes_design PROPERTIES FIXTURES_S
 set_tests_properties(example.mission_crazyflie_forward_3nodes_certified PROPERTIES
                      FIXTURES_REQUIRED forward_3nodes_design FIXTURES_SETUP forward_3nodes_flight)
 set_tests_properties(example.mission_crazyflie_forward_3nodes_walk PROPERTIES FIXTURES_REQUIRED forward_3nodes_flight)
+tubewalk_example_test(montecarlo_forward_3nodes 0 --grep "state constraint violations 0" --grep "input constraint violations 0"
+                      --grep "tube exits 0" --grep "unusable QPs 0" --file ${_out}/mc_3nodes/montecarlo.json --
+                      ${_tw} montecarlo ${_ex}/missions/crazyflie_forward_3nodes.yaml --runs 8
+                      --design ${_out}/forward_3nodes_design.json --out ${_out}/mc_3nodes --no-plots)
+set_tests_properties(example.montecarlo_forward_3nodes PROPERTIES FIXTURES_REQUIRED forward_3nodes_design)
