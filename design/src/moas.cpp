@@ -177,7 +177,9 @@ MoasResult graphMoas(const std::vector<core::HPolytope>& constraints,
   auto fail = [&](const std::string& msg) {
     out.converged = false;
     out.message = msg;
-    for (std::size_t i = 0; i < X.size(); ++i) out.sets[i] = X[i].polytope();
+    for (std::size_t i = 0; i < N; ++i)
+      out.sets[i] = i < X.size() ? X[i].polytope()
+                                 : core::HPolytope(MatrixXd::Zero(1, n), VectorXd::Constant(1, -1.0));  // 0 ≤ −1: empty
     return out;
   };
   // X(i) starts as the pruned constraint set; every row of it is "fresh": its preimages under the
@@ -191,7 +193,10 @@ MoasResult graphMoas(const std::vector<core::HPolytope>& constraints,
     for (Index r = 0; r < Ci.rows(); ++r) {
       const double nrm = Ci.H.row(r).norm();
       if (!(nrm > 0.0)) {
-        if (Ci.h[r] < 0.0) return fail("terminal set of node index " + std::to_string(i) + " is empty");
+        if (Ci.h[r] < 0.0) {
+          X.pop_back();  // reported as the empty set
+          return fail("terminal set of node index " + std::to_string(i) + " is empty");
+        }
         continue;
       }
       fresh[i].push_back(X[i].addRow(Ci.H.row(r).transpose() / nrm, Ci.h[r] / nrm));

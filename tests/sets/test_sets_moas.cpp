@@ -249,3 +249,20 @@ TEST(SetsMoas, GraphVariantOnThreeSwitchedNodesMatchesTheCommonSet) {
     }
   }
 }
+
+TEST(SetsMoas, EmptyConstraintSetIsReportedAsEmpty) {
+  // Node 1's constraints contain 0ᵀx ≤ −1: its set is empty, and every set has the right size.
+  design::GlpkLpSolver lp;
+  const TwoVertexLdi l = makeLdi();
+  Eigen::MatrixXd H(l.C.rows() + 1, 2);
+  Eigen::VectorXd h(l.C.rows() + 1);
+  H << l.C.H, 0, 0;
+  h << l.C.h, -1.0;
+  const design::MoasResult r =
+      design::graphMoas({l.C, core::HPolytope(H, h)}, {{l.Phi1}, {l.Phi2}}, {{0, 1}, {1}}, design::MoasOptions{}, lp);
+  EXPECT_FALSE(r.converged);
+  EXPECT_NE(r.message.find("empty"), std::string::npos) << r.message;
+  ASSERT_EQ(r.sets.size(), 2u);
+  EXPECT_EQ(r.sets[1].dim(), 2);
+  EXPECT_FALSE(r.sets[1].contains(Eigen::Vector2d::Zero(), 1e-12));
+}
