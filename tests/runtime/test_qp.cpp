@@ -111,13 +111,45 @@ QpSettings floatSettings() {
   return fs;
 }
 
+TEST(QpSolver, PolishInDoubleGivesTheKktPoint) {
+  // The polish forced on in double: every solve still meets the KKT test at 1e-8 and lands on
+  // the interior-point solution, on drone-sized and random-size QPs (soft terminals included).
+  QpSettings polished = tightQpSettings();
+  polished.polish = runtime::Polish::kAlways;
+  DroneSolver plain({6, 2, 6, 20, 8}, tightQpSettings()), pol({6, 2, 6, 20, 8}, polished);
+  int used = 0;
+  for (unsigned seed = 0; seed < 200; ++seed) {
+    const DynQp dyn = randomQp(seededQpOptions(seed, 6, 2, 6, 20), seed);
+    const DroneQp qp = convertQp<DroneQp>(dyn);
+    ASSERT_EQ(plain.solve(qp), SolveStatus::kSolved);
+    ASSERT_EQ(pol.solve(qp), SolveStatus::kSolved) << "seed " << seed;
+    used += pol.info().polished;
+    const KktReport k = checkKkt(dyn, convertSolution(pol.solution(), qp.dims));
+    EXPECT_LE(k.worst(), kKktTol) << "seed " << seed << ": stat " << k.stationarity << " dyn " << k.dynamics
+                                  << " infeas " << k.infeasibility << " sign " << k.dual_sign << " comp "
+                                  << k.complementarity;
+    for (int i = 0; i <= 6; ++i) EXPECT_TRUE(matricesNear(pol.solution().x[i], plain.solution().x[i], 1e-6)) << seed;
+  }
+  EXPECT_GE(used, 100) << "polished solves out of 200 (the others were screened or kept the IPM point)";
+  std::mt19937 rng(7);
+  for (unsigned seed = 1000; seed < 1200; ++seed) {
+    const int nx = 1 + static_cast<int>(rng() % 8), nu = 1 + static_cast<int>(rng() % 4);
+    const int N = 1 + static_cast<int>(rng() % 15), rows = static_cast<int>(rng() % 13);
+    const DynQp qp = randomQp(seededQpOptions(seed, nx, nu, N, rows), seed);
+    DynSolver solver(qp.dims, polished);
+    ASSERT_EQ(solver.solve(qp), SolveStatus::kSolved) << "seed " << seed;
+    const KktReport k = checkKkt(qp, solver.solution());
+    EXPECT_LE(k.worst(), kKktTol) << "seed " << seed << " (polished " << solver.info().polished << ")";
+  }
+}
+
 TEST(QpSolver, FloatAgreesWithDouble) {
-  // The 500 drone-sized random QPs: every float solve is usable and within 1e-3 of double
-  // (measured: 0 of 500 not kSolved, worst distance 7.7e-4).
+  // The 500 drone-sized random QPs: every float solve is kSolved and within 1e-3 of double
+  // (measured with the polish: worst distance 2.6e-4; without it 7.7e-4).
   using FloatQp = StageQp<float, 6, 2, 6, 20, 8>;
   QpSolver<float, 6, 2, 6, 20, 8> sf({6, 2, 6, 20, 8}, floatSettings());
   DroneSolver sd({6, 2, 6, 20, 8}, tightQpSettings());
-  int not_solved = 0;
+  int not_solved = 0, polished = 0;
   double worst = 0;
   for (unsigned seed = 0; seed < 500; ++seed) {
     const DynQp q = randomQp(seededQpOptions(seed, 6, 2, 6, 20), seed);
@@ -125,23 +157,24 @@ TEST(QpSolver, FloatAgreesWithDouble) {
     const SolveStatus st = sf.solve(convertQp<FloatQp>(q));
     ASSERT_TRUE(runtime::isUsable(st)) << "seed " << seed << ": " << runtime::toString(st);
     not_solved += st != SolveStatus::kSolved;
+    polished += sf.info().polished;
     const double dist = floatDistance(sf.solution(), sd.solution(), 6);
     EXPECT_LE(dist, kFloatAgreement) << "seed " << seed;
     worst = std::max(worst, dist);
     EXPECT_NEAR(sf.info().objective, sd.info().objective, kFloatAgreement * (1 + std::abs(sd.info().objective)));
   }
-  EXPECT_LE(not_solved, 5) << "float solves that hit the budget out of 500";
-  std::printf("float, drone-sized: %d of 500 not kSolved, worst distance to double %.3g\n", not_solved, worst);
+  EXPECT_EQ(not_solved, 0) << "float solves that hit the budget out of 500";
+  std::printf("float, drone-sized: %d of 500 not kSolved, %d polished, worst distance to double %.3g\n", not_solved,
+              polished, worst);
 }
 
 TEST(QpSolver, FloatOnRandomSizes) {
-  // The 500 random-size QPs. KNOWN LIMITATION (measured): every float solve is usable, but 17 of
-  // 500 end at the budget (kMaxIterations) and 16 of 500 are farther than 1e-3 from double (worst
-  // 3.2e-2): on these QPs the total gap sᵀλ ≤ 1e-4 leaves weakly active constraints off by
-  // O(√gap), and a tighter gap is beyond single precision. The bounds record that state.
+  // The 500 random-size QPs: every float solve is kSolved and within 1e-3 of double. Measured:
+  // worst 6.1e-4 with the polish; without it 17 of 500 ended at the budget and 16 were farther
+  // than 1e-3 (worst 3.2e-2), since a gap sᵀλ ≤ 1e-4 leaves weakly active rows off by O(√gap).
   std::mt19937 rng(7);
   using FloatDyn = StageQp<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic>;
-  int not_solved = 0, off = 0;
+  int not_solved = 0, off = 0, polished = 0;
   double worst = 0;
   for (unsigned seed = 1000; seed < 1500; ++seed) {
     const int nx = 1 + static_cast<int>(rng() % 8), nu = 1 + static_cast<int>(rng() % 4);
@@ -154,14 +187,15 @@ TEST(QpSolver, FloatOnRandomSizes) {
     const SolveStatus st = sf.solve(convertQp<FloatDyn>(q));
     ASSERT_TRUE(runtime::isUsable(st)) << "seed " << seed << ": " << runtime::toString(st);
     not_solved += st != SolveStatus::kSolved;
+    polished += sf.info().polished;
     const double dist = floatDistance(sf.solution(), sd.solution(), N);
     off += dist > kFloatAgreement;
     worst = std::max(worst, dist);
-    EXPECT_LE(dist, 0.1) << "seed " << seed;
+    EXPECT_LE(dist, kFloatAgreement) << "seed " << seed;
   }
-  EXPECT_LE(not_solved, 20) << "float solves that hit the budget out of 500";
-  EXPECT_LE(off, 20) << "float solves farther than 1e-3 from double out of 500";
-  std::printf("float, random sizes: %d of 500 not kSolved, %d farther than 1e-3, worst %.3g\n", not_solved, off, worst);
+  EXPECT_EQ(not_solved, 0) << "float solves that hit the budget out of 500";
+  std::printf("float, random sizes: %d of 500 not kSolved, %d polished, %d farther than 1e-3, worst %.3g\n",
+              not_solved, polished, off, worst);
 }
 
 TEST(QpSolver, WarmStartReachesTheColdSolution) {
@@ -312,6 +346,9 @@ TEST(QpSolverStatus, InvalidInputIsRefusedAndKeepsTheSolution) {
   QpSettings bad;
   bad.tolerance = -1;
   EXPECT_THROW(DynSolver(q.dims, bad), std::invalid_argument);
+  QpSettings no_sweeps;
+  no_sweeps.polish_sweeps = 0;
+  EXPECT_THROW(DynSolver(q.dims, no_sweeps), std::invalid_argument);
 }
 
 TEST(QpSolverStatus, IndefiniteInputWeightIsANumericalFailure) {
@@ -405,8 +442,8 @@ void solveFamily(const std::string& file) {
     EXPECT_LE(std::abs(cold.info().objective - J), 1e-6 * std::max(1.0, std::abs(J))) << file << " instance " << k;
     EXPECT_LE(std::abs(warm.info().objective - J), 1e-6 * std::max(1.0, std::abs(J))) << file << " instance " << k;
     EXPECT_TRUE(matricesNear(cold.solution().u[0], u0, 1e-3, 1e-3)) << file << " instance " << k;
-    // Float, cold and warm: kSolved, objective within 1e-3 relative of double; the solution
-    // distance (floatDistance) within 1e-3 on all but a few per cent of the solves (see below).
+    // Float, cold and warm: kSolved, objective within 1e-3 relative of double, solution within
+    // 1e-3 of double (floatDistance).
     const QpF fq = convertQp<QpF>(qp);
     for (auto* fs : {&fcold, &fwarm}) {
       const SolveStatus st = fs->solve(fq, (fs == &fwarm && k > 0) ? WarmStart::kShifted : WarmStart::kCold);
@@ -415,16 +452,16 @@ void solveFamily(const std::string& file) {
       EXPECT_LE(std::abs(fs->info().objective - J), kFloatAgreement * std::max(1.0, std::abs(J)))
           << file << " float instance " << k;
       const double dist = floatDistance(fs->solution(), cold.solution(), N);
-      EXPECT_LE(dist, 10 * kFloatAgreement) << file << " float instance " << k;
+      EXPECT_LE(dist, kFloatAgreement) << file << " float instance " << k;
       float_off += dist > kFloatAgreement;
       float_worst = std::max(float_worst, dist);
     }
   }
   EXPECT_EQ(float_not_solved, 0) << file << ": float solves not kSolved (cold + warm, out of 2000)";
-  // KNOWN LIMITATION (measured 3-45 per 1000 IPM-solved instances): at the float tolerance 1e-4
-  // the gap leaves u up to 5e-3 off on weakly determined inputs; a tighter tolerance is beyond
-  // single precision (1e-6 fails on up to 41 % of the N = 20 soft solves).
-  EXPECT_LE(float_off, 120) << file << ": float solves farther than 1e-3 from double (out of 2000)";
+  // Measured with the polish: 0 of 2000 beyond 1e-3 on all six files (worst 5.0e-4); without it
+  // 6-85 of 2000 (worst 4.9e-3), the gap at the float tolerance 1e-4 leaving weakly determined
+  // inputs off.
+  EXPECT_EQ(float_off, 0) << file << ": float solves farther than 1e-3 from double (out of 2000)";
   std::printf("%s float: %d of 2000 not kSolved, %d farther than 1e-3, worst distance to double %.3g\n",
               file.c_str(), float_not_solved, float_off, float_worst);
 }

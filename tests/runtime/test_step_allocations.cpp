@@ -101,6 +101,7 @@ void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { __libc
 #include <vector>
 
 #include "drone_fixture.hpp"
+#include "test_qp_support.hpp"
 #include "tubewalk/runtime/mpc.hpp"
 
 namespace tubewalk::test {
@@ -176,6 +177,31 @@ TEST(StepAllocations, NoHeapAllocationPerStepAfterSetup) {
     EXPECT_EQ(results[30].node, 2);
     EXPECT_EQ(results[50].node, 2);  // held beyond the end of the walk
   }
+}
+
+// The QP solver alone in single precision (the microcontroller path), dynamic sizes, with the
+// active-set polish: cold, shifted and previous warm starts over 30 seeded QPs (soft and
+// polytope terminals, fixed and polytope starts) allocate nothing after setup.
+TEST(StepAllocations, FloatQpSolveWithPolishAllocatesNothing) {
+  using FloatDyn = runtime::StageQp<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic>;
+  std::vector<FloatDyn> qps;
+  for (unsigned seed = 0; seed < 30; ++seed) qps.push_back(convertQp<FloatDyn>(randomQp(seededQpOptions(seed, 6, 2, 6, 20), seed)));
+  runtime::QpSettings fs;
+  fs.tolerance = 1e-4;
+  fs.max_iterations = 60;
+  runtime::QpSolver<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic> solver(qps[0].dims, fs);
+  int polished = 0, solved = 0;
+  const runtime::WarmStart starts[] = {runtime::WarmStart::kCold, runtime::WarmStart::kShifted, runtime::WarmStart::kPrevious};
+  const Window w = counted([&] {
+    for (std::size_t k = 0; k < qps.size(); ++k) {
+      solved += solver.solve(qps[k], starts[k % 3]) == runtime::SolveStatus::kSolved;
+      polished += solver.info().polished;
+    }
+  });
+  EXPECT_EQ(w.new_calls, 0);
+  EXPECT_EQ(w.malloc_calls, 0);
+  EXPECT_EQ(solved, 30);
+  EXPECT_GE(polished, 20) << "the window must cover the polish";
 }
 
 }  // namespace

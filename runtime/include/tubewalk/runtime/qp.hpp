@@ -164,6 +164,10 @@ struct StageQpSolution {
   void resize(const QpDims& d);
 };
 
+/// When the solver refines an interior-point solution on its identified active set (see
+/// qp_solver.hpp, "Polish"): kAuto does it for Scalar = float only.
+enum class Polish : std::uint8_t { kAuto, kAlways, kNever };
+
 /// Solver options; validate() returns the first violated rule or nullptr.
 struct QpSettings {
   int max_iterations = 30;   ///< iteration budget per solve (≥ 1)
@@ -175,10 +179,15 @@ struct QpSettings {
   /// n-variable QP); keep it when every other constraint holds and the KKT test passes, else run
   /// the full interior point. Exact either way; a large saving when few bounds are active.
   bool screening = true;
+  /// Active-set polish after the interior point. It costs one Riccati factorisation and at most
+  /// polish_sweeps vector sweeps, and is kept only when the refined point passes the KKT test.
+  Polish polish = Polish::kAuto;
+  int polish_sweeps = 6;     ///< multiplier-update sweeps of the polish (≥ 1)
   [[nodiscard]] const char* validate() const noexcept {
     if (max_iterations < 1) return "max_iterations must be >= 1";
     if (!(tolerance > 0.0)) return "tolerance must be > 0";
     if (!(warm_margin > 0.0)) return "warm_margin must be > 0";
+    if (polish_sweeps < 1) return "polish_sweeps must be >= 1";
     return nullptr;
   }
 };
@@ -199,6 +208,7 @@ struct QpInfo {
   double primal = 0.0;         ///< ‖dynamics and inequality residual‖∞
   double complementarity = 0.0;///< duality gap sᵀλ = Σ_j s_j λ_j
   bool screened = false;       ///< solved by the screening phase (see QpSettings::screening)
+  bool polished = false;       ///< the returned point is the active-set polish (QpSettings::polish)
 };
 
 // ---- implementation of the small members ---------------------------------------------------

@@ -15,6 +15,17 @@
 /// proximal weight, and the stationarity test is relative to the magnitude of its terms
 /// (‖∇L‖∞ ≤ tol · max(1, ‖∇J‖∞, ‖λ‖∞ max|H|, ‖ν‖∞ max|A, B|)); the primal and gap tests stay
 /// absolute. Double precision is unchanged by all three.
+///
+/// Polish (QpSettings::polish; by default for float only): the interior point stops at a gap
+/// sᵀλ ≈ tol, which leaves weakly active rows off by up to O(√gap). The polish takes the rows
+/// with λ_j > s_j as the active set A, drops the others (λ = 0) and solves the equality-constrained
+/// problem on A by the method of multipliers with a proximal term: one Riccati factorisation with
+/// the weights ρ on A (0 elsewhere) and δ on every variable, then sweeps
+///   z⁺ = argmin J(z) + δ/2‖z − z_k‖² + ρ/2 Σ_A v_j(z)² − λ_kᵀ v_A(z) (dynamics exact),
+///   λ_A⁺ = λ_A − ρ v_A(z⁺),
+/// each one backward and one forward vector sweep on the same factorisation. Its fixed point is
+/// the exact KKT point of the active set. The result replaces the interior-point iterate only
+/// when it passes the same KKT test (every row feasible, λ ≥ 0); otherwise the iterate is kept.
 /// Everything is sized at setup(); solve() is noexcept and never allocates.
 #include <tubewalk/runtime/qp.hpp>
 
@@ -192,7 +203,16 @@ class QpSolver {
   void computeConstraintValues(const Problem& qp, VecM& V) noexcept;
   /// Residuals at the current iterate; returns false on NaN.
   bool residuals(const Problem& qp) noexcept;
-  [[nodiscard]] bool factorize(const Problem& qp, bool barrier = true) noexcept;
+  /// Weights of the inequality rows in the step Hessian: λ/s (interior point), none
+  /// (screening), or W_ as set by the caller (polish).
+  enum class Weights : std::uint8_t { kBarrier, kNone, kGiven };
+  [[nodiscard]] bool factorize(const Problem& qp, Weights weights = Weights::kBarrier) noexcept;
+  /// Active-set polish of the current interior-point iterate (see the file comment); true when
+  /// the polished point passed the KKT test and replaced the iterate.
+  [[nodiscard]] bool polish(const Problem& qp) noexcept;
+  [[nodiscard]] bool polishEnabled() const noexcept {
+    return settings_.polish == Polish::kAlways || (settings_.polish == Polish::kAuto && std::is_same_v<Scalar, float>);
+  }
   void solveDirection(const Problem& qp) noexcept {
     backwardSweep(qp);
     forwardSweep(qp, nullptr);
@@ -227,6 +247,12 @@ class QpSolver {
   VecZn Nu_, NuP_, rp_;
   VecX T_, dT_, htt_, hxt_, gt_, statT_;
   VecM S_, L_, R_, dS_, dL_, Pi_, W_, Y_, Mask_, InvMask_, B0_, Sig_, V_;
+  // Polish: active-row indicator and a copy of the interior-point iterate.
+  VecM Act_, Lb_, Sb_;
+  VecZx Xb_;
+  VecZu Ub_;
+  VecZn Nub_;
+  VecX Tb_;
   MatXC0 H0T_;
   MatXCf HfT_;
 
@@ -291,12 +317,13 @@ void QpSolver<S, NX, NU, NH, NC0, NCF>::setup(const QpDims& d, const QpSettings&
   m_box_ = 2 * nx_all_ + 2 * nu_all_;
   m_fixed_ = m_box_ + 2 * n;
   const Index mcap = m_fixed_ + dims_.start_capacity + dims_.terminal_capacity;
-  for (VecZx* v : {&X_, &dX_, &gJX_, &gX_, &WX_, &statX_}) v->setZero(nx_all_);
-  for (VecZu* v : {&U_, &dU_, &gJU_, &gU_, &WU_, &statU_}) v->setZero(nu_all_);
-  for (VecZn* v : {&Nu_, &NuP_, &rp_}) v->setZero(n * N);
-  for (VecX* v : {&T_, &dT_, &htt_, &hxt_, &gt_, &statT_, &tx_, &gx_, &dx0_}) v->setZero(n);
+  for (VecZx* v : {&X_, &dX_, &gJX_, &gX_, &WX_, &statX_, &Xb_}) v->setZero(nx_all_);
+  for (VecZu* v : {&U_, &dU_, &gJU_, &gU_, &WU_, &statU_, &Ub_}) v->setZero(nu_all_);
+  for (VecZn* v : {&Nu_, &NuP_, &rp_, &Nub_}) v->setZero(n * N);
+  for (VecX* v : {&T_, &dT_, &htt_, &hxt_, &gt_, &statT_, &tx_, &gx_, &dx0_, &Tb_}) v->setZero(n);
   gu_.setZero(m);
-  for (VecM* v : {&S_, &L_, &R_, &dS_, &dL_, &Pi_, &W_, &Y_, &Mask_, &InvMask_, &B0_, &Sig_, &V_}) v->setZero(mcap);
+  for (VecM* v : {&S_, &L_, &R_, &dS_, &dL_, &Pi_, &W_, &Y_, &Mask_, &InvMask_, &B0_, &Sig_, &V_, &Act_, &Lb_, &Sb_})
+    v->setZero(mcap);
   Sig_.segment(0, nx_all_).setOnes();
   Sig_.segment(nx_all_, nx_all_).setConstant(S(-1));
   Sig_.segment(2 * nx_all_, nu_all_).setOnes();
@@ -549,13 +576,14 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::residuals(const Problem& qp) noexcept {
 }
 
 template <class S, int NX, int NU, int NH, int NC0, int NCF>
-bool QpSolver<S, NX, NU, NH, NC0, NCF>::factorize(const Problem& qp, bool barrier) noexcept {
+bool QpSolver<S, NX, NU, NH, NC0, NCF>::factorize(const Problem& qp, Weights weights) noexcept {
   const int n = dims_.nx, N = dims_.horizon;
   const Index mu = m_used_;
-  if (barrier)
+  if (weights == Weights::kBarrier)
     W_.head(mu).array() = L_.head(mu).array() / S_.head(mu).array();
-  else
+  else if (weights == Weights::kNone)
     W_.head(mu).setZero();
+  const bool rows = weights != Weights::kNone;
   WX_ = W_.segment(0, nx_all_) + W_.segment(nx_all_, nx_all_);
   WU_ = W_.segment(2 * nx_all_, nu_all_) + W_.segment(2 * nx_all_ + nu_all_, nu_all_);
   if (reg_ > S(0)) {  // proximal term ρ‖dz‖² on every stage (float retry after a breakdown)
@@ -571,11 +599,17 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::factorize(const Problem& qp, bool barrie
     const auto w2 = W_.template segment<NX>(m_box_ + n, n);
     htt_ = w1 + w2;
     hxt_ = w2 - w1;
-    // Schur complement of the eliminated t: htt − hxt²/htt = 4 w1 w2 / (w1 + w2), without the
-    // cancellation of the difference form.
-    PN.diagonal() += qp.zq + (S(4) * w1.cwiseProduct(w2)).cwiseQuotient(htt_);
+    // Schur complement of the eliminated t: (w1 + w2) − hxt²/htt = 4 w1 w2 / (w1 + w2), without
+    // the cancellation of the difference form; with a proximal weight δ on t as well (htt =
+    // w1 + w2 + δ) it is (4 w1 w2 + δ (w1 + w2)) / htt.
+    if (reg_ > S(0)) {
+      PN.diagonal() += qp.zq + (S(4) * w1.cwiseProduct(w2) + reg_ * htt_).cwiseQuotient(htt_ + VecX::Constant(n, reg_));
+      htt_.array() += reg_;
+    } else {
+      PN.diagonal() += qp.zq + (S(4) * w1.cwiseProduct(w2)).cwiseQuotient(htt_);
+    }
   }
-  for (int r = 0; barrier && r < n_cf_; ++r) {
+  for (int r = 0; rows && r < n_cf_; ++r) {
     const S w = W_(off_cf_ + r);
     const auto h = HfT_.col(r);
     for (int j = 0; j < n; ++j) PN.col(j) += (w * h(j)) * h;
@@ -595,7 +629,7 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::factorize(const Problem& qp, bool barrie
     MatXX& Pi = Pm_[i];
     Pi = S(2) * qp.L[i];
     Pi.diagonal() += xs(WX_, i);
-    if (i == 0 && barrier) {
+    if (i == 0 && rows) {
       for (int r = 0; r < n_c0_; ++r) {
         const S w = W_(off_c0_ + r);
         const auto h = H0T_.col(r);
@@ -1010,7 +1044,7 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::screen(const Problem& qp) noexcept {
   }
   R_.head(mu).setZero();
   Y_.head(mu).setZero();
-  if (!factorize(qp, false)) return false;
+  if (!factorize(qp, Weights::kNone)) return false;
   backwardSweep(qp);
   if (fixed) {
     forwardSweep(qp, nullptr);
@@ -1033,6 +1067,102 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::screen(const Problem& qp) noexcept {
   if (!residuals(qp)) return false;
   const double tol = settings_.tolerance;
   return res_stat_ <= tol * stat_scale_ && res_prim_ <= tol && res_comp_ <= tol;
+}
+
+template <class S, int NX, int NU, int NH, int NC0, int NCF>
+bool QpSolver<S, NX, NU, NH, NC0, NCF>::polish(const Problem& qp) noexcept {
+  const int N = dims_.horizon;
+  const Index mu = m_used_;
+  if (mu == 0 || !(m_active_ > S(0))) return false;
+  // Keep the interior-point iterate: it is restored when the polish does not pass.
+  Xb_ = X_;
+  Ub_ = U_;
+  Nub_ = Nu_;
+  Tb_ = T_;
+  Lb_.head(mu) = L_.head(mu);
+  Sb_.head(mu) = S_.head(mu);
+  // Restoring recomputes the exact residuals of the iterate (the interior point may go on).
+  auto restore = [&]() noexcept {
+    X_ = Xb_;
+    U_ = Ub_;
+    Nu_ = Nub_;
+    T_ = Tb_;
+    L_.head(mu) = Lb_.head(mu);
+    S_.head(mu) = Sb_.head(mu);
+    reg_ = S(0);
+    (void)residuals(qp);
+    return false;
+  };
+  // Weights relative to the largest Hessian entry h: ρ = 1e4 h on the active rows, δ = 1e-4 h on
+  // every variable. ρ dominates the curvature, δ keeps singular directions factorisable, and
+  // ρ/δ = 1e8 keeps each single-precision sweep a contraction (measured: ρ = h/√ε, δ = h√ε, i.e.
+  // ρ/δ = 1/ε, stalls at 5e-3 from the double solution on the bench family; 1e4/1e-4 reaches 5e-4).
+  S h = qp.P.cwiseAbs().maxCoeff();
+  for (int i = 0; i < N; ++i) h = std::max({h, qp.L[i].cwiseAbs().maxCoeff(), qp.R[i].cwiseAbs().maxCoeff()});
+  h = S(2) * std::max(h, std::numeric_limits<S>::min() / std::numeric_limits<S>::epsilon());
+  const S eps = std::numeric_limits<S>::epsilon();
+  const S rho = h * S(1e4);
+  const S dreg = h * S(1e-4);
+  // Rounding level of row j: 64 ε (1 + |b_j|). Sweeps stop when every active row holds to it and
+  // the stationarity is within 2 ε of its scale (the rounding floor measured on the bench family
+  // is 0.03-0.1 ε of the scale; 64 ε stops too early, at 2e-3 from the double solution).
+  const auto row_tol = (S(64) * eps * (S(1) + B0_.head(mu).array().abs()));
+  // Initial active set: λ_j > s_j (strictly complementary rows split cleanly; a weakly active row
+  // may go either way, and both give nearly the same point). Inactive rows get λ = 0.
+  Act_.head(mu).array() = (L_.head(mu).array() > S_.head(mu).array()).template cast<S>() * Mask_.head(mu).array();
+  // Primal-dual active-set rounds: solve on the set, then move the active rows with λ < 0 out
+  // and the inactive rows with v < 0 in; stop when the set repeats.
+  constexpr int kRounds = 4;  // 3 suffice on the 14 000 measured float solves (2 do not)
+  bool settled = false;
+  for (int round = 0; round < kRounds && !settled; ++round) {
+    L_.head(mu).array() *= Act_.head(mu).array();
+    W_.head(mu) = rho * Act_.head(mu);
+    reg_ = dreg;
+    const bool ok = factorize(qp, Weights::kGiven);
+    reg_ = S(0);
+    if (!ok) return restore();
+    for (int sweep = 0; sweep < settings_.polish_sweeps; ++sweep) {
+      if (!residuals(qp)) return restore();
+      if (sweep > 0) {
+        const S vact = (Act_.head(mu).array() * V_.head(mu).array().abs() - row_tol).maxCoeff();
+        if (vact <= S(0) && res_stat_ <= 2.0 * static_cast<double>(eps) * stat_scale_) break;
+      }
+      // Y = −ρ v on the active rows, −λ = 0 on the others: the step then gives λ⁺ = λ − ρ v(z⁺).
+      Y_.head(mu).array() = -rho * Act_.head(mu).array() * V_.head(mu).array();
+      solveDirection(qp);
+      (void)slackDirection();  // dL = Y − W ∇vᵀdz (the step length is not used)
+      X_ += dX_;
+      U_ += dU_;
+      Nu_ += NuP_;
+      if (soft_) T_ += dT_;
+      if (fixed_start_) xs(X_, 0) = qp.x0_fixed;
+      L_.head(mu) += dL_.head(mu);
+    }
+    computeConstraintValues(qp, V_);
+    settled = true;
+    for (Index j = 0; j < mu; ++j) {
+      if (!(Mask_(j) > S(0))) continue;
+      // Out: an active row whose multiplier turned negative. In: an inactive row violated beyond
+      // the rounding level.
+      const bool act = Act_(j) > S(0);
+      if (act ? L_(j) < S(0) : V_(j) < -row_tol(j)) {
+        Act_(j) = act ? S(0) : S(1);
+        settled = false;
+      }
+    }
+  }
+  // Verdict on exact residuals: the slack of every row is its value (clipped at 0, so a violated
+  // row shows in the primal residual), the multipliers must be ≥ 0 up to the tolerance.
+  const double tol = settings_.tolerance;
+  const S lmin = L_.head(mu).minCoeff();
+  if (!(static_cast<double>(lmin) >= -tol)) return restore();
+  L_.head(mu) = L_.head(mu).cwiseMax(S(0));
+  computeConstraintValues(qp, V_);
+  S_.head(mu).array() = Mask_.head(mu).array() * V_.head(mu).array().max(S(0)) + InvMask_.head(mu).array();
+  if (!residuals(qp)) return restore();
+  if (!(res_stat_ <= tol * stat_scale_ && res_prim_ <= tol && res_comp_ <= tol)) return restore();
+  mu_ = m_active_ > S(0) ? static_cast<S>(res_comp_) / m_active_ : S(0);
+  return true;
 }
 
 template <class S, int NX, int NU, int NH, int NC0, int NCF>
@@ -1066,6 +1196,7 @@ SolveStatus QpSolver<S, NX, NU, NH, NC0, NCF>::solve(const Problem& qp, WarmStar
   S sigma_floor = S(0);
   const double tol = settings_.tolerance;
   SolveStatus status = SolveStatus::kMaxIterations;
+  bool polished = false;
   int it = 0;
   // Residuals are exact after residuals(); a Newton step of length α scales every linear residual
   // (stationarity, dynamics, slack) by exactly (1 − α), so between exact evaluations they are
@@ -1084,6 +1215,14 @@ SolveStatus QpSolver<S, NX, NU, NH, NC0, NCF>::solve(const Problem& qp, WarmStar
       }
       exact = true;
       converged = res_stat_ <= tol * stat_scale_ && res_prim_ <= tol && res_comp_ <= tol;
+      // Single precision: the updated stationarity can drift from the exact one near the end
+      // (inexact steps on barrier weights up to 1e10). Primal and gap have converged, so the
+      // active set is known: polish there instead of iterating on.
+      if (!converged && res_prim_ <= tol && res_comp_ <= tol && polishEnabled() && polish(qp)) {
+        polished = true;
+        status = SolveStatus::kSolved;
+        break;
+      }
     }
     if (converged) {
       status = SolveStatus::kSolved;
@@ -1193,6 +1332,14 @@ SolveStatus QpSolver<S, NX, NU, NH, NC0, NCF>::solve(const Problem& qp, WarmStar
         break;
       }
     }
+  }
+  if (!polished && isUsable(status) && polishEnabled() && polish(qp)) {
+    status = SolveStatus::kSolved;
+    polished = true;
+  }
+  if (polished) {
+    info_.polished = true;
+    ++it;  // the polish costs about one iteration (one factorisation, a few vector sweeps)
   }
   info_.iterations = it + screen_iterations_;
   info_.stationarity = res_stat_;
