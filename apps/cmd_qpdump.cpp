@@ -239,6 +239,7 @@ void runQpDump(const QpDumpOptions& o, CommandContext& ctx) {
               {"usable", runtime::isUsable(info.status)},
               {"iterations", info.iterations},
               {"screened", info.screened},
+              {"polished", info.polished},
               {"tolerance", mpc.solver().settings().tolerance},
               {"step_status", runtime::toString(r.status)},
               {"u_applied", vec(u)}};
