@@ -117,24 +117,14 @@ core::HPolytope removeRedundantRows(const core::HPolytope& S, core::LpSolver& lp
   // Safety net against LP inaccuracy: every removed row must be implied by the kept ones, checked
   // on a freshly loaded problem.
   for (int pass = 0; pass < 3; ++pass) {
-    Index kept = 0;
-    for (bool b : keep) kept += b ? 1 : 0;
-    MatrixXd Hk(kept, n);
-    VectorXd hk(kept);
     std::vector<std::size_t> removed;
-    Index at = 0;
-    for (std::size_t q = 0; q < f.size(); ++q) {
-      if (keep[q]) {
-        Hk.row(at) = f[q].transpose();
-        hk[at++] = g[q];
-      } else {
-        removed.push_back(q);
-      }
-    }
+    for (std::size_t q = 0; q < f.size(); ++q)
+      if (!keep[q]) removed.push_back(q);
     if (removed.empty()) break;
+    const core::HPolytope K = keptRows(n, f, g, keep);
     MatrixXd C(static_cast<Index>(removed.size()), n);
     for (std::size_t k = 0; k < removed.size(); ++k) C.row(static_cast<Index>(k)) = f[removed[k]].transpose();
-    const VectorXd v = maximizeRows(lp, C, Hk, hk);
+    const VectorXd v = maximizeRows(lp, C, K.H, K.h);
     bool readded = false;
     for (std::size_t k = 0; k < removed.size(); ++k)
       if (!(v[static_cast<Index>(k)] <= g[removed[k]] + tol)) {
@@ -143,18 +133,7 @@ core::HPolytope removeRedundantRows(const core::HPolytope& S, core::LpSolver& lp
       }
     if (!readded) break;
   }
-  Index cnt = 0;
-  for (bool b : keep) cnt += b ? 1 : 0;
-  MatrixXd H(cnt, n);
-  VectorXd h(cnt);
-  Index at = 0;
-  for (std::size_t q = 0; q < f.size(); ++q)
-    if (keep[q]) {
-      H.row(at) = f[q].transpose();
-      h[at] = g[q];
-      ++at;
-    }
-  return core::HPolytope(std::move(H), std::move(h));
+  return keptRows(n, f, g, keep);
 }
 
 MoasResult graphMoas(const std::vector<core::HPolytope>& constraints,

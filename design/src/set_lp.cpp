@@ -164,16 +164,23 @@ GrowingPolytope GrowingPolytope::compacted(std::vector<int>* new_handle) const {
   return out;
 }
 
-core::HPolytope GrowingPolytope::polytope() const {
-  MatrixXd H(active_, n_);
-  VectorXd h(active_);
+core::HPolytope keptRows(Index n, const std::vector<VectorXd>& f, const std::vector<double>& g,
+                         const std::vector<bool>& keep) {
+  Index cnt = 0;
+  for (std::size_t q = 0; q < f.size(); ++q) cnt += keep[q] ? 1 : 0;
+  MatrixXd H(cnt, n);
+  VectorXd h(cnt);
   Index at = 0;
-  for (std::size_t q = 0; q < f_.size(); ++q)
-    if (alive_[q]) {
-      H.row(at) = f_[q].transpose();
-      h[at++] = g_[q];
+  for (std::size_t q = 0; q < f.size(); ++q)
+    if (keep[q]) {
+      H.row(at) = f[q].transpose();
+      h[at++] = g[q];
     }
   return core::HPolytope(std::move(H), std::move(h));
+}
+
+core::HPolytope GrowingPolytope::polytope() const {
+  return keptRows(n_, f_, g_, alive_);
 }
 
 }  // namespace tubewalk::design

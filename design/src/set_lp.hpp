@@ -18,6 +18,10 @@ struct glp_prob;
 
 namespace tubewalk::design {
 
+/// The polytope {x ∈ ℝⁿ : f_qᵀx ≤ g_q for every q with keep[q]} (rows in their order).
+core::HPolytope keptRows(Index n, const std::vector<VectorXd>& f, const std::vector<double>& g,
+                         const std::vector<bool>& keep);
+
 class GrowingPolytope {
  public:
   /// Empty row list in ℝⁿ; `rhs_scale` > 0 divides every right-hand side inside GLPK.

@@ -4,9 +4,11 @@
 
 #include <Eigen/Dense>
 #include <random>
+#include <vector>
 
 #include "tubewalk/core/sets.hpp"
 #include "tubewalk/design/lp_glpk.hpp"
+#include "tubewalk/design/tube_sets.hpp"
 
 namespace tubewalk::test {
 
@@ -44,6 +46,35 @@ inline Eigen::VectorXd sampleBox(const core::Box& b, std::mt19937& rng) {
   Eigen::VectorXd x(b.dim());
   for (Eigen::Index i = 0; i < x.size(); ++i) x[i] = b.lower[i] + uni(rng) * (b.upper[i] - b.lower[i]);
   return x;
+}
+
+/// Two nodes with two vertex loops each and a common certified template RPI tube (as the drone's
+/// multi-node problems have): the input of scaledTubeTerminalSets and of the switched-RPI test.
+struct TwoNodeTube {
+  std::vector<std::vector<Eigen::MatrixXd>> loops;
+  std::vector<core::Box> W;
+  core::HPolytope Z;
+};
+
+inline TwoNodeTube makeTwoNodeTube(design::GlpkLpSolver& lp) {
+  Eigen::MatrixXd A1(2, 2), A2(2, 2), B(2, 1);
+  A1 << 1, 0.1, 0, 1;
+  A2 << 1, 0.1, -0.05, 0.98;
+  B << 0.005, 0.1;
+  const Eigen::MatrixXd Q = Eigen::Matrix2d::Identity(), R = Eigen::MatrixXd::Identity(1, 1);
+  Eigen::MatrixXd P1, P2;
+  const Eigen::MatrixXd K1 = dlqr(A1, B, Q, R, &P1), K2 = dlqr(A2, B, Q, R, &P2);
+  TwoNodeTube t;
+  t.loops = {{A1 - B * K1, 1.02 * A1 - B * K1}, {A2 - B * K2, 0.99 * A2 - B * K2}};
+  t.W = {core::Box::symmetric(Eigen::Vector2d(0.01, 0.02)), core::Box::symmetric(Eigen::Vector2d(0.02, 0.01))};
+  const Eigen::MatrixXd T = design::templateDirections(2, {K1, K2}, {P1, P2}, {});
+  std::vector<Eigen::VectorXd> w(2, Eigen::VectorXd(T.rows()));
+  for (int i = 0; i < 2; ++i)
+    for (Eigen::Index j = 0; j < T.rows(); ++j) w[static_cast<std::size_t>(i)][j] = t.W[static_cast<std::size_t>(i)].support(T.row(j).transpose());
+  const design::RpiResult r = design::templateRpi(T, t.loops, w, 500, 0.05, lp);
+  EXPECT_TRUE(r.certified) << r.message;
+  t.Z = r.set;
+  return t;
 }
 
 }  // namespace tubewalk::test

@@ -3,26 +3,16 @@
 // the error past the state bound.
 #include <gtest/gtest.h>
 
-#include "tubewalk/design/design.hpp"
-#include "tubewalk/design/lp_glpk.hpp"
-#include "tubewalk/design/tube_sets.hpp"
+#include "drone_tube_support.hpp"
 
 using namespace tubewalk;
 
 TEST(SetsDrone, ForwardProblemTubeInfeasibilityIsReportedAndReal) {
-  const graph::Problem prob =
-      graph::loadProblem(std::string(TUBEWALK_SOURCE_DIR) + "/examples/problems/crazyflie_forward.yaml");
-  design::DesignRunOptions ro;
-  ro.compute_sets = false;
-  const design::DesignResult dr = design::designProblem(prob, ro);
+  const test::DroneTubeCase c = test::designDroneTube("crazyflie_forward.yaml");
+  const design::DesignResult& dr = c.dr;
   ASSERT_TRUE(dr.certified());
-  design::TubeSetInput in = design::tubeSetInputFor(prob, dr.ldi, dr.artifact.nodes);
-  const core::DiscreteModel map(prob.model, prob.discretization);
-  const core::DiscreteModel plant = design::makePlantFor(prob);
-  in.design_map = &map;
-  in.plant = &plant;
-  design::GlpkLpSolver lp;
-  const design::TubeSetResult r = design::computeTubeSets(in, prob.sets, lp);
+  const design::TubeSetInput& in = c.in;
+  const design::TubeSetResult& r = c.sets;
   const std::string summary = design::summarizeTubeSets(r, dr.artifact.state_names);
   ASSERT_EQ(r.status, design::TubeSetStatus::kInfeasible) << summary;
   EXPECT_NE(r.message.find("state constraint"), std::string::npos) << r.message;

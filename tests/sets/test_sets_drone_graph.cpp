@@ -8,74 +8,24 @@
 #include <iostream>
 #include <random>
 
+#include "drone_tube_support.hpp"
 #include "tubewalk/core/angles.hpp"
-#include "tubewalk/design/design.hpp"
-#include "tubewalk/design/lp_glpk.hpp"
-#include "tubewalk/design/tube_sets.hpp"
 
 using namespace tubewalk;
 
-namespace {
-
-/// Points of a polytope: convex combinations of LP support points (inside by convexity), one in
-/// five a support point itself (on the boundary).
-class PolytopeSampler {
- public:
-  PolytopeSampler(const core::HPolytope& S, int directions, unsigned seed) : rng_(seed) {
-    design::GlpkLpSolver lp;
-    std::normal_distribution<double> g(0.0, 1.0);
-    for (int k = 0; k < directions; ++k) {
-      VectorXd d(S.dim());
-      for (Index i = 0; i < d.size(); ++i) d[i] = g(rng_);
-      if (k < 2 * S.dim()) d = (k % 2 ? -1.0 : 1.0) * VectorXd::Unit(S.dim(), k / 2);
-      const core::LpResult r = S.support(d, lp);
-      if (r.optimal()) points_.push_back(r.x);
-    }
-  }
-  VectorXd draw() {
-    std::uniform_int_distribution<std::size_t> pick(0, points_.size() - 1);
-    std::exponential_distribution<double> ex(1.0);
-    std::uniform_real_distribution<double> uni(0.0, 1.0);
-    if (uni(rng_) < 0.2) return points_[pick(rng_)];
-    VectorXd x = VectorXd::Zero(points_.front().size());
-    double sum = 0.0;
-    for (int k = 0; k < 4; ++k) {
-      const double w = ex(rng_);
-      x += w * points_[pick(rng_)];
-      sum += w;
-    }
-    return x / sum;
-  }
-  [[nodiscard]] std::size_t size() const { return points_.size(); }
-
- private:
-  std::mt19937 rng_;
-  std::vector<VectorXd> points_;
-};
-
-/// max_r (H_r x − h_r) / ‖H_r‖: ≤ 0 inside.
-double violation(const core::HPolytope& S, const VectorXd& x) {
-  double worst = -1e300;
-  for (Index r = 0; r < S.rows(); ++r) worst = std::max(worst, (S.H.row(r).dot(x) - S.h[r]) / S.H.row(r).norm());
-  return worst;
-}
-
-}  // namespace
+using test::PolytopeSampler;
+using test::violation;
 
 TEST(SetsDroneGraph, ThreeNodeTubeSetsAreCertifiedByLpAndHoldForTheNonlinearLoop) {
-  const graph::Problem prob =
-      graph::loadProblem(std::string(TUBEWALK_SOURCE_DIR) + "/examples/problems/crazyflie_forward_3nodes.yaml");
-  design::DesignRunOptions ro;
-  ro.compute_sets = false;
-  const design::DesignResult dr = design::designProblem(prob, ro);
+  const test::DroneTubeCase c = test::designDroneTube("crazyflie_forward_3nodes.yaml");
+  const graph::Problem& prob = c.prob;
+  const design::DesignResult& dr = c.dr;
   ASSERT_TRUE(dr.certified());
-  design::TubeSetInput in = design::tubeSetInputFor(prob, dr.ldi, dr.artifact.nodes);
-  const core::DiscreteModel map(prob.model, prob.discretization);
-  const core::DiscreteModel plant = design::makePlantFor(prob);
-  in.design_map = &map;
-  in.plant = &plant;
+  const design::TubeSetInput& in = c.in;
+  const core::DiscreteModel& map = *c.map;
+  const core::DiscreteModel& plant = *c.plant;
   design::GlpkLpSolver lp;
-  const design::TubeSetResult sets = design::computeTubeSets(in, prob.sets, lp);
+  const design::TubeSetResult& sets = c.sets;
   const std::string summary = design::summarizeTubeSets(sets, dr.artifact.state_names);
   ASSERT_EQ(sets.status, design::TubeSetStatus::kCertified) << summary;
   const std::size_t N = in.nodes.size();

@@ -7,83 +7,20 @@
 #include <iostream>
 #include <random>
 
+#include "drone_tube_support.hpp"
 #include "tubewalk/core/angles.hpp"
-#include "tubewalk/design/design.hpp"
-#include "tubewalk/design/lp_glpk.hpp"
-#include "tubewalk/design/tube_sets.hpp"
 
 using namespace tubewalk;
 
 namespace {
 
-struct TubeFixture {
-  graph::Problem prob;
-  design::DesignResult dr;
-  design::TubeSetInput in;
-  std::shared_ptr<core::DiscreteModel> map, plant;
-  design::TubeSetResult sets;
-};
+using TubeFixture = test::DroneTubeCase;
+using test::PolytopeSampler;
+using test::violation;
 
 const TubeFixture& fixture() {
-  static const TubeFixture f = [] {
-    TubeFixture x;
-    x.prob = graph::loadProblem(std::string(TUBEWALK_SOURCE_DIR) + "/examples/problems/crazyflie_forward_tube.yaml");
-    design::DesignRunOptions ro;
-    ro.compute_sets = false;
-    x.dr = design::designProblem(x.prob, ro);
-    x.in = design::tubeSetInputFor(x.prob, x.dr.ldi, x.dr.artifact.nodes);
-    x.map = std::make_shared<core::DiscreteModel>(x.prob.model, x.prob.discretization);
-    x.plant = std::make_shared<core::DiscreteModel>(design::makePlantFor(x.prob));
-    x.in.design_map = x.map.get();
-    x.in.plant = x.plant.get();
-    design::GlpkLpSolver lp;
-    x.sets = design::computeTubeSets(x.in, x.prob.sets, lp);
-    return x;
-  }();
+  static const TubeFixture f = test::designDroneTube("crazyflie_forward_tube.yaml");
   return f;
-}
-
-/// Points of a polytope: convex combinations of LP support points (all inside by convexity);
-/// one in five is a support point itself (on the boundary).
-class PolytopeSampler {
- public:
-  PolytopeSampler(const core::HPolytope& S, int directions, unsigned seed) : rng_(seed) {
-    design::GlpkLpSolver lp;
-    std::normal_distribution<double> g(0.0, 1.0);
-    for (int k = 0; k < directions; ++k) {
-      VectorXd d(S.dim());
-      for (Index i = 0; i < d.size(); ++i) d[i] = g(rng_);
-      if (k < 2 * S.dim()) d = (k % 2 ? -1.0 : 1.0) * VectorXd::Unit(S.dim(), k / 2);
-      const core::LpResult r = S.support(d, lp);
-      if (r.optimal()) points_.push_back(r.x);
-    }
-  }
-  VectorXd draw() {
-    std::uniform_int_distribution<std::size_t> pick(0, points_.size() - 1);
-    std::exponential_distribution<double> ex(1.0);
-    std::uniform_real_distribution<double> uni(0.0, 1.0);
-    if (uni(rng_) < 0.2) return points_[pick(rng_)];
-    VectorXd x = VectorXd::Zero(points_.front().size());
-    double sum = 0.0;
-    for (int k = 0; k < 4; ++k) {
-      const double w = ex(rng_);
-      x += w * points_[pick(rng_)];
-      sum += w;
-    }
-    return x / sum;
-  }
-  [[nodiscard]] std::size_t size() const { return points_.size(); }
-
- private:
-  std::mt19937 rng_;
-  std::vector<VectorXd> points_;
-};
-
-/// max_r (H_r x − h_r) / ‖H_r‖: ≤ 0 inside.
-double violation(const core::HPolytope& S, const VectorXd& x) {
-  double worst = -1e300;
-  for (Index r = 0; r < S.rows(); ++r) worst = std::max(worst, (S.H.row(r).dot(x) - S.h[r]) / S.H.row(r).norm());
-  return worst;
 }
 
 }  // namespace

@@ -122,38 +122,8 @@ TEST(SetsMoas, RowCapIsReportedNotCertified) {
   EXPECT_NE(r.message.find("row cap"), std::string::npos);
 }
 
-namespace {
-
-/// Two nodes with two vertex loops each and a common certified template RPI tube (as the drone's
-/// multi-node problems have): the input of scaledTubeTerminalSets.
-struct TwoNodeTube {
-  std::vector<std::vector<Eigen::MatrixXd>> loops;
-  std::vector<core::Box> W;
-  core::HPolytope Z;
-};
-
-TwoNodeTube makeTwoNodeTube(design::GlpkLpSolver& lp) {
-  Eigen::MatrixXd A1(2, 2), A2(2, 2), B(2, 1);
-  A1 << 1, 0.1, 0, 1;
-  A2 << 1, 0.1, -0.05, 0.98;
-  B << 0.005, 0.1;
-  const Eigen::MatrixXd Q = Eigen::Matrix2d::Identity(), R = Eigen::MatrixXd::Identity(1, 1);
-  Eigen::MatrixXd P1, P2;
-  const Eigen::MatrixXd K1 = test::dlqr(A1, B, Q, R, &P1), K2 = test::dlqr(A2, B, Q, R, &P2);
-  TwoNodeTube t;
-  t.loops = {{A1 - B * K1, 1.02 * A1 - B * K1}, {A2 - B * K2, 0.99 * A2 - B * K2}};
-  t.W = {core::Box::symmetric(Eigen::Vector2d(0.01, 0.02)), core::Box::symmetric(Eigen::Vector2d(0.02, 0.01))};
-  const Eigen::MatrixXd T = design::templateDirections(2, {K1, K2}, {P1, P2}, {});
-  std::vector<Eigen::VectorXd> w(2, Eigen::VectorXd(T.rows()));
-  for (int i = 0; i < 2; ++i)
-    for (Eigen::Index j = 0; j < T.rows(); ++j) w[static_cast<std::size_t>(i)][j] = t.W[static_cast<std::size_t>(i)].support(T.row(j).transpose());
-  const design::RpiResult r = design::templateRpi(T, t.loops, w, 500, 0.05, lp);
-  EXPECT_TRUE(r.certified) << r.message;
-  t.Z = r.set;
-  return t;
-}
-
-}  // namespace
+using test::makeTwoNodeTube;
+using test::TwoNodeTube;
 
 TEST(SetsMoas, ScaledTubeTerminalSetsFitAndHoldAlongWalksForEveryVertexLoop) {
   design::GlpkLpSolver lp;

@@ -78,31 +78,19 @@ TEST(SetsRpi, CheckDetectsANonInvariantSet) {
 TEST(SetsRpi, SwitchedLdiTemplateRpiHoldsUnderRandomSwitching) {
   // Two nodes with two vertices each; the common tube must hold whatever node follows.
   design::GlpkLpSolver lp;
-  Eigen::MatrixXd A1(2, 2), A2(2, 2), B(2, 1);
-  A1 << 1, 0.1, 0, 1;
-  A2 << 1, 0.1, -0.05, 0.98;
-  B << 0.005, 0.1;
-  const Eigen::MatrixXd Q = Eigen::Matrix2d::Identity(), R = Eigen::MatrixXd::Identity(1, 1);
-  Eigen::MatrixXd P1, P2;
-  const Eigen::MatrixXd K1 = test::dlqr(A1, B, Q, R, &P1), K2 = test::dlqr(A2, B, Q, R, &P2);
-  const std::vector<std::vector<Eigen::MatrixXd>> loops = {{A1 - B * K1, 1.02 * A1 - B * K1},
-                                                           {A2 - B * K2, 0.99 * A2 - B * K2}};
-  const std::vector<core::Box> W = {core::Box::symmetric(Eigen::Vector2d(0.01, 0.02)),
-                                    core::Box::symmetric(Eigen::Vector2d(0.02, 0.01))};
-  const Eigen::MatrixXd T = design::templateDirections(2, {K1, K2}, {P1, P2}, {});
-  std::vector<Eigen::VectorXd> w(2, Eigen::VectorXd(T.rows()));
-  for (int i = 0; i < 2; ++i)
-    for (Eigen::Index j = 0; j < T.rows(); ++j) w[i][j] = W[i].support(T.row(j).transpose());
-  const design::RpiResult r = design::templateRpi(T, loops, w, 500, 0.05, lp);
-  ASSERT_TRUE(r.certified) << r.message;
+  const test::TwoNodeTube t = test::makeTwoNodeTube(lp);  // fails the test when the tube is not certified
+  const auto& loops = t.loops;
+  const auto& W = t.W;
+  const core::HPolytope& Z = t.Z;
+  ASSERT_GT(Z.rows(), 0);
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> uni(0.0, 1.0);
-  const core::Box bb = r.set.boundingBox(lp);
+  const core::Box bb = Z.boundingBox(lp);
   for (int k = 0; k < 10000; ++k) {
-    const Eigen::VectorXd e = test::samplePolytope(r.set, bb, rng);
+    const Eigen::VectorXd e = test::samplePolytope(Z, bb, rng);
     const int i = uni(rng) < 0.5 ? 0 : 1;
     const double lam = uni(rng);
     const Eigen::MatrixXd Phi = lam * loops[i][0] + (1 - lam) * loops[i][1];
-    ASSERT_TRUE(r.set.contains(Phi * e + test::sampleBox(W[i], rng), 1e-12));
+    ASSERT_TRUE(Z.contains(Phi * e + test::sampleBox(W[i], rng), 1e-12));
   }
 }

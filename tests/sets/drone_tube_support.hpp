@@ -1,0 +1,88 @@
+#pragma once
+/// @file drone_tube_support.hpp
+/// Shared by the drone tube-set tests: design a problem file of examples/problems (LMI only) and
+/// compute its tube sets with GLPK; sample points of a polytope; normalised polytope violation.
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "tubewalk/design/design.hpp"
+#include "tubewalk/design/lp_glpk.hpp"
+#include "tubewalk/design/tube_sets.hpp"
+
+namespace tubewalk::test {
+
+/// A designed problem with its tube sets (the models live on the heap, so `in` stays valid when
+/// the case is moved).
+struct DroneTubeCase {
+  graph::Problem prob;
+  design::DesignResult dr;
+  design::TubeSetInput in;
+  std::shared_ptr<core::DiscreteModel> map, plant;
+  design::TubeSetResult sets;
+};
+
+/// examples/problems/<file>: LMI design (no sets), then computeTubeSets on the design map and
+/// the problem's plant with GLPK.
+inline DroneTubeCase designDroneTube(const std::string& file) {
+  DroneTubeCase c;
+  c.prob = graph::loadProblem(std::string(TUBEWALK_SOURCE_DIR) + "/examples/problems/" + file);
+  design::DesignRunOptions ro;
+  ro.compute_sets = false;
+  c.dr = design::designProblem(c.prob, ro);
+  c.in = design::tubeSetInputFor(c.prob, c.dr.ldi, c.dr.artifact.nodes);
+  c.map = std::make_shared<core::DiscreteModel>(c.prob.model, c.prob.discretization);
+  c.plant = std::make_shared<core::DiscreteModel>(design::makePlantFor(c.prob));
+  c.in.design_map = c.map.get();
+  c.in.plant = c.plant.get();
+  design::GlpkLpSolver lp;
+  c.sets = design::computeTubeSets(c.in, c.prob.sets, lp);
+  return c;
+}
+
+/// Points of a polytope: convex combinations of LP support points (all inside by convexity);
+/// one in five is a support point itself (on the boundary).
+class PolytopeSampler {
+ public:
+  PolytopeSampler(const core::HPolytope& S, int directions, unsigned seed) : rng_(seed) {
+    design::GlpkLpSolver lp;
+    std::normal_distribution<double> g(0.0, 1.0);
+    for (int k = 0; k < directions; ++k) {
+      Eigen::VectorXd d(S.dim());
+      for (Eigen::Index i = 0; i < d.size(); ++i) d[i] = g(rng_);
+      if (k < 2 * S.dim()) d = (k % 2 ? -1.0 : 1.0) * Eigen::VectorXd::Unit(S.dim(), k / 2);
+      const core::LpResult r = S.support(d, lp);
+      if (r.optimal()) points_.push_back(r.x);
+    }
+  }
+  Eigen::VectorXd draw() {
+    std::uniform_int_distribution<std::size_t> pick(0, points_.size() - 1);
+    std::exponential_distribution<double> ex(1.0);
+    std::uniform_real_distribution<double> uni(0.0, 1.0);
+    if (uni(rng_) < 0.2) return points_[pick(rng_)];
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(points_.front().size());
+    double sum = 0.0;
+    for (int k = 0; k < 4; ++k) {
+      const double w = ex(rng_);
+      x += w * points_[pick(rng_)];
+      sum += w;
+    }
+    return x / sum;
+  }
+  [[nodiscard]] std::size_t size() const { return points_.size(); }
+
+ private:
+  std::mt19937 rng_;
+  std::vector<Eigen::VectorXd> points_;
+};
+
+/// max_r (H_r x − h_r) / ‖H_r‖: ≤ 0 inside.
+inline double violation(const core::HPolytope& S, const Eigen::VectorXd& x) {
+  double worst = -1e300;
+  for (Eigen::Index r = 0; r < S.rows(); ++r)
+    worst = std::max(worst, (S.H.row(r).dot(x) - S.h[r]) / S.H.row(r).norm());
+  return worst;
+}
+
+}  // namespace tubewalk::test
