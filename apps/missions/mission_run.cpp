@@ -166,6 +166,7 @@ int prepareMission(const PrepareOptions& o, PreparedMission& out, std::string* w
     return 3;
   }
   out.reference = pr.reference;
+  for (const std::string& w : pr.warnings) say("plan: warning: " + w);
   if (!m.stage_weights.phases.empty()) {
     // Validate the weight schedule against the design and the planned duration before any flight.
     const runtime::Scheduler check(out.design, out.reference, "reference.csv", weightSchedule(m));
