@@ -1074,21 +1074,25 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::polish(const Problem& qp) noexcept {
   const int N = dims_.horizon;
   const Index mu = m_used_;
   if (mu == 0 || !(m_active_ > S(0))) return false;
-  // Keep the interior-point iterate: it is restored when the polish does not pass.
-  Xb_ = X_;
-  Ub_ = U_;
-  Nub_ = Nu_;
-  Tb_ = T_;
-  Lb_.head(mu) = L_.head(mu);
-  Sb_.head(mu) = S_.head(mu);
-  // Restoring recomputes the exact residuals of the iterate (the interior point may go on).
+  // Keep the interior-point iterate (save) or put it back (restore, when the polish does not
+  // pass; the exact residuals are then recomputed, since the interior point may go on).
+  auto transfer = [&](bool save) noexcept {
+    auto one = [save](auto& live, auto& kept) noexcept {
+      if (save)
+        kept = live;
+      else
+        live = kept;
+    };
+    one(X_, Xb_);
+    one(U_, Ub_);
+    one(Nu_, Nub_);
+    one(T_, Tb_);
+    one(L_, Lb_);
+    one(S_, Sb_);
+  };
+  transfer(true);
   auto restore = [&]() noexcept {
-    X_ = Xb_;
-    U_ = Ub_;
-    Nu_ = Nub_;
-    T_ = Tb_;
-    L_.head(mu) = Lb_.head(mu);
-    S_.head(mu) = Sb_.head(mu);
+    transfer(false);
     reg_ = S(0);
     (void)residuals(qp);
     return false;
