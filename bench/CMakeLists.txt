@@ -21,9 +21,9 @@ add_executable(tubewalk_bench_qp_callgrind bench_qp_callgrind.cpp)
 target_link_libraries(tubewalk_bench_qp_callgrind PRIVATE tubewalk::runtime nlohmann_json::nlohmann_json
                       tubewalk_warnings)
 target_compile_definitions(tubewalk_bench_qp_callgrind PRIVATE
-                           TUBEWALK_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+                           TUBEWALK_BENCH_DATA_DIR="${PROJECT_SOURCE_DIR}/bench/data")
 # QP solver over the shared drone family (Google Benchmark: N, terminal, scalar, cold/warm).
 add_executable(tubewalk_bench_qp bench_qp.cpp)
 target_link_libraries(tubewalk_bench_qp PRIVATE tubewalk::runtime nlohmann_json::nlohmann_json
                       benchmark::benchmark tubewalk_warnings)
-target_compile_definitions(tubewalk_bench_qp PRIVATE TUBEWALK_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+target_compile_definitions(tubewalk_bench_qp PRIVATE TUBEWALK_BENCH_DATA_DIR="${PROJECT_SOURCE_DIR}/bench/data")

@@ -1,6 +1,6 @@
 #pragma once
 /// @file bench_qp_family.hpp
-/// Loader of the shared QP benchmark family (../shared/bench/drone_qp_N*_{hard,soft}.json, see its
+/// Loader of the shared QP benchmark family (bench/data/drone_qp_N*_{hard,soft}.json, copied from the project's shared folder; see its
 /// README) for the QP benchmarks: parses once, then `load(k, qp)` copies the per-step data of
 /// instance k (A_i, B_i along the walk, tube-start centre e) into a preallocated StageQp — the
 /// "per-step load" that the instruction counts include.
@@ -26,7 +26,7 @@ struct QpFamily {
   nlohmann::json meta;
 
   static std::string path(int N, bool soft) {
-    return std::string(TUBEWALK_SHARED_DIR) + "/bench/drone_qp_N" + std::to_string(N) + (soft ? "_soft" : "_hard") +
+    return std::string(TUBEWALK_BENCH_DATA_DIR) + "/drone_qp_N" + std::to_string(N) + (soft ? "_soft" : "_hard") +
            ".json";
   }
 

@@ -14,6 +14,11 @@ packages=(
   libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev libtbb-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   gnuplot-nox valgrind
+  ccache
+  pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib
+  gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-system-arm
+  slurm-wlm munge
+  clang-14 libfuzzer-14-dev
 )
 
 missing=()

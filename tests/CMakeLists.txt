@@ -3,7 +3,7 @@ target_include_directories(tubewalk_test_support INTERFACE ${CMAKE_CURRENT_SOURC
 target_link_libraries(tubewalk_test_support INTERFACE Eigen3::Eigen GTest::gtest)
 target_compile_definitions(tubewalk_test_support INTERFACE
   TUBEWALK_SOURCE_DIR="${PROJECT_SOURCE_DIR}" TUBEWALK_BINARY_DIR="${PROJECT_BINARY_DIR}"
-  TUBEWALK_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+  TUBEWALK_BENCH_DATA_DIR="${PROJECT_SOURCE_DIR}/bench/data")
 
 add_subdirectory(core)
 add_subdirectory(graph)

@@ -380,7 +380,7 @@ TEST(QpSolver, UnconstrainedProblemIsTheLqrSolution) {
 
 template <int N>
 void solveFamily(const std::string& file) {
-  const std::string path = std::string(TUBEWALK_SHARED_DIR) + "/bench/" + file;
+  const std::string path = std::string(TUBEWALK_BENCH_DATA_DIR) + "/" + file;
   if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " is missing";
   std::ifstream in(path);
   const nlohmann::json d = nlohmann::json::parse(in);
