@@ -12,5 +12,6 @@ tubewalk_add_module(design
     src/rpi.cpp
     src/set_lp.cpp
     src/tube_sets.cpp
+    src/verify.cpp
   PUBLIC_DEPS tubewalk::graph tubewalk::core
   PRIVATE_DEPS tubewalk_ext_glpk tubewalk_ext_csdp yaml-cpp)

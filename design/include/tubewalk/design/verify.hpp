@@ -1,0 +1,108 @@
+#pragma once
+/// @file verify.hpp
+/// Verification of set and LMI certificates in arithmetic that survives rounding (issue 12,
+/// decision 51). Everything here returns bounds that hold for the exact real numbers of the
+/// stored data (the doubles of the artifact taken as exact), whatever rounding the floating-point
+/// solvers did:
+/// - products of stored matrices are enclosed in interval arithmetic with outward rounding
+///   (core::Interval);
+/// - a support function max cᵀx over {H x ≤ h} is bounded from above by weak LP duality with a
+///   solver's multipliers y ≥ 0 (any y ≥ 0 gives a valid bound, the solver only makes it tight):
+///   cᵀx = yᵀH x + rᵀx ≤ yᵀh + max_{x∈B} rᵀx with r = c − Hᵀy enclosed in intervals and B a proved
+///   bounding box of the polytope (Neumaier & Shcherbina 2004);
+/// - λ_min of a symmetric interval matrix is bounded from below by a floating-point Cholesky
+///   factorisation of mid − sI with Demmel's backward-error bound and the radius in Frobenius norm.
+/// A check "holds with relative slack σ" means value ≤ bound − σ·max(|bound|, floor) for every row.
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "tubewalk/core/interval.hpp"
+#include "tubewalk/core/sets.hpp"
+#include "tubewalk/core/types.hpp"
+
+namespace tubewalk::design::verified {
+
+using IVector = Eigen::Matrix<core::Interval, Eigen::Dynamic, 1>;
+using IMatrix = Eigen::Matrix<core::Interval, Eigen::Dynamic, Eigen::Dynamic>;
+
+/// Degenerate interval copies (exact).
+[[nodiscard]] IMatrix toInterval(const MatrixXd& M);
+[[nodiscard]] IVector toInterval(const VectorXd& v);
+/// Interval products with outward rounding (sizes must agree).
+[[nodiscard]] IMatrix mul(const IMatrix& A, const IMatrix& B);
+[[nodiscard]] IVector mul(const IMatrix& A, const IVector& x);
+/// Upper bound of max over the box of cᵀw for every c in the interval vector (exact for a box).
+[[nodiscard]] double boxSupportUpper(const core::Box& W, const IVector& c);
+/// The box widened outward by rel·|end| + abs on each end (a sound cover of its own rounding).
+[[nodiscard]] core::Box inflated(const core::Box& W, double rel, double abs);
+
+/// Proved lower bound of λ_min(M) for every symmetric matrix in the interval matrix M (the
+/// midpoint is symmetrised); −inf when no bound could be proved.
+[[nodiscard]] double minEigenvalueLowerBound(const IMatrix& M);
+
+/// Proved lower bound of λ_min(P_k − ΦᵀP_jΦ − L − KᵀRK), Φ = A − BK, for the stored doubles.
+[[nodiscard]] double decreaseMarginLowerBound(const MatrixXd& A, const MatrixXd& B, const MatrixXd& K,
+                                              const MatrixXd& Pk, const MatrixXd& Pj, const MatrixXd& L,
+                                              const MatrixXd& R);
+
+/// A polytope {H x ≤ h} with a proved bounding box, answering proved upper bounds of its support
+/// function. Construction needs 0 ∈ S (h ≥ 0 exactly) and S bounded; otherwise ok() is false and
+/// why() says what failed. One GLPK problem, warm-started across queries. Not thread-safe: one
+/// object per thread.
+class VerifiedPolytope {
+ public:
+  explicit VerifiedPolytope(const core::HPolytope& S);
+  ~VerifiedPolytope();
+  VerifiedPolytope(const VerifiedPolytope&) = delete;
+  VerifiedPolytope& operator=(const VerifiedPolytope&) = delete;
+  VerifiedPolytope(VerifiedPolytope&&) noexcept;
+  VerifiedPolytope& operator=(VerifiedPolytope&&) noexcept;
+
+  [[nodiscard]] bool ok() const { return ok_; }
+  [[nodiscard]] const std::string& why() const { return why_; }
+  /// Proved box containing S (valid when ok()).
+  [[nodiscard]] const core::Box& box() const { return box_; }
+  /// Proved upper bound of max_{x∈S} cᵀx for every c in the interval vector (+inf if not ok()).
+  [[nodiscard]] double supportUpper(const IVector& c);
+  [[nodiscard]] double supportUpper(const VectorXd& c) { return supportUpper(toInterval(c)); }
+  /// LPs solved so far.
+  [[nodiscard]] long solves() const { return solves_; }
+
+ private:
+  double boundWith(const IVector& c, const core::Box& B);
+  void* prob_ = nullptr;  // glp_prob*
+  core::HPolytope S_;
+  core::Box box_;
+  bool ok_ = false;
+  std::string why_;
+  long solves_ = 0;
+};
+
+/// Outcome of a verified family of inequalities value_r ≤ bound_r.
+struct CheckResult {
+  bool holds = false;          ///< every row holds with the required relative slack
+  double worst_slack = 0.0;    ///< min over rows of (bound − value) / max(|bound|, floor)
+  long checks = 0;             ///< inequalities checked
+  std::string where;           ///< the row with the worst slack
+};
+
+/// Proved RPI check of Z = {T e ≤ c} for e⁺ ∈ Φ_{i,v} e ⊕ W_i (every node i, every loop v):
+/// h_Z(Φᵀt_r) + h_{W_i}(t_r) ≤ c_r with relative slack `slack` for every row r.
+[[nodiscard]] CheckResult rpiCheck(const core::HPolytope& Z, const std::vector<std::vector<IMatrix>>& loops,
+                                   const std::vector<core::Box>& W, double slack);
+
+/// Proved invariance of a family: Φ_{i,v} X(i) ⊆ X(j) for every successor index j of i and loop v
+/// (relative slack on each row of X(j)); sets must contain 0 and be bounded.
+[[nodiscard]] CheckResult invarianceCheck(const std::vector<core::HPolytope>& sets,
+                                          const std::vector<std::vector<IMatrix>>& loops,
+                                          const std::vector<std::vector<int>>& successors, double slack);
+
+/// Proved containment S ⊆ C = {G x ≤ g} with relative slack on each row of C.
+[[nodiscard]] CheckResult containmentCheck(const core::HPolytope& S, const core::HPolytope& C, double slack);
+
+/// The closed loop A − B K of stored doubles, enclosed in intervals (what the checks above take).
+[[nodiscard]] IMatrix closedLoopEnclosure(const MatrixXd& A, const MatrixXd& B, const MatrixXd& K);
+
+}  // namespace tubewalk::design::verified

@@ -1,0 +1,402 @@
+// Certificates in arithmetic that survives rounding (verify.hpp, decision 51).
+#include "tubewalk/design/verify.hpp"
+
+#include <glpk.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+
+#include "tubewalk/core/assert.hpp"
+
+namespace tubewalk::design::verified {
+namespace {
+
+using core::Interval;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kUnit = std::numeric_limits<double>::epsilon() / 2.0;  // unit roundoff u
+
+glp_prob* P(void* p) { return static_cast<glp_prob*>(p); }
+
+/// max over x ∈ [lo, hi] and r ∈ [r.lo, r.hi] of r·x, rounded up.
+double productRangeUp(const Interval& r, double lo, double hi) {
+  const Interval a = r * Interval(lo);
+  const Interval b = r * Interval(hi);
+  return std::max(a.hi, b.hi);
+}
+
+std::string fmt(double v) {
+  std::ostringstream s;
+  s.precision(4);
+  s << v;
+  return s.str();
+}
+
+double rowFloor(double bound) { return std::max(std::abs(bound), 1e-12); }
+
+}  // namespace
+
+IMatrix toInterval(const MatrixXd& M) { return M.cast<Interval>(); }
+IVector toInterval(const VectorXd& v) { return v.cast<Interval>(); }
+
+IMatrix mul(const IMatrix& A, const IMatrix& B) {
+  TUBEWALK_DEMAND(A.cols() == B.rows(), "verified::mul: sizes");
+  IMatrix C(A.rows(), B.cols());
+  for (Index i = 0; i < A.rows(); ++i)
+    for (Index j = 0; j < B.cols(); ++j) {
+      Interval s(0.0);
+      for (Index k = 0; k < A.cols(); ++k) s += A(i, k) * B(k, j);
+      C(i, j) = s;
+    }
+  return C;
+}
+
+IVector mul(const IMatrix& A, const IVector& x) {
+  TUBEWALK_DEMAND(A.cols() == x.size(), "verified::mul: sizes");
+  IVector y(A.rows());
+  for (Index i = 0; i < A.rows(); ++i) {
+    Interval s(0.0);
+    for (Index k = 0; k < A.cols(); ++k) s += A(i, k) * x[k];
+    y[i] = s;
+  }
+  return y;
+}
+
+double boxSupportUpper(const core::Box& W, const IVector& c) {
+  TUBEWALK_DEMAND(W.dim() == c.size(), "verified::boxSupportUpper: sizes");
+  Interval s(0.0);
+  for (Index i = 0; i < c.size(); ++i) s += Interval(productRangeUp(c[i], W.lower[i], W.upper[i]));
+  return s.hi;
+}
+
+core::Box inflated(const core::Box& W, double rel, double abs) {
+  core::Box b = W;
+  for (Index i = 0; i < W.dim(); ++i) {
+    b.lower[i] = (Interval(W.lower[i]) - Interval(rel) * Interval(std::abs(W.lower[i])) - Interval(abs)).lo;
+    b.upper[i] = (Interval(W.upper[i]) + Interval(rel) * Interval(std::abs(W.upper[i])) + Interval(abs)).hi;
+  }
+  return b;
+}
+
+double minEigenvalueLowerBound(const IMatrix& M) {
+  const Index n = M.rows();
+  TUBEWALK_DEMAND(M.cols() == n, "minEigenvalueLowerBound: square matrix");
+  if (n == 0) return kInf;
+  // Midpoint (symmetrised) and radius: every symmetric matrix in M is mid + E, ‖E‖₂ ≤ ‖rad‖_F.
+  MatrixXd mid(n, n);
+  Interval radF(0.0);
+  for (Index i = 0; i < n; ++i)
+    for (Index j = 0; j < n; ++j) {
+      const Interval& a = M(i, j);
+      const Interval& b = M(j, i);
+      if (!std::isfinite(a.lo) || !std::isfinite(a.hi)) return -kInf;
+      mid(i, j) = 0.5 * (a.mid() + b.mid());
+      // distance from mid(i,j) to the farthest end of a (covers the symmetrisation too)
+      const double r = std::max((Interval(a.hi) - Interval(mid(i, j))).hi, (Interval(mid(i, j)) - Interval(a.lo)).hi);
+      radF += Interval(r) * Interval(r);
+    }
+  const double rad = sqrt(radF).hi;
+  const Eigen::SelfAdjointEigenSolver<MatrixXd> es(mid, Eigen::EigenvaluesOnly);
+  const double lam = es.eigenvalues().minCoeff();
+  double scale = 0.0;
+  for (Index i = 0; i < n; ++i) scale = std::max(scale, mid.row(i).cwiseAbs().sum());
+  const double gamma = (Interval(static_cast<double>(n + 1) * kUnit) / (Interval(1.0) - Interval(static_cast<double>(n + 1) * kUnit))).hi;
+  // Shift s below the computed eigenvalue; if the floating-point Cholesky of fl(mid − sI) runs to
+  // completion, then (Demmel) fl(mid − sI) + ΔA = RᵀR with ‖ΔA‖₂ ≤ 2γ_{n+1} tr⁺, and the
+  // diagonal subtraction adds at most u·max|ã_ii|. Hence λ_min(mid) ≥ s − those terms.
+  for (double backoff : {1e-12, 1e-10, 1e-8, 1e-6, 1e-4, 1e-2}) {
+    const double s = lam - backoff * std::max(scale, 1e-300);
+    MatrixXd At = mid;
+    for (Index i = 0; i < n; ++i) At(i, i) = mid(i, i) - s;
+    Eigen::LLT<MatrixXd> llt(At);
+    if (llt.info() != Eigen::Success) continue;
+    const MatrixXd& Lc = llt.matrixLLT();
+    bool finite = true;
+    Interval tr(0.0);
+    double maxdiag = 0.0;
+    for (Index i = 0; i < n; ++i) {
+      if (!(Lc(i, i) > 0.0) || !std::isfinite(Lc(i, i))) finite = false;
+      tr += Interval(std::max(At(i, i), 0.0));
+      maxdiag = std::max(maxdiag, std::abs(At(i, i)));
+    }
+    if (!finite) continue;
+    const Interval loss = Interval(2.0) * Interval(gamma) * Interval(tr.hi) + Interval(kUnit) * Interval(maxdiag) +
+                          Interval(rad) + Interval(1e-300);
+    return (Interval(s) - loss).lo;
+  }
+  return -kInf;
+}
+
+IMatrix closedLoopEnclosure(const MatrixXd& A, const MatrixXd& B, const MatrixXd& K) {
+  const IMatrix BK = mul(toInterval(B), toInterval(K));
+  IMatrix Phi = toInterval(A);
+  for (Index i = 0; i < Phi.rows(); ++i)
+    for (Index j = 0; j < Phi.cols(); ++j) Phi(i, j) = Phi(i, j) - BK(i, j);
+  return Phi;
+}
+
+double decreaseMarginLowerBound(const MatrixXd& A, const MatrixXd& B, const MatrixXd& K, const MatrixXd& Pk,
+                                const MatrixXd& Pj, const MatrixXd& L, const MatrixXd& R) {
+  const IMatrix Phi = closedLoopEnclosure(A, B, K);
+  const IMatrix PhiT = Phi.transpose();
+  const IMatrix IK = toInterval(K);
+  const IMatrix M1 = mul(mul(PhiT, toInterval(Pj)), Phi);
+  const IMatrix M2 = mul(mul(IK.transpose(), toInterval(R)), IK);
+  IMatrix M = toInterval(Pk);
+  for (Index i = 0; i < M.rows(); ++i)
+    for (Index j = 0; j < M.cols(); ++j) M(i, j) = M(i, j) - M1(i, j) - Interval(L(i, j)) - M2(i, j);
+  return minEigenvalueLowerBound(M);
+}
+
+// -------------------------------------------------------------------------------------------
+// VerifiedPolytope
+
+VerifiedPolytope::VerifiedPolytope(const core::HPolytope& S) : S_(S) {
+  const Index n = S.dim();
+  const Index r = S.rows();
+  if (n == 0) {
+    why_ = "zero-dimensional set";
+    return;
+  }
+  for (Index i = 0; i < r; ++i) {
+    if (!std::isfinite(S.h[i]) || !S.H.row(i).allFinite()) {
+      why_ = "row " + std::to_string(i) + " is not finite";
+      return;
+    }
+    if (S.h[i] < 0.0) {
+      why_ = "0 is not in the set (row " + std::to_string(i) + " has bound " + fmt(S.h[i]) + " < 0)";
+      return;
+    }
+  }
+  glp_term_out(GLP_OFF);
+  glp_prob* p = glp_create_prob();
+  prob_ = p;
+  glp_set_obj_dir(p, GLP_MAX);
+  if (r > 0) glp_add_rows(p, static_cast<int>(r));
+  glp_add_cols(p, static_cast<int>(n));
+  for (int j = 1; j <= n; ++j) glp_set_col_bnds(p, j, GLP_FR, 0.0, 0.0);
+  std::vector<int> ia = {0}, ja = {0};
+  std::vector<double> ar = {0.0};
+  for (Index i = 0; i < r; ++i) {
+    glp_set_row_bnds(p, static_cast<int>(i + 1), GLP_UP, 0.0, S.h[i]);
+    for (Index j = 0; j < n; ++j)
+      if (S.H(i, j) != 0.0) {
+        ia.push_back(static_cast<int>(i + 1));
+        ja.push_back(static_cast<int>(j + 1));
+        ar.push_back(S.H(i, j));
+      }
+  }
+  glp_load_matrix(p, static_cast<int>(ar.size()) - 1, ia.data(), ja.data(), ar.data());
+  // 1. Approximate box by plain LPs (free columns).
+  VectorXd approx(2 * n);
+  glp_smcp parm;
+  glp_init_smcp(&parm);
+  parm.msg_lev = GLP_MSG_OFF;
+  for (Index k = 0; k < 2 * n; ++k) {
+    for (int j = 1; j <= n; ++j) glp_set_obj_coef(p, j, 0.0);
+    glp_set_obj_coef(p, static_cast<int>(k % n + 1), k < n ? 1.0 : -1.0);
+    int rc = glp_simplex(p, &parm);
+    ++solves_;
+    if (rc != 0) {
+      glp_std_basis(p);
+      rc = glp_simplex(p, &parm);
+      ++solves_;
+    }
+    if (rc != 0 || glp_get_status(p) != GLP_OPT) {
+      why_ = "bounding box LP for coordinate " + std::to_string(k % n) + " did not solve (unbounded or failed)";
+      return;
+    }
+    approx[k] = std::max(0.0, glp_get_obj_val(p));
+  }
+  // 2. Proved box: bound ±x_j over S ∩ B'' with B'' = 2·approx + margin as column bounds. If
+  // every bound is strictly inside B'', S ⊆ box (convexity, 0 ∈ S ∩ int B'').
+  core::Box outer{VectorXd(n), VectorXd(n)};
+  for (Index j = 0; j < n; ++j) {
+    const double w = std::max({approx[j], approx[n + j], 1e-12});
+    outer.upper[j] = 2.0 * approx[j] + 0.5 * w + 1e-9;
+    outer.lower[j] = -(2.0 * approx[n + j] + 0.5 * w + 1e-9);
+    glp_set_col_bnds(p, static_cast<int>(j + 1), GLP_DB, outer.lower[j], outer.upper[j]);
+  }
+  box_ = core::Box(VectorXd(n), VectorXd(n));
+  for (Index k = 0; k < 2 * n; ++k) {
+    VectorXd c = VectorXd::Zero(n);
+    c[k % n] = k < n ? 1.0 : -1.0;
+    const double ub = boundWith(toInterval(c), outer);
+    const Index j = k % n;
+    if (k < n) {
+      if (!(ub < outer.upper[j])) {
+        why_ = "bounding box of coordinate " + std::to_string(j) + " not proved";
+        return;
+      }
+      box_.upper[j] = ub;
+    } else {
+      if (!(-ub > outer.lower[j])) {
+        why_ = "bounding box of coordinate " + std::to_string(j) + " not proved";
+        return;
+      }
+      box_.lower[j] = -ub;
+    }
+  }
+  for (int j = 1; j <= n; ++j) glp_set_col_bnds(p, j, GLP_DB, box_.lower[j - 1], box_.upper[j - 1]);
+  ok_ = true;
+}
+
+VerifiedPolytope::~VerifiedPolytope() {
+  if (prob_ != nullptr) glp_delete_prob(P(prob_));
+}
+
+VerifiedPolytope::VerifiedPolytope(VerifiedPolytope&& o) noexcept
+    : prob_(o.prob_), S_(std::move(o.S_)), box_(std::move(o.box_)), ok_(o.ok_), why_(std::move(o.why_)), solves_(o.solves_) {
+  o.prob_ = nullptr;
+  o.ok_ = false;
+}
+
+VerifiedPolytope& VerifiedPolytope::operator=(VerifiedPolytope&& o) noexcept {
+  if (this != &o) {
+    if (prob_ != nullptr) glp_delete_prob(P(prob_));
+    prob_ = o.prob_;
+    S_ = std::move(o.S_);
+    box_ = std::move(o.box_);
+    ok_ = o.ok_;
+    why_ = std::move(o.why_);
+    solves_ = o.solves_;
+    o.prob_ = nullptr;
+    o.ok_ = false;
+  }
+  return *this;
+}
+
+double VerifiedPolytope::supportUpper(const IVector& c) {
+  if (!ok_) return kInf;
+  TUBEWALK_DEMAND(c.size() == S_.dim(), "VerifiedPolytope::supportUpper: size");
+  return boundWith(c, box_);
+}
+
+double VerifiedPolytope::boundWith(const IVector& c, const core::Box& B) {
+  glp_prob* p = P(prob_);
+  const Index n = S_.dim();
+  const Index r = S_.rows();
+  for (Index j = 0; j < n; ++j) glp_set_obj_coef(p, static_cast<int>(j + 1), c[j].mid());
+  glp_smcp parm;
+  glp_init_smcp(&parm);
+  parm.msg_lev = GLP_MSG_OFF;
+  int rc = glp_simplex(p, &parm);
+  ++solves_;
+  if (rc != 0) {
+    glp_std_basis(p);
+    rc = glp_simplex(p, &parm);
+    ++solves_;
+  }
+  // Multipliers y ≥ 0 (any are valid; zero when the LP failed: then the bound is the box's).
+  VectorXd y = VectorXd::Zero(r);
+  if (rc == 0 && glp_get_status(p) == GLP_OPT)
+    for (Index i = 0; i < r; ++i) y[i] = std::max(0.0, glp_get_row_dual(p, static_cast<int>(i + 1)));
+  // r = c − Hᵀy in intervals; bound = yᵀh + max_{x∈B} rᵀx.
+  Interval total(0.0);
+  for (Index i = 0; i < r; ++i)
+    if (y[i] != 0.0) total += Interval(y[i]) * Interval(S_.h[i]);
+  for (Index j = 0; j < n; ++j) {
+    Interval rj = c[j];
+    for (Index i = 0; i < r; ++i)
+      if (y[i] != 0.0 && S_.H(i, j) != 0.0) rj -= Interval(y[i]) * Interval(S_.H(i, j));
+    total += Interval(productRangeUp(rj, B.lower[j], B.upper[j]));
+  }
+  // A bound without multipliers (the box alone) is valid too: take the smaller.
+  Interval boxOnly(0.0);
+  for (Index j = 0; j < n; ++j) boxOnly += Interval(productRangeUp(c[j], B.lower[j], B.upper[j]));
+  return std::min(total.hi, boxOnly.hi);
+}
+
+// -------------------------------------------------------------------------------------------
+// Checks
+
+namespace {
+
+void account(CheckResult& res, double value, double bound, double slack, const std::string& where_fn_arg) {
+  ++res.checks;
+  const double rel = (Interval(bound) - Interval(value)).lo / rowFloor(bound);
+  if (res.checks == 1 || rel < res.worst_slack) {
+    res.worst_slack = rel;
+    res.where = where_fn_arg;
+  }
+  (void)slack;
+}
+
+}  // namespace
+
+CheckResult rpiCheck(const core::HPolytope& Z, const std::vector<std::vector<IMatrix>>& loops,
+                     const std::vector<core::Box>& W, double slack) {
+  CheckResult res;
+  TUBEWALK_DEMAND(loops.size() == W.size(), "rpiCheck: loops and W per node");
+  VerifiedPolytope V(Z);
+  if (!V.ok()) {
+    res.where = "Z_x: " + V.why();
+    res.worst_slack = -kInf;
+    return res;
+  }
+  for (Index r = 0; r < Z.rows(); ++r) {
+    const IVector t = toInterval(VectorXd(Z.H.row(r).transpose()));
+    for (std::size_t i = 0; i < loops.size(); ++i) {
+      const double hw = boxSupportUpper(W[i], t);
+      for (std::size_t v = 0; v < loops[i].size(); ++v) {
+        const IVector c = mul(loops[i][v].transpose(), t);
+        const double value = (Interval(V.supportUpper(c)) + Interval(hw)).hi;
+        account(res, value, Z.h[r], slack,
+                "row " + std::to_string(r) + ", node index " + std::to_string(i) + ", vertex " + std::to_string(v));
+      }
+    }
+  }
+  res.holds = res.checks > 0 && res.worst_slack >= slack;
+  return res;
+}
+
+CheckResult invarianceCheck(const std::vector<core::HPolytope>& sets, const std::vector<std::vector<IMatrix>>& loops,
+                            const std::vector<std::vector<int>>& successors, double slack) {
+  CheckResult res;
+  const std::size_t N = sets.size();
+  TUBEWALK_DEMAND(loops.size() == N && successors.size() == N, "invarianceCheck: list sizes");
+  for (std::size_t i = 0; i < N; ++i) {
+    VerifiedPolytope V(sets[i]);
+    if (!V.ok()) {
+      res.where = "X(" + std::to_string(i) + "): " + V.why();
+      res.worst_slack = -kInf;
+      res.holds = false;
+      return res;
+    }
+    for (int js : successors[i]) {
+      const auto j = static_cast<std::size_t>(js);
+      TUBEWALK_DEMAND(j < N, "invarianceCheck: successor index");
+      for (Index r = 0; r < sets[j].rows(); ++r) {
+        const IVector f = toInterval(VectorXd(sets[j].H.row(r).transpose()));
+        for (std::size_t v = 0; v < loops[i].size(); ++v) {
+          const double value = V.supportUpper(mul(loops[i][v].transpose(), f));
+          account(res, value, sets[j].h[r], slack,
+                  "node index " + std::to_string(i) + " -> " + std::to_string(j) + ", row " + std::to_string(r) +
+                      ", loop " + std::to_string(v));
+        }
+      }
+    }
+  }
+  res.holds = res.checks > 0 && res.worst_slack >= slack;
+  return res;
+}
+
+CheckResult containmentCheck(const core::HPolytope& S, const core::HPolytope& C, double slack) {
+  CheckResult res;
+  VerifiedPolytope V(S);
+  if (!V.ok()) {
+    res.where = V.why();
+    res.worst_slack = -kInf;
+    return res;
+  }
+  for (Index r = 0; r < C.rows(); ++r)
+    account(res, V.supportUpper(VectorXd(C.H.row(r).transpose())), C.h[r], slack, "row " + std::to_string(r));
+  res.holds = res.checks > 0 && res.worst_slack >= slack;
+  return res;
+}
+
+}  // namespace tubewalk::design::verified

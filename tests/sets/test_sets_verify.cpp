@@ -1,0 +1,214 @@
+// Certificates in arithmetic that survives rounding (design/verify.hpp, issue 12): the proved
+// bounds are below/above the floating-point values by no more than rounding, and they reject sets
+// whose exact slack is 0 or −1e-9 although a floating-point LP check with solver tolerance passes.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/QR>
+
+#include "tubewalk/design/certificate.hpp"
+#include "tubewalk/design/lp_glpk.hpp"
+#include "tubewalk/design/tube_sets.hpp"
+#include "tubewalk/design/verify.hpp"
+
+using namespace tubewalk;
+using design::verified::IMatrix;
+
+namespace {
+
+MatrixXd randomOrthogonal(int n, std::mt19937& rng) {
+  std::normal_distribution<double> g(0.0, 1.0);
+  MatrixXd M(n, n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) M(i, j) = g(rng);
+  return Eigen::HouseholderQR<MatrixXd>(M).householderQ();
+}
+
+core::HPolytope boxPolytope(const VectorXd& c) {
+  const Index n = c.size();
+  MatrixXd H(2 * n, n);
+  H << MatrixXd::Identity(n, n), -MatrixXd::Identity(n, n);
+  VectorXd h(2 * n);
+  h << c, c;
+  return core::HPolytope(H, h);
+}
+
+}  // namespace
+
+TEST(VerifyEigen, LowerBoundIsBelowAndCloseToTheSmallestEigenvalue) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-3.0, 3.0);
+  for (int trial = 0; trial < 200; ++trial) {
+    const int n = 2 + trial % 19;
+    const MatrixXd Q = randomOrthogonal(n, rng);
+    VectorXd lam(n);
+    for (int i = 0; i < n; ++i) lam[i] = u(rng);
+    const MatrixXd M = Q * lam.asDiagonal() * Q.transpose();
+    const MatrixXd Ms = 0.5 * (M + M.transpose());
+    const double exact = Eigen::SelfAdjointEigenSolver<MatrixXd>(Ms).eigenvalues().minCoeff();
+    const double lb = design::verified::minEigenvalueLowerBound(design::verified::toInterval(Ms));
+    ASSERT_TRUE(std::isfinite(lb));
+    EXPECT_LE(lb, exact);
+    EXPECT_GE(lb, exact - 1e-10 * (1.0 + lam.cwiseAbs().maxCoeff())) << "n = " << n;
+  }
+}
+
+TEST(VerifyEigen, IntervalRadiusLowersTheBound) {
+  // A matrix known only to ±r per entry: the bound drops by at least... and never exceeds λ_min − 0.
+  const MatrixXd M = MatrixXd::Identity(4, 4);
+  IMatrix I = design::verified::toInterval(M);
+  for (Index i = 0; i < 4; ++i)
+    for (Index j = 0; j < 4; ++j) I(i, j) = core::Interval(M(i, j) - 0.01, M(i, j) + 0.01);
+  const double lb = design::verified::minEigenvalueLowerBound(I);
+  // Any matrix in the box has λ_min ≥ 1 − ‖E‖₂ ≥ 1 − 0.04; the bound uses ‖E‖_F = 0.04.
+  EXPECT_LE(lb, 1.0 - 0.04 + 1e-12);
+  EXPECT_GE(lb, 1.0 - 0.04 - 1e-9);
+}
+
+TEST(VerifyLmi, DecreaseMarginBoundMatchesTheFloatingPointMargin) {
+  // A contracting 3-state loop with its Lyapunov matrix: the proved margin is within rounding.
+  MatrixXd A(3, 3), B(3, 1), K(1, 3);
+  A << 1.0, 0.1, 0.0, 0.0, 1.0, 0.1, 0.0, 0.0, 1.0;
+  B << 0.0, 0.0, 0.1;
+  K << 2.0, 4.0, 3.5;
+  const MatrixXd Phi = A - B * K;
+  MatrixXd L = 0.1 * MatrixXd::Identity(3, 3), R = 0.01 * MatrixXd::Identity(1, 1);
+  // P solves P = ΦᵀPΦ + 2(L + KᵀRK) (Lyapunov), so the margin is λ_min(L + KᵀRK) > 0.
+  const MatrixXd Qd = 2.0 * (L + K.transpose() * R * K);
+  MatrixXd P = Qd;
+  MatrixXd term = Qd;
+  for (int k = 0; k < 20000; ++k) {
+    term = Phi.transpose() * term * Phi;
+    P += term;
+    if (term.norm() < 1e-18) break;
+  }
+  const double fp = design::decreaseMargin(A, B, K, P, P, L, R);
+  const double lb = design::verified::decreaseMarginLowerBound(A, B, K, P, P, L, R);
+  EXPECT_GT(fp, 0.0);
+  EXPECT_LE(lb, fp);
+  EXPECT_GE(lb, fp - 1e-9 * P.norm());
+  // A penalty too small by a factor fails.
+  EXPECT_LT(design::verified::decreaseMarginLowerBound(A, B, K, 0.2 * P, 0.2 * P, L, R), 0.0);
+}
+
+TEST(VerifyPolytope, ProvedBoxAndSupportBoundTheLpValues) {
+  std::mt19937 rng(3);
+  std::normal_distribution<double> g(0.0, 1.0);
+  design::GlpkLpSolver lp;
+  for (int trial = 0; trial < 30; ++trial) {
+    const int n = 2 + trial % 5;
+    const int r = 4 * n + trial;
+    MatrixXd H(r, n);
+    for (int i = 0; i < r; ++i)
+      for (int j = 0; j < n; ++j) H(i, j) = g(rng);
+    VectorXd h = VectorXd::Constant(r, 1.0) + 0.1 * VectorXd::Random(r).cwiseAbs();
+    const core::HPolytope S(H, h);
+    design::verified::VerifiedPolytope V(S);
+    ASSERT_TRUE(V.ok()) << V.why();
+    for (int k = 0; k < 20; ++k) {
+      VectorXd c(n);
+      for (int j = 0; j < n; ++j) c[j] = g(rng);
+      const core::LpResult lr = lp.maximize(c, H, h);
+      ASSERT_TRUE(lr.optimal());
+      const double ub = V.supportUpper(c);
+      EXPECT_GE(ub, lr.value - 1e-12);
+      EXPECT_LE(ub, lr.value + 1e-8 * (1.0 + std::abs(lr.value)));
+    }
+    for (int j = 0; j < n; ++j) {
+      EXPECT_GE(V.box().upper[j], lp.maximize(VectorXd::Unit(n, j), H, h).value - 1e-12);
+      EXPECT_LE(V.box().lower[j], -lp.maximize(-VectorXd::Unit(n, j), H, h).value + 1e-12);
+    }
+  }
+  // 0 outside and unbounded sets are refused, not bounded.
+  MatrixXd H(1, 2);
+  H << 1.0, 0.0;
+  EXPECT_FALSE(design::verified::VerifiedPolytope(core::HPolytope(H, VectorXd::Constant(1, 1.0))).ok());
+  EXPECT_FALSE(design::verified::VerifiedPolytope(core::HPolytope(H, VectorXd::Constant(1, -1.0))).ok());
+}
+
+// e⁺ = Φ e + w with Φ = T⁻¹ diag(0.5, 0.25) T and w ∈ T⁻¹[−1, 1]²... kept exact: Φ diagonal, W a
+// box. The minimal RPI box is c = w / (1 − |φ|) = (2, 4/3·…): the set at the exact fixed point
+// has slack 0 and is refused; 1e-9 below it is not RPI (slack −1e-9) and refused although the
+// floating-point LP check with GLPK's tolerance calls it ≤ 1e-7; inflated by 1e-5 it is proved.
+TEST(VerifyRpi, RejectsSetsAtOrBelowTheFixedPointThatTheToleranceCheckAccepts) {
+  MatrixXd Phi = MatrixXd::Zero(2, 2);
+  Phi(0, 0) = 0.5;
+  Phi(1, 1) = -0.75;
+  const core::Box W(VectorXd::Constant(2, -1.0), VectorXd::Constant(2, 1.0));
+  VectorXd c(2);
+  c << 2.0, 4.0;  // 1/(1 − 0.5), 1/(1 − 0.75): exact in binary
+  const std::vector<std::vector<IMatrix>> loops = {{design::verified::toInterval(Phi)}};
+  const std::vector<core::Box> Ws = {W};
+  const double slack = 1e-6;
+
+  const auto exact = design::verified::rpiCheck(boxPolytope(c), loops, Ws, slack);
+  EXPECT_FALSE(exact.holds);
+  EXPECT_NEAR(exact.worst_slack, 0.0, 1e-12);
+
+  const VectorXd below = c * (1.0 - 1e-9);
+  const auto perturbed = design::verified::rpiCheck(boxPolytope(below), loops, Ws, slack);
+  EXPECT_FALSE(perturbed.holds);
+  EXPECT_LT(perturbed.worst_slack, 0.0);
+  design::GlpkLpSolver lp;
+  const core::HPolytope Zb = boxPolytope(below);
+  std::vector<VectorXd> wsup(1, VectorXd(Zb.rows()));
+  for (Index j = 0; j < Zb.rows(); ++j) wsup[0][j] = W.support(Zb.H.row(j).transpose());
+  const double tol_check = design::rpiViolation(Zb, {{Phi}}, wsup, lp);
+  EXPECT_GT(tol_check, 0.0);
+  EXPECT_LE(tol_check, 1e-7) << "a tolerance-1e-7 check would have accepted this set";
+
+  const auto inflated = design::verified::rpiCheck(boxPolytope(c * (1.0 + 1e-5)), loops, Ws, slack);
+  EXPECT_TRUE(inflated.holds) << inflated.worst_slack;
+  EXPECT_GE(inflated.worst_slack, slack);
+}
+
+// The same in rotated coordinates (T orthogonal, non-trivial LP duals): the stored doubles of the
+// rotated set sit at the exact fixed point up to rounding; the check refuses them and proves the
+// set inflated by 1e-5.
+TEST(VerifyRpi, RotatedFixedPointNeedsItsInflation) {
+  std::mt19937 rng(11);
+  const MatrixXd T = randomOrthogonal(3, rng);
+  const VectorXd d = (VectorXd(3) << 0.5, -0.25, 0.8).finished();
+  const MatrixXd Phi = T.transpose() * d.asDiagonal() * T;  // T e has diagonal dynamics
+  // W = T⁻¹ [−1, 1]³ is not a box: use its bounding box in e-coordinates and Z = {|T e| ≤ c} with
+  // c large enough for it; then check that (1 + 1e-5)·Z_exact-ish is proved and 0.999·Z is not.
+  const core::Box W(VectorXd::Constant(3, -0.1), VectorXd::Constant(3, 0.1));
+  VectorXd hw(3);
+  for (int j = 0; j < 3; ++j) hw[j] = 0.1 * T.row(j).cwiseAbs().sum();
+  VectorXd c(3);
+  for (int j = 0; j < 3; ++j) c[j] = hw[j] / (1.0 - std::abs(d[j]));
+  MatrixXd H(6, 3);
+  H << T, -T;
+  VectorXd h(6);
+  h << c, c;
+  const std::vector<std::vector<IMatrix>> loops = {{design::verified::toInterval(Phi)}};
+  const auto at = design::verified::rpiCheck(core::HPolytope(H, h), loops, {W}, 1e-6);
+  EXPECT_FALSE(at.holds);
+  EXPECT_NEAR(at.worst_slack, 0.0, 1e-9);
+  const auto up = design::verified::rpiCheck(core::HPolytope(H, h * (1.0 + 1e-5)), loops, {W}, 1e-6);
+  EXPECT_TRUE(up.holds) << up.worst_slack << " at " << up.where;
+  const auto down = design::verified::rpiCheck(core::HPolytope(H, h * 0.999), loops, {W}, 1e-6);
+  EXPECT_FALSE(down.holds);
+  EXPECT_LT(down.worst_slack, -1e-4);
+}
+
+TEST(VerifyInvariance, ContractiveSetProvedAndTouchingSetRefused) {
+  MatrixXd Phi(2, 2);
+  Phi << 0.6, 0.3, -0.2, 0.5;  // ‖Φ‖∞ = 0.9
+  const std::vector<std::vector<IMatrix>> loops = {{design::verified::toInterval(Phi)}};
+  const core::HPolytope X = boxPolytope(VectorXd::Ones(2));
+  const auto ok = design::verified::invarianceCheck({X}, loops, {{0}}, 1e-6);
+  EXPECT_TRUE(ok.holds);
+  EXPECT_NEAR(ok.worst_slack, 0.1, 1e-9);
+  MatrixXd Phi1(2, 2);
+  Phi1 << 0.7, 0.3, -0.2, 0.5;  // row sum 1: touches the boundary
+  const auto touch = design::verified::invarianceCheck({X}, {{design::verified::toInterval(Phi1)}}, {{0}}, 1e-6);
+  EXPECT_FALSE(touch.holds);
+  EXPECT_NEAR(touch.worst_slack, 0.0, 1e-12);
+  // Containment with slack.
+  EXPECT_TRUE(design::verified::containmentCheck(X, boxPolytope(VectorXd::Constant(2, 1.01)), 1e-6).holds);
+  EXPECT_FALSE(design::verified::containmentCheck(X, boxPolytope(VectorXd::Constant(2, 1.0)), 1e-6).holds);
+}
