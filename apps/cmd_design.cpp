@@ -43,6 +43,10 @@ void runDesign(const DesignCliOptions& o, CommandContext& ctx) {
   } else if (!o.no_sets && problem.sets.compute && !r.certified()) {
     std::cout << "tube sets: skipped (design not certified)\n";
   }
+  std::cout << "objective at the returned point " << r.artifact.objective << " (solver c'y " << r.artifact.objective_solver
+            << ", dual bound " << r.artifact.objective_dual_bound << "); smallest LMI block eigenvalue at the point "
+            << r.artifact.lmi_min_block_eigenvalue << " (>= 0: epsilon-feasible)\n";
+  std::cout << design::summarizeCertification(r.artifact.certification);
   if (!o.output.empty()) {
     core::writeDesignArtifact(r.artifact, o.output);
     std::cout << "wrote " << o.output << "\n";
@@ -53,7 +57,9 @@ void runDesign(const DesignCliOptions& o, CommandContext& ctx) {
   else if (!sets_ok)
     std::cout << "LMI certified, tube sets NOT certified (" << r.sets_status << ")";
   else
-    std::cout << "certified" << (r.sets_attempted ? " (LMI and tube sets)" : " (LMI; no tube sets)");
+    std::cout << (r.sets_attempted ? "LMI and tube sets proved" : "LMI certified; no tube sets");
+  std::cout << "; certified: " << (r.artifact.certified() ? "true" : "false");
+  if (!r.artifact.certified()) std::cout << " (weakest link: " << r.artifact.certification.weakest << ")";
   std::cout << " (design " << r.seconds << " s)\n";
   ctx.exit_code = r.certified() && sets_ok ? kExitOk : kExitInfeasible;
 }

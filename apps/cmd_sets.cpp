@@ -177,8 +177,10 @@ void registerSetsCommand(CLI::App& app, CommandContext& ctx) {
       ctx.exit_code = kExitInfeasible;
       return;
     }
-    std::cout << "tube sets: " << (s.certified ? "certified" : "NOT certified") << ", " << s.seconds << " s";
+    std::cout << "tube sets: " << (s.certified ? "proved" : "NOT proved") << ", " << s.seconds << " s";
     if (!s.message.empty()) std::cout << ": " << s.message;
+    std::cout << "\ndesign certified: " << (d.certified() ? "true" : "false");
+    if (!d.certified()) std::cout << " (weakest link: " << d.certification.weakest << ")";
     std::cout << "\n";
     if (s.rpi.rows() > 0) std::cout << "  Z_x: " << s.rpi.rows() << " rows, widths " << widthLine(s.rpi, d, lp) << "\n";
     if (s.tightened_state.rows() > 0)

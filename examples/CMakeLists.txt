@@ -20,10 +20,13 @@ tubewalk_example_test(problem_8cells_design 3 --grep "infeasible" -- ${_tw} desi
 tubewalk_example_test(problem_forward_design 3 --grep "LMI certified, tube sets NOT certified" --grep "needs at least"
                       --file ${_out}/forward_8cells_design.json --
                       ${_tw} design ${_ex}/problems/crazyflie_forward.yaml -o ${_out}/forward_8cells_design.json)
-# The tube problem of the paper's mission: LMI and tube sets certified.
+# The tube problem of the paper's mission: LMI and tube sets proved; the design is not certified
+# end to end while W's discretisation-error change is a sample bound (decision 51).
 tubewalk_example_test(problem_forward_tube_graph 0 --grep "1 nodes" -- ${_tw} graph ${_ex}/problems/crazyflie_forward_tube.yaml)
-tubewalk_example_test(problem_forward_tube_design 0 --grep "certified \\(LMI and tube sets\\)" --grep "RPI certified"
-                      --grep "X_f\\(0\\): [0-9]+ rows, invariant yes" --file ${_out}/forward_design.json --
+tubewalk_example_test(problem_forward_tube_design 0 --grep "LMI and tube sets proved; certified: false" --grep "RPI proved"
+                      --grep "X_f\\(0\\): [0-9]+ rows.*invariant yes for every vertex loop"
+                      --grep "W: discretisation-error change.*sampled"
+                      --grep "weakest link: W: discretisation-error change" --file ${_out}/forward_design.json --
                       ${_tw} design ${_ex}/problems/crazyflie_forward_tube.yaml -o ${_out}/forward_design.json)
 # Custom 16-cell partition (unequal cells, fine around hover): 8 used cells, LMI (9) certified.
 tubewalk_example_test(problem_16cells_graph 0 --grep "8 nodes" -- ${_tw} graph ${_ex}/problems/crazyflie_16cells.yaml)
@@ -35,8 +38,9 @@ tubewalk_example_test(mission_forward_plan 0 --file ${_out}/forward_ref.csv --
                       ${_tw} plan ${_ex}/missions/crazyflie_forward.yaml -o ${_out}/forward_ref.csv)
 tubewalk_example_test(mission_obstacle_plan 0 --file ${_out}/obstacle_ref.csv --
                       ${_tw} plan ${_ex}/missions/obstacle.yaml -o ${_out}/obstacle_ref.csv)
-# The paper's mission, certified (tube problem crazyflie_forward_tube.yaml, docs/results.md).
-tubewalk_example_test(mission_crazyflie_forward_certified 0 --grep "certified yes" --grep "violations 0 state / 0 input, tube exits 0"
+# The paper's mission on its tube problem (crazyflie_forward_tube.yaml, docs/results.md): every set
+# proved, not certified end to end while W has a sampled part (decision 51).
+tubewalk_example_test(mission_crazyflie_forward_certified 0 --grep "certified no \\(weakest link: W: discretisation-error change" --grep "violations 0 state / 0 input, tube exits 0"
                       --grep "QP usable ([0-9]+)/\\1," --file ${_out}/forward_certified/summary.json --
                       ${_tw} mission ${_ex}/missions/crazyflie_forward.yaml --out ${_out}/forward_certified --no-plots)
 # The whole pipeline without sets (untightened constraints, reported as not certified).
@@ -90,16 +94,16 @@ tubewalk_example_test(qp_dump_forward 0 --grep "QP solved" --file ${_out}/forwar
                       -o ${_out}/forward_qp.json)
 set_tests_properties(example.qp_dump_forward PROPERTIES FIXTURES_REQUIRED "forward_design;forward_ref")
 
-# The three-node tube problem and its forward flight (docs/results.md): LMI and tube sets certified
+# The three-node tube problem and its forward flight (docs/results.md): LMI and tube sets proved
 # on nodes {63, 0, 1} of a 64-cell ring, X_f(i) = alpha Z_x (the maximal sets outgrow their row cap,
 # docs/decisions.md 48); the flight walks 0 1 0 63 0 with 0 violations and 0 tube exits. The design
 # takes ~35 s (label slow); the mission reuses it.
 tubewalk_example_test(problem_forward_3nodes_graph 0 --grep "nodes: 3" -- ${_tw} graph ${_ex}/problems/crazyflie_forward_3nodes.yaml)
-tubewalk_example_test(problem_forward_3nodes_design 0 --grep "certified \\(LMI and tube sets\\)" --grep "RPI certified"
+tubewalk_example_test(problem_forward_3nodes_design 0 --grep "LMI and tube sets proved" --grep "RPI proved"
                       --grep "X_f\\(63\\): [0-9]+ rows \\([0-9.]+ Z_x\\), invariant yes"
                       --file ${_out}/forward_3nodes_design.json --
                       ${_tw} design ${_ex}/problems/crazyflie_forward_3nodes.yaml -o ${_out}/forward_3nodes_design.json)
-tubewalk_example_test(mission_crazyflie_forward_3nodes_certified 0 --grep "certified yes"
+tubewalk_example_test(mission_crazyflie_forward_3nodes_certified 0 --grep "certified no \\(weakest link: W: discretisation-error change"
                       --grep "violations 0 state / 0 input, tube exits 0" --grep "QP usable ([0-9]+)/\\1,"
                       --file ${_out}/forward_3nodes/report.md --
                       ${_tw} mission ${_ex}/missions/crazyflie_forward_3nodes.yaml --design ${_out}/forward_3nodes_design.json

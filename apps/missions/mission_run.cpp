@@ -588,7 +588,8 @@ int runMissionCommand(const MissionCommandOptions& o, std::ostream& out, std::os
   if (rc != 0) {
     err << "mission " << o.mission_path << ": " << why << "\n";
     json sj;
-    sj["certified"] = p.design.feasible;
+    sj["certified"] = p.design.certified();
+    sj["weakest_link"] = p.design.certification.weakest;
     sj["status"] = why;
     writeText(o.out_dir + "/summary.json", sj.dump(2) + "\n");
     return rc;
@@ -616,12 +617,20 @@ int runMissionCommand(const MissionCommandOptions& o, std::ostream& out, std::os
   const VectorXd rpi = rpiHalfWidths(p.design);
   const int usable = st.optimal + st.suboptimal;
   const bool inside = bound.size() == st.max_abs_error.size() && (st.max_abs_error.array() <= bound.array() + 1e-9).all();
-  // Certified: LMI certificate and certified tube sets (a flight without sets is not).
-  const bool certified = p.design.feasible && p.design.sets.computed && p.design.sets.certified;
+  // Certified: every link of the design's certification report proved (decision 51); a flight
+  // without sets is not.
+  const bool certified = p.design.feasible && p.design.sets.computed && p.design.sets.certified && p.design.certified();
   json sj;
   sj["mission"] = o.mission_path;
   sj["problem"] = p.mission.problem_file;
   sj["certified"] = certified;
+  sj["weakest_link"] = p.design.certification.weakest;
+  {
+    json links = json::array();
+    for (const auto& l : p.design.certification.links)
+      links.push_back({{"name", l.name}, {"method", l.method}, {"holds", l.holds}, {"margin", l.margin}});
+    sj["certification"] = links;
+  }
   sj["design"] = {{"origin", p.design_origin},
                   {"worst_margin", p.design.certificate.worst_margin},
                   {"objective", p.design.objective},
@@ -667,7 +676,9 @@ int runMissionCommand(const MissionCommandOptions& o, std::ostream& out, std::os
   md << "Mission `" << o.mission_path << "`, problem `" << p.mission.problem_file << "` (hash " << p.mission.problem.hash
      << ").\n\n";
   md << "## Design\n\n";
-  md << "- certified: **" << (certified ? "yes" : "no") << "** (" << p.design_origin << "), worst LMI margin "
+  md << "- certified: **" << (certified ? "yes" : "no") << "**"
+     << (certified ? std::string() : " (weakest link: " + p.design.certification.weakest + ")") << " ("
+     << p.design_origin << "), worst LMI margin "
      << fmt(p.design.certificate.worst_margin) << " at node " << p.design.certificate.node << " → "
      << p.design.certificate.successor << ", vertex " << p.design.certificate.vertex << "\n";
   md << "- nodes: " << p.design.nodes.size() << ", solver " << p.design.solver.name << " (" << p.design.solver.status
@@ -717,7 +728,9 @@ int runMissionCommand(const MissionCommandOptions& o, std::ostream& out, std::os
 
   if (!o.quiet) {
     out << "mission " << (p.mission.name.empty() ? o.mission_path : p.mission.name) << ": certified "
-        << (certified ? "yes" : (p.design.sets.computed ? "no" : "no (no tube sets: untightened constraints)")) << ", " << st.samples << " samples, violations " << st.state_violations << " state / "
+        << (certified ? "yes" : (p.design.sets.computed ? "no (weakest link: " + p.design.certification.weakest + ")"
+                                                         : std::string("no (no tube sets: untightened constraints)")))
+        << ", " << st.samples << " samples, violations " << st.state_violations << " state / "
         << st.input_violations << " input, tube exits " << st.tube_exits << ", QP usable " << usable << "/" << st.samples
         << ", iterations max " << st.iterations_max << ", median " << fmt(median(st.solve_us), "%.1f") << " us\n";
     out << "  state      max|err|   bound\n";

@@ -161,6 +161,9 @@ std::string toJson(const DesignArtifact& d) {
   j["scheduling_wrap"] = d.scheduling_wrap;
   j["feasible"] = d.feasible;
   j["objective"] = d.objective;
+  j["objective_solver"] = d.objective_solver;
+  j["objective_dual_bound"] = d.objective_dual_bound;
+  j["lmi_min_block_eigenvalue"] = d.lmi_min_block_eigenvalue;
   j["solver"] = {{"name", d.solver.name}, {"status", d.solver.status}, {"iterations", d.solver.iterations},
                  {"seconds", d.solver.seconds}};
   j["certificate"] = {{"holds", d.certificate.holds},
@@ -213,6 +216,16 @@ std::string toJson(const DesignArtifact& d) {
   if (d.sets.input_tightening.size() > 0) s["input_tightening"] = vec(d.sets.input_tightening);
   if (d.sets.input_error.dim() > 0) s["input_error"] = box(d.sets.input_error);
   j["sets"] = s;
+  {
+    json c;
+    c["certified"] = d.certification.certified;
+    c["weakest_link"] = d.certification.weakest;
+    json links = json::array();
+    for (const auto& l : d.certification.links)
+      links.push_back({{"name", l.name}, {"method", l.method}, {"holds", l.holds}, {"margin", l.margin}, {"detail", l.detail}});
+    c["links"] = links;
+    j["certification"] = c;
+  }
   return j.dump(2);
 }
 
@@ -251,6 +264,9 @@ DesignArtifact designFromJson(const std::string& text, const std::string& source
   d.scheduling_wrap = r.getOr<std::vector<bool>>("scheduling_wrap", {});
   d.feasible = r.get<bool>("feasible");
   d.objective = r.getOr<double>("objective", 0.0);
+  d.objective_solver = r.getOr<double>("objective_solver", 0.0);
+  d.objective_dual_bound = r.getOr<double>("objective_dual_bound", 0.0);
+  d.lmi_min_block_eigenvalue = r.getOr<double>("lmi_min_block_eigenvalue", 0.0);
   if (r.has("solver")) {
     Reader s = r.at("solver");
     d.solver.name = s.getOr<std::string>("name", "");
@@ -353,7 +369,37 @@ DesignArtifact designFromJson(const std::string& text, const std::string& source
     if (d.sets.input_error.dim() != 0 && d.sets.input_error.dim() != d.sets.input_limits.dim() && d.sets.input_limits.dim() != 0)
       s.fail("input_error", std::to_string(d.sets.input_error.dim()) + " entries", "must have the size of input_limits");
   }
+  if (r.has("certification")) {
+    // The verdict is recomputed from the links: a file cannot claim more than its links prove.
+    Reader c = r.at("certification");
+    if (c.has("links")) {
+      Reader ls = c.at("links");
+      if (!ls.raw().is_array()) c.fail("links", "", "must be a list");
+      for (std::size_t i = 0; i < ls.size(); ++i) {
+        Reader l = ls.at(i);
+        CertificationLink link;
+        link.name = l.get<std::string>("name");
+        link.method = l.get<std::string>("method");
+        link.holds = l.get<bool>("holds");
+        link.margin = l.getOr<double>("margin", 0.0);
+        link.detail = l.getOr<std::string>("detail", "");
+        d.certification.links.push_back(std::move(link));
+      }
+    }
+    d.certification.close();
+  }
   return d;
+}
+
+void CertificationReport::close() {
+  certified = !links.empty();
+  weakest.clear();
+  for (const auto& l : links)
+    if (!l.proved()) {
+      certified = false;
+      if (weakest.empty()) weakest = l.name + " (" + l.method + (l.holds ? "" : ", fails") + ")";
+    }
+  if (links.empty()) weakest = "no certification report";
 }
 
 void writeDesignArtifact(const DesignArtifact& d, const std::string& path) {

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <iomanip>
+#include <limits>
 #include <map>
 #include <numbers>
 #include <sstream>
@@ -11,6 +12,7 @@
 #include "tubewalk/core/error.hpp"
 #include "tubewalk/design/lp_glpk.hpp"
 #include "tubewalk/design/tube_sets.hpp"
+#include "tubewalk/design/verify.hpp"
 
 namespace tubewalk::design {
 namespace {
@@ -33,7 +35,140 @@ std::string fmt(double v, int prec = 3) {
   return s.str();
 }
 
+core::CertificationLink link(std::string name, std::string method, bool holds, double margin, std::string detail) {
+  core::CertificationLink l;
+  l.name = std::move(name);
+  l.method = std::move(method);
+  l.holds = holds;
+  l.margin = margin;
+  l.detail = std::move(detail);
+  return l;
+}
+
+double maxWidth(const core::Box& b) {
+  double w = 0.0;
+  for (Index i = 0; i < b.dim(); ++i) w = std::max(w, b.upper[i] - b.lower[i]);
+  return w;
+}
+
+/// Proved lower bound of the worst decrease margin over every (k, j, vertex) of the design.
+double provedLmiMargin(const std::vector<LmiNode>& nodes, const std::vector<core::NodeDesign>& designs, std::string* where) {
+  double worst = std::numeric_limits<double>::infinity();
+  std::map<int, std::size_t> pos;
+  for (std::size_t k = 0; k < designs.size(); ++k) pos[designs[k].id] = k;
+  for (std::size_t k = 0; k < nodes.size(); ++k) {
+    const core::NodeDesign& dk = designs[k];
+    if (dk.K.size() == 0 || dk.P.size() == 0) return -std::numeric_limits<double>::infinity();
+    for (int j : nodes[k].successors) {
+      const core::NodeDesign& dj = designs[pos.at(j)];
+      for (std::size_t v = 0; v < nodes[k].vertices.size(); ++v) {
+        const auto& vert = nodes[k].vertices[v];
+        const double lb = verified::decreaseMarginLowerBound(vert.A, vert.B, dk.K, dk.P, dj.P, nodes[k].L, nodes[k].R);
+        if (lb < worst) {
+          worst = lb;
+          if (where) *where = "node " + std::to_string(dk.id) + " -> " + std::to_string(j) + ", vertex " + std::to_string(v);
+        }
+      }
+    }
+  }
+  return worst;
+}
+
 }  // namespace
+
+core::CertificationReport certificationReport(const DesignResult& r, const TubeSetResult* ts) {
+  core::CertificationReport rep;
+  const core::DesignArtifact& a = r.artifact;
+  // 1. The model family: every node's Jacobian polytope encloses the discrete Jacobians over its region.
+  {
+    bool ok = !r.reports.empty();
+    int outside = 0, samples = 0;
+    std::string methods;
+    for (const NodeReport& n : r.reports) {
+      ok = ok && n.samples.ok();
+      outside += n.samples.outside;
+      samples += n.samples.samples;
+      if (methods.find(n.enclosure) == std::string::npos) methods += (methods.empty() ? "" : ", ") + n.enclosure;
+    }
+    rep.links.push_back(link("Jacobian polytopes (model family)", "proved", ok, 0.0,
+                             methods + " enclosure in interval arithmetic with outward rounding; diagnostic sample check " +
+                                 std::to_string(outside) + "/" + std::to_string(samples) + " outside"));
+  }
+  // 2. LMI (9): the decrease certificate re-proved in interval arithmetic.
+  {
+    std::string where;
+    const double lb = a.feasible ? provedLmiMargin(r.lmi_nodes, a.nodes, &where) : -1.0;
+    rep.links.push_back(link("LMI decrease (9)", "proved", a.feasible && lb > 0.0, std::isfinite(lb) ? lb : -1.0,
+                             "proved lower bound of min lambda_min(P_k - Phi'P_j Phi - L_k - K'R K) over every node, successor "
+                             "and vertex (floating-point margin " + fmt(a.certificate.worst_margin, 4) + ")" +
+                                 (where.empty() ? "" : ", worst at " + where)));
+  }
+  if (ts == nullptr) {
+    rep.links.push_back(link("tube sets (W, Z_x, tightening, X_f)", "not computed", false, 0.0,
+                             "designed without tube sets: no robust constraint satisfaction or recursive feasibility"));
+    rep.close();
+    return rep;
+  }
+  // 3. W per part (worst node).
+  {
+    double d = 0.0, mm = 0.0, samp = 0.0;
+    bool any_sampled = false;
+    for (const NodeTubeReport& n : ts->nodes) {
+      d = std::max(d, maxWidth(n.disturbance_user));
+      mm = std::max(mm, maxWidth(n.model_mismatch));
+      samp = std::max(samp, maxWidth(n.disturbance_sampled));
+      any_sampled = any_sampled || samp > 0.0;
+    }
+    rep.links.push_back(link("W: disturbance box D", "given", true, d, "the problem's bound of the plant/model mismatch per step (largest width)"));
+    rep.links.push_back(link("W: model mismatch W_mm", "proved", true, mm,
+                             "exact vertex bound intersected with the interval bound of the local Jacobian variation "
+                             "(largest width); widened by " + fmt(ts->proof.w_inflation_rel) + " relative + " +
+                                 fmt(ts->proof.w_inflation_abs) + " absolute in every proof"));
+    rep.links.push_back(link("W: discretisation-error change (design map vs RK4 plant)", any_sampled ? "sampled" : "proved",
+                             true, samp,
+                             any_sampled ? "a sample bound widened by 10 %, not a proof (largest width)"
+                                         : "zero: not sampled (no plant given, or the sampled change vanished)"));
+  }
+  // 4. Z_x.
+  rep.links.push_back(link("Z_x robust positive invariance", "proved", ts->proof.rpi.holds, ts->proof.rpi.worst_slack,
+                           "worst relative slack of h_Z(Phi't) + h_W(t) <= c over " + std::to_string(ts->proof.rpi.checks) +
+                               " rows x nodes x vertices (required " + fmt(ts->proof.slack_required) + ", set inflated by " +
+                               fmt(ts->proof.rpi_inflation) + "); outward-rounded LP duality, interval closed loops" +
+                               (ts->proof.rpi.where.empty() ? "" : "; worst at " + ts->proof.rpi.where)));
+  // 5. Tightening.
+  {
+    const bool ok = ts->status != TubeSetStatus::kInfeasible && ts->proof.rpi.holds;
+    rep.links.push_back(link("tightening dX-, dU-", "proved", ok, ts->proof.slack_required,
+                             "dX- = dX minus the proved outer box of Z_x, dU- margins = proved upper bounds of h_Z(+-K_j'), "
+                             "each widened by the relative slack; rounded inward"));
+  }
+  // 6. X_f.
+  {
+    const bool all = ts->proof.terminal_all_vertices;
+    rep.links.push_back(link("X_f invariance", all ? "proved" : "nominal-only", ts->proof.terminal.invariance.holds,
+                             ts->proof.terminal.invariance.worst_slack,
+                             std::string(all ? "every vertex loop of every node and edge" : "the nominal loops only (sets.terminal_all_vertices: false)") +
+                                 "; " + ts->proof.terminal_method + "; worst relative slack over " +
+                                 std::to_string(ts->proof.terminal.invariance.checks) + " rows" +
+                                 (ts->proof.terminal.invariance.where.empty() ? "" : " at " + ts->proof.terminal.invariance.where)));
+    rep.links.push_back(link("X_f admissibility", "proved", ts->proof.terminal.admissible.holds,
+                             ts->proof.terminal.admissible.worst_slack,
+                             "X_f(i) inside dX- and -K_i X_f(i) inside dU-_i; worst relative slack" +
+                                 (ts->proof.terminal.admissible.where.empty() ? "" : " at " + ts->proof.terminal.admissible.where)));
+  }
+  // 7. The online problem uses these sets.
+  {
+    const bool set = a.mpc.terminal == core::TerminalMode::kSet;
+    const bool poly = a.mpc.tube_start == core::TubeStart::kPolytope;
+    rep.links.push_back(link("QP terminal and start constraints", set && poly ? "proved" : "not enforced", set && poly, 0.0,
+                             std::string("terminal ") + core::toString(a.mpc.terminal) + ", tube start " +
+                                 core::toString(a.mpc.tube_start) +
+                                 (set && poly ? ": the QP constrains x_N to the stored X_f rows and dx - x_0 to the stored Z_x rows"
+                                              : ": recursive feasibility needs terminal: set and tube_start: polytope")));
+  }
+  rep.close();
+  return rep;
+}
 
 LmiDesign designLmi(const std::vector<LmiNode>& nodes, const LmiOptions& options, SdpBackend& backend) {
   LmiDesign d;
@@ -193,6 +328,9 @@ DesignResult designProblem(const graph::Problem& problem, const DesignRunOptions
       std::to_string(d.lmi.size.variables) + " variables: " + d.lmi.solver_status);
   art.feasible = d.certified();
   art.objective = d.lmi.objective;
+  art.objective_solver = d.lmi.objective_solver;
+  art.objective_dual_bound = d.lmi.objective_dual_bound;
+  art.lmi_min_block_eigenvalue = d.lmi.min_block_eigenvalue;
   art.solver = {d.lmi.solver, d.lmi.solver_status, d.lmi.iterations, d.lmi.seconds};
   art.certificate = d.certificate.worst;
   if (!std::isfinite(art.certificate.worst_margin)) {  // no usable solver point: JSON has no −∞
@@ -258,6 +396,9 @@ DesignResult designProblem(const graph::Problem& problem, const DesignRunOptions
     applyTubeSets(ts, art);
     res.sets_status = toString(ts.status);
     res.sets_summary = summarizeTubeSets(ts, art.state_names);
+    art.certification = certificationReport(res, &ts);
+  } else {
+    art.certification = certificationReport(res, nullptr);
   }
   return res;
 }
@@ -307,6 +448,18 @@ std::string summarizeDesign(const DesignResult& r) {
     if (!a.diagnosis.empty()) s << a.diagnosis << "\n";
   }
   for (const auto& w : r.warnings) s << "warning: " << w << "\n";
+  return s.str();
+}
+
+std::string summarizeCertification(const core::CertificationReport& c) {
+  std::ostringstream s;
+  s << "certification:\n";
+  for (const auto& l : c.links)
+    s << "  " << std::left << std::setw(58) << l.name << std::setw(14) << l.method << std::setw(6)
+      << (l.holds ? "ok" : "FAILS") << "margin " << std::setw(11) << fmt(l.margin, 4) << l.detail << "\n";
+  s << "certified: " << (c.certified ? "true" : "false");
+  if (!c.certified) s << " (weakest link: " << c.weakest << ")";
+  s << "\n";
   return s.str();
 }
 

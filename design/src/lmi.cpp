@@ -2,6 +2,7 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <limits>
 #include <map>
 #include <sstream>
 
@@ -234,6 +235,9 @@ LmiSolution solveLmi(const std::vector<LmiNode>& nodes, const LmiOptions& o, Sdp
   out.iterations = s.iterations;
   out.seconds = s.seconds;
   out.objective = s.dual_objective;
+  out.objective_solver = s.dual_objective;
+  out.objective_dual_bound = s.primal_objective;
+  double trace_p = 0.0;
 
   // Variable layout mirrors buildLmiSdp.
   const int ns = n * (n + 1) / 2;
@@ -270,8 +274,19 @@ LmiSolution solveLmi(const std::vector<LmiNode>& nodes, const LmiOptions& o, Sdp
     const MatrixXd Ks = G.transpose().fullPivLu().solve(Y.transpose()).transpose();  // Y G⁻¹
     MatrixXd Ps = Q.fullPivLu().solve(MatrixXd::Identity(n, n));
     Ps = 0.5 * (Ps + Ps.transpose());
+    trace_p += Ps.trace();
     out.K.push_back(tu.asDiagonal() * Ks * tx.cwiseInverse().asDiagonal());
     out.P.push_back(tx.cwiseInverse().asDiagonal() * Ps * tx.cwiseInverse().asDiagonal());
+  }
+  if (out.solved_point) {
+    if (trace && !o.common_q) out.objective = trace_p;
+    else if (trace) out.objective = trace_p / static_cast<double>(nodes.size());  // one shared Q: Σ tr Z counts it once
+    double lmin = std::numeric_limits<double>::infinity();
+    for (int b = 0; b < prob.blockCount(); ++b) {
+      const Eigen::SelfAdjointEigenSolver<MatrixXd> es(prob.evaluateBlock(b, s.y), Eigen::EigenvaluesOnly);
+      lmin = std::min(lmin, es.eigenvalues().minCoeff());
+    }
+    out.min_block_eigenvalue = lmin;
   }
   return out;
 }

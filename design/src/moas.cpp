@@ -327,7 +327,7 @@ MoasResult scaledTubeTerminalSets(const core::HPolytope& Z, const std::vector<co
         }
       }
     }
-    alpha[i] *= 1.0 - 1e-6;
+    alpha[i] *= 1.0 - 1e-5;  // leaves the proved admissibility check a relative slack (decision 51)
   }
   if (scales != nullptr) *scales = alpha;
   for (std::size_t i = 0; i < N; ++i) {

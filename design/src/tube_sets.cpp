@@ -11,29 +11,27 @@
 
 #include "tubewalk/core/assert.hpp"
 #include "tubewalk/design/lp_glpk.hpp"
+#include "tubewalk/design/verify.hpp"
 
 namespace tubewalk::design {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kMuTarget = 0.05;  ///< stop the RPI iteration once the inflation is ≤ 5 %
+/// Relative slack every proved set certificate must keep (issue 12, decision 51).
+constexpr double kProofSlack = 1e-6;
+/// Outward inflation of W's computed boxes before they enter a proof: covers the rounding of their
+/// own computation and of the Jacobian vertices (both of order 1e-15 relative).
+constexpr double kWRel = 1e-9, kWAbs = 1e-12;
+/// Terminal sets: contraction λ of Φ X(i) ⊆ λ X(j) and shrink δ of C(i) for the maximal sets, so
+/// that their proved checks keep a slack (without them the maximal set touches both by construction).
+constexpr double kTerminalContraction = 1.0 - 1e-5;
+constexpr double kTerminalShrink = 1e-5;
 
 std::string fmt(double v, int prec = 4) {
   std::ostringstream s;
   s << std::setprecision(prec) << v;
   return s.str();
-}
-
-/// Bounding box by LPs; false when empty or unbounded.
-bool boundingBox(const core::HPolytope& S, core::LpSolver& lp, core::Box& out) {
-  const Index n = S.dim();
-  MatrixXd D(2 * n, n);
-  D.topRows(n) = MatrixXd::Identity(n, n);
-  D.bottomRows(n) = -MatrixXd::Identity(n, n);
-  const VectorXd v = supportRows(S, D, lp);
-  if (!v.allFinite()) return false;
-  out = core::Box(-v.tail(n), v.head(n));
-  return true;
 }
 
 std::string nameOf(const std::vector<std::string>& names, Index i, const char* prefix) {
@@ -193,10 +191,45 @@ TubeSetResult computeTubeSets(const TubeSetInput& in, const graph::SetOptions& o
       for (Index j = 0; j < Z.rows(); ++j) wz[i][j] = W[i].support(Z.H.row(j).transpose());
     res.rpi_worst_violation = rpiViolation(Z, loops, wz, lp);
   }
-  res.rpi_certified = rpi.certified && res.rpi_worst_violation <= 0.0;
+  res.rpi_lp_certified = rpi.certified && res.rpi_worst_violation <= 0.0;
+  // 2b. Proved RPI check on the stored set (outward-rounded duals and interval closed loops); the
+  // set is inflated by the smallest factor that leaves the proof a relative slack ≥ kProofSlack.
+  std::vector<std::vector<verified::IMatrix>> iloops(N);
+  std::vector<core::Box> Wv(N);
+  for (std::size_t i = 0; i < N; ++i) {
+    for (const auto& v : in.nodes[i].ldi.vertices) iloops[i].push_back(verified::closedLoopEnclosure(v.A, v.B, in.nodes[i].K));
+    Wv[i] = verified::inflated(W[i], kWRel, kWAbs);
+  }
+  res.proof.w_inflation_rel = kWRel;
+  res.proof.w_inflation_abs = kWAbs;
+  res.proof.slack_required = kProofSlack;
+  {
+    verified::CheckResult chk = verified::rpiCheck(Z, iloops, Wv, kProofSlack);
+    double used = 0.0;
+    for (double s : {1e-5, 1e-4, 1e-3, 1e-2}) {
+      if (chk.holds) break;
+      core::HPolytope Zs(Z.H, Z.h * (1.0 + s));
+      verified::CheckResult c2 = verified::rpiCheck(Zs, iloops, Wv, kProofSlack);
+      if (c2.holds) {
+        Z = Zs;
+        chk = c2;
+        used = s;
+      }
+    }
+    res.proof.rpi = chk;
+    res.proof.rpi_inflation = used;
+  }
+  res.rpi_certified = res.proof.rpi.holds;
   res.sets.rpi = Z;
-  if (!boundingBox(Z, lp, res.rpi_box)) return finish(TubeSetStatus::kNotCertified, "RPI set empty or unbounded");
-  if (!res.rpi_certified) res.message = "Z_x not certified: " + (rpi.message.empty() ? "LP check failed by " + fmt(res.rpi_worst_violation) : rpi.message);
+  {
+    verified::VerifiedPolytope VZ(Z);
+    if (!VZ.ok()) return finish(TubeSetStatus::kNotCertified, "RPI set: " + VZ.why());
+    res.rpi_box = VZ.box();  // proved outer box (the tightening below uses it)
+  }
+  if (!res.rpi_certified)
+    res.message = "Z_x not certified: " + (!res.rpi_lp_certified && !rpi.message.empty() ? rpi.message
+                                           : "proved check fails (worst relative slack " + fmt(res.proof.rpi.worst_slack) +
+                                                 " < " + fmt(kProofSlack) + " at " + res.proof.rpi.where + ")");
 
   // Ellipsoidal tube (second method, reported).
   {
@@ -208,9 +241,11 @@ TubeSetResult computeTubeSets(const TubeSetInput& in, const graph::SetOptions& o
   // 3. Tightening by support functions.
   res.sets.state_constraints = core::HPolytope::fromBox(in.state_error);
   core::Box Xt(in.state_error.lower, in.state_error.upper);
-  for (Index j = 0; j < n; ++j) {
-    Xt.upper[j] -= res.rpi_box.upper[j];   // h_Z(e_j)
-    Xt.lower[j] -= res.rpi_box.lower[j];   // + h_Z(−e_j)
+  for (Index j = 0; j < n; ++j) {  // ΔX ⊖ box(Z) with the proved box and a relative slack, rounded inward
+    using core::Interval;
+    const Interval grow(1.0 + kProofSlack);
+    Xt.upper[j] = (Interval(in.state_error.upper[j]) - Interval(res.rpi_box.upper[j]) * grow).lo;   // h_Z(e_j)
+    Xt.lower[j] = (Interval(in.state_error.lower[j]) - Interval(res.rpi_box.lower[j]) * grow).hi;   // + h_Z(−e_j)
   }
   res.sets.tightened_state = core::HPolytope::fromBox(Xt);
   res.sets.input_limits = in.input_limits;
@@ -230,7 +265,14 @@ TubeSetResult computeTubeSets(const TubeSetInput& in, const graph::SetOptions& o
     MatrixXd Dk(2 * m, n);
     Dk.topRows(m) = K;    // lower margins: h_Z(K_jᵀ) (u = ū − K e ≥ ū − h_Z(K_jᵀ))
     Dk.bottomRows(m) = -K;  // upper margins: h_Z(−K_jᵀ)
-    const VectorXd marg = supportRows(Z, Dk, lp);
+    VectorXd marg(2 * m);  // proved upper bounds of h_Z(±K_jᵀ), with the relative slack
+    {
+      verified::VerifiedPolytope VZ(Z);
+      for (Index r = 0; r < 2 * m; ++r) {
+        const core::Interval v = core::Interval(VZ.supportUpper(VectorXd(Dk.row(r).transpose()))) * core::Interval(1.0 + kProofSlack);
+        marg[r] = std::max(0.0, v.hi);
+      }
+    }
     res.nodes[i].input_tightening = marg;
     res.sets.input_tightening = res.sets.input_tightening.cwiseMax(marg);
     const core::Box& ur = in.nodes[i].u_ref_range.dim() == m ? in.nodes[i].u_ref_range
@@ -269,6 +311,21 @@ TubeSetResult computeTubeSets(const TubeSetInput& in, const graph::SetOptions& o
     if (opt.terminal_all_vertices) tloops[i] = loops[i];
     else tloops[i] = {in.nodes[i].ldi.A_nominal - in.nodes[i].ldi.B_nominal * K};
   }
+  // What the proofs check X_f against: every vertex loop (the QP's prediction Jacobians lie in
+  // the node's polytope), or only the nominal loop under the uncertified option.
+  std::vector<std::vector<verified::IMatrix>> tiloops(N);
+  for (std::size_t i = 0; i < N; ++i) {
+    if (opt.terminal_all_vertices) tiloops[i] = iloops[i];
+    else tiloops[i] = {verified::closedLoopEnclosure(in.nodes[i].ldi.A_nominal, in.nodes[i].ldi.B_nominal, in.nodes[i].K)};
+  }
+  res.proof.terminal_all_vertices = opt.terminal_all_vertices;
+  // The maximal sets are grown for λ-contractive loops inside (1 − δ) C(i).
+  std::vector<core::HPolytope> Cs(N);
+  std::vector<std::vector<MatrixXd>> cloops(N);
+  for (std::size_t i = 0; i < N; ++i) {
+    Cs[i] = core::HPolytope(C[i].H, C[i].h * (1.0 - kTerminalShrink));
+    for (const MatrixXd& F : tloops[i]) cloops[i].push_back(F / kTerminalContraction);
+  }
   std::vector<std::vector<int>> succ(N);
   for (std::size_t i = 0; i < N; ++i)
     for (int id : in.nodes[i].successors)
@@ -278,20 +335,20 @@ TubeSetResult computeTubeSets(const TubeSetInput& in, const graph::SetOptions& o
   mo.row_cap = opt.terminal_row_cap;
   MoasResult moas;
   if (opt.terminal_per_node) {
-    moas = graphMoas(C, tloops, succ, mo, lp);
+    moas = graphMoas(Cs, cloops, succ, mo, lp);
   } else {  // one common set: all constraints and all closed loops, a single self-loop
     core::HPolytope Call;
     std::vector<MatrixXd> all;
     Index rows = 0;
-    for (const auto& c : C) rows += c.rows();
+    for (const auto& c : Cs) rows += c.rows();
     Call.H.resize(rows, n);
     Call.h.resize(rows);
     Index at = 0;
     for (std::size_t i = 0; i < N; ++i) {
-      Call.H.middleRows(at, C[i].rows()) = C[i].H;
-      Call.h.segment(at, C[i].rows()) = C[i].h;
-      at += C[i].rows();
-      all.insert(all.end(), tloops[i].begin(), tloops[i].end());
+      Call.H.middleRows(at, Cs[i].rows()) = Cs[i].H;
+      Call.h.segment(at, Cs[i].rows()) = Cs[i].h;
+      at += Cs[i].rows();
+      all.insert(all.end(), cloops[i].begin(), cloops[i].end());
     }
     MoasResult one = graphMoas({Call}, {all}, {{0}}, mo, lp);
     moas = one;
@@ -301,13 +358,52 @@ TubeSetResult computeTubeSets(const TubeSetInput& in, const graph::SetOptions& o
   // several nodes' loops multiply its rows, decision 48), a scaled copy of the certified tube is
   // an admissible invariant family too (invariant for every vertex loop, so for the QP's
   // prediction Jacobians as well).
+  // Proved checks of a terminal family: invariance for the loops the QP can see (tiloops) and
+  // admissibility in C(i), both with the relative slack.
+  auto prove = [&](const MoasResult& r) {
+    TubeSetProof::Terminal t;
+    if (r.sets.size() != N) return t;
+    t.invariance = verified::invarianceCheck(r.sets, tiloops, succ, kProofSlack);
+    t.admissible.holds = true;
+    t.admissible.worst_slack = kInf;
+    for (std::size_t i = 0; i < N; ++i) {
+      const verified::CheckResult c = verified::containmentCheck(r.sets[i], C[i], kProofSlack);
+      t.admissible.checks += c.checks;
+      if (c.worst_slack < t.admissible.worst_slack) {
+        t.admissible.worst_slack = c.worst_slack;
+        t.admissible.where = "X_f(" + std::to_string(in.nodes[i].ldi.id) + ") " + c.where;
+      }
+      t.admissible.holds = t.admissible.holds && c.holds;
+    }
+    return t;
+  };
+  // The maximal set is the SPEC's choice; when it outgrows its row cap (thin constraint sets and
+  // several nodes' loops multiply its rows, decision 48) or its proof fails, a scaled copy of the
+  // certified tube is an admissible invariant family too (invariant for every vertex loop, so for
+  // the QP's prediction Jacobians as well).
   std::vector<double> scales;
-  if (!moas.converged && res.rpi_certified && moas.message.find("empty") == std::string::npos) {
-    const std::string why = moas.message;
-    moas = scaledTubeTerminalSets(Z, C, tloops, succ, lp, &scales);
-    res.message = "X_f: maximal admissible set " + why + "; X_f(i) = alpha_i Z_x instead";
+  if (moas.converged) {
+    res.proof.terminal = prove(moas);
+    res.proof.terminal_method = "maximal admissible set (lambda-contractive, lambda = " + fmt(kTerminalContraction, 8) + ")";
   }
-  bool terminal_ok = moas.converged && moas.invariant;
+  const bool maximal_proved = moas.converged && res.proof.terminal.invariance.holds && res.proof.terminal.admissible.holds;
+  if (!maximal_proved && res.rpi_certified && moas.message.find("empty") == std::string::npos) {
+    const std::string why = moas.converged ? "proof failed (invariance slack " + fmt(res.proof.terminal.invariance.worst_slack) +
+                                                 ", admissibility slack " + fmt(res.proof.terminal.admissible.worst_slack) + ")"
+                                           : moas.message;
+    MoasResult scaled = scaledTubeTerminalSets(Z, C, tloops, succ, lp, &scales);
+    const TubeSetProof::Terminal t = prove(scaled);
+    if (scaled.converged && ((t.invariance.holds && t.admissible.holds) || !moas.converged)) {
+      moas = scaled;
+      res.proof.terminal = t;
+      res.proof.terminal_method = "scaled tube alpha_i Z_x";
+      res.message = "X_f: maximal admissible set " + why + "; X_f(i) = alpha_i Z_x instead";
+    } else {
+      scales.clear();
+    }
+  }
+  const bool terminal_proved = res.proof.terminal.invariance.holds && res.proof.terminal.admissible.holds;
+  bool terminal_ok = moas.converged && terminal_proved;
   bool terminal_empty = false;
   for (std::size_t i = 0; i < N; ++i) {
     NodeTubeReport& rep = res.nodes[i];
@@ -315,20 +411,26 @@ TubeSetResult computeTubeSets(const TubeSetInput& in, const graph::SetOptions& o
     rep.terminal_set = moas.sets[i];
     if (i < scales.size()) rep.terminal_scale = scales[i];
     rep.terminal_rows = static_cast<int>(rep.terminal_set.rows());
-    rep.terminal_invariant = moas.converged && moas.invariant;
+    rep.terminal_invariant = moas.converged && res.proof.terminal.invariance.holds;
     rep.terminal_worst_violation = moas.worst_violation;
-    rep.terminal_nonempty = rep.terminal_set.contains(VectorXd::Zero(n), 1e-12);
-    rep.terminal_bounded = rep.terminal_nonempty && boundingBox(rep.terminal_set, lp, rep.terminal_box);
-    // Admissible: max over X_f(i) of every constraint row ≤ its bound.
-    const VectorXd v = supportRows(rep.terminal_set, C[i].H, lp);
-    double worst = -kInf;
-    for (Index r = 0; r < v.size(); ++r) worst = std::max(worst, std::isnan(v[r]) ? kInf : v[r] - C[i].h[r]);
-    rep.terminal_admissible = rep.terminal_nonempty && worst <= 1e-9;
+    rep.terminal_nonempty = rep.terminal_set.contains(VectorXd::Zero(n), 0.0);
+    if (rep.terminal_nonempty) {
+      verified::VerifiedPolytope V(rep.terminal_set);
+      rep.terminal_bounded = V.ok();
+      if (V.ok()) rep.terminal_box = V.box();
+    }
+    rep.terminal_admissible = rep.terminal_nonempty && res.proof.terminal.admissible.holds;
     terminal_empty = terminal_empty || !rep.terminal_nonempty;
     terminal_ok = terminal_ok && rep.terminal_bounded && rep.terminal_admissible;
   }
   if (terminal_empty) return finish(TubeSetStatus::kInfeasible, "terminal set empty: " + moas.message);
-  if (!terminal_ok) return finish(TubeSetStatus::kNotCertified, "X_f not certified: " + (moas.message.empty() ? std::string("check failed") : moas.message));
+  if (!terminal_ok)
+    return finish(TubeSetStatus::kNotCertified,
+                  "X_f not certified: " + (!moas.converged && !moas.message.empty() ? moas.message
+                                           : "proved check fails (invariance slack " + fmt(res.proof.terminal.invariance.worst_slack) +
+                                                 " at " + res.proof.terminal.invariance.where + "; admissibility slack " +
+                                                 fmt(res.proof.terminal.admissible.worst_slack) + " at " +
+                                                 res.proof.terminal.admissible.where + ")"));
   return finish(res.rpi_certified ? TubeSetStatus::kCertified : TubeSetStatus::kNotCertified, "");
 }
 
@@ -419,7 +521,9 @@ std::string summarizeTubeSets(const TubeSetResult& r, const std::vector<std::str
   s << "\n";
   if (r.sets.rpi.rows() > 0)
     s << "  Z_x: " << r.sets.rpi.rows() << " rows, " << r.rpi_iterations << " iterations, mu = " << fmt(r.rpi_mu, 3)
-    << ", LP check max(F(c)-c) = " << fmt(r.rpi_worst_violation, 3) << (r.rpi_certified ? " (RPI certified)" : " (NOT certified)")
+    << ", LP check max(F(c)-c) = " << fmt(r.rpi_worst_violation, 3) << "; proved check: worst relative slack "
+    << fmt(r.proof.rpi.worst_slack, 3) << " over " << r.proof.rpi.checks << " rows (inflated by " << fmt(r.proof.rpi_inflation, 3)
+    << ")" << (r.rpi_certified ? " (RPI proved)" : " (NOT proved)")
       << "\n       widths " << widths(r.rpi_box) << "\n";
   if (r.ellipsoid_valid) s << "  ellipsoidal tube: rho = " << fmt(r.ellipsoid_rho, 4) << "\n";
   if (r.sets.tightened_state.rows() > 0) {
@@ -439,7 +543,8 @@ std::string summarizeTubeSets(const TubeSetResult& r, const std::vector<std::str
     s << "  X_f(" << n.id << "): " << n.terminal_rows << " rows";
     if (n.terminal_scale > 0.0) s << " (" << fmt(n.terminal_scale, 4) << " Z_x)";
     s << ", invariant " << (n.terminal_invariant ? "yes" : "NO")
-      << " (worst " << fmt(n.terminal_worst_violation, 3) << "), admissible " << (n.terminal_admissible ? "yes" : "NO")
+      << " for " << (r.proof.terminal_all_vertices ? "every vertex loop" : "the NOMINAL loop only (not certified)")
+      << " (proved slack " << fmt(r.proof.terminal.invariance.worst_slack, 3) << "), admissible " << (n.terminal_admissible ? "yes" : "NO")
       << ", bounded " << (n.terminal_bounded ? "yes" : "NO");
     if (n.terminal_bounded) s << "\n          widths " << widths(n.terminal_box);
     s << "\n";

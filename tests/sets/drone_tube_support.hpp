@@ -2,6 +2,7 @@
 /// @file drone_tube_support.hpp
 /// Shared by the drone tube-set tests: design a problem file of examples/problems (LMI only) and
 /// compute its tube sets with GLPK; sample points of a polytope; normalised polytope violation.
+#include <cstdlib>
 #include <memory>
 #include <random>
 #include <string>
@@ -83,6 +84,67 @@ inline double violation(const core::HPolytope& S, const Eigen::VectorXd& x) {
   for (Eigen::Index r = 0; r < S.rows(); ++r)
     worst = std::max(worst, (S.H.row(r).dot(x) - S.h[r]) / S.H.row(r).norm());
   return worst;
+}
+
+/// Worst relative invariance slack min (g_r − h_{X_f(i)}(Φᵀ f_r)) / |g_r| of the terminal sets over
+/// random closed loops Φ = A − B K_i the QP can meet at node i, for every successor j and row
+/// (f_r, g_r) of X_f(j): with `mixtures` random convex combinations of the node's vertex loops,
+/// otherwise the true Jacobians of the design map at random reference points (x_ref in the
+/// node's reference region, u_ref in its input region). ≥ 0: invariant for those loops.
+inline double worstTerminalSlack(const DroneTubeCase& c, const std::vector<core::HPolytope>& sets, int samples,
+                                 unsigned seed, bool mixtures) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  std::exponential_distribution<double> ex(1.0);
+  design::GlpkLpSolver lp;
+  double worst = 1e300;
+  const std::size_t N = c.in.nodes.size();
+  for (std::size_t i = 0; i < N; ++i) {
+    const auto& nd = c.in.nodes[i];
+    const core::Box R = nd.reference_region.dim() > 0 ? nd.reference_region : design::referenceRegion(nd.region, c.in.state_error);
+    for (int s = 0; s < samples; ++s) {
+      Eigen::MatrixXd Phi;
+      if (mixtures) {
+        Phi = Eigen::MatrixXd::Zero(nd.K.cols(), nd.K.cols());
+        double sum = 0.0;
+        for (const auto& v : nd.ldi.vertices) {
+          const double w = ex(rng);
+          Phi += w * (v.A - v.B * nd.K);
+          sum += w;
+        }
+        Phi /= sum;
+      } else {
+        Eigen::VectorXd x(R.dim()), u(nd.input_region.dim());
+        for (Eigen::Index k = 0; k < x.size(); ++k) x[k] = R.lower[k] + uni(rng) * (R.upper[k] - R.lower[k]);
+        for (Eigen::Index k = 0; k < u.size(); ++k)
+          u[k] = nd.input_region.lower[k] + uni(rng) * (nd.input_region.upper[k] - nd.input_region.lower[k]);
+        Eigen::MatrixXd A, B;
+        c.map->jacobians(x, u, A, B);
+        Phi = A - B * nd.K;
+      }
+      for (int jid : nd.successors)
+        for (std::size_t j = 0; j < N; ++j) {
+          if (c.in.nodes[j].ldi.id != jid) continue;
+          const core::HPolytope& Xj = sets[j];
+          const Eigen::VectorXd v = lp.maximizeBatch(Xj.H * Phi, sets[i].H, sets[i].h);
+          for (Eigen::Index r = 0; r < v.size(); ++r)
+            worst = std::min(worst, (Xj.h[r] - v[r]) / std::max(std::abs(Xj.h[r]), 1e-12));
+        }
+    }
+  }
+  return worst;
+}
+
+/// Sample count of the terminal-set family tests: TUBEWALK_XF_SAMPLES or the default.
+inline int terminalSamples(int def) {
+  const char* e = std::getenv("TUBEWALK_XF_SAMPLES");
+  return e != nullptr && std::atoi(e) > 0 ? std::atoi(e) : def;
+}
+
+inline std::vector<core::HPolytope> terminalSets(const design::TubeSetResult& r) {
+  std::vector<core::HPolytope> out;
+  for (const auto& n : r.nodes) out.push_back(n.terminal_set);
+  return out;
 }
 
 }  // namespace tubewalk::test

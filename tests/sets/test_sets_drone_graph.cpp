@@ -139,4 +139,19 @@ TEST(SetsDroneGraph, ThreeNodeTubeSetsAreCertifiedByLpAndHoldForTheNonlinearLoop
   EXPECT_EQ(outside, 0) << "worst violation " << worst_tube;
   // Second-order terms of the map over X_f (a few mm wide): far below 1e-5 (0.01 mm / 0.01 mrad).
   EXPECT_LE(worst_terminal, 1e-5);
+
+  // 4. Issue 12: the terminal family holds for the whole model family the QP sees, on every edge:
+  // random vertex-loop mixtures and true Jacobians at random reference points of each cell.
+  {
+    const int samples = test::terminalSamples(300);
+    const auto xf = test::terminalSets(sets);
+    const double mix = test::worstTerminalSlack(c, xf, samples, 21, true);
+    const double ref = test::worstTerminalSlack(c, xf, samples, 22, false);
+    std::cout << "three-node X_f: worst relative slack over " << samples << " mixtures per node " << mix << ", over "
+              << samples << " reference-point Jacobians per node " << ref << "\n";
+    EXPECT_GE(mix, 0.0);
+    EXPECT_GE(ref, 0.0);
+    EXPECT_TRUE(sets.proof.terminal.invariance.holds);
+    EXPECT_TRUE(sets.proof.rpi.holds);
+  }
 }

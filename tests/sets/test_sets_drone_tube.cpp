@@ -127,3 +127,39 @@ TEST(SetsDroneTube, TrueErrorUnderTheRk4PlantStaysInTheTube) {
   std::cout << "Z_x: worst normalised violation of 10000 RK4-plant steps " << worst << "\n";
   EXPECT_EQ(outside, 0) << "worst violation " << worst;
 }
+
+// Issue 12: X_f must be invariant for the whole model family the QP can see (the Jacobian at
+// any reference point of the node lies in its polytope), not only for the nominal loop. The
+// default design is checked under random vertex-loop mixtures and under true Jacobians at random
+// reference points; the nominal-only variant (sets.terminal_all_vertices: false) fails the same
+// check, which is what makes the check able to fail.
+TEST(SetsDroneTube, TerminalSetIsInvariantForTheWholeModelFamily) {
+  const TubeFixture& f = fixture();
+  ASSERT_EQ(f.sets.status, design::TubeSetStatus::kCertified) << f.sets.message;
+  EXPECT_TRUE(f.sets.proof.terminal_all_vertices);
+  EXPECT_TRUE(f.sets.proof.terminal.invariance.holds) << f.sets.proof.terminal.invariance.worst_slack;
+  const int samples = test::terminalSamples(1000);
+  const auto sets = test::terminalSets(f.sets);
+  const double mix = test::worstTerminalSlack(f, sets, samples, 5, true);
+  const double ref = test::worstTerminalSlack(f, sets, samples, 6, false);
+  std::cout << "X_f(0) " << sets[0].rows() << " rows (" << f.sets.proof.terminal_method << "): worst relative slack over "
+            << samples << " vertex mixtures " << mix << ", over " << samples << " reference-point Jacobians " << ref << "\n";
+  EXPECT_GE(mix, 0.0);
+  EXPECT_GE(ref, 0.0);
+
+  // The nominal-only set of decision 33 is refused by the same sampling.
+  design::GlpkLpSolver lp;
+  graph::SetOptions nominal = f.prob.sets;
+  nominal.terminal_all_vertices = false;
+  const design::TubeSetResult old = design::computeTubeSets(f.in, nominal, lp);
+  ASSERT_FALSE(old.proof.terminal_all_vertices);
+  const auto old_sets = test::terminalSets(old);
+  ASSERT_FALSE(old_sets.empty());
+  ASSERT_GT(old_sets[0].rows(), 0);
+  const double old_mix = test::worstTerminalSlack(f, old_sets, samples, 5, true);
+  const double old_ref = test::worstTerminalSlack(f, old_sets, samples, 6, false);
+  std::cout << "nominal-only X_f(0) " << old_sets[0].rows() << " rows: worst slack mixtures " << old_mix
+            << ", reference-point Jacobians " << old_ref << "\n";
+  EXPECT_LT(old_mix, 0.0);
+  EXPECT_LT(old_ref, 0.0);
+}

@@ -51,6 +51,29 @@ struct CertificateInfo {
   int vertex = -1;
 };
 
+/// One link of the certification chain of a design (issue 12, decision 51).
+struct CertificationLink {
+  std::string name;    ///< e.g. "LMI decrease (9)", "W: discretisation-error change", "X_f invariance"
+  /// "proved" (interval arithmetic / outward-rounded LP duality with the required slack),
+  /// "given" (an assumption stated in the problem file), "sampled", "nominal-only",
+  /// "not computed", "not enforced".
+  std::string method;
+  bool holds = false;  ///< the link's check passed (for "sampled": on its samples)
+  double margin = 0.0; ///< its margin (meaning in `detail`)
+  std::string detail;
+  /// Holds and is proved ("given" is an assumption of the problem file, e.g. the box D).
+  [[nodiscard]] bool proved() const { return holds && (method == "proved" || method == "given"); }
+};
+
+/// The whole chain: `certified` only when every link is proved.
+struct CertificationReport {
+  bool certified = false;
+  std::string weakest;  ///< name of the first link that is not proved ("" when certified)
+  std::vector<CertificationLink> links;
+  /// Recomputes `certified` and `weakest` from the links.
+  void close();
+};
+
 struct NodeDesign {
   int id = 0;
   VectorXd theta;               ///< Θ_i, scheduling coordinates of the linearisation centre
@@ -103,7 +126,10 @@ struct DesignArtifact {
   std::vector<int> scheduling_states;      ///< state indices of the scheduling coordinates
   std::vector<bool> scheduling_wrap;       ///< per scheduling coordinate: S¹
   bool feasible = false;
-  double objective = 0.0;
+  double objective = 0.0;             ///< LMI objective at the returned point (Σ tr P_k, scaled coordinates)
+  double objective_solver = 0.0;      ///< the solver's own cᵀy at that point
+  double objective_dual_bound = 0.0;  ///< the solver's dual value (a lower bound of the optimum)
+  double lmi_min_block_eigenvalue = 0.0;  ///< min λ_min of the LMI blocks at the point (< 0: not ε-feasible)
   SolverInfo solver;
   CertificateInfo certificate;
   std::vector<int> infeasible_nodes;
@@ -112,7 +138,10 @@ struct DesignArtifact {
   MpcSettings mpc;
   std::vector<NodeDesign> nodes;
   TubeSets sets;
+  CertificationReport certification;
 
+  /// Certified end to end: the certification report's verdict.
+  [[nodiscard]] bool certified() const { return certification.certified; }
   /// Node by id; nullptr when absent.
   [[nodiscard]] const NodeDesign* node(int id) const;
 };

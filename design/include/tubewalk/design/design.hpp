@@ -80,6 +80,15 @@ struct DesignResult {
 /// result (artifact.feasible = false with infeasible_nodes / infeasible_edges / diagnosis).
 [[nodiscard]] DesignResult designProblem(const graph::Problem& problem, const DesignRunOptions& options = {});
 
+struct TubeSetResult;
+/// The certification chain of a design (issue 12, decision 51): the model family, the LMI
+/// certificate re-proved in interval arithmetic, each part of W with its method, Z_x, the
+/// tightening, X_f (invariance for the loops the QP can see, admissibility) and the QP's use of
+/// the sets; `certified` only when every link is proved. `ts` null: designed without sets.
+[[nodiscard]] core::CertificationReport certificationReport(const DesignResult& r, const TubeSetResult* ts);
+/// The lines `tubewalk design` prints for it: one per link and the verdict.
+[[nodiscard]] std::string summarizeCertification(const core::CertificationReport& c);
+
 /// A short fixed-width table: one line per node (id, Θ, successors, vertices, samples, margin,
 /// ‖K‖, tr P) and the totals (solver, size, certificate).
 [[nodiscard]] std::string summarizeDesign(const DesignResult& r);

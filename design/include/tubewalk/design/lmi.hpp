@@ -57,7 +57,15 @@ struct LmiSolution {
   std::string solver_status;
   int iterations = 0;
   double seconds = 0.0;
-  double objective = 0.0;     ///< in scaled coordinates
+  /// Objective at the returned point, in scaled coordinates: Σ_k tr P_k (P_k = Q_k⁻¹ of the
+  /// returned Q_k, the cost bound the design really has) for the trace objective; the solver's
+  /// cᵀy otherwise.
+  double objective = 0.0;
+  double objective_solver = 0.0;      ///< cᵀy at the returned point (Σ tr Z_k; Z_k ⪰ P_k only to tolerance)
+  double objective_dual_bound = 0.0;  ///< the backend's dual value (CSDP's primal tr(C X)): a lower bound
+  /// min over the SDP blocks of λ_min(F_b(y)) at the returned point; F contains the −ε I margins,
+  /// so < 0 means the point is not ε-feasible for (9) (the a-posteriori certificate decides).
+  double min_block_eigenvalue = 0.0;
   std::vector<int> ids;       ///< node ids, order of the input
   std::vector<MatrixXd> K;    ///< per node, m×n, physical units
   std::vector<MatrixXd> P;    ///< per node, n×n, physical units

@@ -20,6 +20,7 @@
 #include "tubewalk/core/lp.hpp"
 #include "tubewalk/core/sets.hpp"
 #include "tubewalk/design/ldi.hpp"
+#include "tubewalk/design/verify.hpp"
 #include "tubewalk/graph/problem.hpp"
 
 namespace tubewalk::design {
@@ -79,6 +80,22 @@ struct NodeTubeReport {
   double terminal_scale = 0.0;
 };
 
+/// The proved checks of the stored sets (verify.hpp, decision 51).
+struct TubeSetProof {
+  double slack_required = 0.0;      ///< relative slack every proved row must keep
+  double w_inflation_rel = 0.0;     ///< W boxes widened by rel·|end| + abs before the proofs
+  double w_inflation_abs = 0.0;
+  verified::CheckResult rpi;        ///< Z_x RPI for every node's vertex loops and W_i
+  double rpi_inflation = 0.0;       ///< Z_x = (1 + this) × the LP-certified set
+  bool terminal_all_vertices = true;  ///< X_f proved for every vertex loop (false: nominal loop only)
+  std::string terminal_method;      ///< maximal λ-contractive set, or scaled tube
+  struct Terminal {
+    verified::CheckResult invariance;  ///< Φ_{i,v} X_f(i) ⊆ X_f(j) ∀ j ∈ N⁺(i), v
+    verified::CheckResult admissible;  ///< X_f(i) ⊆ ΔX₋ ∩ {−K_i x ∈ ΔU₋,i}
+  };
+  Terminal terminal;
+};
+
 enum class TubeSetStatus { kCertified, kNotCertified, kInfeasible };
 [[nodiscard]] std::string toString(TubeSetStatus s);
 
@@ -91,7 +108,9 @@ struct TubeSetResult {
   double rpi_tau = 0.0;            ///< max(F(c) − c) at the last iterate
   double rpi_mu = 0.0;             ///< inflation factor applied
   double rpi_worst_violation = 0.0;  ///< max(F(c*) − c*) of the certified set (≤ 0: RPI)
-  bool rpi_certified = false;
+  bool rpi_certified = false;      ///< proved (proof.rpi.holds)
+  bool rpi_lp_certified = false;   ///< the floating-point LP check max(F(c) − c) ≤ 0
+  TubeSetProof proof;
   core::Box rpi_box;               ///< bounding box of Z_x
   VectorXd rpi_lower_support;      ///< per state: max over nodes and signs of the minimal-RPI support
   double rpi_lower_bound = 0.0;    ///< max_j (support of a minimal RPI set in ±e_j) / ΔX bound_j (> 1: infeasible)
@@ -275,7 +294,7 @@ struct MoasResult {
                                               const std::vector<std::vector<int>>& successors, core::LpSolver& lp);
 
 /// Terminal sets from a certified RPI tube Z = {H e ≤ h} when the maximal admissible set is too
-/// complex (decision 48): X(i) = α_i Z with α_C(i) = (1 − 10⁻⁶) min_r g_r / h_Z(f_r) the largest
+/// complex (decision 48): X(i) = α_i Z with α_C(i) = (1 − 10⁻⁵) min_r g_r / h_Z(f_r) the largest
 /// scale that fits C(i) = {G_i x ≤ g_i}, and α_i = min of α_C(j) over the nodes j reachable from
 /// i (i included). Z is RPI for every vertex of every node, so Φ Z ⊆ Z ⊖ W ⊆ Z and, Z being
 /// a polytope containing 0, Φ(α_i Z) ⊆ α_i Z ⊆ α_j Z for every successor j: the family is

@@ -50,7 +50,7 @@ struct SetOptions {
   bool compute = true;
   int max_iterations = 200;        ///< RPI template iterations
   int terminal_row_cap = 400;      ///< X_f row cap
-  bool terminal_all_vertices = false;  ///< X_f for all vertices (else nominal closed loops)
+  bool terminal_all_vertices = true;   ///< X_f for every vertex loop (false: nominal loops only, NOT certified)
   bool terminal_per_node = true;   ///< graph variant: one X_f per node
   int disturbance_samples = 2000;  ///< samples of the discretisation error vs the RK4 plant
   std::vector<VectorXd> extra_directions;  ///< user template directions (n each)
