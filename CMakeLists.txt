@@ -34,12 +34,13 @@ add_subdirectory(graph)
 add_subdirectory(design)
 add_subdirectory(planning)
 add_subdirectory(runtime)
+add_subdirectory(missions)
 
 add_library(tubewalk_tubewalk INTERFACE)
 add_library(tubewalk::tubewalk ALIAS tubewalk_tubewalk)
 set_target_properties(tubewalk_tubewalk PROPERTIES EXPORT_NAME tubewalk)
 target_link_libraries(tubewalk_tubewalk INTERFACE tubewalk_core tubewalk_graph tubewalk_design
-                      tubewalk_planning tubewalk_runtime)
+                      tubewalk_planning tubewalk_runtime tubewalk_missions)
 install(TARGETS tubewalk_tubewalk EXPORT tubewalkTargets)
 
 if(TUBEWALK_BUILD_APPS)

@@ -1,6 +1,6 @@
 # The `tubewalk` command line: one file per subcommand, each with a register function declared in
-# commands.hpp.
-add_subdirectory(missions)
+# commands.hpp. The mission pipeline behind `mission`, `montecarlo` and the horizon study is the
+# missions module (missions/).
 
 add_executable(tubewalk_cli
   main.cpp
@@ -16,6 +16,6 @@ add_executable(tubewalk_cli
 set_target_properties(tubewalk_cli PROPERTIES OUTPUT_NAME tubewalk)
 target_compile_definitions(tubewalk_cli PRIVATE TUBEWALK_VERSION="${PROJECT_VERSION}")
 target_include_directories(tubewalk_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(tubewalk_cli PRIVATE tubewalk::tubewalk tubewalk_missions CLI11::CLI11 nlohmann_json::nlohmann_json
+target_link_libraries(tubewalk_cli PRIVATE tubewalk::tubewalk CLI11::CLI11 nlohmann_json::nlohmann_json
                       tubewalk_warnings)
 install(TARGETS tubewalk_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -3,12 +3,12 @@
 #include <memory>
 
 #include "commands.hpp"
-#include "missions/mission_run.hpp"
+#include "tubewalk/missions/mission_run.hpp"
 
 namespace tubewalk::apps {
 
 void registerMissionCommand(CLI::App& app, CommandContext& ctx) {
-  auto o = std::make_shared<MissionCommandOptions>();
+  auto o = std::make_shared<missions::MissionCommandOptions>();
   CLI::App* c = app.add_subcommand(
       "mission",
       "Design (or reuse a DESIGN.json with a matching problem hash), plan, fly with disturbances and report: writes "
@@ -23,11 +23,11 @@ void registerMissionCommand(CLI::App& app, CommandContext& ctx) {
   c->add_flag("--quiet", o->quiet, "print nothing but errors");
   c->add_flag("--no-sets", o->no_sets,
               "design without tube sets and fly with the untightened constraints (reported as not certified)");
-  c->callback([o, &ctx] { ctx.exit_code = runMissionCommand(*o, std::cout, std::cerr); });
+  c->callback([o, &ctx] { ctx.exit_code = missions::runMissionCommand(*o, std::cout, std::cerr); });
 }
 
 void registerMonteCarloCommand(CLI::App& app, CommandContext& ctx) {
-  auto o = std::make_shared<MonteCarloOptions>();
+  auto o = std::make_shared<missions::MonteCarloOptions>();
   CLI::App* c = app.add_subcommand(
       "montecarlo",
       "N closed-loop flights of a mission with random admissible initial errors and random disturbances in D "
@@ -44,7 +44,7 @@ void registerMonteCarloCommand(CLI::App& app, CommandContext& ctx) {
   c->add_flag("--quiet", o->quiet, "no progress display");
   c->add_flag("--no-sets", o->no_sets,
               "design without tube sets and fly with the untightened constraints (reported as not certified)");
-  c->callback([o, &ctx] { ctx.exit_code = runMonteCarloCommand(*o, std::cout, std::cerr); });
+  c->callback([o, &ctx] { ctx.exit_code = missions::runMonteCarloCommand(*o, std::cout, std::cerr); });
 }
 
 }  // namespace tubewalk::apps

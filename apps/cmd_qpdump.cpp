@@ -18,7 +18,7 @@
 
 #include "cli_parse.hpp"
 #include "commands.hpp"
-#include "missions/mission_run.hpp"
+#include "tubewalk/missions/mission_run.hpp"
 #include "tubewalk/core/design_artifact.hpp"
 #include "tubewalk/core/error.hpp"
 #include "tubewalk/core/model_registry.hpp"
@@ -145,20 +145,20 @@ json stageData(const runtime::TubeMpc::Qp& qp) {
 
 void runQpDump(const QpDumpOptions& o, CommandContext& ctx) {
   // Problem, design, reference and the stage-weight schedule: from the files, or from the mission.
-  std::optional<PreparedMission> prepared;
+  std::optional<missions::PreparedMission> prepared;
   std::optional<graph::Problem> problem;
   core::DesignArtifact design;
   core::Reference ref;
   std::string ref_source = o.reference;
   if (isMissionFile(o.problem)) {
-    PrepareOptions po;
+    missions::PrepareOptions po;
     po.mission_path = o.problem;
     po.design_path = o.design;
     po.write_outputs = false;
     po.no_sets = o.no_sets;
     prepared.emplace();
     std::string why;
-    const int rc = prepareMission(po, *prepared, &why);
+    const int rc = missions::prepareMission(po, *prepared, &why);
     if (rc != kExitOk) {
       std::cerr << "qp-dump " << o.problem << ": " << why << "\n";
       ctx.exit_code = rc;
@@ -188,7 +188,7 @@ void runQpDump(const QpDumpOptions& o, CommandContext& ctx) {
   mo.max_iterations = o.max_iterations;
   mo.warm_start = !o.no_warm_start;
   runtime::TubeMpc mpc(
-      runtime::Scheduler(design, ref, ref_source, prepared ? weightSchedule(prepared->mission) : runtime::WeightSchedule{}),
+      runtime::Scheduler(design, ref, ref_source, prepared ? missions::weightSchedule(prepared->mission) : runtime::WeightSchedule{}),
       mo);
 
   runtime::Plant plant = makePlant(pr, o.plant, design.sample_time, mpc.inputLimits());

@@ -9,8 +9,8 @@
 #include <string>
 
 #include "commands.hpp"
-#include "missions/mission_run.hpp"
-#include "progress.hpp"
+#include "tubewalk/missions/mission_run.hpp"
+#include "tubewalk/missions/progress.hpp"
 #include "tubewalk/core/error.hpp"
 #include "tubewalk/design/study.hpp"
 
@@ -26,8 +26,8 @@ struct StudyCliOptions {
 };
 
 void runStudyCommand(const StudyCliOptions& o, CommandContext& ctx) {
-  if (isHorizonStudy(o.study)) {
-    ctx.exit_code = runHorizonStudy(o.study, o.out, o.quiet, o.quick, std::cout, std::cerr, o.no_sets);
+  if (missions::isHorizonStudy(o.study)) {
+    ctx.exit_code = missions::runHorizonStudy(o.study, o.out, o.quiet, o.quick, std::cout, std::cerr, o.no_sets);
     return;
   }
   if (o.no_sets) throw InputError("--no-sets", o.study, "applies to horizon studies (type: horizon) only");
@@ -39,7 +39,7 @@ void runStudyCommand(const StudyCliOptions& o, CommandContext& ctx) {
       spec.bisection.tolerance = std::max(spec.bisection.tolerance, (spec.bisection.upper - spec.bisection.lower) / 4.0);
     spec.sample_check = 0;
   }
-  ProgressBar bar(!o.quiet);
+  missions::ProgressBar bar(!o.quiet);
   const design::StudyResult r =
       design::runStudy(spec, [&bar](int done, int total, const std::string& label) { bar.update(done, total, label); });
   bar.finish();

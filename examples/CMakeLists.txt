@@ -1,5 +1,6 @@
 # Every example YAML runs under ctest in a quick mode (label `examples`): problems through
-# `graph` and `design`, missions through `plan` and `mission`, studies through `study --quick`.
+# `graph` and `design`, missions through `plan` (here) and `mission` / `montecarlo`, horizon studies
+# through `study --quick` (tests/missions/, labels `missions;examples`), other studies here.
 set(_tw $<TARGET_FILE:tubewalk_cli>)
 set(_expect ${PROJECT_SOURCE_DIR}/tests/integration/expect_exit.sh)
 set(_ex ${CMAKE_CURRENT_SOURCE_DIR})
@@ -35,31 +36,6 @@ tubewalk_example_test(mission_forward_plan 0 --file ${_out}/forward_ref.csv --
                       ${_tw} plan ${_ex}/missions/crazyflie_forward.yaml -o ${_out}/forward_ref.csv)
 tubewalk_example_test(mission_obstacle_plan 0 --file ${_out}/obstacle_ref.csv --
                       ${_tw} plan ${_ex}/missions/obstacle.yaml -o ${_out}/obstacle_ref.csv)
-# The paper's mission, certified (tube problem crazyflie_forward_tube.yaml, docs/results.md).
-tubewalk_example_test(mission_crazyflie_forward_certified 0 --grep "certified yes" --grep "violations 0 state / 0 input, tube exits 0"
-                      --grep "QP usable ([0-9]+)/\\1," --file ${_out}/forward_certified/summary.json --
-                      ${_tw} mission ${_ex}/missions/crazyflie_forward.yaml --out ${_out}/forward_certified --no-plots)
-# The whole pipeline without sets (untightened constraints, reported as not certified).
-foreach(m crazyflie_forward obstacle)
-  tubewalk_example_test(mission_${m}_fly 0 --grep "certified no" --grep "violations 0 state" --file ${_out}/${m}/summary.json
-                        -- ${_tw} mission ${_ex}/missions/${m}.yaml --out ${_out}/${m} --no-sets --extra-samples 5)
-endforeach()
-# The 16-cell mission: its walk switches between cells 7 and 8 (hover is their boundary).
-tubewalk_example_test(mission_crazyflie_16cells_fly 0 --grep "certified no" --grep "violations 0 state"
-                      --grep "QP usable ([0-9]+)/\\1," --file ${_out}/crazyflie_16cells/summary.json
-                      -- ${_tw} mission ${_ex}/missions/crazyflie_16cells.yaml --out ${_out}/crazyflie_16cells --no-sets
-                      --extra-samples 5 --no-plots)
-# Switched stage weights (docs/decisions.md 41): phases and the ramp in the report and weights.csv.
-tubewalk_example_test(mission_crazyflie_switched_weights_fly 0 --grep "certified no" --grep "violations 0 state"
-                      --grep "QP usable ([0-9]+)/\\1," --grep "2 stage-weight phases"
-                      --file ${_out}/crazyflie_switched_weights/weights.csv
-                      -- ${_tw} mission ${_ex}/missions/crazyflie_switched_weights.yaml
-                      --out ${_out}/crazyflie_switched_weights --no-sets --extra-samples 5 --no-plots)
-tubewalk_example_test(montecarlo_forward 0 --grep "state constraint violations 0" --grep "input constraint violations 0"
-                      --grep "tube exits 0" --grep "unusable QPs 0" --file ${_out}/mc/montecarlo.json --
-                      ${_tw} montecarlo ${_ex}/missions/crazyflie_forward.yaml --runs 8 --out ${_out}/mc
-                      --extra-samples 5 --no-plots)
-
 # Studies.
 tubewalk_example_test(study_cells_vs_pitch_error 0 --file ${_out}/study_cells_vs_pitch_error/study.md --
                       ${_tw} study ${_ex}/studies/cells_vs_pitch_error.yaml --out ${_out}/study_cells_vs_pitch_error
@@ -67,13 +43,6 @@ tubewalk_example_test(study_cells_vs_pitch_error 0 --file ${_out}/study_cells_vs
 # studies/forward_sector.yaml is the studies' base problem (an interval partition of the sector).
 tubewalk_example_test(study_base_forward_sector_design 0 --grep "certif" --
                       ${_tw} design ${_ex}/studies/forward_sector.yaml --no-sets -o ${_out}/forward_sector.json)
-tubewalk_example_test(study_horizon 0 --grep "\\| 10 \\| LMI P_i \\|" --file ${_out}/study_horizon/horizon.csv --
-                      ${_tw} study ${_ex}/studies/horizon.yaml --out ${_out}/study_horizon --quick --quiet)
-# The same study without tube sets (untightened constraints, said in the table header).
-tubewalk_example_test(study_horizon_no_sets 0 --grep "Without tube sets" --grep "\\| 10 \\| LMI P_i \\|"
-                      --file ${_out}/study_horizon_no_sets/horizon.csv --
-                      ${_tw} study ${_ex}/studies/horizon.yaml --out ${_out}/study_horizon_no_sets --quick --quiet --no-sets)
-
 # Online replanning from the simulator: the forward flight is re-targeted to x = 0.5 m at t = 6 s.
 tubewalk_example_test(mission_forward_replan 0 --grep "replanned at sample 150" --file ${_out}/replan_log.csv --
                       ${_tw} simulate ${_ex}/problems/crazyflie_forward_tube.yaml --design ${_out}/forward_design.json
@@ -99,20 +68,5 @@ tubewalk_example_test(problem_forward_3nodes_design 0 --grep "certified \\(LMI a
                       --grep "X_f\\(63\\): [0-9]+ rows \\([0-9.]+ Z_x\\), invariant yes"
                       --file ${_out}/forward_3nodes_design.json --
                       ${_tw} design ${_ex}/problems/crazyflie_forward_3nodes.yaml -o ${_out}/forward_3nodes_design.json)
-tubewalk_example_test(mission_crazyflie_forward_3nodes_certified 0 --grep "certified yes"
-                      --grep "violations 0 state / 0 input, tube exits 0" --grep "QP usable ([0-9]+)/\\1,"
-                      --file ${_out}/forward_3nodes/report.md --
-                      ${_tw} mission ${_ex}/missions/crazyflie_forward_3nodes.yaml --design ${_out}/forward_3nodes_design.json
-                      --out ${_out}/forward_3nodes --no-plots)
-tubewalk_example_test(mission_crazyflie_forward_3nodes_walk 0 --grep "walk: 0 1 0 63 0" --
-                      grep "walk:" ${_out}/forward_3nodes/report.md)
 set_tests_properties(example.problem_forward_3nodes_design PROPERTIES FIXTURES_SETUP forward_3nodes_design
                      LABELS "examples;slow")
-set_tests_properties(example.mission_crazyflie_forward_3nodes_certified PROPERTIES
-                     FIXTURES_REQUIRED forward_3nodes_design FIXTURES_SETUP forward_3nodes_flight)
-set_tests_properties(example.mission_crazyflie_forward_3nodes_walk PROPERTIES FIXTURES_REQUIRED forward_3nodes_flight)
-tubewalk_example_test(montecarlo_forward_3nodes 0 --grep "state constraint violations 0" --grep "input constraint violations 0"
-                      --grep "tube exits 0" --grep "unusable QPs 0" --file ${_out}/mc_3nodes/montecarlo.json --
-                      ${_tw} montecarlo ${_ex}/missions/crazyflie_forward_3nodes.yaml --runs 8
-                      --design ${_out}/forward_3nodes_design.json --out ${_out}/mc_3nodes --no-plots)
-set_tests_properties(example.montecarlo_forward_3nodes PROPERTIES FIXTURES_REQUIRED forward_3nodes_design)

@@ -7,7 +7,7 @@
 #include <fstream>
 #include <sstream>
 
-namespace tubewalk::apps {
+namespace tubewalk::missions {
 
 std::string gpQuote(const std::string& path) {
   std::string q = "'";
@@ -48,4 +48,4 @@ bool runGnuplot(const std::string& script, std::string* why) {
   return true;
 }
 
-}  // namespace tubewalk::apps
+}  // namespace tubewalk::missions

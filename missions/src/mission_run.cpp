@@ -1,4 +1,4 @@
-#include "mission_run.hpp"
+#include "tubewalk/missions/mission_run.hpp"
 
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
@@ -19,7 +19,7 @@
 #include <sstream>
 
 #include "gnuplot.hpp"
-#include "progress.hpp"
+#include "tubewalk/missions/progress.hpp"
 #include "tubewalk/core/angles.hpp"
 #include "tubewalk/core/error.hpp"
 #include "tubewalk/core/model_registry.hpp"
@@ -29,7 +29,7 @@
 #include "tubewalk/runtime/mpc.hpp"
 #include "tubewalk/runtime/scheduler.hpp"
 
-namespace tubewalk::apps {
+namespace tubewalk::missions {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
@@ -903,4 +903,4 @@ int runMonteCarloCommand(const MonteCarloOptions& o, std::ostream& out, std::ost
   return 0;
 }
 
-}  // namespace tubewalk::apps
+}  // namespace tubewalk::missions

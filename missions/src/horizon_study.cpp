@@ -12,11 +12,11 @@
 #include <sstream>
 
 #include "gnuplot.hpp"
-#include "mission_run.hpp"
-#include "progress.hpp"  // apps/progress.hpp
+#include "tubewalk/missions/mission_run.hpp"
+#include "tubewalk/missions/progress.hpp"
 #include "tubewalk/core/error.hpp"
 
-namespace tubewalk::apps {
+namespace tubewalk::missions {
 namespace fs = std::filesystem;
 
 namespace {
@@ -268,4 +268,4 @@ int runHorizonStudy(const std::string& study_path, const std::string& out_dir, b
   return 0;
 }
 
-}  // namespace tubewalk::apps
+}  // namespace tubewalk::missions

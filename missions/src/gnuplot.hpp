@@ -4,7 +4,7 @@
 /// a missing or failing gnuplot is reported, never fatal.
 #include <string>
 
-namespace tubewalk::apps {
+namespace tubewalk::missions {
 
 /// Writes `script` to a temporary file and runs `gnuplot` on it. Returns false with the reason
 /// (gnuplot's stderr or "gnuplot not found") in `why`.
@@ -13,4 +13,4 @@ bool runGnuplot(const std::string& script, std::string* why);
 /// Quotes a path for a gnuplot string literal.
 [[nodiscard]] std::string gpQuote(const std::string& path);
 
-}  // namespace tubewalk::apps
+}  // namespace tubewalk::missions

@@ -17,7 +17,7 @@
 #include "tubewalk/runtime/scheduler.hpp"
 #include "tubewalk/runtime/simulator.hpp"
 
-namespace tubewalk::apps {
+namespace tubewalk::missions {
 
 /// A mission with its certified design and its planned reference.
 struct PreparedMission {
@@ -145,4 +145,4 @@ struct MonteCarloStats {
 int runHorizonStudy(const std::string& study_path, const std::string& out_dir, bool quiet, bool quick, std::ostream& out,
                     std::ostream& err, bool no_sets = false);
 
-}  // namespace tubewalk::apps
+}  // namespace tubewalk::missions

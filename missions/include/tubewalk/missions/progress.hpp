@@ -9,7 +9,7 @@
 #include <mutex>
 #include <string>
 
-namespace tubewalk::apps {
+namespace tubewalk::missions {
 
 class ProgressBar {
  public:
@@ -46,4 +46,4 @@ class ProgressBar {
   std::mutex mu_;
 };
 
-}  // namespace tubewalk::apps
+}  // namespace tubewalk::missions
