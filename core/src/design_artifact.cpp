@@ -386,8 +386,8 @@ DesignArtifact designFromJson(const std::string& text, const std::string& source
         d.certification.links.push_back(std::move(link));
       }
     }
-    d.certification.close();
   }
+  d.certification.close();  // a file without the section: not certified, "no certification report"
   return d;
 }
 

@@ -121,13 +121,16 @@ int prepareMission(const PrepareOptions& o, PreparedMission& out, std::string* w
     const std::string cached = (fs::path(o.cache_dir) / "design.json").string();
     try {
       core::DesignArtifact d = core::readDesignArtifact(cached);
-      if (d.problem_hash == hash && d.sets.computed == !o.no_sets) {  // --no-sets reuses only a design without sets
+      // --no-sets reuses only a design without sets; a cache written before the certification
+      // report existed (decision 51) is designed anew rather than flown as uncertified.
+      if (d.problem_hash == hash && d.sets.computed == !o.no_sets && !d.certification.links.empty()) {
         out.design = std::move(d);
         out.design_origin = "reused " + cached;
         have = true;
       } else {
         say("design: " + cached + (d.problem_hash != hash ? " belongs to another problem (hash " + d.problem_hash + ")"
-                                                            : std::string(d.sets.computed ? " has tube sets" : " has no tube sets")) +
+                                   : d.certification.links.empty() ? std::string(" has no certification report")
+                                                                   : std::string(d.sets.computed ? " has tube sets" : " has no tube sets")) +
             ", designing anew");
       }
     } catch (const InputError& e) {

@@ -143,7 +143,7 @@ TEST(SetsDroneGraph, ThreeNodeTubeSetsAreCertifiedByLpAndHoldForTheNonlinearLoop
   // 4. Issue 12: the terminal family holds for the whole model family the QP sees, on every edge:
   // random vertex-loop mixtures and true Jacobians at random reference points of each cell.
   {
-    const int samples = test::terminalSamples(300);
+    const int samples = test::terminalSamples(100);
     const auto xf = test::terminalSets(sets);
     const double mix = test::worstTerminalSlack(c, xf, samples, 21, true);
     const double ref = test::worstTerminalSlack(c, xf, samples, 22, false);

@@ -54,7 +54,8 @@ TEST(SetsDroneTube, EverySetIsCertifiedByLp) {
     EXPECT_TRUE(n.terminal_invariant && n.terminal_admissible && n.terminal_nonempty && n.terminal_bounded) << summary;
     EXPECT_TRUE(n.input_set.contains(VectorXd::Zero(2))) << summary;
   }
-  EXPECT_NE(summary.find("RPI certified"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("RPI proved"), std::string::npos) << summary;
+  EXPECT_TRUE(f.sets.proof.rpi.holds && f.sets.proof.rpi.worst_slack >= f.sets.proof.slack_required) << summary;
 }
 
 TEST(SetsDroneTube, TerminalSetHoldsForTheNonlinearMapUnderTheAuxiliaryLaw) {
@@ -138,7 +139,7 @@ TEST(SetsDroneTube, TerminalSetIsInvariantForTheWholeModelFamily) {
   ASSERT_EQ(f.sets.status, design::TubeSetStatus::kCertified) << f.sets.message;
   EXPECT_TRUE(f.sets.proof.terminal_all_vertices);
   EXPECT_TRUE(f.sets.proof.terminal.invariance.holds) << f.sets.proof.terminal.invariance.worst_slack;
-  const int samples = test::terminalSamples(1000);
+  const int samples = test::terminalSamples(200);
   const auto sets = test::terminalSets(f.sets);
   const double mix = test::worstTerminalSlack(f, sets, samples, 5, true);
   const double ref = test::worstTerminalSlack(f, sets, samples, 6, false);

@@ -139,11 +139,11 @@ TEST(SetsMoas, ScaledTubeTerminalSetsFitAndHoldAlongWalksForEveryVertexLoop) {
   const core::Box bz = t.Z.boundingBox(lp);
   const double fit0 = std::min(0.05 / bz.upper[0], 0.1 / bz.upper[1]);
   const double fit1 = std::min(0.02 / bz.upper[0], 0.2 / bz.upper[1]);
-  // α = (1 − 10⁻⁶) × the largest fitting scale: strictly inside, within 2·10⁻⁶ of it.
+  // α = (1 − 10⁻⁵) × the largest fitting scale (decision 51): strictly inside, within 2·10⁻⁵ of it.
   EXPECT_LT(alpha[1], fit1);
-  EXPECT_NEAR(alpha[1], fit1, 2e-6 * fit1);
+  EXPECT_NEAR(alpha[1], fit1, 2e-5 * fit1);
   EXPECT_LT(alpha[0], std::min(fit0, fit1));
-  EXPECT_NEAR(alpha[0], std::min(fit0, fit1), 2e-6 * fit0);
+  EXPECT_NEAR(alpha[0], std::min(fit0, fit1), 2e-5 * fit0);
   // Admissible: each set in its node's constraints.
   for (std::size_t i = 0; i < 2; ++i) {
     const core::Box b = r.sets[i].boundingBox(lp);

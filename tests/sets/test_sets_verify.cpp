@@ -100,11 +100,14 @@ TEST(VerifyPolytope, ProvedBoxAndSupportBoundTheLpValues) {
   design::GlpkLpSolver lp;
   for (int trial = 0; trial < 30; ++trial) {
     const int n = 2 + trial % 5;
-    const int r = 4 * n + trial;
+    const int rr = 4 * n + trial;
+    const int r = rr + 2 * n;  // random rows plus a far box (bounded for sure)
     MatrixXd H(r, n);
-    for (int i = 0; i < r; ++i)
+    for (int i = 0; i < rr; ++i)
       for (int j = 0; j < n; ++j) H(i, j) = g(rng);
+    H.bottomRows(2 * n) << MatrixXd::Identity(n, n), -MatrixXd::Identity(n, n);
     VectorXd h = VectorXd::Constant(r, 1.0) + 0.1 * VectorXd::Random(r).cwiseAbs();
+    h.tail(2 * n).setConstant(50.0);
     const core::HPolytope S(H, h);
     design::verified::VerifiedPolytope V(S);
     ASSERT_TRUE(V.ok()) << V.why();
