@@ -137,7 +137,7 @@ bool isHorizonStudy(const std::string& path) {
 }
 
 int runHorizonStudy(const std::string& study_path, const std::string& out_dir, bool quiet, bool quick, std::ostream& out,
-                    std::ostream& err, bool no_sets) {
+                    std::ostream& err, bool no_sets, const std::function<void(const std::string&)>& progress) {
   HorizonStudy st = loadStudy(study_path);
   if (quick) {  // ctest quick mode: first and last horizon, 2 flights each
     st.runs = std::min(st.runs, 2);
@@ -154,7 +154,10 @@ int runHorizonStudy(const std::string& study_path, const std::string& out_dir, b
   po.cache_dir = out_dir;
   po.no_sets = no_sets;
   po.progress = [&](const std::string& s) {
-    if (!quiet) err << s << "\n";
+    if (progress)
+      progress(s);
+    else if (!quiet)
+      err << s << "\n";
   };
   std::string why;
   const int rc = prepareMission(po, p, &why);
@@ -170,7 +173,7 @@ int runHorizonStudy(const std::string& study_path, const std::string& out_dir, b
   };
   std::vector<Row> rows;
   const int total = static_cast<int>(st.horizons.size() * st.penalties.size());
-  ProgressBar bar(!quiet);
+  ProgressBar bar(!quiet && !progress);
   int configs_done = 0;
   for (int N : st.horizons) {
     for (const Penalty& pen : st.penalties) {
@@ -182,7 +185,11 @@ int runHorizonStudy(const std::string& study_path, const std::string& out_dir, b
       const int base = configs_done * st.runs;
       MonteCarloStats s = monteCarlo(p, d, st.runs, st.seed, st.extra_samples, st.threads, nullptr,
                                      [&](int k, int) {
-        bar.update(base + k, total * st.runs, "N_H " + std::to_string(N) + ", " + pen.label);
+        if (progress)
+          progress("flights " + std::to_string(base + k) + "/" + std::to_string(total * st.runs) + " N_H " +
+                   std::to_string(N) + ", " + pen.label);
+        else
+          bar.update(base + k, total * st.runs, "N_H " + std::to_string(N) + ", " + pen.label);
       });
       rows.push_back({N, pen.label, s});
       ++configs_done;

@@ -573,7 +573,11 @@ int runMissionCommand(const MissionCommandOptions& o, std::ostream& out, std::os
   const int total_stages = 5;
   int stage = 0;
   auto progress = [&](const std::string& s) {
-    if (!o.quiet) err << "[" << std::min(stage, total_stages) << "/" << total_stages << "] " << s << "\n";
+    const std::string line = "[" + std::to_string(std::min(stage, total_stages)) + "/" + std::to_string(total_stages) + "] " + s;
+    if (o.progress)
+      o.progress(line);
+    else if (!o.quiet)
+      err << line << "\n";
   };
   PreparedMission p;
   PrepareOptions po = prepareOptions(o.mission_path, o.design_path, o.out_dir, o.no_sets);
@@ -810,7 +814,10 @@ int runMonteCarloCommand(const MonteCarloOptions& o, std::ostream& out, std::ost
   PreparedMission p;
   PrepareOptions po = prepareOptions(o.mission_path, o.design_path, o.out_dir, o.no_sets);
   po.progress = [&](const std::string& s) {
-    if (!o.quiet) err << s << "\n";
+    if (o.progress)
+      o.progress(s);
+    else if (!o.quiet)
+      err << s << "\n";
   };
   std::string why;
   const int rc = prepareMission(po, p, &why);
@@ -818,11 +825,15 @@ int runMonteCarloCommand(const MonteCarloOptions& o, std::ostream& out, std::ost
     err << "montecarlo " << o.mission_path << ": " << why << "\n";
     return rc;
   }
-  ProgressBar bar(!o.quiet);
+  ProgressBar bar(!o.quiet && !o.progress);
   std::vector<FlightStats> per;
   const auto t0 = std::chrono::steady_clock::now();
-  const MonteCarloStats s = monteCarlo(p, p.design, o.runs, o.seed, o.extra_samples, o.threads, &per,
-                                       [&](int d, int t) { bar.update(d, t, "flights"); });
+  const MonteCarloStats s = monteCarlo(p, p.design, o.runs, o.seed, o.extra_samples, o.threads, &per, [&](int d, int t) {
+    if (o.progress)
+      o.progress("flights " + std::to_string(d) + "/" + std::to_string(t));
+    else
+      bar.update(d, t, "flights");
+  });
   const double flight_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   bar.finish();
   const auto& names = p.design.state_names;

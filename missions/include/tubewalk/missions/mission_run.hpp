@@ -98,6 +98,8 @@ struct MissionCommandOptions {
   bool no_sets = false;     ///< see PrepareOptions::no_sets
   int extra_samples = 50;
   std::uint64_t seed = 0;   ///< 0: the mission's disturbance seed
+  /// Stage messages ("[1/5] design: ..."); set, they go here instead of `err` (quiet or not).
+  std::function<void(const std::string&)> progress;
 };
 int runMissionCommand(const MissionCommandOptions& o, std::ostream& out, std::ostream& err);
 
@@ -113,6 +115,8 @@ struct MonteCarloOptions {
   bool plots = true;
   bool quiet = false;
   bool no_sets = false;     ///< see PrepareOptions::no_sets
+  /// Stage messages and "flights DONE/TOTAL"; set, they replace the progress lines and bar on `err`.
+  std::function<void(const std::string&)> progress;
 };
 int runMonteCarloCommand(const MonteCarloOptions& o, std::ostream& out, std::ostream& err);
 
@@ -141,8 +145,10 @@ struct MonteCarloStats {
 
 /// Horizon study (examples/studies/horizon.yaml, `type: horizon`). `quick` (ctest): first and last
 /// horizon, 2 flights each. `no_sets`: design without tube sets and fly with the untightened
-/// constraints (PrepareOptions::no_sets), stated in the table's header. Returns the exit code.
+/// constraints (PrepareOptions::no_sets), stated in the table's header. `progress` (optional)
+/// receives the stage messages and "flights DONE/TOTAL ..." instead of `err`. Returns the exit code.
 int runHorizonStudy(const std::string& study_path, const std::string& out_dir, bool quiet, bool quick, std::ostream& out,
-                    std::ostream& err, bool no_sets = false);
+                    std::ostream& err, bool no_sets = false,
+                    const std::function<void(const std::string&)>& progress = {});
 
 }  // namespace tubewalk::missions
