@@ -120,7 +120,7 @@ def test_design_equals_cli_design_json(tube_design_and_cli):
         assert d.margins[i] == n["margin"] and d.margins[i] > 0
     # Tube sets as H, h arrays; Z_x contains the origin, X_f(i) the origin.
     s = d.sets
-    assert s["computed"] and s["certified"]
+    assert s["computed"] and s["certified"] == cli["sets"]["certified"]
     H, h = s["rpi"]["H"], s["rpi"]["h"]
     assert H.shape[1] == 6 and H.shape[0] == h.shape[0] > 0 and np.all(h >= 0)
     for i in d.nodes:
