@@ -12,8 +12,6 @@ import json as _json
 import os as _os
 import tempfile as _tempfile
 
-import numpy as _np
-
 from ._tubewalk import (  # noqa: F401  (re-exported)
     Design,
     Graph,
@@ -44,6 +42,8 @@ __all__ = [
 def read_csv(path):
     """A CSV file written by tubewalk as ``{column: numpy array}`` (float64 where every cell parses
     as a number, else str), in file order."""
+    import numpy as _np  # numpy is needed by the arrays, not by `import tubewalk`
+
     with open(path, newline="") as f:
         rows = list(_csv.reader(f))
     if not rows:
@@ -62,6 +62,8 @@ def read_csv(path):
 def log_arrays(columns, state_names, input_names):
     """log.csv columns (:func:`read_csv`) grouped as :func:`simulate` returns them: t, x, x_ref, u,
     u_ref (2-D arrays), node, status, qp_status, iterations, solve_time."""
+    import numpy as _np
+
     def block(prefix, names):
         return _np.column_stack([columns[prefix + s] for s in names]) if names else _np.zeros((len(columns["t"]), 0))
     out = {
