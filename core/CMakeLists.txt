@@ -4,6 +4,8 @@ tubewalk_add_module(core
     src/design_artifact.cpp
     src/discretization.cpp
     src/error.cpp
+    src/expression.cpp
+    src/expression_model.cpp
     src/hash.cpp
     src/interval.cpp
     src/model.cpp

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "tubewalk/core/error.hpp"
+#include "tubewalk/core/expression_model.hpp"
 
 namespace tubewalk::core {
 namespace {
@@ -113,6 +114,75 @@ class Reader {
   const std::string& src_;
 };
 
+json variablesJson(const std::vector<VariableInfo>& v) {
+  json a = json::array();
+  for (const auto& x : v) a.push_back({{"name", x.name}, {"unit", x.unit}, {"angle", x.angle}});
+  return a;
+}
+json textsJson(const std::vector<SourceText>& v) {
+  json a = json::array();
+  for (const auto& x : v) a.push_back(x.text);
+  return a;
+}
+json definitionJson(const ModelDefinition& d) {
+  json j;
+  j["name"] = d.name;
+  j["description"] = d.description;
+  j["file"] = d.file;
+  j["states"] = variablesJson(d.states);
+  j["inputs"] = variablesJson(d.inputs);
+  json p = json::array();
+  for (const auto& x : d.parameters)
+    p.push_back({{"name", x.name}, {"value", x.value}, {"unit", x.unit}, {"description", x.description}});
+  j["parameters"] = p;
+  j["equations"] = textsJson(d.equations);
+  j["steady_state"] = textsJson(d.steady_state);
+  return j;
+}
+std::vector<VariableInfo> variablesFrom(const Reader& r, const char* k) {
+  std::vector<VariableInfo> v;
+  const Reader a = r.at(k);
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const Reader e = a.at(i);
+    v.push_back({e.get<std::string>("name"), e.getOr<std::string>("unit", ""), e.getOr<bool>("angle", false)});
+  }
+  return v;
+}
+std::vector<SourceText> textsFrom(const Reader& r, const char* k, const std::string& prefix,
+                                  const std::vector<VariableInfo>& names, const std::string& file) {
+  std::vector<SourceText> v;
+  if (!r.has(k)) return v;
+  const Reader a = r.at(k);
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    SourceText t;
+    if (!a.raw()[i].is_string()) a.fail(std::to_string(i).c_str(), a.raw()[i].dump(), "must be an expression string");
+    t.text = a.raw()[i].get<std::string>();
+    t.file = file;
+    t.field = prefix + (i < names.size() ? names[i].name : std::to_string(i));
+    v.push_back(t);
+  }
+  return v;
+}
+std::shared_ptr<const ModelDefinition> definitionFromJson(const Reader& r) {
+  ModelDefinition d;
+  d.name = r.get<std::string>("name");
+  d.description = r.getOr<std::string>("description", "");
+  d.file = r.getOr<std::string>("file", "");
+  d.states = variablesFrom(r, "states");
+  d.inputs = variablesFrom(r, "inputs");
+  if (r.has("parameters")) {
+    const Reader a = r.at("parameters");
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      const Reader e = a.at(i);
+      d.parameters.push_back({e.get<std::string>("name"), e.get<double>("value"), e.getOr<std::string>("unit", ""),
+                              e.getOr<std::string>("description", "")});
+    }
+  }
+  d.equations = textsFrom(r, "equations", "model_definition.equations.", d.states, d.file);
+  d.steady_state = textsFrom(r, "steady_state", "model_definition.steady_state.", d.inputs, d.file);
+  return std::make_shared<const ModelDefinition>(std::move(d));
+}
+
 }  // namespace
 
 std::string toString(TerminalMode m) {
@@ -151,6 +221,7 @@ std::string toJson(const DesignArtifact& d) {
   json params = json::object();
   for (const auto& [k, v] : d.model_parameters) params[k] = v;
   j["model_parameters"] = params;
+  if (d.model_definition) j["model_definition"] = definitionJson(*d.model_definition);
   j["sample_time"] = d.sample_time;
   j["discretization"] = d.discretization;
   j["substeps"] = d.substeps;
@@ -251,6 +322,7 @@ DesignArtifact designFromJson(const std::string& text, const std::string& source
       if (!v.is_number()) r.fail("model_parameters", v.dump(), "must be numbers");
       d.model_parameters.emplace_back(k, v.get<double>());
     }
+  if (r.has("model_definition")) d.model_definition = definitionFromJson(r.at("model_definition"));
   d.sample_time = r.get<double>("sample_time");
   if (!(d.sample_time > 0)) r.fail("sample_time", std::to_string(d.sample_time), "must be > 0");
   d.discretization = r.get<std::string>("discretization");

@@ -84,6 +84,7 @@ Interval operator/(const Interval& a, const Interval& b) {
   const double q[4] = {a.lo / b.lo, a.lo / b.hi, a.hi / b.lo, a.hi / b.hi};
   double lo = q[0], hi = q[0];
   for (double v : q) {
+    if (std::isnan(v)) return {-kInf, kInf};  // ∞/∞: no information
     lo = std::min(lo, v);
     hi = std::max(hi, v);
   }
@@ -132,6 +133,55 @@ Interval abs(const Interval& a) {
   if (a.hi <= 0.0) return -a;
   return {0.0, std::max(-a.lo, a.hi)};
 }
+
+Interval tan(const Interval& a) {
+  if (!std::isfinite(a.lo) || !std::isfinite(a.hi) || a.hi - a.lo >= std::numbers::pi) return {-kInf, kInf};
+  if (containsPeriodicPoint(a.lo, a.hi, 0.5 * std::numbers::pi) ||
+      containsPeriodicPoint(a.lo, a.hi, -0.5 * std::numbers::pi))
+    return {-kInf, kInf};
+  return {down(std::tan(a.lo), kLibmUlps), up(std::tan(a.hi), kLibmUlps)};
+}
+
+Interval exp(const Interval& a) {
+  return {std::max(0.0, down(std::exp(a.lo), kLibmUlps)), up(std::exp(a.hi), kLibmUlps)};
+}
+
+Interval log(const Interval& a) {
+  if (!(a.hi > 0.0)) throw std::domain_error("interval log of a non-positive interval");
+  const double lo = a.lo <= 0.0 ? -kInf : down(std::log(a.lo), kLibmUlps);
+  return {lo, up(std::log(a.hi), kLibmUlps)};
+}
+
+namespace {
+/// Bounds on v^k for v ≥ 0 by k − 1 outward-rounded products.
+double powDown(double v, int k) {
+  double r = 1.0;
+  for (int i = 0; i < k; ++i) r = prodLo(r, v);
+  return std::max(0.0, r);
+}
+double powUp(double v, int k) {
+  double r = 1.0;
+  for (int i = 0; i < k; ++i) r = prodHi(r, v);
+  return r;
+}
+}  // namespace
+
+Interval pow(const Interval& a, int k) {
+  if (k < 0) return Interval(1.0) / pow(a, -k);
+  if (k == 0) return {1.0, 1.0};
+  if (k == 1) return a;
+  if (k % 2 == 0) {
+    const Interval m = abs(a);
+    return {powDown(m.lo, k), powUp(m.hi, k)};
+  }
+  // odd: monotone increasing
+  const double lo = a.lo >= 0.0 ? powDown(a.lo, k) : -powUp(-a.lo, k);
+  const double hi = a.hi >= 0.0 ? powUp(a.hi, k) : -powDown(-a.hi, k);
+  return {lo, hi};
+}
+
+Interval min(const Interval& a, const Interval& b) { return {std::min(a.lo, b.lo), std::min(a.hi, b.hi)}; }
+Interval max(const Interval& a, const Interval& b) { return {std::max(a.lo, b.lo), std::max(a.hi, b.hi)}; }
 
 bool operator==(const Interval& a, const Interval& b) { return a.lo == b.lo && a.hi == b.hi; }
 
@@ -208,6 +258,62 @@ IntervalDual sqrt(const IntervalDual& a) {
   const Interval den = Interval(2.0) * r.v;
   for (std::size_t i = 0; i < a.d.size(); ++i) r.d[i] = a.d[i] / den;
   return r;
+}
+
+IntervalDual tan(const IntervalDual& a) {
+  IntervalDual r(tan(a.v));
+  const Interval dt = Interval(1.0) + sqr(r.v);
+  r.d.resize(a.d.size());
+  for (std::size_t i = 0; i < a.d.size(); ++i) r.d[i] = dt * a.d[i];
+  return r;
+}
+IntervalDual exp(const IntervalDual& a) {
+  IntervalDual r(exp(a.v));
+  r.d.resize(a.d.size());
+  for (std::size_t i = 0; i < a.d.size(); ++i) r.d[i] = r.v * a.d[i];
+  return r;
+}
+IntervalDual log(const IntervalDual& a) {
+  IntervalDual r(log(a.v));
+  r.d.resize(a.d.size());
+  for (std::size_t i = 0; i < a.d.size(); ++i) r.d[i] = a.d[i] / a.v;
+  return r;
+}
+IntervalDual pow(const IntervalDual& a, int k) {
+  IntervalDual r(pow(a.v, k));
+  r.d.resize(a.d.size());
+  if (k == 0) {
+    for (auto& g : r.d) g = Interval(0.0);
+    return r;
+  }
+  const Interval dk = Interval(static_cast<double>(k)) * pow(a.v, k - 1);
+  for (std::size_t i = 0; i < a.d.size(); ++i) r.d[i] = dk * a.d[i];
+  return r;
+}
+IntervalDual abs(const IntervalDual& a) {
+  if (a.v.lo >= 0.0) return a;
+  if (a.v.hi <= 0.0) return -a;
+  IntervalDual r(abs(a.v));
+  r.d.resize(a.d.size());
+  for (std::size_t i = 0; i < a.d.size(); ++i) r.d[i] = Interval::hull(a.d[i], -a.d[i]);
+  return r;
+}
+namespace {
+IntervalDual pick(const IntervalDual& a, const IntervalDual& b, bool a_certain, bool b_certain, Interval v) {
+  if (a_certain) return a;
+  if (b_certain) return b;
+  IntervalDual r(v);
+  const std::size_t n = commonSize(a, b);
+  r.d.resize(n);
+  for (std::size_t i = 0; i < n; ++i) r.d[i] = Interval::hull(grad(a, i), grad(b, i));
+  return r;
+}
+}  // namespace
+IntervalDual min(const IntervalDual& a, const IntervalDual& b) {
+  return pick(a, b, a.v.hi < b.v.lo, b.v.hi < a.v.lo, min(a.v, b.v));
+}
+IntervalDual max(const IntervalDual& a, const IntervalDual& b) {
+  return pick(a, b, a.v.lo > b.v.hi, b.v.lo > a.v.hi, max(a.v, b.v));
 }
 
 IntervalDual& IntervalDual::operator+=(const IntervalDual& o) { return *this = *this + o; }

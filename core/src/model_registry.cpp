@@ -1,7 +1,11 @@
 #include "tubewalk/core/model_registry.hpp"
 
+#include <cctype>
 #include <cmath>
+#include <deque>
+#include <mutex>
 #include <sstream>
+#include <stdexcept>
 
 #include "tubewalk/core/crazyflie.hpp"
 #include "tubewalk/core/error.hpp"
@@ -16,8 +20,8 @@ std::string num(double v) {
   return s.str();
 }
 
-std::vector<ModelSpec> buildRegistry() {
-  std::vector<ModelSpec> r;
+std::deque<ModelSpec> buildRegistry() {
+  std::deque<ModelSpec> r;
   {
     ModelSpec s;
     s.name = "crazyflie_longitudinal";
@@ -59,18 +63,54 @@ std::vector<ModelSpec> buildRegistry() {
   return r;
 }
 
-}  // namespace
-
-const std::vector<ModelSpec>& modelRegistry() {
-  static const std::vector<ModelSpec> r = buildRegistry();
+// A deque: references returned by findModel stay valid when models are added.
+struct Registry {
+  std::mutex mutex;
+  std::deque<ModelSpec> specs = buildRegistry();
+};
+Registry& registry() {
+  static Registry r;
   return r;
 }
 
+bool isIdentifier(const std::string& s) {
+  if (s.empty() || !(std::isalpha(static_cast<unsigned char>(s[0])) || s[0] == '_')) return false;
+  for (char c : s)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_')) return false;
+  return true;
+}
+
+}  // namespace
+
+void registerModel(ModelSpec spec) {
+  if (!isIdentifier(spec.name))
+    throw InputError("model.name", spec.name, "must be an identifier (letters, digits, _; not starting with a digit)");
+  if (!spec.make) throw std::invalid_argument("registerModel(" + spec.name + "): make is empty");
+  Registry& r = registry();
+  const std::lock_guard<std::mutex> lock(r.mutex);
+  for (const auto& s : r.specs) {
+    if (s.name != spec.name) continue;
+    if (!s.fingerprint.empty() && s.fingerprint == spec.fingerprint) return;
+    throw InputError("model.name", spec.name,
+                     s.fingerprint.empty() ? "already registered (a compiled or C++-registered model)"
+                                           : "already registered with a different definition; rename the model");
+  }
+  r.specs.push_back(std::move(spec));
+}
+
+std::vector<ModelSpec> modelRegistry() {
+  Registry& r = registry();
+  const std::lock_guard<std::mutex> lock(r.mutex);
+  return {r.specs.begin(), r.specs.end()};
+}
+
 const ModelSpec& findModel(const std::string& name) {
-  for (const auto& s : modelRegistry())
+  Registry& r = registry();
+  const std::lock_guard<std::mutex> lock(r.mutex);
+  for (const auto& s : r.specs)
     if (s.name == name) return s;
   std::string known;
-  for (const auto& s : modelRegistry()) known += (known.empty() ? "" : ", ") + s.name;
+  for (const auto& s : r.specs) known += (known.empty() ? "" : ", ") + s.name;
   throw InputError("model.name", name, "unknown model; known: " + known);
 }
 

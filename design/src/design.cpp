@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "tubewalk/core/error.hpp"
+#include "tubewalk/core/model_registry.hpp"
 #include "tubewalk/design/lp_glpk.hpp"
 #include "tubewalk/design/tube_sets.hpp"
 #include "tubewalk/design/verify.hpp"
@@ -275,6 +276,7 @@ DesignResult designProblem(const graph::Problem& problem, const DesignRunOptions
   art.problem_file = problem.file;
   art.model = problem.model->name();
   for (const auto& [k, v] : problem.model->parameters()) art.model_parameters.emplace_back(k, v);
+  art.model_definition = core::findModel(art.model).definition;  // YAML models: embedded for other processes
   art.sample_time = problem.discretization.sample_time;
   art.discretization = core::toString(problem.discretization.method);
   art.substeps = problem.discretization.substeps;

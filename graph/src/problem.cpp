@@ -21,6 +21,7 @@
 #include "tubewalk/core/error.hpp"
 #include "tubewalk/core/hash.hpp"
 #include "tubewalk/core/model_registry.hpp"
+#include "model_yaml.hpp"
 
 namespace tubewalk::graph {
 namespace {
@@ -419,9 +420,11 @@ Problem parseProblem(const std::string& text, const std::string& source) {
     // model
     const Field fm = top["model"];
     fm.requireMap();
-    fm.checkKeys({"name", "parameters"});
+    // A YAML model (`file:` or an inline definition) is read and registered here (model_yaml.cpp).
+    const detail::ModelReference mref = detail::readModelReference(fm.node, source, text);
+    fm.checkKeys(mref.yaml ? mref.allowed_keys : std::vector<std::string>{"name", "parameters", "file", "equations"});
     const Field fmn = fm["name"];
-    const std::string mname = fmn.str();
+    const std::string mname = mref.yaml ? mref.name : fmn.str();
     const core::ModelSpec* spec = nullptr;
     try {
       spec = &core::findModel(mname);
@@ -430,7 +433,7 @@ Problem parseProblem(const std::string& text, const std::string& source) {
     }
     std::map<std::string, double> params;
     const Field fp = fm["parameters"];
-    if (fp.present()) {
+    if (fp.present() && !mref.inline_definition) {
       std::vector<std::string> pnames;
       for (const auto& ps : spec->parameters) pnames.push_back(ps.name);
       for (const auto& [k, v] : fp.entries()) {

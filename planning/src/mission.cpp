@@ -3,6 +3,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -12,6 +13,7 @@
 #include <sstream>
 
 #include "tubewalk/core/error.hpp"
+#include "tubewalk/core/expression_model.hpp"
 
 namespace tubewalk::planning {
 namespace {
@@ -171,7 +173,7 @@ Mission parseMission(const std::string& text, const std::string& source, const s
     throw InputError("", "", "YAML syntax error: " + e.msg, source, e.mark.line >= 0 ? e.mark.line + 1 : 0);
   }
   const Field root(doc, "", 1, &source);
-  root.keys({"name", "problem", "start", "goal", "goal_free", "floor", "obstacles", "obstacle_margin", "duration",
+  root.keys({"name", "problem", "workspace", "start", "goal", "goal_free", "floor", "obstacles", "obstacle_margin", "duration",
              "state_bounds", "input_bounds", "weights", "planner", "optimizer", "cells", "disturbance", "substeps", "stage_weights"});
   Mission m;
   m.file = source;
@@ -188,8 +190,29 @@ Mission parseMission(const std::string& text, const std::string& source, const s
   const auto names = model.stateNames();
   const auto inames = model.inputNames();
   const int n = model.stateDim(), mi = model.inputDim();
-  m.position_x = stateIndex(root, names, "x");
-  m.position_z = stateIndex(root, names, "z");
+  {
+    // The two position-like states for goals, obstacles and plots (default: x and z, the drone's).
+    const Field ws = root["workspace"];
+    if (ws.present()) {
+      if (!ws.node.IsSequence() || ws.node.size() != 2) ws.fail("must be a list of two state names, e.g. [x, z]");
+      m.position_x = stateIndex(ws.at(0), names, ws.at(0).str());
+      m.position_z = stateIndex(ws.at(1), names, ws.at(1).str());
+      if (m.position_x == m.position_z) ws.fail("must name two different states");
+    } else {
+      const bool drone_like = std::find(names.begin(), names.end(), "x") != names.end() &&
+                              std::find(names.begin(), names.end(), "z") != names.end();
+      if (!drone_like) {
+        std::string list;
+        for (const auto& a : names) list += (list.empty() ? "" : ", ") + a;
+        throw InputError("workspace", "(missing)",
+                         "the model has no states x and z; name the two position-like states, e.g. workspace: [" +
+                             names[0] + ", " + names[names.size() > 1 ? 1 : 0] + "] (the model has: " + list + ")",
+                         source, 1);
+      }
+      m.position_x = stateIndex(root, names, "x");
+      m.position_z = stateIndex(root, names, "z");
+    }
+  }
 
   m.start = VectorXd::Zero(n);
   namedValues(root["start"], names, m.start);
@@ -206,7 +229,7 @@ Mission parseMission(const std::string& text, const std::string& source, const s
   {
     // The goal must be a steady state of its input: F(x_goal, u_goal) = 0 in the fixed states.
     const auto u = model.steadyStateInput(m.goal);
-    if (!u) root["goal"].fail("must be a steady state of the model (hover: theta = 0, v_f = v_u = 0)");
+    if (!u) root["goal"].fail("must be a steady state of the model: " + core::steadyStateFailure(model, m.goal));
     m.goal_input = *u;
     VectorXd xdot(n);
     model.rhs(m.goal, m.goal_input, xdot);

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "tubewalk/core/error.hpp"
+#include "tubewalk/core/expression_model.hpp"
 #include "tubewalk/core/model_registry.hpp"
 
 namespace tubewalk::runtime {
@@ -43,6 +44,7 @@ void PlantOptions::validate(int n, int m) const {
 
 std::shared_ptr<const core::ContinuousModel> plantModel(const core::DesignArtifact& design,
                                                         std::optional<bool> coriolis) {
+  if (design.model_definition) core::registerModelDefinition(*design.model_definition);
   std::map<std::string, double> params(design.model_parameters.begin(), design.model_parameters.end());
   if (coriolis.has_value()) {
     const core::ModelSpec& spec = core::findModel(design.model);

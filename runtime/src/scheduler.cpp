@@ -10,6 +10,7 @@
 
 #include "tubewalk/core/discretization.hpp"
 #include "tubewalk/core/error.hpp"
+#include "tubewalk/core/expression_model.hpp"
 #include "tubewalk/core/model_registry.hpp"
 
 namespace tubewalk::runtime {
@@ -124,6 +125,7 @@ Scheduler::Scheduler(const core::DesignArtifact& design, const core::Reference& 
   sample_time_ = design_.sample_time;
 
   std::map<std::string, double> params(design_.model_parameters.begin(), design_.model_parameters.end());
+  if (design_.model_definition) core::registerModelDefinition(*design_.model_definition);
   std::shared_ptr<const core::ContinuousModel> model = core::makeModel(design_.model, params);
   core::Discretization disc;
   disc.method = core::parseDiscretizationMethod(design_.discretization);

@@ -14,3 +14,7 @@ tubewalk_add_test(tubewalk_design_study_tests
   SOURCES test_study.cpp
   LIBS tubewalk::design
   LABELS "design;quick")
+tubewalk_add_test(tubewalk_yaml_model_tests
+  SOURCES test_yaml_model.cpp
+  LIBS tubewalk::design tubewalk::graph
+  LABELS "design;quick;models")

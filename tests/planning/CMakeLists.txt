@@ -15,3 +15,7 @@ if(TARGET tubewalk_cli)
                    -o ${CMAKE_CURRENT_BINARY_DIR}/forward_ref.csv)
   set_tests_properties(planning.cli_forward PROPERTIES LABELS "planning;quick" TIMEOUT 60)
 endif()
+tubewalk_add_test(tubewalk_any_model_tests
+  SOURCES test_any_model.cpp
+  LIBS tubewalk::planning tubewalk::design tubewalk::runtime
+  LABELS "planning;quick;models")

@@ -4,6 +4,7 @@
 /// as plain data. Written by the design module, read by runtime, planning and the apps. All
 /// matrices are in physical units, row-major nested lists in JSON.
 #include <optional>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -12,6 +13,9 @@
 #include "tubewalk/core/types.hpp"
 
 namespace tubewalk::core {
+
+struct ModelDefinition;  // expression_model.hpp
+
 
 inline constexpr int kDesignFormatVersion = 1;
 
@@ -118,6 +122,9 @@ struct DesignArtifact {
   std::string problem_file;
   std::string model;                       ///< registry name
   std::vector<std::pair<std::string, double>> model_parameters;
+  /// For a model written in YAML (expression_model.hpp): its definition, so that a process that
+  /// reads the artifact can register and rebuild it (registerModelDefinition). Null otherwise.
+  std::shared_ptr<const ModelDefinition> model_definition;
   double sample_time = 0.04;
   std::string discretization = "euler";   ///< design map: "euler" | "rk4"
   int substeps = 1;

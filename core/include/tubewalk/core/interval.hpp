@@ -3,8 +3,8 @@
 /// Interval arithmetic with outward rounding, and forward-mode derivatives over intervals.
 ///
 /// `Interval` [lo, hi] encloses a real number. Every operation computes its end points in
-/// round-to-nearest and then moves each end one ulp outward (two for the libm functions sin, cos,
-/// four ulps), so the exact result of the real operation on any points of the operands lies in the
+/// round-to-nearest and then moves each end one ulp outward (four for the libm functions sin, cos,
+/// tan, exp, log), so the exact result of the real operation on any points of the operands lies in the
 /// returned interval. Division by an interval that contains 0 gives (−∞, ∞).
 ///
 /// `IntervalDual` is a value interval plus a gradient of intervals (forward-mode automatic
@@ -57,6 +57,12 @@ struct Interval {
 [[nodiscard]] Interval sqrt(const Interval& a);  ///< of the non-negative part; throws if hi < 0
 [[nodiscard]] Interval sqr(const Interval& a);   ///< tight square (non-negative)
 [[nodiscard]] Interval abs(const Interval& a);
+[[nodiscard]] Interval tan(const Interval& a);   ///< (−∞, ∞) when a contains a pole π/2 + kπ
+[[nodiscard]] Interval exp(const Interval& a);
+[[nodiscard]] Interval log(const Interval& a);   ///< of the positive part; throws if hi ≤ 0
+[[nodiscard]] Interval pow(const Interval& a, int k);  ///< integer power (tight for even k)
+[[nodiscard]] Interval min(const Interval& a, const Interval& b);
+[[nodiscard]] Interval max(const Interval& a, const Interval& b);
 [[nodiscard]] bool operator==(const Interval& a, const Interval& b);
 std::ostream& operator<<(std::ostream& os, const Interval& a);
 
@@ -86,6 +92,16 @@ struct IntervalDual {
 [[nodiscard]] IntervalDual sin(const IntervalDual& a);
 [[nodiscard]] IntervalDual cos(const IntervalDual& a);
 [[nodiscard]] IntervalDual sqrt(const IntervalDual& a);
+[[nodiscard]] IntervalDual tan(const IntervalDual& a);
+[[nodiscard]] IntervalDual exp(const IntervalDual& a);
+[[nodiscard]] IntervalDual log(const IntervalDual& a);
+[[nodiscard]] IntervalDual pow(const IntervalDual& a, int k);
+/// |a|; where the value interval contains 0 the gradient is the hull of ±a' (every Clarke
+/// derivative of |·| lies in [−1, 1]).
+[[nodiscard]] IntervalDual abs(const IntervalDual& a);
+/// min/max: the gradient of the operand that is certainly smaller/larger, else the hull of both.
+[[nodiscard]] IntervalDual min(const IntervalDual& a, const IntervalDual& b);
+[[nodiscard]] IntervalDual max(const IntervalDual& a, const IntervalDual& b);
 [[nodiscard]] bool operator==(const IntervalDual& a, const IntervalDual& b);
 
 }  // namespace tubewalk::core

@@ -2,6 +2,12 @@
 /// @file model_registry.hpp
 /// Models by name, for problem files: each registered model declares its parameters (kind,
 /// default, allowed range) so loaders can validate them and report the rule.
+///
+/// The registry is open: the compiled models (crazyflie_longitudinal, pendulum) are always
+/// there, C++ users add their own ModelBase with registerModel, and YAML models
+/// (expression_model.hpp) register themselves when a problem or design names them. Every
+/// module that rebuilds a model by name (design, planning, runtime, missions) goes through it.
+/// Register before the threads that use the models start; lookups are thread-safe.
 #include <functional>
 #include <map>
 #include <memory>
@@ -11,6 +17,8 @@
 #include "tubewalk/core/model.hpp"
 
 namespace tubewalk::core {
+
+struct ModelDefinition;  // expression_model.hpp
 
 struct ParameterSpec {
   enum class Kind { kReal, kBool };
@@ -30,11 +38,21 @@ struct ModelSpec {
   std::vector<ParameterSpec> parameters;
   /// Builds the model from fully validated parameters (every spec'd name present).
   std::function<std::unique_ptr<ContinuousModel>(const std::map<std::string, double>&)> make;
+  /// Set for YAML models: the definition (embedded in the design artifact so other processes
+  /// can rebuild the model) and its fingerprint (identical re-registration is a no-op).
+  std::shared_ptr<const ModelDefinition> definition;
+  std::string fingerprint;
 };
 
-/// Every registered model (crazyflie_longitudinal, pendulum, ...).
-[[nodiscard]] const std::vector<ModelSpec>& modelRegistry();
-/// Spec by name; throws InputError(field "model.name") listing the known names.
+/// Adds a model. Throws InputError (field model.name) when the name is empty, not an
+/// identifier, or taken by another model (a YAML model with the same fingerprint is the same
+/// model: no-op), and std::invalid_argument when `make` is empty.
+void registerModel(ModelSpec spec);
+
+/// Every registered model (crazyflie_longitudinal, pendulum, then registration order): a copy.
+[[nodiscard]] std::vector<ModelSpec> modelRegistry();
+/// Spec by name; throws InputError(field "model.name") listing the known names. The reference
+/// stays valid for the life of the process.
 [[nodiscard]] const ModelSpec& findModel(const std::string& name);
 /// Validates `params` against the spec (unknown names, range, bool-ness), fills defaults and
 /// builds the model. Throws InputError with field "model.parameters.<name>".
