@@ -10,7 +10,7 @@
 #include <sstream>
 
 #include "tubewalk/core/error.hpp"
-#include "tubewalk/core/model_registry.hpp"
+#include "tubewalk/core/expression_model.hpp"
 #include "tubewalk/design/lp_glpk.hpp"
 #include "tubewalk/design/tube_sets.hpp"
 #include "tubewalk/design/verify.hpp"
@@ -276,7 +276,9 @@ DesignResult designProblem(const graph::Problem& problem, const DesignRunOptions
   art.problem_file = problem.file;
   art.model = problem.model->name();
   for (const auto& [k, v] : problem.model->parameters()) art.model_parameters.emplace_back(k, v);
-  art.model_definition = core::findModel(art.model).definition;  // YAML models: embedded for other processes
+  // A YAML model travels with the artifact so that other processes can rebuild it.
+  if (const auto* em = dynamic_cast<const core::ExpressionModel*>(problem.model.get()))
+    art.model_definition = std::make_shared<const core::ModelDefinition>(em->definition());
   art.sample_time = problem.discretization.sample_time;
   art.discretization = core::toString(problem.discretization.method);
   art.substeps = problem.discretization.substeps;

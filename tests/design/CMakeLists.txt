@@ -17,4 +17,4 @@ tubewalk_add_test(tubewalk_design_study_tests
 tubewalk_add_test(tubewalk_yaml_model_tests
   SOURCES test_yaml_model.cpp
   LIBS tubewalk::design tubewalk::graph
-  LABELS "design;quick;models")
+  LABELS "design;slow;models")
