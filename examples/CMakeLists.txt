@@ -34,6 +34,11 @@ tubewalk_example_test(problem_16cells_graph 0 --grep "8 nodes" -- ${_tw} graph $
 tubewalk_example_test(problem_16cells_design 0 --grep "certificate: holds" --file ${_out}/16cells_design.json --
                       ${_tw} design ${_ex}/problems/crazyflie_16cells.yaml --no-sets -o ${_out}/16cells_design.json)
 
+# A YAML model on the whole ring (examples/models/unicycle.yaml): 8 heading nodes, LMI (9) certified.
+tubewalk_example_test(problem_unicycle_ring_graph 0 --grep "nodes: 8" -- ${_tw} graph ${_ex}/problems/unicycle_ring.yaml)
+tubewalk_example_test(problem_unicycle_ring_design 0 --grep "certificate: holds" --file ${_out}/unicycle_ring_design.json --
+                      ${_tw} design ${_ex}/problems/unicycle_ring.yaml --no-sets -o ${_out}/unicycle_ring_design.json)
+
 # Missions.
 tubewalk_example_test(mission_forward_plan 0 --file ${_out}/forward_ref.csv --
                       ${_tw} plan ${_ex}/missions/crazyflie_forward.yaml -o ${_out}/forward_ref.csv)
