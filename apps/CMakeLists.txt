@@ -12,6 +12,7 @@ add_executable(tubewalk_cli
   cmd_design.cpp
   cmd_study.cpp
   cmd_mission.cpp
+  cmd_export.cpp
 )
 set_target_properties(tubewalk_cli PROPERTIES OUTPUT_NAME tubewalk)
 target_compile_definitions(tubewalk_cli PRIVATE TUBEWALK_VERSION="${PROJECT_VERSION}")

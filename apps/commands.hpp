@@ -40,6 +40,9 @@ void registerMonteCarloCommand(CLI::App& app, CommandContext& ctx);
 /// `tubewalk design PROBLEM.yaml [--no-sets] [-o DESIGN.json]` (apps/cmd_design.cpp).
 void registerDesignCommand(CLI::App& app, CommandContext& ctx);
 
+/// `tubewalk export DESIGN.json [--reference REF.csv] --out DIR` (apps/cmd_export.cpp).
+void registerExportCommand(CLI::App& app, CommandContext& ctx);
+
 /// `tubewalk study STUDY.yaml --out DIR` (apps/cmd_study.cpp).
 void registerStudyCommand(CLI::App& app, CommandContext& ctx);
 

@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   registerPlanCommand(app, ctx);
   registerMissionCommand(app, ctx);
   registerMonteCarloCommand(app, ctx);
+  registerExportCommand(app, ctx);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

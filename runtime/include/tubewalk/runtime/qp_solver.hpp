@@ -297,16 +297,26 @@ class QpSolver {
 
 template <class S, int NX, int NU, int NH, int NC0, int NCF>
 void QpSolver<S, NX, NU, NH, NC0, NCF>::setup(const QpDims& d, const QpSettings& settings) {
-  auto fail = [](const std::string& what) { throw std::invalid_argument("QpSolver::setup: " + what); };
-  if (const char* rule = settings.validate()) fail(rule);
-  if (d.nx < 1 || d.nu < 1 || d.horizon < 1) fail("nx, nu and horizon must be >= 1");
-  if (d.start_capacity < 0 || d.terminal_capacity < 0) fail("capacities must be >= 0");
-  if (NX != Eigen::Dynamic && d.nx != NX) fail("nx = " + std::to_string(d.nx) + " but the template fixes " + std::to_string(NX));
-  if (NU != Eigen::Dynamic && d.nu != NU) fail("nu = " + std::to_string(d.nu) + " but the template fixes " + std::to_string(NU));
+// Freestanding builds (-fno-exceptions, no heap: firmware/, docs/decisions.md 86) cannot throw or
+// build message strings; a violated setup rule there is a programming error and traps.
+#if defined(__cpp_exceptions)
+#define TUBEWALK_QP_SETUP_FAIL(message) throw std::invalid_argument(std::string("QpSolver::setup: ") + (message))
+#else
+#define TUBEWALK_QP_SETUP_FAIL(message) __builtin_trap()
+#endif
+  if (const char* rule = settings.validate()) TUBEWALK_QP_SETUP_FAIL(rule);
+  if (d.nx < 1 || d.nu < 1 || d.horizon < 1) TUBEWALK_QP_SETUP_FAIL("nx, nu and horizon must be >= 1");
+  if (d.start_capacity < 0 || d.terminal_capacity < 0) TUBEWALK_QP_SETUP_FAIL("capacities must be >= 0");
+  if (NX != Eigen::Dynamic && d.nx != NX)
+    TUBEWALK_QP_SETUP_FAIL("nx = " + std::to_string(d.nx) + " but the template fixes " + std::to_string(NX));
+  if (NU != Eigen::Dynamic && d.nu != NU)
+    TUBEWALK_QP_SETUP_FAIL("nu = " + std::to_string(d.nu) + " but the template fixes " + std::to_string(NU));
   if (NH != Eigen::Dynamic && d.horizon != NH)
-    fail("horizon = " + std::to_string(d.horizon) + " but the template fixes " + std::to_string(NH));
-  if (NC0 != Eigen::Dynamic && d.start_capacity > NC0) fail("start_capacity exceeds the template capacity");
-  if (NCF != Eigen::Dynamic && d.terminal_capacity > NCF) fail("terminal_capacity exceeds the template capacity");
+    TUBEWALK_QP_SETUP_FAIL("horizon = " + std::to_string(d.horizon) + " but the template fixes " + std::to_string(NH));
+  if (NC0 != Eigen::Dynamic && d.start_capacity > NC0) TUBEWALK_QP_SETUP_FAIL("start_capacity exceeds the template capacity");
+  if (NCF != Eigen::Dynamic && d.terminal_capacity > NCF)
+    TUBEWALK_QP_SETUP_FAIL("terminal_capacity exceeds the template capacity");
+#undef TUBEWALK_QP_SETUP_FAIL
   dims_ = d;
   if constexpr (NC0 != Eigen::Dynamic) dims_.start_capacity = NC0;
   if constexpr (NCF != Eigen::Dynamic) dims_.terminal_capacity = NCF;

@@ -1,0 +1,27 @@
+# ctest step: runs a program and fails unless it exits 0 and LOG ends with the flight's end line.
+# -D LOG=<file> -D PROGRAM=<exe> [-D ARGS="a;b;c"] [-D TIMEOUT=seconds] [-D STDOUT=<file>]
+# The program's stdout goes to STDOUT (default: LOG). QEMU writes the semihosting console to LOG
+# itself (a file chardev: its default console is stderr, mixed with QEMU's own messages).
+find_program(_prog ${PROGRAM})
+if(NOT _prog)
+  message(FATAL_ERROR "${PROGRAM} not found (qemu-system-arm: install it with scripts/install-deps.sh)")
+endif()
+if(NOT TIMEOUT)
+  set(TIMEOUT 600)
+endif()
+if(NOT STDOUT)
+  set(STDOUT ${LOG})
+endif()
+file(REMOVE ${LOG})
+execute_process(COMMAND ${_prog} ${ARGS} OUTPUT_FILE ${STDOUT} ERROR_VARIABLE err RESULT_VARIABLE rc TIMEOUT ${TIMEOUT})
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "${PROGRAM} exited with ${rc}: ${err}")
+endif()
+if(NOT EXISTS ${LOG})
+  message(FATAL_ERROR "${PROGRAM} wrote no ${LOG}")
+endif()
+file(STRINGS ${LOG} _end REGEX "^E ")
+if(NOT _end)
+  message(FATAL_ERROR "${LOG} has no end line: the flight did not finish")
+endif()
+message(STATUS "${PROGRAM}: ${_end}")
