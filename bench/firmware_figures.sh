@@ -24,22 +24,27 @@ if [ -n "${OPT:-}" ]; then
     -semihosting-config enable=on,target=native,chardev=sh -icount shift=0 -kernel "$arm/tw_fly.elf"
 fi
 read -r text data bss _ < <(arm-none-eabi-size "$arm/tw_fly.elf" | tail -1)
-tables=$(arm-none-eabi-nm -S --size-sort "$arm/tw_fly.elf" | awk '$4 ~ /^tw_/ && ($3=="R" || $3=="r") {s += strtonum("0x"$2)} END {print s+0}')
-read -r samples stack stack_reserved < <(awk '$1=="E"{print $2, $3, $4}' "$log")
-awk -v text="$text" -v data="$data" -v bss="$bss" -v tables="$tables" -v stack="$stack" -v sres="$stack_reserved" \
-    -v samples="$samples" -v opt="${OPT:--O2}" '
-  $1=="S" { t[++n] = $NF / 0.168; it[n] = $5; if ($5 > itmax) itmax = $5 }
-  END {
-    asort(t); med = t[int((n + 1) / 2)]; p90 = t[int(0.9 * n + 0.5)]; mx = t[n];
-    flash = text + data; ram = data + bss + stack;
-    printf "onboard step, STM32F405 (QEMU netduinoplus2, -icount shift=0), %s, %d samples\n", opt, samples;
-    printf "  flash      %7d B  (code+rodata %d, .data %d; design+reference tables %d)   target <= 131072  %s\n", flash, text, data, tables, flash <= 131072 ? "ok" : "MISSED";
-    printf "  RAM        %7d B  (.data %d + .bss %d + stack high-water %d of %d reserved)   target <= 32768  %s\n", ram, data, bss, stack, sres, ram <= 32768 ? "ok" : "MISSED";
-    printf "  heap       0 calls (link fails on any malloc/calloc/realloc/free reference)\n";
-    printf "  instr/step median %.0f, p90 %.0f, max %.0f   target max <= 300000  %s\n", med, p90, mx, mx <= 300000 ? "ok" : "MISSED";
-    printf "  at 168 MHz (1 instruction/cycle, lower bound): median %.3f ms, max %.3f ms of the 40 ms period\n", med / 168e3, mx / 168e3;
-    printf "  QP iterations max %d\n", itmax;
-  }' "$log"
+tables=0
+while read -r _ size kind name; do
+  case "$kind:$name" in  # the exported tables (const data, in the flash .text output section)
+    [TtRr]:tw_init | [TtRr]:tw_step | [TtRr]:tw_last_info | [TtRr]:tw_reset) ;;
+    [TtRr]:tw_*) tables=$((tables + 16#$size)) ;;
+  esac
+done < <(arm-none-eabi-nm -S "$arm/tw_fly.elf")
+read -r samples flights stack stack_reserved < <(awk '$1=="E"{print $2, $3, $4, $5}' "$log")
+flash=$((text + data)); ram=$((data + bss + stack))
+echo "onboard step, STM32F405 (QEMU netduinoplus2, -icount shift=0), ${OPT:--O2}, $samples samples x $flights flights"
+echo "  flash      $flash B  (code+rodata $text, .data $data; design+reference tables $tables)   target <= 131072: $([ $flash -le 131072 ] && echo ok || echo MISSED)"
+echo "  RAM        $ram B  (.data $data + .bss $bss + stack high-water $stack of $stack_reserved reserved)   target <= 32768: $([ $ram -le 32768 ] && echo ok || echo MISSED)"
+echo "  heap       0 calls (the link fails on any malloc/calloc/realloc/free reference)"
+for f in $(seq 0 $((flights - 1))); do
+  awk -v f="$f" '$1=="S" && $2==f { t[++n] = $NF / 0.168; if ($6 > itmax) itmax = $6 }
+    END {
+      n2 = n; for (i = 2; i <= n; ++i) { v = t[i]; j = i - 1; while (j >= 1 && t[j] > v) { t[j + 1] = t[j]; --j } t[j + 1] = v } med = t[int((n + 1) / 2)]; mx = t[n];
+      printf "  flight %d: instructions/step median %.0f, max %.0f (target max <= 300000: %s); at 168 MHz and 1 instruction/cycle: median %.3f ms, max %.3f ms of the 40 ms period; QP iterations max %d\n",
+             f, med, mx, mx <= 300000 ? "ok" : "MISSED", med / 168e3, mx / 168e3, itmax;
+    }' "$log"
+done
 if [ -z "${OPT:-}" ] && command -v python3 >/dev/null; then
   /usr/bin/python3 - "$fw/summary.json" <<'PY'
 import json, sys

@@ -3,10 +3,14 @@
 // precision, classical RK4 with 10 sub-steps per sample, input saturation to U and a uniform
 // per-sample disturbance in D = ±1e-4 on the physical states (0 on ∫z), drawn from xorshift64*
 // with a fixed seed (the certified problem's bounds.disturbance, examples/problems/
-// crazyflie_forward_tube.yaml). One log line per sample goes to stdout (semihosting on the chip):
-//   S k status qp_status iterations saturated off_cell x[n] (double, hex bits) u[m] x̄0[n] ū0[m]
-//     (float, hex bits) systick_ticks
-// then `E samples stack_high_water stack_size`. The same file builds on the host (tests/firmware)
+// crazyflie_forward_tube.yaml). Two flights: 0 starts at x_ref(0) (the mission: its QPs are
+// solved by the solver's screening phase, the error staying inside Z_x), 1 starts off the
+// reference by Δx = −0.04 m, Δz = +0.03 m (outside Z_x: the first steps run the full interior
+// point and the polish), with tw_reset() between. One log line per sample goes to stdout
+// (semihosting on the chip):
+//   S flight k status qp_status iterations saturated off_cell x[n] (double, hex bits) u[m] x̄0[n]
+//     ū0[m] (float, hex bits) systick_ticks
+// then `E samples flights stack_high_water stack_size`. The same file builds on the host (tests/firmware)
 // against the same generated tables; tests/firmware/firmware_check.cpp reads both logs.
 #include <stdint.h>
 #include <string.h>
@@ -133,9 +137,13 @@ int main() {
     flush();
     return 2;
   }
-  double x[TW_NX];
-  for (int i = 0; i < TW_NX; ++i) x[i] = static_cast<double>(tw_ref_x[0][i]);
+  constexpr int kFlights = 2;
+  constexpr double kOffset[kFlights][TW_NX] = {{0, 0, 0, 0, 0, 0}, {-0.04, 0.03, 0, 0, 0, 0}};
   ticksStart();
+  for (int flight = 0; flight < kFlights; ++flight) {
+  tw_reset();
+  double x[TW_NX];
+  for (int i = 0; i < TW_NX; ++i) x[i] = static_cast<double>(tw_ref_x[0][i]) + kOffset[flight][i];
   for (uint32_t k = 0; k < static_cast<uint32_t>(TW_SAMPLES); ++k) {
     float xm[TW_NX], u[TW_NU];
     for (int i = 0; i < TW_NX; ++i) xm[i] = static_cast<float>(x[i]);
@@ -144,6 +152,7 @@ int main() {
     const uint32_t ticks = ticksSince(t0);
     const tw_info* info = tw_last_info();
     put("S");
+    putUint(static_cast<uint32_t>(flight));
     putUint(k);
     putUint(static_cast<uint32_t>(st));
     putUint(info->qp_status);
@@ -164,8 +173,10 @@ int main() {
     }
     plantStep(x, ua);
   }
+  }
   put("E");
   putUint(static_cast<uint32_t>(TW_SAMPLES));
+  putUint(static_cast<uint32_t>(kFlights));
   putUint(fw_stack_high_water());
   putUint(fw_stack_size());
   flush();

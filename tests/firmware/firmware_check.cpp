@@ -5,7 +5,7 @@
 //      same order (so warm starts follow the same sequence): the applied input and the QP's
 //      (x̄*_0, ū*_0) within `--double-tol` in max |Δ| / (1 + max |·|) (the polish's promise,
 //      docs/performance.md);
-//  (3) the closed-loop summary of the mission: every step usable, no state-error bound violated
+//  (3) the closed-loop summary of the mission, for every flight in the log (firmware/src/fly_main.cpp): every step usable, no state-error bound violated
 //      (|Δx| ≤ the design's ΔX), no input saturation, every tube error Δx − x̄*_0 inside Z_x
 //      (H e ≤ h + 1e-6: x̄*_0 is float), every measured pitch inside the cell of σ(k);
 // and writes the figures (instructions per step from the SysTick ticks, stack) as JSON.
@@ -34,6 +34,7 @@ using tubewalk::MatrixXd;
 using tubewalk::VectorXd;
 
 struct Step {
+  int flight = 0;
   long k = 0;
   int status = -1, qp_status = -1, iterations = 0, saturated = 0, off_cell = 0;
   VectorXd x, u, xbar0, ubar0;
@@ -42,6 +43,7 @@ struct Step {
 struct Log {
   std::vector<Step> steps;
   long samples = -1;
+  int flights = 0;
   std::uint32_t stack_high_water = 0, stack_size = 0;
 };
 
@@ -69,7 +71,7 @@ Log readLog(const std::string& path, int n, int m) {
     in >> tag;
     if (tag == "S") {
       Step s;
-      in >> s.k >> s.status >> s.qp_status >> s.iterations >> s.saturated >> s.off_cell;
+      in >> s.flight >> s.k >> s.status >> s.qp_status >> s.iterations >> s.saturated >> s.off_cell;
       std::string w;
       s.x.resize(n);
       s.u.resize(m);
@@ -83,7 +85,7 @@ Log readLog(const std::string& path, int n, int m) {
       if (!in) throw std::runtime_error(path + ": malformed step line: " + line.substr(0, 80));
       log.steps.push_back(s);
     } else if (tag == "E") {
-      in >> log.samples >> log.stack_high_water >> log.stack_size;
+      in >> log.samples >> log.flights >> log.stack_high_water >> log.stack_size;
     } else if (tag == "F") {
       throw std::runtime_error(path + ": the firmware reported a failure: " + line);
     }
@@ -142,8 +144,10 @@ int main(int argc, char** argv) {
     auto fail = [&](const std::string& what) {
       if (++failures <= 20) std::cout << "FAIL " << what << "\n";
     };
-    if (static_cast<long>(emu.steps.size()) != sch.length() || emu.samples != sch.length())
-      fail("emulated flight has " + std::to_string(emu.steps.size()) + " steps, the reference " + std::to_string(sch.length()));
+    if (emu.flights < 1 || static_cast<long>(emu.steps.size()) != emu.flights * static_cast<long>(sch.length()) ||
+        emu.samples != sch.length())
+      fail("emulated log has " + std::to_string(emu.steps.size()) + " steps in " + std::to_string(emu.flights) +
+           " flights, the reference " + std::to_string(sch.length()) + " samples");
     if (host.steps.size() != emu.steps.size()) fail("host flight has " + std::to_string(host.steps.size()) + " steps");
 
     // Bounds of the summary.
@@ -160,9 +164,19 @@ int main(int argc, char** argv) {
     int max_iter = 0;
     bool bitwise = true;
     VectorXd u_d(m), dx(n), max_abs_err = VectorXd::Zero(n), max_tube = VectorXd::Zero(n);
-    std::vector<double> instructions;
+    std::vector<std::vector<double>> instructions(static_cast<std::size_t>(std::max(1, emu.flights)));
+    std::vector<int> max_iter_flight(instructions.size(), 0);
+    int flight = -1;
     for (std::size_t s = 0; s < emu.steps.size(); ++s) {
       const Step& e = emu.steps[s];
+      if (e.flight != flight) {  // a new flight: the double controller starts cold too
+        flight = e.flight;
+        mpc.reset();
+      }
+      if (e.flight < 0 || e.flight >= static_cast<int>(instructions.size())) {
+        fail("flight index " + std::to_string(e.flight));
+        continue;
+      }
       if (s < host.steps.size()) {
         const Step& h = host.steps[s];
         host_x = std::max(host_x, relDiff(e.x, h.x));
@@ -170,12 +184,13 @@ int main(int argc, char** argv) {
         bitwise = bitwise && e.x == h.x && e.u == h.u && e.xbar0 == h.xbar0 && e.ubar0 == h.ubar0 && e.status == h.status &&
                   e.iterations == h.iterations;
       }
-      instructions.push_back(static_cast<double>(e.ticks) / 0.168);
+      instructions[static_cast<std::size_t>(e.flight)].push_back(static_cast<double>(e.ticks) / 0.168);
       max_iter = std::max(max_iter, e.iterations);
+      max_iter_flight[static_cast<std::size_t>(e.flight)] = std::max(max_iter_flight[static_cast<std::size_t>(e.flight)], e.iterations);
       const bool usable = e.status == 0 || e.status == 1;
       if (!usable) {
         ++unusable;
-        fail("step " + std::to_string(e.k) + ": status " + std::to_string(e.status) + " (not usable)");
+        fail("flight " + std::to_string(e.flight) + " step " + std::to_string(e.k) + ": status " + std::to_string(e.status) + " (not usable)");
       }
       if (e.saturated) ++saturations;
       if (e.off_cell) ++off_cell;
@@ -231,11 +246,18 @@ int main(int argc, char** argv) {
     j["max_iterations"] = max_iter;
     j["max_abs_error"] = std::vector<double>(max_abs_err.data(), max_abs_err.data() + n);
     j["max_abs_tube_error"] = std::vector<double>(max_tube.data(), max_tube.data() + n);
-    j["instructions_median"] = percentile(instructions, 0.5);
-    j["instructions_p90"] = percentile(instructions, 0.9);
-    j["instructions_max"] = instructions.empty() ? 0.0 : *std::max_element(instructions.begin(), instructions.end());
-    j["ms_at_168MHz_median"] = percentile(instructions, 0.5) / 168e3;
-    j["ms_at_168MHz_max"] = j["instructions_max"].get<double>() / 168e3;
+    j["flights"] = emu.flights;
+    for (std::size_t f = 0; f < instructions.size(); ++f) {
+      const std::vector<double>& v = instructions[f];
+      nlohmann::json jf;
+      jf["instructions_median"] = percentile(v, 0.5);
+      jf["instructions_p90"] = percentile(v, 0.9);
+      jf["instructions_max"] = v.empty() ? 0.0 : *std::max_element(v.begin(), v.end());
+      jf["ms_at_168MHz_median"] = jf["instructions_median"].get<double>() / 168e3;
+      jf["ms_at_168MHz_max"] = jf["instructions_max"].get<double>() / 168e3;
+      jf["max_iterations"] = max_iter_flight[f];
+      j["flight"].push_back(jf);
+    }
     j["stack_high_water_bytes"] = emu.stack_high_water;
     j["stack_reserved_bytes"] = emu.stack_size;
     std::cout << j.dump(2) << "\n";
