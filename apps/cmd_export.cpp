@@ -380,6 +380,12 @@ void run(const ExportOptions& o, CommandContext& ctx) {
       << "const float tw_B_var[TW_SAMPLES][TW_B_VAR_CAP] = {\n  " << bv << "};\n";
   }
   for (const auto& [path, text] : {std::pair{hpath, h.str()}, std::pair{cpath, c.str()}}) {
+    {  // unchanged files keep their time stamps (no rebuild of the firmware for the same design)
+      std::ifstream old(path);
+      std::stringstream have;
+      have << old.rdbuf();
+      if (old && have.str() == text) continue;
+    }
     std::ofstream f(path);
     f << text;
     if (!f) throw InputError("--out", o.out, "cannot write " + path);

@@ -57,6 +57,12 @@ if(CMAKE_SYSTEM_NAME STREQUAL "Generic")
   target_link_options(tw_fly PRIVATE -nostartfiles --specs=nano.specs
                       -T${_repo}/firmware/stm32f405.ld -Wl,--gc-sections -Wl,-Map=tw_fly.map
                       "-Wl${_nomalloc}" -Wl,--no-warn-rwx-segments)
+  # The proof that the guard works: this probe calls malloc and must not link (ctest
+  # firmware.no_heap_link builds it and expects the __wrap_malloc error).
+  add_executable(tw_malloc_probe EXCLUDE_FROM_ALL ${_repo}/firmware/src/malloc_probe.c ${_repo}/firmware/src/startup_stm32f405.c)
+  target_include_directories(tw_malloc_probe PRIVATE ${_repo}/firmware/src)
+  target_link_options(tw_malloc_probe PRIVATE -nostartfiles --specs=nano.specs -T${_repo}/firmware/stm32f405.ld
+                      "-Wl${_nomalloc}" -Wl,--no-warn-rwx-segments)
   add_custom_command(TARGET tw_fly POST_BUILD COMMAND arm-none-eabi-size $<TARGET_FILE:tw_fly> > tw_fly.size
                      VERBATIM)
 else()

@@ -33,6 +33,9 @@ add_test(NAME firmware.qemu_flight
 add_test(NAME firmware.host_flight
          COMMAND ${CMAKE_COMMAND} -DLOG=${_fw}/host.log -DPROGRAM=${_fw}/host/tw_fly_host
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/run_logged.cmake)
+add_test(NAME firmware.no_heap_link
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${_fw}/arm -DTARGET=tw_malloc_probe -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_link_failure.cmake)
+set_tests_properties(firmware.no_heap_link PROPERTIES FIXTURES_REQUIRED fw_arm)
 add_test(NAME firmware.check
          COMMAND tubewalk_firmware_check --design ${_fw}/mission/design.json --reference ${_fw}/mission/reference.csv
                  --emulated ${_fw}/emulated.log --host ${_fw}/host.log --summary ${_fw}/summary.json)
@@ -44,4 +47,4 @@ set_tests_properties(firmware.qemu_flight PROPERTIES FIXTURES_REQUIRED fw_arm FI
 set_tests_properties(firmware.host_flight PROPERTIES FIXTURES_REQUIRED fw_host FIXTURES_SETUP fw_host_log)
 set_tests_properties(firmware.check PROPERTIES FIXTURES_REQUIRED "fw_mission;fw_emulated;fw_host_log")
 set_tests_properties(firmware.mission firmware.export firmware.build_arm firmware.build_host firmware.qemu_flight
-                     firmware.host_flight firmware.check PROPERTIES LABELS "firmware;slow" TIMEOUT 900)
+                     firmware.host_flight firmware.no_heap_link firmware.check PROPERTIES LABELS "firmware;slow" TIMEOUT 900)
