@@ -141,38 +141,38 @@ int main() {
   constexpr double kOffset[kFlights][TW_NX] = {{0, 0, 0, 0, 0, 0}, {-0.04, 0.03, 0, 0, 0, 0}};
   ticksStart();
   for (int flight = 0; flight < kFlights; ++flight) {
-  tw_reset();
-  double x[TW_NX];
-  for (int i = 0; i < TW_NX; ++i) x[i] = static_cast<double>(tw_ref_x[0][i]) + kOffset[flight][i];
-  for (uint32_t k = 0; k < static_cast<uint32_t>(TW_SAMPLES); ++k) {
-    float xm[TW_NX], u[TW_NU];
-    for (int i = 0; i < TW_NX; ++i) xm[i] = static_cast<float>(x[i]);
-    const uint32_t t0 = ticksNow();
-    const tw_status st = tw_step(xm, k, u);
-    const uint32_t ticks = ticksSince(t0);
-    const tw_info* info = tw_last_info();
-    put("S");
-    putUint(static_cast<uint32_t>(flight));
-    putUint(k);
-    putUint(static_cast<uint32_t>(st));
-    putUint(info->qp_status);
-    putUint(static_cast<uint32_t>(info->iterations));
-    putUint(info->saturated);
-    putUint(info->off_cell);
-    for (int i = 0; i < TW_NX; ++i) putDouble(x[i]);
-    for (int j = 0; j < TW_NU; ++j) putFloat(u[j]);
-    for (int i = 0; i < TW_NX; ++i) putFloat(info->xbar0[i]);
-    for (int j = 0; j < TW_NU; ++j) putFloat(info->ubar0[j]);
-    putUint(ticks);
-    flush();
-    double ua[TW_NU];
-    for (int j = 0; j < TW_NU; ++j) {
-      const double v = static_cast<double>(u[j]);
-      const double lo = static_cast<double>(tw_u_limit_lo[j]), hi = static_cast<double>(tw_u_limit_hi[j]);
-      ua[j] = v < lo ? lo : (v > hi ? hi : v);
+    tw_reset();
+    double x[TW_NX];
+    for (int i = 0; i < TW_NX; ++i) x[i] = static_cast<double>(tw_ref_x[0][i]) + kOffset[flight][i];
+    for (uint32_t k = 0; k < static_cast<uint32_t>(TW_SAMPLES); ++k) {
+      float xm[TW_NX], u[TW_NU];
+      for (int i = 0; i < TW_NX; ++i) xm[i] = static_cast<float>(x[i]);
+      const uint32_t t0 = ticksNow();
+      const tw_status st = tw_step(xm, k, u);
+      const uint32_t ticks = ticksSince(t0);
+      const tw_info* info = tw_last_info();
+      put("S");
+      putUint(static_cast<uint32_t>(flight));
+      putUint(k);
+      putUint(static_cast<uint32_t>(st));
+      putUint(info->qp_status);
+      putUint(static_cast<uint32_t>(info->iterations));
+      putUint(info->saturated);
+      putUint(info->off_cell);
+      for (int i = 0; i < TW_NX; ++i) putDouble(x[i]);
+      for (int j = 0; j < TW_NU; ++j) putFloat(u[j]);
+      for (int i = 0; i < TW_NX; ++i) putFloat(info->xbar0[i]);
+      for (int j = 0; j < TW_NU; ++j) putFloat(info->ubar0[j]);
+      putUint(ticks);
+      flush();
+      double ua[TW_NU];
+      for (int j = 0; j < TW_NU; ++j) {
+        const double v = static_cast<double>(u[j]);
+        const double lo = static_cast<double>(tw_u_limit_lo[j]), hi = static_cast<double>(tw_u_limit_hi[j]);
+        ua[j] = v < lo ? lo : (v > hi ? hi : v);
+      }
+      plantStep(x, ua);
     }
-    plantStep(x, ua);
-  }
   }
   put("E");
   putUint(static_cast<uint32_t>(TW_SAMPLES));
