@@ -15,6 +15,9 @@ set(_src ${PROJECT_SOURCE_DIR})
 get_target_property(_eigen Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
 list(GET _eigen 0 _eigen)
 
+# A fresh design every run: `tubewalk mission` reuses a design.json of the same problem hash in
+# its output folder, which would hide changes of the design code.
+add_test(NAME firmware.clean COMMAND ${CMAKE_COMMAND} -E rm -rf ${_fw}/mission)
 add_test(NAME firmware.mission
          COMMAND tubewalk_cli mission ${_src}/examples/missions/crazyflie_forward.yaml --out ${_fw}/mission --no-plots)
 add_test(NAME firmware.export
@@ -39,12 +42,13 @@ set_tests_properties(firmware.no_heap_link PROPERTIES FIXTURES_REQUIRED fw_arm)
 add_test(NAME firmware.check
          COMMAND tubewalk_firmware_check --design ${_fw}/mission/design.json --reference ${_fw}/mission/reference.csv
                  --emulated ${_fw}/emulated.log --host ${_fw}/host.log --summary ${_fw}/summary.json)
-set_tests_properties(firmware.mission PROPERTIES FIXTURES_SETUP fw_mission)
+set_tests_properties(firmware.clean PROPERTIES FIXTURES_SETUP fw_clean)
+set_tests_properties(firmware.mission PROPERTIES FIXTURES_REQUIRED fw_clean FIXTURES_SETUP fw_mission)
 set_tests_properties(firmware.export PROPERTIES FIXTURES_REQUIRED fw_mission FIXTURES_SETUP fw_export)
 set_tests_properties(firmware.build_arm PROPERTIES FIXTURES_REQUIRED fw_export FIXTURES_SETUP fw_arm)
 set_tests_properties(firmware.build_host PROPERTIES FIXTURES_REQUIRED fw_export FIXTURES_SETUP fw_host)
 set_tests_properties(firmware.qemu_flight PROPERTIES FIXTURES_REQUIRED fw_arm FIXTURES_SETUP fw_emulated)
 set_tests_properties(firmware.host_flight PROPERTIES FIXTURES_REQUIRED fw_host FIXTURES_SETUP fw_host_log)
 set_tests_properties(firmware.check PROPERTIES FIXTURES_REQUIRED "fw_mission;fw_emulated;fw_host_log")
-set_tests_properties(firmware.mission firmware.export firmware.build_arm firmware.build_host firmware.qemu_flight
+set_tests_properties(firmware.clean firmware.mission firmware.export firmware.build_arm firmware.build_host firmware.qemu_flight
                      firmware.host_flight firmware.no_heap_link firmware.check PROPERTIES LABELS "firmware;slow" TIMEOUT 900)
