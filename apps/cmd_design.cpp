@@ -2,11 +2,14 @@
 // CSDP, the double-precision certificate, the infeasibility diagnosis and the tube sets.
 // Exit 0: certified design (LMI certificate and, when computed, the tube sets); 3: infeasible or
 // not certified (reported, the artifact is still written); 2: bad input.
+#include <chrono>
+#include <cstdio>
 #include <iostream>
 #include <memory>
 #include <string>
 
 #include "commands.hpp"
+#include "tubewalk/core/budget.hpp"
 #include "tubewalk/core/design_artifact.hpp"
 #include "tubewalk/design/design.hpp"
 #include "tubewalk/graph/problem.hpp"
@@ -22,17 +25,36 @@ struct DesignCliOptions {
   bool no_diagnose = false;
   int samples = -1;
   bool verbose = false;
+  bool quiet = false;
+  double time_limit = 0.0;
 };
 
 void runDesign(const DesignCliOptions& o, CommandContext& ctx) {
   const graph::Problem problem = graph::loadProblem(o.problem);
+  // Progress lines on stderr ("[design 12.3 s] ...", like `mission`) and the --time-limit budget.
+  const auto t_start = std::chrono::steady_clock::now();
+  core::Budget budget(o.time_limit, [&o, t_start](const std::string& line) {
+    if (o.quiet) return;
+    const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+    char stamp[32];
+    std::snprintf(stamp, sizeof stamp, "[design %6.1f s] ", t);
+    std::cerr << stamp << line << "\n";
+  });
+  const core::Budget::Scope scope(budget);
   design::DesignRunOptions run;
   run.compute_sets = !o.no_sets;
   if (o.common_q) run.common_q = true;
   if (o.no_diagnose) run.diagnose = false;
   if (o.samples >= 0) run.sample_check = o.samples;
-  if (o.verbose) run.log = [](const std::string& s) { std::cerr << s << "\n"; };
-  const design::DesignResult r = design::designProblem(problem, run);
+  (void)o.verbose;  // progress lines are on by default now (-q silences them)
+  design::DesignResult r;
+  try {
+    r = design::designProblem(problem, run);
+  } catch (const core::BudgetExceeded& e) {  // before the LMI: nothing to report but the reason
+    std::cout << "NOT certified: " << e.what() << " (Jacobian polytopes); raise --time-limit or design.time_limit\n";
+    ctx.exit_code = kExitInfeasible;
+    return;
+  }
   std::cout << "design of " << problem.file << " (" << problem.name << "): " << r.artifact.nodes.size()
             << " nodes, " << problem.graph.edgeCount() << " edges, " << r.artifact.discretization << "/"
             << r.artifact.substeps << ", T_s = " << r.artifact.sample_time << " s\n";
@@ -61,7 +83,8 @@ void runDesign(const DesignCliOptions& o, CommandContext& ctx) {
   std::cout << "; certified: " << (r.artifact.certified() ? "true" : "false");
   if (!r.artifact.certified()) std::cout << " (weakest link: " << r.artifact.certification.weakest << ")";
   std::cout << " (design " << r.seconds << " s)\n";
-  ctx.exit_code = r.certified() && sets_ok ? kExitOk : kExitInfeasible;
+  if (!r.time_limit_stop.empty()) std::cout << "time limit: " << r.time_limit_stop << "\n";
+  ctx.exit_code = r.certified() && sets_ok && r.time_limit_stop.empty() ? kExitOk : kExitInfeasible;
 }
 
 }  // namespace
@@ -76,7 +99,12 @@ void registerDesignCommand(CLI::App& app, CommandContext& ctx) {
   cmd->add_flag("--no-diagnose", o->no_diagnose, "do not search for infeasible nodes and edges");
   cmd->add_option("--samples", o->samples, "Jacobian samples per node for the polytope check (default: problem)")
       ->check(CLI::Range(0, 100000000));
-  cmd->add_flag("-v,--verbose", o->verbose, "progress lines on stderr");
+  cmd->add_flag("-v,--verbose", o->verbose, "progress lines on stderr (the default; kept for compatibility)");
+  cmd->add_flag("-q,--quiet", o->quiet, "no progress lines on stderr");
+  cmd->add_option("--time-limit", o->time_limit,
+                  "wall-clock limit in s for the whole design (0: none; the problem's design.time_limit and "
+                  "sets.time_limit limit the phases); when it runs out: exit 3 with what was certified and what not")
+      ->check(CLI::Range(0.0, 1e7));
   cmd->callback([o, &ctx] { runDesign(*o, ctx); });
 }
 

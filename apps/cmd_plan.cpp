@@ -1,5 +1,7 @@
 // `tubewalk plan MISSION.yaml [--design DESIGN.json] -o REF.csv [--plot FILE.png]`: plans a
 // mission (OMPL + Ipopt), checks the reference and its walk, writes REF.csv.
+#include <chrono>
+#include <cstdio>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
@@ -8,6 +10,7 @@
 #include <optional>
 
 #include "commands.hpp"
+#include "tubewalk/core/budget.hpp"
 #include "tubewalk/core/design_artifact.hpp"
 #include "tubewalk/core/reference.hpp"
 #include "tubewalk/planning/mission.hpp"
@@ -32,6 +35,16 @@ void registerPlanCommand(CLI::App& app, CommandContext& ctx) {
     const planning::Mission mission = planning::loadMission(args->mission);
     std::optional<core::DesignArtifact> design;
     if (!args->design.empty()) design = core::readDesignArtifact(args->design);
+    // Progress lines on stderr ("[plan   1.2 s] plan: OMPL iteration ...", like `mission`).
+    const auto t_start = std::chrono::steady_clock::now();
+    const core::Budget budget(0.0, [quiet = args->quiet, t_start](const std::string& line) {
+      if (quiet) return;
+      const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+      char stamp[32];
+      std::snprintf(stamp, sizeof stamp, "[plan %6.1f s] ", t);
+      std::cerr << stamp << line << "\n";
+    });
+    const core::Budget::Scope scope(budget);
     const planning::PlanResult r = planning::planMission(mission, design ? &*design : nullptr);
     if (!args->log.empty()) {
       std::ofstream lf(args->log);

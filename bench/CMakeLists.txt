@@ -27,3 +27,9 @@ add_executable(tubewalk_bench_qp bench_qp.cpp)
 target_link_libraries(tubewalk_bench_qp PRIVATE tubewalk::runtime nlohmann_json::nlohmann_json
                       benchmark::benchmark tubewalk_warnings)
 target_compile_definitions(tubewalk_bench_qp PRIVATE TUBEWALK_BENCH_DATA_DIR="${PROJECT_SOURCE_DIR}/bench/data")
+
+# LMI (9) against the graph size: 8-, 16-, 32-, 64-cell pitch rings on their certifiable cells
+# (issue 17; docs/performance.md).
+add_executable(tubewalk_bench_lmi_rings bench_lmi_rings.cpp)
+target_link_libraries(tubewalk_bench_lmi_rings PRIVATE tubewalk::design tubewalk::graph benchmark::benchmark
+                      tubewalk_warnings)

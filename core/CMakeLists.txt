@@ -1,5 +1,6 @@
 tubewalk_add_module(core
   SOURCES
+    src/budget.cpp
     src/crazyflie.cpp
     src/design_artifact.cpp
     src/discretization.cpp

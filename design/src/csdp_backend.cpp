@@ -5,11 +5,13 @@
 // is allocated with malloc.
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <map>
 #include <new>
 #include <tuple>
 
+#include "tubewalk/core/budget.hpp"
 #include "tubewalk/design/sdp.hpp"
 
 extern "C" {
@@ -18,16 +20,34 @@ extern "C" {
 
 namespace {
 thread_local int g_csdp_iterations = 0;
+thread_local const std::string* g_csdp_label = nullptr;  // progress label of the running solve
+thread_local bool g_csdp_stopped = false;
+thread_local std::chrono::steady_clock::time_point g_csdp_last_report;
 }  // namespace
 
 // CSDP calls user_exit() once per iteration (lib/user_exit.c returns 0). Defining it here
-// interposes the library's no-op so that the iteration count can be reported; it never stops
-// the solver.
-extern "C" int user_exit(int /*n*/, int /*k*/, struct blockmatrix /*C*/, double* /*a*/, double /*dobj*/,
-                         double /*pobj*/, double /*constant_offset*/, struct constraintmatrix* /*constraints*/,
+// interposes the library's no-op: it counts iterations, reports them to the active progress sink
+// (core/budget.hpp) and stops the solver (CSDP return code 10) once the active time budget has
+// run out. Without an active budget it never stops the solver.
+extern "C" int user_exit(int /*n*/, int /*k*/, struct blockmatrix /*C*/, double* /*a*/, double dobj,
+                         double pobj, double /*constant_offset*/, struct constraintmatrix* /*constraints*/,
                          struct blockmatrix /*X*/, double* /*y*/, struct blockmatrix /*Z*/,
                          struct paramstruc /*params*/) {
   ++g_csdp_iterations;
+  const auto now = std::chrono::steady_clock::now();
+  // Progress at most every 0.5 s per solve (and for the first iteration).
+  if (tubewalk::core::activeBudget() != nullptr &&
+      (g_csdp_iterations == 1 || now - g_csdp_last_report >= std::chrono::milliseconds(500))) {
+    g_csdp_last_report = now;
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "SDP iteration %d, primal %.6g, dual %.6g", g_csdp_iterations, pobj, dobj);
+    tubewalk::core::reportProgress(g_csdp_label != nullptr && !g_csdp_label->empty() ? *g_csdp_label + ": " + buf
+                                                                                     : std::string(buf));
+  }
+  if (tubewalk::core::budgetExpired()) {
+    g_csdp_stopped = true;
+    return 1;
+  }
   return 0;
 }
 
@@ -53,6 +73,7 @@ std::string csdpWord(int ret) {
     case 7: return "lack of progress";
     case 8: return "X, Z or O singular";
     case 9: return "NaN or Inf";
+    case 10: return "stopped";
     default: return "error";
   }
 }
@@ -60,6 +81,9 @@ std::string csdpWord(int ret) {
 class CsdpBackend final : public SdpBackend {
  public:
   [[nodiscard]] std::string name() const override { return "csdp"; }
+  // Not thread-safe in practice: two concurrent sdp() calls (std::thread or TBB workers) crashed
+  // in op_o (SIGSEGV, Debian's libsdp 6.2 with OpenBLAS), so components are solved in turn.
+  [[nodiscard]] bool threadSafe() const override { return false; }
 
   [[nodiscard]] SdpSolution solve(const SdpProblem& prob, const SdpOptions& options) override {
     options.validate();
@@ -164,23 +188,18 @@ class CsdpBackend final : public SdpBackend {
         p->issparse = (kk * kk * ne * ne > 0.125 * kk * bs * bs * bs && p->numentries > 5) ? 0 : 1;
         p->nextbyblock = nullptr;
       }
-    for (int i = 1; i <= k; ++i)
-      for (struct sparseblock* p = constraints[i].blocks; p != nullptr; p = p->next) {
-        if (p->nextbyblock != nullptr) continue;
-        struct sparseblock* prev = nullptr;
-        for (int j = i + 1; j <= k; ++j)
-          for (struct sparseblock* q = constraints[j].blocks; q != nullptr; q = q->next)
-            if (q->blocknum == p->blocknum) {
-              if (prev == nullptr) {
-                p->nextbyblock = q;
-              } else {
-                prev->nextbyblock = q;
-              }
-              q->nextbyblock = nullptr;
-              prev = q;
-              break;
-            }
-      }
+    // Cross links: for every block, its sparse blocks in increasing constraint order (one pass,
+    // linear in the number of entries; easy_sdp's search over later constraints is quadratic and
+    // dominated the set-up of large LMIs).
+    {
+      std::vector<struct sparseblock*> last(static_cast<std::size_t>(nb) + 1, nullptr);
+      for (int i = 1; i <= k; ++i)
+        for (struct sparseblock* p = constraints[i].blocks; p != nullptr; p = p->next) {
+          struct sparseblock*& l = last[static_cast<std::size_t>(p->blocknum)];
+          if (l != nullptr) l->nextbyblock = p;
+          l = p;
+        }
+    }
 
     struct blockmatrix work1, work2, work3, bestx, bestz, cholxinv, cholzinv, Zi, dZ, dX;
     alloc_mat(C, &work1);
@@ -236,16 +255,20 @@ class CsdpBackend final : public SdpBackend {
 
     double pobj = 0.0, dobj = 0.0;
     g_csdp_iterations = 0;
+    g_csdp_stopped = false;
+    g_csdp_label = &options.label;
     const int ret = sdp(n, k, C, a, 0.0, constraints, byblocks, fill, X, y, Z, cholxinv, cholzinv, &pobj, &dobj, work1,
                         work2, work3, wv[0], wv[1], wv[2], wv[3], wv[4], wv[5], wv[6], wv[7], wv[8], bestx, besty, bestz,
                         Zi, O, rhs, dZ, dX, dy, dy1, Fp, 0, params);
     sol.iterations = g_csdp_iterations;
+    g_csdp_label = nullptr;
 
     for (int ci = 1; ci <= k; ++ci) sol.y[used[static_cast<std::size_t>(ci - 1)]] = y[ci];
     // CSDP's primal is max tr(C X) = max −tr(F_0 X); its dual objective aᵀy is ours.
     sol.dual_objective = dobj;
     sol.primal_objective = pobj;
     sol.solver_status = "csdp: " + std::to_string(ret) + " (" + csdpWord(ret) + ")";
+    if (g_csdp_stopped) sol.solver_status = "csdp: 10 (stopped: time limit)";
     switch (ret) {
       case 0: sol.status = SdpStatus::kOptimal; break;
       case 1: sol.status = SdpStatus::kUnbounded; break;

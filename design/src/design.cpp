@@ -6,9 +6,12 @@
 #include <iomanip>
 #include <limits>
 #include <map>
+#include <memory>
 #include <numbers>
+#include <optional>
 #include <sstream>
 
+#include "tubewalk/core/budget.hpp"
 #include "tubewalk/core/error.hpp"
 #include "tubewalk/design/lp_glpk.hpp"
 #include "tubewalk/design/tube_sets.hpp"
@@ -72,6 +75,20 @@ double provedLmiMargin(const std::vector<LmiNode>& nodes, const std::vector<core
     }
   }
   return worst;
+}
+
+/// Budget of one phase: the problem's phase limit (0: none) and what remains of the active outer
+/// budget (the CLI's --time-limit), whichever ends first; progress goes to the outer sink.
+std::unique_ptr<core::Budget> phaseBudget(double phase_limit) {
+  const core::Budget* outer = core::activeBudget();
+  double lim = phase_limit > 0.0 ? phase_limit : 0.0;
+  if (outer != nullptr && outer->limited()) {
+    const double rem = std::max(1e-3, outer->limit() - outer->elapsed());
+    lim = lim > 0.0 ? std::min(lim, rem) : rem;
+  }
+  core::Budget::Sink sink;
+  if (outer != nullptr) sink = [outer](const std::string& line) { outer->progress(line); };
+  return std::make_unique<core::Budget>(lim, std::move(sink));
 }
 
 }  // namespace
@@ -187,6 +204,8 @@ Diagnosis diagnoseInfeasibility(const std::vector<LmiNode>& nodes, const LmiOpti
   Diagnosis dg;
   std::map<int, bool> alone_ok;
   for (const auto& nd : nodes) {
+    core::checkBudget("the infeasibility diagnosis");
+    core::reportProgress("diagnosis: node " + std::to_string(nd.id) + " alone");
     const auto d = designLmi(restrict(nodes, {{nd.id, {nd.id}}}), options, backend);
     ++dg.solves;
     alone_ok[nd.id] = d.certified();
@@ -200,6 +219,8 @@ Diagnosis diagnoseInfeasibility(const std::vector<LmiNode>& nodes, const LmiOpti
     if (!alone_ok[nd.id]) continue;
     for (int j : nd.successors) {
       if (j == nd.id || !alone_ok.count(j) || !alone_ok[j]) continue;
+      core::checkBudget("the infeasibility diagnosis");
+      core::reportProgress("diagnosis: edge " + std::to_string(nd.id) + " -> " + std::to_string(j));
       const auto d = designLmi(restrict(nodes, {{nd.id, {nd.id, j}}, {j, {j}}}), options, backend);
       ++dg.solves;
       if (!d.certified()) {
@@ -258,7 +279,11 @@ JacobianEnclosureOptions enclosureOptionsFor(const graph::Problem& problem) {
 DesignResult designProblem(const graph::Problem& problem, const DesignRunOptions& run) {
   const auto t0 = std::chrono::steady_clock::now();
   auto log = [&run](const std::string& s) {
-    if (run.log) run.log(s);
+    if (run.log) {
+      run.log(s);
+    } else {
+      core::reportProgress(s);
+    }
   };
   if (!problem.model) throw InputError("model", "none", "the problem has no model");
   DesignResult res;
@@ -285,8 +310,30 @@ DesignResult designProblem(const graph::Problem& problem, const DesignRunOptions
   for (const auto& c : problem.graph.coordinates()) art.scheduling_wrap.push_back(c.wrap);
   art.mpc = problem.mpc;
 
+  // Budget of the LMI phase (polytopes, LMI, diagnosis): design.time_limit and the outer budget.
+  const auto lmi_budget = phaseBudget(problem.design.time_limit);
+  std::optional<core::Budget::Scope> lmi_scope(std::in_place, *lmi_budget);
+  const int node_count = static_cast<int>(problem.graph.nodes().size());
+  auto stopText = [&](const std::string& phase, double limit, const std::string& certified, const std::string& not_certified,
+                      const std::string& change) {
+    std::string last = core::activeBudget() != nullptr ? core::activeBudget()->lastProgress() : std::string();
+    return "time limit " + fmt(limit) + " s reached in " + phase + (last.empty() ? "" : " (last progress: " + last + ")") +
+           "; certified: " + certified + "; not certified: " + not_certified + "; to change: " + change;
+  };
+  const std::string lmi_change =
+      "raise --time-limit or design.time_limit, or use fewer nodes (partition.use), narrower bounds.jacobian_ranges "
+      "or a smaller design.max_iterations";
+
   // 1. Jacobian polytopes per node.
+  log("design: Jacobian polytopes of " + std::to_string(node_count) + " nodes");
   for (const auto& nd : problem.graph.nodes()) {
+    try {
+      core::checkBudget("the Jacobian polytopes");
+    } catch (const core::BudgetExceeded& e) {
+      res.time_limit_stop = stopText("the Jacobian polytopes (node " + std::to_string(nd.id) + ")", e.limit(), "nothing",
+                                     "the LMI (not started) and the tube sets", lmi_change);
+      throw;
+    }
     const auto e = encloseJacobians(dm, nd.region, nd.input_region, nd.x_center, nd.u_center, enc);
     NodeReport rep;
     rep.id = nd.id;
@@ -321,7 +368,18 @@ DesignResult designProblem(const graph::Problem& problem, const DesignRunOptions
 
   // 2. LMI (9) and 3. certificate.
   auto backend = makeCsdpBackend();
+  {
+    const auto comps = lmiComponents(res.lmi_nodes);
+    log("design: LMI (9) on " + std::to_string(node_count) + " nodes, " + std::to_string(comps.size()) +
+        " connected component" + (comps.size() == 1 ? "" : "s"));
+  }
+  res.lmi_options.sdp.label = "LMI";
   const LmiDesign d = designLmi(res.lmi_nodes, res.lmi_options, *backend);
+  if (lmi_budget->expired())
+    res.time_limit_stop = stopText("the LMI (9) solve", lmi_budget->limit(), "nothing (the SDP was stopped)",
+                                   "the LMI certificate and the tube sets", lmi_change);
+  log("design: certificate " + std::string(d.certified() ? "holds" : "FAILS") + ", worst margin " +
+      fmt(d.certificate.worst.worst_margin));
   res.size = d.lmi.size;
   log("LMI: " + std::to_string(d.lmi.size.lmi_blocks) + " blocks of " +
       std::to_string(3 * problem.model->stateDim() + problem.model->inputDim()) + ", " +
@@ -339,8 +397,16 @@ DesignResult designProblem(const graph::Problem& problem, const DesignRunOptions
 
   // 4. Diagnosis.
   if (!art.feasible) {
-    if (diagnose) {
-      const auto dg = diagnoseInfeasibility(res.lmi_nodes, res.lmi_options, *backend);
+    if (diagnose && res.time_limit_stop.empty()) {
+      log("design: infeasibility diagnosis (each node alone, each edge alone)");
+      Diagnosis dg;
+      try {
+        dg = diagnoseInfeasibility(res.lmi_nodes, res.lmi_options, *backend);
+      } catch (const core::BudgetExceeded& e) {
+        res.time_limit_stop = stopText("the infeasibility diagnosis", e.limit(), "nothing (the LMI is not certified)",
+                                       "the LMI; the diagnosis is incomplete", lmi_change);
+        dg.reasons.push_back("diagnosis stopped by the time limit");
+      }
       art.infeasible_nodes = dg.infeasible_nodes;
       art.infeasible_edges = dg.infeasible_edges;
       std::string text;
@@ -350,7 +416,8 @@ DesignResult designProblem(const graph::Problem& problem, const DesignRunOptions
       }
       art.diagnosis = text;
     } else {
-      art.diagnosis = "not certified (" + d.lmi.solver_status + "); diagnosis disabled";
+      art.diagnosis = res.time_limit_stop.empty() ? "not certified (" + d.lmi.solver_status + "); diagnosis disabled"
+                                                  : res.time_limit_stop;
     }
   }
 
@@ -382,21 +449,41 @@ DesignResult designProblem(const graph::Problem& problem, const DesignRunOptions
     art.nodes.push_back(std::move(nd));
   }
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  lmi_scope.reset();
 
   // 6. Tube sets (SPEC §5), only for a certified design.
   if (run.compute_sets && problem.sets.compute && art.feasible) {
     res.sets_attempted = true;
+    const auto sets_budget = phaseBudget(problem.sets.time_limit);
+    const core::Budget::Scope sets_scope(*sets_budget);
+    log("design: tube sets of " + std::to_string(node_count) + " nodes (W, Z_x, tightening, X_f)");
     // Inputs as the tube-set module defines them from a problem and a solved design.
     const core::DiscreteModel plant = makePlantFor(problem);
     TubeSetInput in = tubeSetInputFor(problem, res.ldi, art.nodes);
     in.design_map = &dm;
     in.plant = &plant;
     GlpkLpSolver lp;
-    const auto ts = computeTubeSets(in, problem.sets, lp);
-    applyTubeSets(ts, art);
-    res.sets_status = toString(ts.status);
-    res.sets_summary = summarizeTubeSets(ts, art.state_names);
-    art.certification = certificationReport(res, &ts);
+    try {
+      const auto ts = computeTubeSets(in, problem.sets, lp);
+      applyTubeSets(ts, art);
+      res.sets_status = toString(ts.status);
+      res.sets_summary = summarizeTubeSets(ts, art.state_names);
+      art.certification = certificationReport(res, &ts);
+    } catch (const core::BudgetExceeded& e) {
+      art.sets.computed = false;
+      art.sets.certified = false;
+      res.sets_status = "stopped by the time limit";
+      art.sets.message = "stopped by the time limit";
+      res.time_limit_stop = stopText(
+          "the tube sets", e.limit(),
+          "the LMI (9) on " + std::to_string(node_count) + " nodes (worst margin " + fmt(art.certificate.worst_margin) + ")",
+          "the tube sets (RPI Z_x, tightening, X_f)",
+          "raise --time-limit or sets.time_limit, or shrink bounds.disturbance or the model mismatch "
+          "(bounds.state_error, fewer or narrower cells), or lower sets.max_iterations / sets.terminal_row_cap so that "
+          "a hopeless computation ends with its own verdict");
+      res.sets_summary = res.time_limit_stop + "\n";
+      art.certification = certificationReport(res, nullptr);
+    }
   } else {
     art.certification = certificationReport(res, nullptr);
   }

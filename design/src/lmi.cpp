@@ -2,9 +2,14 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <exception>
 #include <limits>
 #include <map>
+#include <numeric>
 #include <sstream>
+#include <thread>
 
 #include "tubewalk/core/error.hpp"
 
@@ -220,7 +225,149 @@ SdpProblem buildLmiSdp(const std::vector<LmiNode>& nodes, const LmiOptions& o, L
   return p;
 }
 
+std::vector<std::vector<std::size_t>> lmiComponents(const std::vector<LmiNode>& nodes) {
+  std::map<int, std::size_t> pos;
+  for (std::size_t k = 0; k < nodes.size(); ++k) pos.emplace(nodes[k].id, k);
+  std::vector<std::size_t> parent(nodes.size());
+  std::iota(parent.begin(), parent.end(), std::size_t{0});
+  auto root = [&parent](std::size_t a) {
+    while (parent[a] != a) a = parent[a] = parent[parent[a]];
+    return a;
+  };
+  for (std::size_t k = 0; k < nodes.size(); ++k)
+    for (int j : nodes[k].successors) {
+      const auto it = pos.find(j);
+      if (it == pos.end()) continue;  // buildLmiSdp reports it
+      const std::size_t a = root(k), b = root(it->second);
+      if (a != b) parent[std::max(a, b)] = std::min(a, b);
+    }
+  std::map<std::size_t, std::size_t> index;  // root -> component, in order of first node
+  std::vector<std::vector<std::size_t>> out;
+  for (std::size_t k = 0; k < nodes.size(); ++k) {
+    const std::size_t r = root(k);
+    const auto [it, fresh] = index.emplace(r, out.size());
+    if (fresh) out.emplace_back();
+    out[it->second].push_back(k);
+  }
+  return out;
+}
+
+namespace {
+
+/// Severity order for merging component statuses (the worst one wins).
+int severity(SdpStatus s) {
+  switch (s) {
+    case SdpStatus::kOptimal: return 0;
+    case SdpStatus::kInaccurate: return 1;
+    case SdpStatus::kFailed: return 2;
+    case SdpStatus::kInfeasible: return 3;
+    case SdpStatus::kUnbounded: return 4;
+    case SdpStatus::kInvalid: return 5;
+  }
+  return 5;
+}
+
+LmiSolution solveLmiJoint(const std::vector<LmiNode>& nodes, const LmiOptions& o, SdpBackend& backend);
+
+}  // namespace
+
 LmiSolution solveLmi(const std::vector<LmiNode>& nodes, const LmiOptions& o, SdpBackend& backend) {
+  // Decomposition: with a node-wise Q_k and the trace objective, the SDP separates into the weakly
+  // connected components of the graph (no block couples variables of two components and the
+  // objective is a sum), so each component is an independent, smaller SDP: the dense Schur
+  // complement CSDP factors per iteration shrinks from (Σ vars)² to Σ (component vars)². The
+  // optimum is the same; the certificate is checked on the whole graph by the caller.
+  if (o.decompose && !o.common_q && o.objective == LmiObjective::kTrace && !nodes.empty()) {
+    const auto comps = lmiComponents(nodes);
+    if (comps.size() > 1) {
+      (void)buildLmiSdp(nodes, o, nullptr);  // validates the whole input (throws InputError)
+      const auto t0 = std::chrono::steady_clock::now();
+      std::vector<LmiSolution> part(comps.size());
+      auto solveOne = [&](std::size_t c) {
+        std::vector<LmiNode> sub;
+        for (std::size_t k : comps[c]) sub.push_back(nodes[k]);
+        LmiOptions oc = o;
+        oc.sdp.label = (o.sdp.label.empty() ? std::string("LMI") : o.sdp.label) + " component " +
+                       std::to_string(c + 1) + "/" + std::to_string(comps.size());
+        part[c] = solveLmiJoint(sub, oc, backend);
+      };
+      if (backend.threadSafe()) {
+        // Plain threads (the process's default 8 MB stack) for a backend that allows it.
+        const std::size_t width = std::max<std::size_t>(1, std::thread::hardware_concurrency());
+        std::atomic<std::size_t> next{0};
+        std::vector<std::thread> pool;
+        std::vector<std::exception_ptr> errors(comps.size());
+        for (std::size_t t = 0; t < std::min(width, comps.size()); ++t)
+          pool.emplace_back([&] {
+            for (std::size_t c = next++; c < comps.size(); c = next++) {
+              try {
+                solveOne(c);
+              } catch (...) {
+                errors[c] = std::current_exception();
+              }
+            }
+          });
+        for (auto& th : pool) th.join();
+        for (const auto& e : errors)
+          if (e) std::rethrow_exception(e);
+      } else {
+        for (std::size_t c = 0; c < comps.size(); ++c) solveOne(c);
+      }
+      LmiSolution out;
+      out.solver = backend.name();
+      out.status = SdpStatus::kOptimal;
+      out.solved_point = true;
+      out.K.resize(nodes.size());
+      out.P.resize(nodes.size());
+      out.components = static_cast<int>(comps.size());
+      bool same_status = true;
+      for (std::size_t c = 0; c < comps.size(); ++c) {
+        const LmiSolution& s = part[c];
+        if (severity(s.status) > severity(out.status)) out.status = s.status;
+        same_status = same_status && s.solver_status == part[0].solver_status;
+        out.iterations = std::max(out.iterations, s.iterations);
+        out.objective += s.objective;
+        out.objective_solver += s.objective_solver;
+        out.objective_dual_bound += s.objective_dual_bound;
+        out.min_block_eigenvalue = c == 0 ? s.min_block_eigenvalue : std::min(out.min_block_eigenvalue, s.min_block_eigenvalue);
+        out.solved_point = out.solved_point && s.solved_point;
+        out.size.lmi_blocks += s.size.lmi_blocks;
+        out.size.blocks += s.size.blocks;
+        out.size.variables += s.size.variables;
+        out.size.dimension += s.size.dimension;
+        out.size.largest_component_variables = std::max(out.size.largest_component_variables, s.size.variables);
+        for (std::size_t i = 0; i < comps[c].size(); ++i) {
+          out.K[comps[c][i]] = s.K[i];
+          out.P[comps[c][i]] = s.P[i];
+        }
+      }
+      out.size.nodes = static_cast<int>(nodes.size());
+      if (same_status) {
+        out.solver_status = part[0].solver_status;
+      } else {
+        for (std::size_t c = 0; c < comps.size(); ++c)
+          out.solver_status += (c ? "; " : "") + std::string("component ") + std::to_string(c + 1) + ": " +
+                               part[c].solver_status;
+      }
+      for (const auto& nd : nodes) out.ids.push_back(nd.id);
+      if (!out.solved_point) {
+        const int n = static_cast<int>(nodes.front().vertices.front().A.rows());
+        const int m = static_cast<int>(nodes.front().vertices.front().B.cols());
+        for (std::size_t k = 0; k < nodes.size(); ++k) {
+          out.K[k] = MatrixXd::Constant(m, n, std::numeric_limits<double>::quiet_NaN());
+          out.P[k] = MatrixXd::Constant(n, n, std::numeric_limits<double>::quiet_NaN());
+        }
+      }
+      out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      return out;
+    }
+  }
+  return solveLmiJoint(nodes, o, backend);
+}
+
+namespace {
+
+LmiSolution solveLmiJoint(const std::vector<LmiNode>& nodes, const LmiOptions& o, SdpBackend& backend) {
   LmiSolution out;
   const SdpProblem prob = buildLmiSdp(nodes, o, &out.size);
   const int n = static_cast<int>(nodes.front().vertices.front().A.rows());
@@ -281,14 +428,30 @@ LmiSolution solveLmi(const std::vector<LmiNode>& nodes, const LmiOptions& o, Sdp
   if (out.solved_point) {
     if (trace && !o.common_q) out.objective = trace_p;
     else if (trace) out.objective = trace_p / static_cast<double>(nodes.size());  // one shared Q: Σ tr Z counts it once
+    // F(y) of every block in one pass over the entries (block by block would be quadratic in the size).
+    std::vector<MatrixXd> F(static_cast<std::size_t>(prob.blockCount()));
+    for (int b = 0; b < prob.blockCount(); ++b)
+      F[static_cast<std::size_t>(b)] = MatrixXd::Zero(prob.block_sizes[static_cast<std::size_t>(b)],
+                                                      prob.block_sizes[static_cast<std::size_t>(b)]);
+    auto add = [&F](const SdpEntry& e, double scale) {
+      MatrixXd& M = F[static_cast<std::size_t>(e.block)];
+      M(e.row, e.col) += scale * e.value;
+      if (e.row != e.col) M(e.col, e.row) += scale * e.value;
+    };
+    for (const auto& e : prob.constant) add(e, 1.0);
+    for (int i = 0; i < prob.variableCount(); ++i)
+      for (const auto& e : prob.coefficient[static_cast<std::size_t>(i)]) add(e, s.y[i]);
     double lmin = std::numeric_limits<double>::infinity();
-    for (int b = 0; b < prob.blockCount(); ++b) {
-      const Eigen::SelfAdjointEigenSolver<MatrixXd> es(prob.evaluateBlock(b, s.y), Eigen::EigenvaluesOnly);
+    for (const MatrixXd& M : F) {
+      const Eigen::SelfAdjointEigenSolver<MatrixXd> es(M, Eigen::EigenvaluesOnly);
       lmin = std::min(lmin, es.eigenvalues().minCoeff());
     }
     out.min_block_eigenvalue = lmin;
   }
+  out.size.largest_component_variables = out.size.variables;
   return out;
 }
+
+}  // namespace
 
 }  // namespace tubewalk::design

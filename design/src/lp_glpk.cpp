@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "tubewalk/core/assert.hpp"
+#include "tubewalk/core/budget.hpp"
 
 namespace tubewalk::design {
 namespace {
@@ -48,6 +49,7 @@ ProbPtr load(const MatrixXd& A, const VectorXd& b) {
 
 /// Solves the loaded problem for objective c (warm start from the current basis).
 core::LpResult solve(glp_prob* p, const VectorXd& c, bool want_x) {
+  core::checkBudget("an LP of the tube sets");  // the active time budget (core/budget.hpp) ends long set computations
   const int n = static_cast<int>(c.size());
   for (int j = 1; j <= n; ++j) glp_set_obj_coef(p, j, c[j - 1]);
   glp_smcp parm;

@@ -11,6 +11,7 @@
 
 #include "set_lp.hpp"
 #include "tubewalk/core/assert.hpp"
+#include "tubewalk/core/budget.hpp"
 #include "tubewalk/design/lp_glpk.hpp"
 #include "tubewalk/design/tube_sets.hpp"
 
@@ -198,6 +199,12 @@ MoasResult graphMoas(const std::vector<core::HPolytope>& constraints,
     for (const auto& fr : fresh) any = any || !fr.empty();
     if (!any) break;
     if (++out.rounds > opt.max_rounds) return fail("round limit " + std::to_string(opt.max_rounds) + " reached");
+    {  // progress (core/budget.hpp): MOAS round and rows so far
+      Index rows = 0;
+      for (const auto& x : X) rows += x.rows();
+      core::reportProgress("tube sets: terminal-set round " + std::to_string(out.rounds) + ", " + std::to_string(rows) +
+                           " rows over " + std::to_string(N) + " nodes");
+    }
     std::vector<std::vector<std::pair<VectorXd, double>>> src(N);
     for (std::size_t j = 0; j < N; ++j)
       for (int h : fresh[j])

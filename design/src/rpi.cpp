@@ -9,6 +9,7 @@
 
 #include "tubewalk/core/angles.hpp"
 #include "tubewalk/core/assert.hpp"
+#include "tubewalk/core/budget.hpp"
 #include "tubewalk/design/jacobian_polytope.hpp"
 #include "tubewalk/design/lp_glpk.hpp"
 #include "tubewalk/design/tube_sets.hpp"
@@ -502,6 +503,8 @@ RpiResult templateRpi(const MatrixXd& T, const std::vector<std::vector<MatrixXd>
     }
     r.iterations = k + 1;
     r.tau = std::max(0.0, (F - c).maxCoeff());
+    core::reportProgress("tube sets: RPI iteration " + std::to_string(k + 1) + "/" + std::to_string(max_iterations) +
+                         ", tau = " + core::shortNumber(r.tau) + " (min h_W " + core::shortNumber(hmin) + ")");
     if (r.tau < hmin) {
       const double mu = r.tau / (hmin - r.tau);
       if (mu <= mu_target) {

@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "tubewalk/core/assert.hpp"
+#include "tubewalk/core/budget.hpp"
 
 namespace tubewalk::design {
 namespace {
@@ -84,6 +85,7 @@ void GrowingPolytope::setRow(int k, const VectorXd& f, double g) {
 double GrowingPolytope::solve(const VectorXd& c, VectorXd* x) {
   TUBEWALK_DEMAND(c.size() == n_, "GrowingPolytope::maximize: size");
   if (active_ == 0) return c.isZero(0.0) ? 0.0 : kInf;
+  core::checkBudget("an LP of the tube sets");  // the active time budget (core/budget.hpp)
   for (int j = 1; j <= static_cast<int>(n_); ++j) glp_set_obj_coef(prob_, j, c[j - 1]);
   glp_smcp parm;
   glp_init_smcp(&parm);

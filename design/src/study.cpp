@@ -1,5 +1,6 @@
 #include "tubewalk/design/study.hpp"
 
+#include <nlohmann/json.hpp>
 #include <yaml-cpp/yaml.h>
 
 #include <chrono>
@@ -9,8 +10,11 @@
 #include <fstream>
 #include <iomanip>
 #include <limits>
+#include <map>
+#include <set>
 #include <sstream>
 
+#include "tubewalk/core/assert.hpp"
 #include "tubewalk/core/error.hpp"
 #include "tubewalk/design/design.hpp"
 #include "tubewalk/graph/problem.hpp"
@@ -221,19 +225,45 @@ StudySpec loadStudy(const std::string& path) {
   return s;
 }
 
-StudyResult runStudy(const StudySpec& spec, const StudyProgress& progress) {
+StudyShard StudyShard::parse(const std::string& text, const std::string& field) {
+  const auto slash = text.find('/');
+  StudyShard s;
+  try {
+    if (slash == std::string::npos) throw std::invalid_argument("no slash");
+    std::size_t used = 0;
+    s.index = std::stoi(text.substr(0, slash), &used);
+    if (used != slash) throw std::invalid_argument("index");
+    const std::string c = text.substr(slash + 1);
+    s.count = std::stoi(c, &used);
+    if (used != c.size()) throw std::invalid_argument("count");
+  } catch (const std::exception&) {
+    throw InputError(field, text, "must be i/n with integers 0 <= i < n (e.g. 2/4)");
+  }
+  if (!(s.count >= 1 && s.index >= 0 && s.index < s.count))
+    throw InputError(field, text, "must be i/n with integers 0 <= i < n (e.g. 2/4)");
+  return s;
+}
+
+StudyResult runStudy(const StudySpec& spec, const StudyProgress& progress, const StudyShard& shard) {
   const auto t0 = std::chrono::steady_clock::now();
+  TUBEWALK_DEMAND(shard.count >= 1 && shard.index >= 0 && shard.index < shard.count, "runStudy: shard");
   StudyResult res;
   res.spec = spec;
+  res.shard = shard;
   const YAML::Node base = YAML::LoadFile(spec.problem_file);
   std::size_t count = 1;
   for (const auto& a : spec.grid) count *= a.values.size();
+  res.grid_points = count;
+  const auto shard_count = static_cast<std::size_t>(shard.count);
+  const auto shard_index = static_cast<std::size_t>(shard.index);
+  const std::size_t mine = count / shard_count + (shard_index < count % shard_count ? 1 : 0);
   const int per_point = bisectionSteps(spec);
-  const int total = static_cast<int>(count) * per_point;
+  const int total = static_cast<int>(mine) * per_point;
   int done = 0;
-  for (std::size_t p = 0; p < count; ++p) {
+  for (std::size_t p = shard_index; p < count; p += shard_count) {
     const auto tp = std::chrono::steady_clock::now();
     StudyPoint pt;
+    pt.index = p;
     std::size_t r = p;
     std::vector<std::size_t> idx(spec.grid.size());
     for (std::size_t a = spec.grid.size(); a-- > 0;) {
@@ -345,15 +375,23 @@ std::vector<std::string> writeStudyOutputs(const StudyResult& res, const std::st
     std::ofstream f(fs::path(dir) / "study.csv");
     if (!f) throw InputError("--out", dir, "cannot write study.csv");
     for (const auto& a : s.grid) f << a.parameter << ",";
-    f << "feasible," << (bis ? "certified_scale," : "") << "worst_margin,objective,nodes,lmi_blocks,designs,seconds,"
+    f << "feasible," << (bis ? "certified_scale," : "") << "worst_margin,objective,nodes,lmi_blocks,designs,"
       << "infeasible_nodes,error\n";
     for (const auto& p : res.points) {
       for (double v : p.values) f << num(v) << ",";
       f << (p.feasible ? 1 : 0) << ",";
       if (bis) f << (std::isnan(p.scale) ? std::string("") : num(p.scale)) << ",";
       f << num(p.worst_margin) << "," << num(p.objective) << "," << p.nodes << "," << p.lmi_blocks << "," << p.designs
-        << "," << num(p.seconds) << "," << ids(p.infeasible_nodes) << ",\"" << p.error << "\"\n";
+        << "," << ids(p.infeasible_nodes) << ",\"" << p.error << "\"\n";
     }
+  }
+  // Wall times (the only part that differs between runs of the same study).
+  {
+    std::ofstream f(fs::path(dir) / "study_timing.csv");
+    if (!f) throw InputError("--out", dir, "cannot write study_timing.csv");
+    f << "point,designs,seconds\n";
+    for (const auto& p : res.points) f << p.index << "," << p.designs << "," << num(p.seconds) << "\n";
+    f << "total,," << num(res.seconds) << "\n";
   }
   // Markdown
   {
@@ -373,8 +411,8 @@ std::vector<std::string> writeStudyOutputs(const StudyResult& res, const std::st
     }
     f << "|";
     for (const auto& a : s.grid) f << " `" << a.parameter << "` |";
-    f << " certified |" << (bis ? " largest scale |" : "") << " worst margin | nodes | LMI blocks | designs | s | notes |\n|";
-    for (std::size_t k = 0; k < s.grid.size() + (bis ? 8 : 7); ++k) f << "---|";
+    f << " certified |" << (bis ? " largest scale |" : "") << " worst margin | nodes | LMI blocks | designs | notes |\n|";
+    for (std::size_t k = 0; k < s.grid.size() + (bis ? 7 : 6); ++k) f << "---|";
     f << "\n";
     for (const auto& p : res.points) {
       f << "|";
@@ -383,13 +421,15 @@ std::vector<std::string> writeStudyOutputs(const StudyResult& res, const std::st
       if (bis) f << " " << scaleText(p.scale) << " |";
       std::string note = p.error;
       if (!p.infeasible_nodes.empty()) note = "infeasible nodes: " + ids(p.infeasible_nodes);
-      f << " " << num(p.worst_margin) << " | " << p.nodes << " | " << p.lmi_blocks << " | " << p.designs << " | "
-        << std::setprecision(3) << p.seconds << " | " << note << " |\n";
+      f << " " << num(p.worst_margin) << " | " << p.nodes << " | " << p.lmi_blocks << " | " << p.designs << " | " << note
+        << " |\n";
     }
-    f << "\nTotal " << std::setprecision(3) << res.seconds << " s. Plot: `study.png`.\n";
+    f << "\nPlot: `study.png`. Wall times: `study_timing.csv`.\n";
   }
   // Plot (gnuplot, pngcairo).
   {
+    // The script names its files relative to DIR and gnuplot runs in DIR, so that the outputs do
+    // not depend on where DIR is.
     const fs::path data = fs::path(dir) / "study_plot.dat";
     std::ofstream d(data);
     const std::size_t nx = s.grid.empty() ? 1 : s.grid[0].values.size();
@@ -406,7 +446,7 @@ std::vector<std::string> writeStudyOutputs(const StudyResult& res, const std::st
     d.close();
     std::ostringstream g;
     g << "set terminal pngcairo size 900,600 font 'sans,11'\n";
-    g << "set output '" << (fs::path(dir) / "study.png").string() << "'\n";
+    g << "set output 'study.png'\n";
     g << "set title '" << s.title << "'\n";
     g << "set xlabel '" << (s.grid.empty() ? std::string("") : s.grid[0].parameter) << "'\n";
     g << "set ylabel '" << (bis ? "largest certified scale" : "certified (1) / not (0)") << "'\n";
@@ -415,11 +455,14 @@ std::vector<std::string> writeStudyOutputs(const StudyResult& res, const std::st
     for (std::size_t j = 0; j < ny; ++j) {
       std::string t = "certified";
       if (s.grid.size() >= 2) t = s.grid[1].parameter + " = " + num(res.points[j].values[1]);
-      g << (j ? ", " : "") << "'" << data.string() << "' index " << j << " using 1:2 with linespoints lw 2 pt 7 title '"
+      g << (j ? ", " : "") << "'study_plot.dat' index " << j << " using 1:2 with linespoints lw 2 pt 7 title '"
         << t << "'";
     }
     g << "\n";
-    FILE* pipe = popen("gnuplot 2>/dev/null", "w");
+    std::string quoted = "'";
+    for (char ch : fs::absolute(dir).string()) quoted += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
+    quoted += "'";
+    FILE* pipe = popen(("cd " + quoted + " && gnuplot 2>/dev/null").c_str(), "w");
     if (pipe == nullptr) {
       warnings.push_back("gnuplot not available: study.png not written");
     } else {
@@ -430,6 +473,168 @@ std::vector<std::string> writeStudyOutputs(const StudyResult& res, const std::st
     std::ofstream(fs::path(dir) / "study.gp") << g.str();
   }
   return warnings;
+}
+
+namespace {
+
+using json = nlohmann::json;
+
+/// Doubles exactly (shortest round-trip form); non-finite values as strings.
+json number(double v) {
+  if (std::isnan(v)) return "nan";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  return v;
+}
+double number(const json& j) {
+  if (j.is_string()) {
+    const auto t = j.get<std::string>();
+    if (t == "inf") return std::numeric_limits<double>::infinity();
+    if (t == "-inf") return -std::numeric_limits<double>::infinity();
+    return std::numeric_limits<double>::quiet_NaN();
+  }
+  return j.get<double>();
+}
+
+json specJson(const StudySpec& s) {
+  json j;
+  j["file"] = s.file;
+  j["title"] = s.title;
+  j["problem_file"] = s.problem_file;
+  j["grid"] = json::array();
+  for (const auto& a : s.grid) {
+    json v = json::array();
+    for (double x : a.values) v.push_back(number(x));
+    j["grid"].push_back({{"parameter", a.parameter}, {"values", v}});
+  }
+  j["has_bisection"] = s.has_bisection;
+  j["bisection"] = {{"parameters", s.bisection.parameters},
+                    {"lower", number(s.bisection.lower)},
+                    {"upper", number(s.bisection.upper)},
+                    {"tolerance", number(s.bisection.tolerance)}};
+  j["sample_check"] = s.sample_check;
+  j["common_q"] = s.common_q;
+  return j;
+}
+
+StudySpec specFromJson(const json& j) {
+  StudySpec s;
+  s.file = j.at("file").get<std::string>();
+  s.title = j.at("title").get<std::string>();
+  s.problem_file = j.at("problem_file").get<std::string>();
+  for (const auto& a : j.at("grid")) {
+    StudyAxis ax;
+    ax.parameter = a.at("parameter").get<std::string>();
+    for (const auto& v : a.at("values")) ax.values.push_back(number(v));
+    s.grid.push_back(std::move(ax));
+  }
+  s.has_bisection = j.at("has_bisection").get<bool>();
+  const json& b = j.at("bisection");
+  s.bisection.parameters = b.at("parameters").get<std::vector<std::string>>();
+  s.bisection.lower = number(b.at("lower"));
+  s.bisection.upper = number(b.at("upper"));
+  s.bisection.tolerance = number(b.at("tolerance"));
+  s.sample_check = j.at("sample_check").get<int>();
+  s.common_q = j.at("common_q").get<bool>();
+  return s;
+}
+
+}  // namespace
+
+void writeStudyShard(const StudyResult& r, const std::string& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw InputError("--out", dir, "cannot create the directory: " + ec.message());
+  json j;
+  j["format"] = "tubewalk-study-shard-1";
+  j["spec"] = specJson(r.spec);
+  j["shard"] = {{"index", r.shard.index}, {"count", r.shard.count}};
+  j["grid_points"] = r.grid_points;
+  j["seconds"] = number(r.seconds);
+  j["points"] = json::array();
+  for (const auto& p : r.points) {
+    json v = json::array();
+    for (double x : p.values) v.push_back(number(x));
+    j["points"].push_back({{"index", p.index},
+                           {"values", v},
+                           {"feasible", p.feasible},
+                           {"scale", number(p.scale)},
+                           {"worst_margin", number(p.worst_margin)},
+                           {"objective", number(p.objective)},
+                           {"nodes", p.nodes},
+                           {"lmi_blocks", p.lmi_blocks},
+                           {"designs", p.designs},
+                           {"seconds", number(p.seconds)},
+                           {"infeasible_nodes", p.infeasible_nodes},
+                           {"error", p.error}});
+  }
+  const fs::path file = fs::path(dir) / "study_shard.json";
+  std::ofstream f(file);
+  if (!f) throw InputError("--out", dir, "cannot write study_shard.json");
+  f << j.dump(1) << "\n";
+}
+
+StudyResult mergeStudyShards(const std::vector<std::string>& dirs) {
+  if (dirs.empty()) throw InputError("study-merge", "(no directories)", "give the output directories of the shards");
+  StudyResult out;
+  json spec0;
+  std::set<int> seen;
+  std::map<std::size_t, StudyPoint> points;
+  std::string first;
+  for (const auto& d : dirs) {
+    const std::string file = (fs::path(d) / "study_shard.json").string();
+    std::ifstream f(file);
+    if (!f) throw InputError("study-merge", file, "cannot be read (is it the --out directory of a `study --shard` run?)");
+    json j;
+    try {
+      j = json::parse(f);
+      if (j.at("format").get<std::string>() != "tubewalk-study-shard-1")
+        throw InputError("study-merge", file, "is not a tubewalk study shard (format)");
+      const int index = j.at("shard").at("index").get<int>();
+      const int count = j.at("shard").at("count").get<int>();
+      const auto grid_points = j.at("grid_points").get<std::size_t>();
+      if (first.empty()) {
+        first = file;
+        spec0 = j.at("spec");
+        out.spec = specFromJson(spec0);
+        out.shard.count = count;
+        out.grid_points = grid_points;
+      } else if (j.at("spec") != spec0 || count != out.shard.count || grid_points != out.grid_points) {
+        throw InputError("study-merge", file, "belongs to another study or another split than " + first);
+      }
+      if (!seen.insert(index).second) throw InputError("study-merge", file, "repeats shard " + std::to_string(index));
+      out.seconds = std::max(out.seconds, number(j.at("seconds")));
+      for (const auto& q : j.at("points")) {
+        StudyPoint p;
+        p.index = q.at("index").get<std::size_t>();
+        for (const auto& v : q.at("values")) p.values.push_back(number(v));
+        p.feasible = q.at("feasible").get<bool>();
+        p.scale = number(q.at("scale"));
+        p.worst_margin = number(q.at("worst_margin"));
+        p.objective = number(q.at("objective"));
+        p.nodes = q.at("nodes").get<int>();
+        p.lmi_blocks = q.at("lmi_blocks").get<int>();
+        p.designs = q.at("designs").get<int>();
+        p.seconds = number(q.at("seconds"));
+        p.infeasible_nodes = q.at("infeasible_nodes").get<std::vector<int>>();
+        p.error = q.at("error").get<std::string>();
+        if (p.index >= grid_points || p.index % static_cast<std::size_t>(count) != static_cast<std::size_t>(index))
+          throw InputError("study-merge", file, "holds point " + std::to_string(p.index) + ", which is not of its shard");
+        points.emplace(p.index, std::move(p));
+      }
+    } catch (const json::exception& e) {
+      throw InputError("study-merge", file, std::string("is not a valid study shard: ") + e.what());
+    }
+  }
+  for (int i = 0; i < out.shard.count; ++i)
+    if (!seen.count(i))
+      throw InputError("study-merge", "shard " + std::to_string(i) + "/" + std::to_string(out.shard.count),
+                       "is missing (give the directories of all shards)");
+  if (points.size() != out.grid_points)
+    throw InputError("study-merge", std::to_string(points.size()) + " points",
+                     "the shards must hold all " + std::to_string(out.grid_points) + " grid points");
+  for (auto& [i, p] : points) out.points.push_back(std::move(p));
+  out.shard = StudyShard{};
+  return out;
 }
 
 }  // namespace tubewalk::design

@@ -644,7 +644,8 @@ Problem parseProblem(const std::string& text, const std::string& source) {
     if (fdes.present()) {
       fdes.requireMap();
       fdes.checkKeys({"epsilon", "gamma", "common_q", "objective", "enclosure", "polygon_piece_deg", "scaling",
-                      "state_scale", "input_scale", "sample_check", "diagnose", "vertex_warning", "max_iterations"});
+                      "state_scale", "input_scale", "sample_check", "diagnose", "vertex_warning", "max_iterations",
+                      "time_limit"});
       DesignOptions& d = pr.design;
       if (fdes["epsilon"].present()) d.epsilon = fdes["epsilon"].numberIn(0.0, 1.0, true, false);
       if (fdes["gamma"].present()) d.gamma = fdes["gamma"].numberIn(0.0, 1.0, true, false);
@@ -666,6 +667,7 @@ Problem parseProblem(const std::string& text, const std::string& source) {
       d.diagnose = fdes["diagnose"].boolean(d.diagnose);
       d.vertex_warning = fdes["vertex_warning"].integer(d.vertex_warning, 1, 1 << 30);
       d.max_iterations = fdes["max_iterations"].integer(d.max_iterations, 1, 100000);
+      if (fdes["time_limit"].present()) d.time_limit = fdes["time_limit"].numberIn(0.0, 1e7, false, false);
     }
 
     // set options
@@ -673,7 +675,7 @@ Problem parseProblem(const std::string& text, const std::string& source) {
     if (fsets.present()) {
       fsets.requireMap();
       fsets.checkKeys({"compute", "max_iterations", "terminal_row_cap", "terminal_all_vertices", "terminal_per_node",
-                       "disturbance_samples", "extra_directions", "template_powers"});
+                       "disturbance_samples", "extra_directions", "template_powers", "time_limit"});
       SetOptions& so = pr.sets;
       so.compute = fsets["compute"].boolean(so.compute);
       so.max_iterations = fsets["max_iterations"].integer(so.max_iterations, 1, 1000000);
@@ -682,6 +684,7 @@ Problem parseProblem(const std::string& text, const std::string& source) {
       so.terminal_per_node = fsets["terminal_per_node"].boolean(so.terminal_per_node);
       so.disturbance_samples = fsets["disturbance_samples"].integer(so.disturbance_samples, 0, 100000000);
       so.template_powers = fsets["template_powers"].integer(so.template_powers, 0, 20);
+      if (fsets["time_limit"].present()) so.time_limit = fsets["time_limit"].numberIn(0.0, 1e7, false, false);
       const Field fx = fsets["extra_directions"];
       if (fx.present()) {
         fx.requireSequence();

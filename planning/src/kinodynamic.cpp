@@ -18,6 +18,7 @@
 #include <mutex>
 #include <sstream>
 
+#include "tubewalk/core/budget.hpp"
 #include "tubewalk/core/discretization.hpp"
 #include "tubewalk/core/error.hpp"
 
@@ -315,9 +316,24 @@ KinoResult planKinodynamic(const KinoProblem& p, const KinoOptions& o) {
   ss.setup();
 
   ob::IterationTerminationCondition iters(o.iterations);
+  // Progress (core/budget.hpp) at most every 0.5 s from the goal condition, which OMPL polls
+  // once per planner iteration.
+  auto last_report = std::chrono::steady_clock::now();
+  const auto plan_start = last_report;
+  const bool report = core::activeBudget() != nullptr;
   const ob::PlannerTerminationCondition ptc = ob::plannerOrTerminationCondition(
       ob::plannerOrTerminationCondition(iters, ob::timedPlannerTerminationCondition(o.seconds)),
-      ob::PlannerTerminationCondition([&goal] { return goal->reached(); }));
+      ob::PlannerTerminationCondition([&goal, &iters, &last_report, plan_start, report] {
+        if (report) {
+          const auto now = std::chrono::steady_clock::now();
+          if (now - last_report >= std::chrono::milliseconds(500)) {
+            last_report = now;
+            core::reportProgress("plan: OMPL iteration " + std::to_string(iters.getTimesCalled()) + ", " +
+                                 core::shortNumber(std::chrono::duration<double>(now - plan_start).count()) + " s");
+          }
+        }
+        return goal->reached();
+      }));
   const ob::PlannerStatus st = ss.solve(ptc);
   res.iterations = iters.getTimesCalled();
   res.log = log.str();

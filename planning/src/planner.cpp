@@ -11,6 +11,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "tubewalk/core/angles.hpp"
+#include "tubewalk/core/budget.hpp"
 #include "tubewalk/core/discretization.hpp"
 #include "tubewalk/core/error.hpp"
 
@@ -160,9 +161,14 @@ PlanResult planSteps(const Mission& m, const std::vector<int>& certified, const 
   }
   const KinoProblem kp = kinoProblem(m, certified, sb);
   const Trajectory* warm = nullptr;
+  std::string cells_text;
+  for (int c : certified) cells_text += (cells_text.empty() ? "" : " ") + std::to_string(c);
   if (m.use_planner) {
+    core::reportProgress("plan: OMPL kinodynamic planner on cells {" + cells_text + "}");
     res.kino = planKinodynamic(kp, m.planner);
     res.plan_seconds = res.kino->seconds;
+    core::reportProgress("plan: OMPL " + res.kino->message + " (" + std::to_string(res.kino->iterations) +
+                         " iterations, " + core::shortNumber(res.kino->seconds) + " s)");
     if (res.kino->status == KinoStatus::kInvalidStart || res.kino->status == KinoStatus::kInvalidGoal) {
       res.status = res.kino->status == KinoStatus::kInvalidStart ? PlanStatus::kInvalidStart : PlanStatus::kInvalidGoal;
       res.message = res.kino->message;
@@ -177,8 +183,11 @@ PlanResult planSteps(const Mission& m, const std::vector<int>& certified, const 
   }
   OcpProblem op = ocpProblem(m, certified, sb);
   op.u_start = u_start;
+  core::reportProgress(std::string("plan: Ipopt multiple shooting") + (warm ? " from the OMPL path" : ""));
   res.ocp = optimizeTrajectory(op, m.optimizer, warm);
   res.refine_seconds = res.ocp.seconds;
+  core::reportProgress("plan: Ipopt " + res.ocp.message + " (" + std::to_string(res.ocp.iterations) + " iterations, " +
+                       core::shortNumber(res.ocp.seconds) + " s)");
   if (!isUsable(res.ocp.status)) {
     if (res.kino && res.kino->status == KinoStatus::kApproximate) {
       res.status = PlanStatus::kNoPath;

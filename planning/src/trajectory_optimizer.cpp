@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "ipopt_lock.hpp"
+#include "tubewalk/core/budget.hpp"
 #include "tubewalk/core/discretization.hpp"
 #include "tubewalk/core/error.hpp"
 
@@ -282,6 +283,20 @@ class ShootingNlp final : public Ipopt::TNLP {
     return true;
   }
 
+  /// Progress (core/budget.hpp): Ipopt iteration, objective and constraint violation, at most
+  /// every 0.5 s.
+  bool intermediate_callback(Ipopt::AlgorithmMode, Ipopt::Index iter, Ipopt::Number obj_value, Ipopt::Number inf_pr,
+                             Ipopt::Number, Ipopt::Number, Ipopt::Number, Ipopt::Number, Ipopt::Number, Ipopt::Number,
+                             Ipopt::Index, const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
+    const auto now = std::chrono::steady_clock::now();
+    if (core::activeBudget() != nullptr && (iter == 0 || now - last_report_ >= std::chrono::milliseconds(500))) {
+      last_report_ = now;
+      core::reportProgress("plan: Ipopt iteration " + std::to_string(iter) + ", objective " +
+                           core::shortNumber(obj_value) + ", constraint violation " + core::shortNumber(inf_pr));
+    }
+    return true;
+  }
+
   void finalize_solution(Ipopt::SolverReturn, Ipopt::Index n, const Ipopt::Number* z, const Ipopt::Number*,
                          const Ipopt::Number*, Ipopt::Index, const Ipopt::Number*, const Ipopt::Number*,
                          Ipopt::Number obj_value, const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
@@ -401,6 +416,7 @@ class ShootingNlp final : public Ipopt::TNLP {
   double h_;
   int substeps_;
   int n_, m_, nobs_, nd_ = 0;
+  std::chrono::steady_clock::time_point last_report_{};  // progress throttle
   std::vector<double> guess_;
   core::DiscreteModel discrete_;
   std::vector<VectorXd> fval_;

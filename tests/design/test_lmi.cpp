@@ -247,5 +247,52 @@ TEST(Lmi, BadOptionsGiveClearErrors) {
   EXPECT_THROW((void)solveLmi(bad, LmiOptions{}, *backend), InputError);
 }
 
+// Decomposition (LmiOptions::decompose): a graph of two disconnected parts is solved as two SDPs
+// (in parallel); the objective and the terminal penalties equal those of the one joint SDP, and
+// the certificate holds on the whole graph.
+TEST(Lmi, DisconnectedComponentsSolveSeparatelyWithTheJointOptimum) {
+  MatrixXd A1(2, 2), A2(2, 2), A3(2, 2), B(2, 1);
+  A1 << 1, 0.2, 0, 1;
+  A2 << 1, 0.2, -0.1, 1.05;
+  A3 << 1.02, 0.1, 0.05, 0.98;
+  B << 0.02, 0.2;
+  std::vector<LmiNode> nodes(4);
+  nodes[0] = singleNode(A1, B, MatrixXd::Identity(2, 2), MatrixXd::Identity(1, 1));
+  nodes[0].id = 10;
+  nodes[0].successors = {10, 12};
+  nodes[1] = singleNode(A3, B, 2.0 * MatrixXd::Identity(2, 2), MatrixXd::Identity(1, 1));
+  nodes[1].id = 11;
+  nodes[1].successors = {11};
+  nodes[2] = singleNode(A2, B, MatrixXd::Identity(2, 2), MatrixXd::Identity(1, 1));
+  nodes[2].id = 12;
+  nodes[2].successors = {10, 12};
+  nodes[2].vertices.push_back({A1, B});
+  nodes[3] = singleNode(A1, B, MatrixXd::Identity(2, 2), 3.0 * MatrixXd::Identity(1, 1));
+  nodes[3].id = 13;
+  nodes[3].successors = {11, 13};
+  const auto comps = lmiComponents(nodes);
+  ASSERT_EQ(comps.size(), 2u);
+  EXPECT_EQ(comps[0], (std::vector<std::size_t>{0, 2}));
+  EXPECT_EQ(comps[1], (std::vector<std::size_t>{1, 3}));
+  auto backend = makeCsdpBackend();
+  LmiOptions joint;
+  joint.decompose = false;
+  const auto a = solveLmi(nodes, joint, *backend);
+  const auto b = solveLmi(nodes, LmiOptions{}, *backend);
+  EXPECT_EQ(a.components, 1);
+  EXPECT_EQ(b.components, 2);
+  ASSERT_EQ(a.status, SdpStatus::kOptimal) << a.solver_status;
+  ASSERT_EQ(b.status, SdpStatus::kOptimal) << b.solver_status;
+  EXPECT_EQ(b.size.variables, a.size.variables);
+  EXPECT_EQ(b.size.lmi_blocks, a.size.lmi_blocks);
+  EXPECT_LT(b.size.largest_component_variables, a.size.largest_component_variables);
+  EXPECT_NEAR(b.objective, a.objective, 1e-6 * std::abs(a.objective));
+  ASSERT_EQ(b.ids, a.ids);
+  for (std::size_t k = 0; k < nodes.size(); ++k)
+    EXPECT_TRUE(test::matricesNear(b.P[k], a.P[k], 1e-5 * a.P[k].norm(), 1e-4)) << "node " << nodes[k].id;
+  EXPECT_TRUE(checkCertificate(nodes, b.K, b.P).worst.holds);
+  EXPECT_TRUE(checkCertificate(nodes, a.K, a.P).worst.holds);
+}
+
 }  // namespace
 }  // namespace tubewalk::design

@@ -24,7 +24,8 @@ struct DesignRunOptions {
   std::optional<bool> common_q;      ///< overrides problem design.common_q
   std::optional<bool> diagnose;      ///< overrides problem design.diagnose
   std::optional<int> sample_check;   ///< overrides problem design.sample_check
-  /// Progress lines ("node 7: parametric, 16 vertices"), e.g. for a verbose CLI; may be empty.
+  /// Progress lines ("node 7: parametric, 16 vertices"), e.g. for a verbose CLI; may be empty,
+  /// then the lines go to the active progress sink (core/budget.hpp), if any.
   std::function<void(const std::string&)> log;
 };
 
@@ -67,6 +68,10 @@ struct DesignResult {
   std::string sets_status;           ///< tube-set status word when attempted
   std::string sets_summary;          ///< summarizeTubeSets() text when attempted
   double seconds = 0.0;              ///< whole design (without sets)
+  /// Non-empty when a time limit (design.time_limit, sets.time_limit or the active budget of
+  /// core/budget.hpp, e.g. `--time-limit`) ended a phase: which phase, what was certified, what
+  /// not, and what to change. The design is then not certified (or its sets are not).
+  std::string time_limit_stop;
   [[nodiscard]] bool certified() const { return artifact.feasible; }
 };
 

@@ -35,6 +35,10 @@ struct LmiOptions {
   double gamma = 1.0;     ///< γ_k ∈ (0, 1]
   bool common_q = false;  ///< Q_k = Q for every k
   LmiObjective objective = LmiObjective::kTrace;
+  /// Solve the weakly connected components of the graph as separate SDPs (in parallel when the
+  /// backend is thread-safe). Exact for node-wise Q_k with the trace objective (the SDP separates);
+  /// ignored with common_q or the min-eigenvalue objective.
+  bool decompose = true;
   VectorXd state_scale;   ///< T_x diagonal (n, > 0); empty = identity
   VectorXd input_scale;   ///< T_u diagonal (m, > 0); empty = identity
   SdpOptions sdp;
@@ -49,6 +53,7 @@ struct LmiSize {
   int blocks = 0;           ///< all blocks (with the Q and Schur blocks)
   int variables = 0;
   long long dimension = 0;  ///< Σ block sizes
+  int largest_component_variables = 0;  ///< variables of the largest SDP actually solved
 };
 
 struct LmiSolution {
@@ -71,12 +76,18 @@ struct LmiSolution {
   std::vector<MatrixXd> P;    ///< per node, n×n, physical units
   bool solved_point = false;  ///< K and P hold a point returned by the solver
   LmiSize size;
+  int components = 1;         ///< independent SDPs solved (LmiOptions::decompose)
 };
+
+/// Weakly connected components of the LMI's graph (node indices into `nodes`, in input order;
+/// components ordered by their first node). Unknown successor ids are ignored here.
+[[nodiscard]] std::vector<std::vector<std::size_t>> lmiComponents(const std::vector<LmiNode>& nodes);
 
 /// Builds the SDP (exposed for tests and benchmarks). Throws InputError on inconsistent data.
 [[nodiscard]] SdpProblem buildLmiSdp(const std::vector<LmiNode>& nodes, const LmiOptions& options, LmiSize* size = nullptr);
 
-/// Solves LMI (9) and recovers K_k, P_k. Never throws for an infeasible LMI: see status and the
+/// Solves LMI (9) and recovers K_k, P_k (per component when LmiOptions::decompose applies;
+/// iterations is then the largest count of a component, seconds the wall time). Never throws for an infeasible LMI: see status and the
 /// certificate (certificate.hpp), which alone decides success.
 [[nodiscard]] LmiSolution solveLmi(const std::vector<LmiNode>& nodes, const LmiOptions& options, SdpBackend& backend);
 

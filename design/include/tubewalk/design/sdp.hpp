@@ -55,6 +55,10 @@ enum class SdpStatus {
 struct SdpOptions {
   int max_iterations = 100;  ///< ≥ 1
   double tolerance = 1e-8;   ///< relative feasibility and gap tolerance, in (0, 1e-2]
+  /// Prefix of the per-iteration progress lines sent to the active progress sink
+  /// (core/budget.hpp; nothing is reported without an active budget). The active time budget
+  /// also stops the solver (status kFailed, solver_status "... stopped: time limit").
+  std::string label;
   /// Throws InputError naming the first violated rule (fields design.max_iterations, ...).
   void validate() const;
 };
@@ -75,6 +79,8 @@ class SdpBackend {
   /// Never prints, never touches the working directory.
   [[nodiscard]] virtual SdpSolution solve(const SdpProblem& problem, const SdpOptions& options) = 0;
   [[nodiscard]] virtual std::string name() const = 0;
+  /// True when solve() may run concurrently on one object (from several threads).
+  [[nodiscard]] virtual bool threadSafe() const { return false; }
 };
 
 /// CSDP 6.2 (libsdp-dev), driven through its sdp() routine with parameters and print level 0

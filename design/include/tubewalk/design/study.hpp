@@ -51,6 +51,7 @@ struct StudySpec {
 [[nodiscard]] StudySpec loadStudy(const std::string& path);
 
 struct StudyPoint {
+  std::size_t index = 0;          ///< position in the full grid (row-major, last axis fastest)
   std::vector<double> values;     ///< one per grid axis
   bool feasible = false;          ///< at the base values (scale 1) when there is no bisection,
                                   ///< else at the certified scale
@@ -65,19 +66,44 @@ struct StudyPoint {
   std::string error;              ///< an InputError for this point (e.g. `use` out of range)
 };
 
+/// A deterministic part of a study: point p belongs to shard `index` iff p mod count == index.
+struct StudyShard {
+  int index = 0;  ///< 0 ≤ index < count
+  int count = 1;  ///< ≥ 1
+  /// Parses "i/n" (0 ≤ i < n); throws InputError on the field `field`.
+  [[nodiscard]] static StudyShard parse(const std::string& text, const std::string& field = "--shard");
+};
+
 struct StudyResult {
   StudySpec spec;
-  std::vector<StudyPoint> points;  ///< row-major over the grid (last axis fastest)
+  std::vector<StudyPoint> points;  ///< row-major over the grid (last axis fastest); a shard: its points only
+  StudyShard shard;                ///< which part of the grid `points` covers
+  std::size_t grid_points = 0;     ///< points of the whole grid
   double seconds = 0.0;
 };
 
 /// Progress: designs done, designs expected (an upper bound), label of the current point.
 using StudyProgress = std::function<void(int done, int total, const std::string& label)>;
 
-[[nodiscard]] StudyResult runStudy(const StudySpec& spec, const StudyProgress& progress = {});
+/// Runs the points of `shard` (all points by default), in grid order.
+[[nodiscard]] StudyResult runStudy(const StudySpec& spec, const StudyProgress& progress = {},
+                                   const StudyShard& shard = {});
 
 /// Writes DIR/study.csv, DIR/study.md and DIR/study.png (gnuplot pngcairo; when gnuplot is
-/// missing or fails the png is skipped and the reason returned). Creates DIR. Returns warnings.
+/// missing or fails the png is skipped and the reason returned), DIR/study.gp and
+/// DIR/study_plot.dat, and the wall times in DIR/study_timing.csv. Everything but the timing
+/// file depends on the results only (no times, no absolute output paths), so a merged sharded
+/// study writes the same bytes as one run. Creates DIR. Returns warnings. `result` must hold
+/// the whole grid.
 [[nodiscard]] std::vector<std::string> writeStudyOutputs(const StudyResult& result, const std::string& dir);
+
+/// Writes DIR/study_shard.json: the effective study (spec), the shard, its points (doubles
+/// exact) and times. Creates DIR.
+void writeStudyShard(const StudyResult& result, const std::string& dir);
+
+/// Reads DIR/study_shard.json of every directory and joins them into the whole study. Throws
+/// InputError when the shards belong to different studies, a shard is missing or repeated, or a
+/// file cannot be read.
+[[nodiscard]] StudyResult mergeStudyShards(const std::vector<std::string>& dirs);
 
 }  // namespace tubewalk::design

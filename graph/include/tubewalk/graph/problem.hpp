@@ -43,12 +43,14 @@ struct DesignOptions {
   bool diagnose = true;            ///< on infeasibility, find the nodes and edges
   int vertex_warning = 256;        ///< warn above this many vertices per node
   int max_iterations = 100;        ///< SDP iteration limit
+  double time_limit = 0.0;         ///< s, wall-clock budget of the LMI phase with its diagnosis (0: none)
 };
 
 /// Section `sets`.
 struct SetOptions {
   bool compute = true;
   int max_iterations = 200;        ///< RPI template iterations
+  double time_limit = 0.0;         ///< s, wall-clock budget of the tube-set phase (0: none)
   int terminal_row_cap = 400;      ///< X_f row cap
   bool terminal_all_vertices = true;   ///< X_f for every vertex loop (false: nominal loops only, NOT certified)
   bool terminal_per_node = true;   ///< graph variant: one X_f per node

@@ -1,0 +1,36 @@
+# Command-line behaviour of issue 17: progress lines of `design` and `plan` (captured from
+# stderr) and `--time-limit` ending a hopeless tube-set computation with exit 3 and its reason.
+set(_tw $<TARGET_FILE:tubewalk_cli>)
+set(_expect ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.sh)
+set(_ex ${PROJECT_SOURCE_DIR}/examples)
+set(_out ${CMAKE_CURRENT_BINARY_DIR}/out)
+file(MAKE_DIRECTORY ${_out})
+
+# design: phases, SDP iterations, RPI iterations with tau, terminal-set rounds.
+add_test(NAME progress.design
+         COMMAND bash ${_expect} 0 --grep "^\\[design +[0-9.]+ s\\] design: Jacobian polytopes of 1 nodes"
+                 --grep "^\\[design +[0-9.]+ s\\] LMI: SDP iteration 1, primal"
+                 --grep "^\\[design +[0-9.]+ s\\] design: certificate holds"
+                 --grep "^\\[design +[0-9.]+ s\\] tube sets: RPI iteration 1/[0-9]+, tau = "
+                 --grep "^\\[design +[0-9.]+ s\\] tube sets: terminal-set round 1, [0-9]+ rows"
+                 -- ${_tw} design ${_ex}/problems/crazyflie_forward_tube.yaml --samples 0 -o ${_out}/progress_design.json)
+set_tests_properties(progress.design PROPERTIES LABELS "design;quick" TIMEOUT 300)
+# -q: no progress lines.
+add_test(NAME progress.design_quiet
+         COMMAND bash ${_expect} 0 --grep "^certified" --grep-not "^\\[design"
+                 -- ${_tw} design ${_ex}/problems/crazyflie_forward_tube.yaml --samples 0 --no-sets -q)
+set_tests_properties(progress.design_quiet PROPERTIES LABELS "design;quick" TIMEOUT 300)
+# plan: OMPL and Ipopt phases and iterations.
+add_test(NAME progress.plan
+         COMMAND bash ${_expect} 0 --grep "^\\[plan +[0-9.]+ s\\] plan: OMPL kinodynamic planner on cells"
+                 --grep "^\\[plan +[0-9.]+ s\\] plan: Ipopt multiple shooting"
+                 --grep "^\\[plan +[0-9.]+ s\\] plan: Ipopt iteration 0, objective"
+                 -- ${_tw} plan ${_ex}/missions/crazyflie_forward.yaml -o ${_out}/progress_plan.csv)
+set_tests_properties(progress.plan PROPERTIES LABELS "planning;quick" TIMEOUT 300)
+# --time-limit: the hopeless RPI of the 12-cell ring on {11, 0, 1} ends with exit 3 and the reason.
+add_test(NAME time_limit.hopeless_sets
+         COMMAND bash ${_expect} 3 --grep "^stopped: time limit 8 s reached in the tube sets"
+                 --grep "certified: the LMI \\(9\\) on 3 nodes" --grep "not certified: the tube sets"
+                 --grep "to change: raise --time-limit"
+                 -- ${_tw} design ${CMAKE_CURRENT_SOURCE_DIR}/data/ring12_tube.yaml --time-limit 8 -q)
+set_tests_properties(time_limit.hopeless_sets PROPERTIES LABELS "design;slow" TIMEOUT 300)
