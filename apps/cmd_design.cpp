@@ -83,7 +83,7 @@ void runDesign(const DesignCliOptions& o, CommandContext& ctx) {
   std::cout << "; certified: " << (r.artifact.certified() ? "true" : "false");
   if (!r.artifact.certified()) std::cout << " (weakest link: " << r.artifact.certification.weakest << ")";
   std::cout << " (design " << r.seconds << " s)\n";
-  if (!r.time_limit_stop.empty()) std::cout << "time limit: " << r.time_limit_stop << "\n";
+  if (!r.time_limit_stop.empty()) std::cout << "stopped: " << r.time_limit_stop << "\n";
   ctx.exit_code = r.certified() && sets_ok && r.time_limit_stop.empty() ? kExitOk : kExitInfeasible;
 }
 

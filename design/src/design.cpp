@@ -79,12 +79,17 @@ double provedLmiMargin(const std::vector<LmiNode>& nodes, const std::vector<core
 
 /// Budget of one phase: the problem's phase limit (0: none) and what remains of the active outer
 /// budget (the CLI's --time-limit), whichever ends first; progress goes to the outer sink.
-std::unique_ptr<core::Budget> phaseBudget(double phase_limit) {
+/// `limit_text` names the limit that bounds the phase (for the reason given when it runs out).
+std::unique_ptr<core::Budget> phaseBudget(double phase_limit, const std::string& field, std::string& limit_text) {
   const core::Budget* outer = core::activeBudget();
   double lim = phase_limit > 0.0 ? phase_limit : 0.0;
+  limit_text = lim > 0.0 ? field + " = " + fmt(lim) + " s" : "";
   if (outer != nullptr && outer->limited()) {
     const double rem = std::max(1e-3, outer->limit() - outer->elapsed());
-    lim = lim > 0.0 ? std::min(lim, rem) : rem;
+    if (!(lim > 0.0) || rem < lim) {
+      lim = rem;
+      limit_text = "the time limit of " + fmt(outer->limit()) + " s";
+    }
   }
   core::Budget::Sink sink;
   if (outer != nullptr) sink = [outer](const std::string& line) { outer->progress(line); };
@@ -311,13 +316,14 @@ DesignResult designProblem(const graph::Problem& problem, const DesignRunOptions
   art.mpc = problem.mpc;
 
   // Budget of the LMI phase (polytopes, LMI, diagnosis): design.time_limit and the outer budget.
-  const auto lmi_budget = phaseBudget(problem.design.time_limit);
+  std::string lmi_limit_text, sets_limit_text;
+  const auto lmi_budget = phaseBudget(problem.design.time_limit, "design.time_limit", lmi_limit_text);
   std::optional<core::Budget::Scope> lmi_scope(std::in_place, *lmi_budget);
   const int node_count = static_cast<int>(problem.graph.nodes().size());
-  auto stopText = [&](const std::string& phase, double limit, const std::string& certified, const std::string& not_certified,
-                      const std::string& change) {
+  auto stopText = [&](const std::string& phase, const std::string& limit_text, const std::string& certified,
+                      const std::string& not_certified, const std::string& change) {
     std::string last = core::activeBudget() != nullptr ? core::activeBudget()->lastProgress() : std::string();
-    return "time limit " + fmt(limit) + " s reached in " + phase + (last.empty() ? "" : " (last progress: " + last + ")") +
+    return limit_text + " reached in " + phase + (last.empty() ? "" : " (last progress: " + last + ")") +
            "; certified: " + certified + "; not certified: " + not_certified + "; to change: " + change;
   };
   const std::string lmi_change =
@@ -329,8 +335,8 @@ DesignResult designProblem(const graph::Problem& problem, const DesignRunOptions
   for (const auto& nd : problem.graph.nodes()) {
     try {
       core::checkBudget("the Jacobian polytopes");
-    } catch (const core::BudgetExceeded& e) {
-      res.time_limit_stop = stopText("the Jacobian polytopes (node " + std::to_string(nd.id) + ")", e.limit(), "nothing",
+    } catch (const core::BudgetExceeded&) {
+      res.time_limit_stop = stopText("the Jacobian polytopes (node " + std::to_string(nd.id) + ")", lmi_limit_text, "nothing",
                                      "the LMI (not started) and the tube sets", lmi_change);
       throw;
     }
@@ -376,7 +382,7 @@ DesignResult designProblem(const graph::Problem& problem, const DesignRunOptions
   res.lmi_options.sdp.label = "LMI";
   const LmiDesign d = designLmi(res.lmi_nodes, res.lmi_options, *backend);
   if (lmi_budget->expired())
-    res.time_limit_stop = stopText("the LMI (9) solve", lmi_budget->limit(), "nothing (the SDP was stopped)",
+    res.time_limit_stop = stopText("the LMI (9) solve", lmi_limit_text, "nothing (the SDP was stopped)",
                                    "the LMI certificate and the tube sets", lmi_change);
   log("design: certificate " + std::string(d.certified() ? "holds" : "FAILS") + ", worst margin " +
       fmt(d.certificate.worst.worst_margin));
@@ -402,8 +408,8 @@ DesignResult designProblem(const graph::Problem& problem, const DesignRunOptions
       Diagnosis dg;
       try {
         dg = diagnoseInfeasibility(res.lmi_nodes, res.lmi_options, *backend);
-      } catch (const core::BudgetExceeded& e) {
-        res.time_limit_stop = stopText("the infeasibility diagnosis", e.limit(), "nothing (the LMI is not certified)",
+      } catch (const core::BudgetExceeded&) {
+        res.time_limit_stop = stopText("the infeasibility diagnosis", lmi_limit_text, "nothing (the LMI is not certified)",
                                        "the LMI; the diagnosis is incomplete", lmi_change);
         dg.reasons.push_back("diagnosis stopped by the time limit");
       }
@@ -454,7 +460,7 @@ DesignResult designProblem(const graph::Problem& problem, const DesignRunOptions
   // 6. Tube sets (SPEC §5), only for a certified design.
   if (run.compute_sets && problem.sets.compute && art.feasible) {
     res.sets_attempted = true;
-    const auto sets_budget = phaseBudget(problem.sets.time_limit);
+    const auto sets_budget = phaseBudget(problem.sets.time_limit, "sets.time_limit", sets_limit_text);
     const core::Budget::Scope sets_scope(*sets_budget);
     log("design: tube sets of " + std::to_string(node_count) + " nodes (W, Z_x, tightening, X_f)");
     // Inputs as the tube-set module defines them from a problem and a solved design.
@@ -464,18 +470,19 @@ DesignResult designProblem(const graph::Problem& problem, const DesignRunOptions
     in.plant = &plant;
     GlpkLpSolver lp;
     try {
+      sets_budget->check("the tube sets");  // nothing left after the LMI phase: stop before the sampling
       const auto ts = computeTubeSets(in, problem.sets, lp);
       applyTubeSets(ts, art);
       res.sets_status = toString(ts.status);
       res.sets_summary = summarizeTubeSets(ts, art.state_names);
       art.certification = certificationReport(res, &ts);
-    } catch (const core::BudgetExceeded& e) {
+    } catch (const core::BudgetExceeded&) {
       art.sets.computed = false;
       art.sets.certified = false;
       res.sets_status = "stopped by the time limit";
       art.sets.message = "stopped by the time limit";
       res.time_limit_stop = stopText(
-          "the tube sets", e.limit(),
+          "the tube sets", sets_limit_text,
           "the LMI (9) on " + std::to_string(node_count) + " nodes (worst margin " + fmt(art.certificate.worst_margin) + ")",
           "the tube sets (RPI Z_x, tightening, X_f)",
           "raise --time-limit or sets.time_limit, or shrink bounds.disturbance or the model mismatch "

@@ -20,17 +20,18 @@ add_test(NAME progress.design_quiet
          COMMAND bash ${_expect} 0 --grep "^certified" --grep-not "^\\[design"
                  -- ${_tw} design ${_ex}/problems/crazyflie_forward_tube.yaml --samples 0 --no-sets -q)
 set_tests_properties(progress.design_quiet PROPERTIES LABELS "design;quick" TIMEOUT 300)
-# plan: OMPL and Ipopt phases and iterations.
+# plan: OMPL and Ipopt phases and iterations (the obstacle mission plans with OMPL first).
 add_test(NAME progress.plan
          COMMAND bash ${_expect} 0 --grep "^\\[plan +[0-9.]+ s\\] plan: OMPL kinodynamic planner on cells"
-                 --grep "^\\[plan +[0-9.]+ s\\] plan: Ipopt multiple shooting"
+                 --grep "^\\[plan +[0-9.]+ s\\] plan: OMPL iteration [0-9]+, "
+                 --grep "^\\[plan +[0-9.]+ s\\] plan: Ipopt multiple shooting from the OMPL path"
                  --grep "^\\[plan +[0-9.]+ s\\] plan: Ipopt iteration 0, objective"
-                 -- ${_tw} plan ${_ex}/missions/crazyflie_forward.yaml -o ${_out}/progress_plan.csv)
+                 -- ${_tw} plan ${_ex}/missions/obstacle.yaml -o ${_out}/progress_plan.csv)
 set_tests_properties(progress.plan PROPERTIES LABELS "planning;quick" TIMEOUT 300)
-# --time-limit: the hopeless RPI of the 12-cell ring on {11, 0, 1} ends with exit 3 and the reason.
+# --time-limit: the hopeless RPI of the 12-cell ring on {11, 0, 1} ends with exit 3 and the reason (30 s: the LMI phase takes ~3 s, ~9 s on a loaded machine).
 add_test(NAME time_limit.hopeless_sets
-         COMMAND bash ${_expect} 3 --grep "^stopped: time limit 8 s reached in the tube sets"
+         COMMAND bash ${_expect} 3 --grep "^stopped: the time limit of 30 s reached in the tube sets"
                  --grep "certified: the LMI \\(9\\) on 3 nodes" --grep "not certified: the tube sets"
                  --grep "to change: raise --time-limit"
-                 -- ${_tw} design ${CMAKE_CURRENT_SOURCE_DIR}/data/ring12_tube.yaml --time-limit 8 -q)
+                 -- ${_tw} design ${CMAKE_CURRENT_SOURCE_DIR}/data/ring12_tube.yaml --time-limit 30 -q)
 set_tests_properties(time_limit.hopeless_sets PROPERTIES LABELS "design;slow" TIMEOUT 300)
