@@ -72,9 +72,13 @@ int submitSlurm(const StudyCliOptions& o) {
   const fs::path sdir = out / "slurm";
   fs::create_directories(sdir);
   const std::string exe = fs::read_symlink("/proc/self/exe").string();
-  const std::string study = fs::absolute(o.study).string();
+  // The tasks run in the submitting directory (--chdir) with the study path as given, so that the
+  // paths the outputs print are those of an unsharded run from here.
+  const std::string study = o.study;
+  const std::string cwd = fs::current_path().string();
   const int n = o.slurm;
   std::string common;
+  common += "#SBATCH --chdir=" + cwd + "\n";
   for (const auto& a : o.sbatch_args) common += "#SBATCH " + a + "\n";
   std::string array = "#!/bin/bash\n# tubewalk study shards as a Slurm job array (written by `tubewalk study --slurm`).\n";
   array += "#SBATCH --job-name=tubewalk-study\n#SBATCH --array=0-" + std::to_string(n - 1) + "\n";
