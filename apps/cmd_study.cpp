@@ -12,6 +12,7 @@
 #include "tubewalk/missions/mission_run.hpp"
 #include "tubewalk/missions/progress.hpp"
 #include "tubewalk/core/error.hpp"
+#include "tubewalk/core/input_file.hpp"
 #include "tubewalk/design/study.hpp"
 
 namespace tubewalk::apps {
@@ -26,6 +27,9 @@ struct StudyCliOptions {
 };
 
 void runStudyCommand(const StudyCliOptions& o, CommandContext& ctx) {
+  // Regular file of bounded size, UTF-8, bounded nesting, before any YAML parser sees it (a
+  // device such as /dev/zero would be read forever).
+  core::checkYamlText(core::readInputFile(o.study, "study file"), o.study);
   if (missions::isHorizonStudy(o.study)) {
     ctx.exit_code = missions::runHorizonStudy(o.study, o.out, o.quiet, o.quick, std::cout, std::cerr, o.no_sets);
     return;

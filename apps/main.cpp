@@ -4,6 +4,7 @@
 
 #include "commands.hpp"
 #include "tubewalk/core/error.hpp"
+#include "tubewalk/core/input_file.hpp"
 
 int main(int argc, char** argv) {
   using namespace tubewalk::apps;
@@ -20,6 +21,7 @@ int main(int argc, char** argv) {
   registerPlanCommand(app, ctx);
   registerMissionCommand(app, ctx);
   registerMonteCarloCommand(app, ctx);
+  registerCheckCommand(app, ctx);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -29,7 +31,7 @@ int main(int argc, char** argv) {
     std::cerr << "error: " << e.what() << "\n";
     return kExitBadInput;
   } catch (const std::exception& e) {
-    std::cerr << "internal error: " << e.what() << "\n";
+    std::cerr << "internal error: " << tubewalk::core::printable(e.what(), 800) << "\n";
     return kExitInternal;
   }
   return ctx.exit_code;

@@ -5,6 +5,7 @@ tubewalk_add_module(core
     src/discretization.cpp
     src/error.cpp
     src/hash.cpp
+    src/input_file.cpp
     src/interval.cpp
     src/model.cpp
     src/model_registry.cpp

@@ -2,6 +2,8 @@
 
 #include <sstream>
 
+#include "tubewalk/core/input_file.hpp"
+
 namespace tubewalk {
 
 InputError::InputError(std::string field, std::string value, std::string rule, std::string file, int line)
@@ -15,13 +17,16 @@ InputError::InputError(std::string field, std::string value, std::string rule, s
 std::string InputError::format(const std::string& file, int line, const std::string& field,
                                const std::string& value, const std::string& rule) {
   std::ostringstream s;  // (ostringstream: GCC 12 -Wrestrict false positive on string +)
+  // Every part is escaped (control and bidi characters, invalid UTF-8) and bounded, so a message
+  // is one line of at most ~1.5 kB whatever the input holds.
   if (!file.empty()) {
-    s << file;
+    s << core::printable(file, 256);
     if (line > 0) s << ':' << line;
     s << ": ";
   }
-  if (!field.empty()) s << field << ": ";
-  s << (value.empty() ? std::string("(empty)") : value) << ": " << rule;
+  if (!field.empty()) s << core::printable(field, 160) << ": ";
+  s << (value.empty() ? std::string("(empty)") : core::printable(value, core::kMaxQuotedValue)) << ": "
+    << core::printable(rule, 800);
   return s.str();
 }
 
@@ -30,8 +35,11 @@ InputError InputError::at(std::string file, int line) const {
 }
 
 InputError InputError::within(const std::string& prefix) const {
-  return InputError(prefix.empty() ? field_ : (field_.empty() ? prefix : prefix + "." + field_), value_, rule_,
-                    file_, line_);
+  // A field already under `prefix` (e.g. partition[0].boundaries within partition) keeps its name.
+  const bool under = field_.rfind(prefix, 0) == 0 &&
+                     (field_.size() == prefix.size() || field_[prefix.size()] == '.' || field_[prefix.size()] == '[');
+  return InputError(prefix.empty() || under ? field_ : (field_.empty() ? prefix : prefix + "." + field_), value_,
+                    rule_, file_, line_);
 }
 
 }  // namespace tubewalk

@@ -1,5 +1,6 @@
 #include "tubewalk/core/reference.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -8,6 +9,7 @@
 #include <sstream>
 
 #include "tubewalk/core/error.hpp"
+#include "tubewalk/core/input_file.hpp"
 
 namespace tubewalk::core {
 namespace {
@@ -31,6 +33,9 @@ std::vector<std::string> splitCsv(const std::string& line) {
   }
   return out;
 }
+
+/// Largest magnitude of a reference value (positions, angles, speeds, inputs in SI units).
+constexpr double kMaxReferenceMagnitude = 1e12;
 
 std::string fmt(double v) {
   char buf[40];
@@ -73,9 +78,10 @@ std::string toCsv(const Reference& r) {
 
 Reference referenceFromCsv(const std::string& text, const std::string& source,
                            const std::vector<std::string>& state_names, const std::vector<std::string>& input_names) {
+  requireUtf8(text, source);
   std::istringstream in(text);
   std::string line;
-  if (!std::getline(in, line)) throw InputError("", "", "empty file; expected a header line", source, 1);
+  if (!std::getline(in, line)) throw InputError("header", "(empty file)", "expected a header line t,x_ref_<state>...,u_ref_<input>...,node", source, 1);
   const auto header = splitCsv(line);
   Reference r;
   if (header.empty() || header[0] != "t") throw InputError("header", header.empty() ? "" : header[0], "first column must be t", source, 1);
@@ -101,14 +107,20 @@ Reference referenceFromCsv(const std::string& text, const std::string& source,
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
     const auto cells = splitCsv(line);
     if (cells.size() != header.size())
-      throw InputError("", std::to_string(cells.size()) + " columns", "expected " + std::to_string(header.size()), source, lineno);
+      throw InputError("row", std::to_string(cells.size()) + " columns", "expected " + std::to_string(header.size()), source, lineno);
     std::vector<double> v(cells.size());
-    for (std::size_t i = 0; i < cells.size(); ++i) {
-      char* end = nullptr;
-      errno = 0;
-      v[i] = std::strtod(cells[i].c_str(), &end);
-      if (cells[i].empty() || end == nullptr || *end != '\0' || errno == ERANGE || !std::isfinite(v[i]))
-        throw InputError(header[i], cells[i], "must be a finite number", source, lineno);
+    for (std::size_t i = 0; i + 1 < cells.size(); ++i) {
+      if (auto rule = parseDecimal(cells[i], v[i])) throw InputError(header[i], cells[i], *rule, source, lineno);
+      if (std::abs(v[i]) > kMaxReferenceMagnitude)
+        throw InputError(header[i], cells[i], "must be within +-1e12", source, lineno);
+    }
+    {
+      // node: a decimal integer in [0, 1e9] (no sign, fraction or exponent).
+      const std::string& cell = cells.back();
+      const bool digits = !cell.empty() && cell.size() <= 10 && cell.find_first_not_of("0123456789") == std::string::npos;
+      if (!digits || std::stoll(cell) > 1000000000)
+        throw InputError("node", cell, "must be a node id (integer in [0, 1000000000])", source, lineno);
+      v.back() = static_cast<double>(std::stoll(cell));
     }
     r.t.push_back(v[0]);
     VectorXd x(static_cast<Index>(n)), u(static_cast<Index>(m));
@@ -116,11 +128,12 @@ Reference referenceFromCsv(const std::string& text, const std::string& source,
     for (std::size_t i = 0; i < m; ++i) u[static_cast<Index>(i)] = v[1 + n + i];
     r.x.push_back(x);
     r.u.push_back(u);
-    const double nd = v.back();
-    if (nd != std::floor(nd) || nd < 0) throw InputError("node", cells.back(), "must be a node id (integer >= 0)", source, lineno);
-    r.node.push_back(static_cast<int>(nd));
+    if (!r.t.empty() && r.t.size() > 1 && !(v[0] > r.t[r.t.size() - 2]))
+      throw InputError("t", cells[0], "times must increase (previous sample: " + fmt(r.t[r.t.size() - 2]) + ")",
+                       source, lineno);
+    r.node.push_back(static_cast<int>(v.back()));
   }
-  if (r.t.empty()) throw InputError("", "", "no samples", source, lineno);
+  if (r.t.empty()) throw InputError("samples", "(none)", "a reference needs at least one sample row", source, lineno);
   r.validate(source);
   return r;
 }
@@ -133,11 +146,7 @@ void writeReference(const Reference& r, const std::string& path) {
 
 Reference readReference(const std::string& path, const std::vector<std::string>& state_names,
                         const std::vector<std::string>& input_names) {
-  std::ifstream in(path);
-  if (!in) throw InputError("", path, "cannot be read", path);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return referenceFromCsv(ss.str(), path, state_names, input_names);
+  return referenceFromCsv(readInputFile(path, "reference"), path, state_names, input_names);
 }
 
 }  // namespace tubewalk::core

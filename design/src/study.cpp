@@ -9,9 +9,11 @@
 #include <fstream>
 #include <iomanip>
 #include <limits>
+#include <set>
 #include <sstream>
 
 #include "tubewalk/core/error.hpp"
+#include "tubewalk/core/input_file.hpp"
 #include "tubewalk/design/design.hpp"
 #include "tubewalk/graph/problem.hpp"
 
@@ -19,6 +21,18 @@ namespace tubewalk::design {
 namespace {
 
 namespace fs = std::filesystem;
+
+/// A user string as a gnuplot single-quoted string: '' for ', control characters as spaces (a
+/// title must not end the string and run gnuplot commands such as system()).
+std::string gpText(const std::string& t) {
+  std::string out = "'";
+  for (char c : t) {
+    if (c == '\'') out += "''";
+    else if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) out += ' ';
+    else out += c;
+  }
+  return out + "'";
+}
 
 int lineOf(const YAML::Node& n) { return n.Mark().line >= 0 ? n.Mark().line + 1 : 0; }
 
@@ -29,11 +43,27 @@ std::string num(double v) {
 }
 
 double readNumber(const YAML::Node& n, const std::string& field, const std::string& file) {
+  if (!n.IsScalar()) throw InputError(field, "(not a number)", "must be a number", file, lineOf(n));
+  if (n.Tag() == "!") throw InputError(field, n.Scalar(), "must be a number, not a quoted string", file, lineOf(n));
+  double v = 0.0;
+  if (auto rule = core::parseDecimal(n.Scalar(), v)) throw InputError(field, n.Scalar(), *rule, file, lineOf(n));
+  // Same bound as the problem file (decision 76).
+  if (std::abs(v) > 1e12) throw InputError(field, n.Scalar(), "must be within +-1e12", file, lineOf(n));
+  return v;
+}
+
+std::string readString(const YAML::Node& n, const std::string& field, const std::string& file) {
+  if (!n.IsScalar()) throw InputError(field, n.IsMap() ? "(mapping)" : "(list)", "must be a string", file, lineOf(n));
+  return n.Scalar();
+}
+
+YAML::Node loadYaml(const std::string& path, const std::string& what) {
+  const std::string text = core::readInputFile(path, what);
+  core::checkYamlText(text, path);
   try {
-    if (!n.IsScalar()) throw YAML::Exception(n.Mark(), "not a scalar");
-    return n.as<double>();
-  } catch (const YAML::Exception&) {
-    throw InputError(field, n.IsScalar() ? n.Scalar() : "(not a number)", "must be a number", file, lineOf(n));
+    return YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw InputError("(document)", "malformed YAML", e.msg, path, e.mark.line >= 0 ? e.mark.line + 1 : 0);
   }
 }
 
@@ -137,34 +167,39 @@ int bisectionSteps(const StudySpec& s) {
 
 }  // namespace
 
+StudySpec loadStudyChecked(const std::string& path);  // the checks; loadStudy adds the safety net
+
 StudySpec loadStudy(const std::string& path) {
-  YAML::Node root;
   try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw InputError("study", path, "cannot be read", path, 0);
-  } catch (const YAML::Exception& e) {
-    throw InputError("study", e.msg, "is not valid YAML", path, e.mark.line >= 0 ? e.mark.line + 1 : 0);
+    return loadStudyChecked(path);
+  } catch (const YAML::Exception& e) {  // a conversion the checks above missed: still the user's file
+    throw InputError("(study)", "invalid value", e.msg, path, e.mark.line >= 0 ? e.mark.line + 1 : 1);
   }
-  if (!root.IsMap()) throw InputError("study", "(document)", "must be a mapping", path, 1);
+}
+
+StudySpec loadStudyChecked(const std::string& path) {
+  const YAML::Node root = loadYaml(path, "study file");
+  std::set<std::string> seen;
   for (const auto& kv : root) {
-    const std::string k = kv.first.as<std::string>();
+    const std::string k = readString(kv.first, "(key)", path);
+    if (!seen.insert(k).second) throw InputError(k, "(key)", "duplicate key", path, lineOf(kv.first));
     if (k != "title" && k != "problem" && k != "grid" && k != "bisection" && k != "sample_check" && k != "common_q")
       throw InputError(k, "(key)", "unknown key; expected title, problem, grid, bisection, sample_check, common_q", path,
                        lineOf(kv.first));
   }
   StudySpec s;
   s.file = path;
-  s.title = root["title"] ? root["title"].as<std::string>() : fs::path(path).stem().string();
+  s.title = root["title"] ? readString(root["title"], "title", path) : fs::path(path).stem().string();
   if (!root["problem"] || !root["problem"].IsScalar())
     throw InputError("problem", "(missing)", "a study needs the problem file it varies", path, 1);
-  const fs::path pp(root["problem"].as<std::string>());
+  const fs::path pp(readString(root["problem"], "problem", path));
   s.problem_file = (pp.is_absolute() ? pp : fs::path(path).parent_path() / pp).lexically_normal().string();
   YAML::Node problem;
   try {
-    problem = YAML::LoadFile(s.problem_file);
-  } catch (const YAML::Exception&) {
-    throw InputError("problem", s.problem_file, "cannot be read as YAML", path, lineOf(root["problem"]));
+    problem = loadYaml(s.problem_file, "problem file");
+  } catch (const InputError& e) {
+    throw InputError("problem", s.problem_file, "cannot be read as YAML (" + std::string(e.what()) + ")", path,
+                     lineOf(root["problem"]));
   }
   if (root["sample_check"]) {
     const double v = readNumber(root["sample_check"], "sample_check", path);
@@ -172,7 +207,12 @@ StudySpec loadStudy(const std::string& path) {
       throw InputError("sample_check", num(v), "must be an integer in [0, 1e8]", path, lineOf(root["sample_check"]));
     s.sample_check = static_cast<int>(v);
   }
-  if (root["common_q"]) s.common_q = root["common_q"].as<bool>();
+  if (root["common_q"]) {
+    const std::string v = readString(root["common_q"], "common_q", path);
+    if (v != "true" && v != "false")
+      throw InputError("common_q", v, "must be true or false", path, lineOf(root["common_q"]));
+    s.common_q = v == "true";
+  }
   if (root["grid"]) {
     const YAML::Node g = root["grid"];
     if (!g.IsSequence()) throw InputError("grid", "(not a list)", "must be a list of {parameter, values}", path, lineOf(g));
@@ -182,7 +222,7 @@ StudySpec loadStudy(const std::string& path) {
       if (!ax.IsMap() || !ax["parameter"] || !ax["values"])
         throw InputError(f, "(entry)", "needs keys parameter and values", path, lineOf(ax));
       StudyAxis a;
-      a.parameter = ax["parameter"].as<std::string>();
+      a.parameter = readString(ax["parameter"], f + ".parameter", path);
       checkPath(problem, a.parameter, f + ".parameter", path, lineOf(ax["parameter"]), false);
       const YAML::Node vs = ax["values"];
       if (!vs.IsSequence() || vs.size() == 0)
@@ -199,9 +239,9 @@ StudySpec loadStudy(const std::string& path) {
     s.has_bisection = true;
     const YAML::Node ps = b["parameters"];
     if (ps.IsScalar()) {
-      s.bisection.parameters.push_back(ps.as<std::string>());
+      s.bisection.parameters.push_back(readString(ps, "bisection.parameters", path));
     } else if (ps.IsSequence() && ps.size() > 0) {
-      for (const auto& p : ps) s.bisection.parameters.push_back(p.as<std::string>());
+      for (const auto& p : ps) s.bisection.parameters.push_back(readString(p, "bisection.parameters", path));
     } else {
       throw InputError("bisection.parameters", "(empty)", "must name one or more problem-file values", path, lineOf(ps));
     }
@@ -215,6 +255,18 @@ StudySpec loadStudy(const std::string& path) {
       throw InputError("bisection.upper", num(s.bisection.upper), "must be > bisection.lower", path, lineOf(b));
     if (!(s.bisection.tolerance > 0.0))
       throw InputError("bisection.tolerance", num(s.bisection.tolerance), "must be > 0", path, lineOf(b));
+  }
+  {
+    // The grid is a product of axes: bound the number of points (each one is a design).
+    double points = 1.0;
+    for (const auto& a : s.grid) points *= static_cast<double>(a.values.size());
+    if (points > 100000)
+      throw InputError("grid", num(points) + " points", "a study has at most 100000 grid points", path,
+                       lineOf(root["grid"]));
+    if (s.has_bisection && s.bisection.tolerance < 1e-9 * (s.bisection.upper - s.bisection.lower))
+      throw InputError("bisection.tolerance", num(s.bisection.tolerance),
+                       "must be >= 1e-9 * (upper - lower) (at most ~30 bisection steps)", path,
+                       lineOf(root["bisection"]));
   }
   if (s.grid.empty() && !s.has_bisection)
     throw InputError("grid", "(missing)", "a study needs a grid, a bisection or both", path, 1);
@@ -398,6 +450,12 @@ std::vector<std::string> writeStudyOutputs(const StudyResult& res, const std::st
       for (std::size_t i = 0; i < nx; ++i) {
         const auto& p = res.points[i * ny + j];
         const double x = s.grid.empty() ? 0.0 : p.values[0];
+        // An invalid point (its values make the problem invalid) has no result: NaN, which gnuplot
+        // leaves out, instead of a 0 that reads as "not certified".
+        if (!p.error.empty()) {
+          d << x << " NaN\n";
+          continue;
+        }
         const double y = bis ? (std::isnan(p.scale) ? 0.0 : p.scale) : (p.feasible ? 1.0 : 0.0);
         d << x << " " << y << "\n";
       }
@@ -406,17 +464,17 @@ std::vector<std::string> writeStudyOutputs(const StudyResult& res, const std::st
     d.close();
     std::ostringstream g;
     g << "set terminal pngcairo size 900,600 font 'sans,11'\n";
-    g << "set output '" << (fs::path(dir) / "study.png").string() << "'\n";
-    g << "set title '" << s.title << "'\n";
-    g << "set xlabel '" << (s.grid.empty() ? std::string("") : s.grid[0].parameter) << "'\n";
+    g << "set output " << gpText((fs::path(dir) / "study.png").string()) << "\n";
+    g << "set title " << gpText(s.title) << "\n";
+    g << "set xlabel " << gpText(s.grid.empty() ? std::string("") : s.grid[0].parameter) << "\n";
     g << "set ylabel '" << (bis ? "largest certified scale" : "certified (1) / not (0)") << "'\n";
     g << "set termoption noenhanced\nset grid\nset key outside right\nset yrange [0:*]\n";
     g << "plot ";
     for (std::size_t j = 0; j < ny; ++j) {
       std::string t = "certified";
       if (s.grid.size() >= 2) t = s.grid[1].parameter + " = " + num(res.points[j].values[1]);
-      g << (j ? ", " : "") << "'" << data.string() << "' index " << j << " using 1:2 with linespoints lw 2 pt 7 title '"
-        << t << "'";
+      g << (j ? ", " : "") << gpText(data.string()) << " index " << j << " using 1:2 with linespoints lw 2 pt 7 title "
+        << gpText(t);
     }
     g << "\n";
     FILE* pipe = popen("gnuplot 2>/dev/null", "w");

@@ -28,6 +28,15 @@ constexpr double kWRel = 1e-9, kWAbs = 1e-12;
 constexpr double kTerminalContraction = 1.0 - 1e-5;
 constexpr double kTerminalShrink = 1e-5;
 
+std::string stateName(const TubeSetInput& in, Index j) {
+  const auto k = static_cast<std::size_t>(j);
+  return k < in.state_names.size() ? in.state_names[k] : "state " + std::to_string(j);
+}
+std::string inputName(const TubeSetInput& in, Index j) {
+  const auto k = static_cast<std::size_t>(j);
+  return k < in.input_names.size() ? in.input_names[k] : "input " + std::to_string(j);
+}
+
 std::string fmt(double v, int prec = 4) {
   std::ostringstream s;
   s << std::setprecision(prec) << v;
@@ -144,9 +153,14 @@ TubeSetResult computeTubeSets(const TubeSetInput& in, const graph::SetOptions& o
         res.rpi_lower_bound = std::max(res.rpi_lower_bound, ratio);
         if (sum > bound && ratio >= lower_worst) {
           lower_worst = ratio;
-          lower_fail = "state constraint " + std::to_string(j) + (sign > 0 ? " (upper)" : " (lower)") +
-                       ": every RPI tube needs at least " + fmt(sum) + " (minimal RPI set of node " +
-                       std::to_string(nd.ldi.id) + "'s nominal loop with its W) but the bound is " + fmt(bound);
+          const std::string nm = stateName(in, j);
+          lower_fail = "state constraint " + nm + " (" + (sign > 0 ? "upper" : "lower") +
+                       "): every RPI tube needs at least " + fmt(sum) + " (minimal RPI set of node " +
+                       std::to_string(nd.ldi.id) + "'s nominal loop with its W) but bounds.state_error." + nm +
+                       " = " + fmt(bound) + ". To move it: raise bounds.state_error." + nm + " to at least " +
+                       fmt(sum) + ", shrink bounds.disturbance (or the Jacobian region: jacobian_ranges, cells), "
+                       "or weight " + nm + " more in weights.L for a faster loop; or fly without tube sets "
+                       "(--no-sets: untightened constraints, not certified)";
         }
       }
   }
@@ -252,10 +266,12 @@ TubeSetResult computeTubeSets(const TubeSetInput& in, const graph::SetOptions& o
   std::string infeasible;
   for (Index j = 0; j < n; ++j)
     if (!(Xt.lower[j] <= 0.0 && 0.0 <= Xt.upper[j]) && infeasible.empty())
-      infeasible = "tightened state constraint " + std::to_string(j) + " is empty or excludes 0: [" +
+      infeasible = "tightened state constraint " + stateName(in, j) + " is empty or excludes 0: [" +
                    fmt(Xt.lower[j]) + ", " + fmt(Xt.upper[j]) + "] (tube half-width " +
-                   fmt(std::max(res.rpi_box.upper[j], -res.rpi_box.lower[j])) + " vs bound " +
-                   fmt(in.state_error.upper[j]) + ")";
+                   fmt(std::max(res.rpi_box.upper[j], -res.rpi_box.lower[j])) + " vs bounds.state_error." +
+                   stateName(in, j) + " = " + fmt(in.state_error.upper[j]) + "). To move it: raise bounds.state_error." +
+                   stateName(in, j) + " above " + fmt(std::max(res.rpi_box.upper[j], -res.rpi_box.lower[j])) +
+                   ", shrink bounds.disturbance, or fly without tube sets (--no-sets, not certified)";
   res.sets.input_tightening = VectorXd::Zero(2 * m);
   const bool have_urel = in.input_error.dim() == m;
   if (have_urel) res.sets.input_error = in.input_error;
@@ -286,11 +302,15 @@ TubeSetResult computeTubeSets(const TubeSetInput& in, const graph::SetOptions& o
     res.nodes[i].input_set = dU[i];
     for (Index j = 0; j < m; ++j)
       if (!(dU[i].lower[j] <= 0.0 && 0.0 <= dU[i].upper[j]) && infeasible.empty())
-        infeasible = "tightened input constraint " + std::to_string(j) + " at node " + std::to_string(in.nodes[i].ldi.id) +
+        infeasible = "tightened input constraint " + inputName(in, j) + " at node " + std::to_string(in.nodes[i].ldi.id) +
                      " excludes the reference: u_ref in [" + fmt(ur.lower[j]) + ", " + fmt(ur.upper[j]) +
                      "] but U ⊖ K Z_x = [" + fmt(in.input_limits.lower[j] + marg[j]) + ", " +
                      fmt(in.input_limits.upper[j] - marg[m + j]) + "] and ΔU ⊖ K Z_x = [" +
-                     fmt(Unom.lower[j] + marg[j]) + ", " + fmt(Unom.upper[j] - marg[m + j]) + "] (relative)";
+                     fmt(Unom.lower[j] + marg[j]) + ", " + fmt(Unom.upper[j] - marg[m + j]) +
+                     "] (relative). To move it: widen bounds.input_limits." + inputName(in, j) +
+                     " or bounds.input_error." + inputName(in, j) + " (margin needed " +
+                     fmt(std::max(marg[j], marg[m + j])) + "), shrink the tube (bounds.disturbance, "
+                     "bounds.state_error), or fly without tube sets (--no-sets, not certified)";
   }
   if (!infeasible.empty()) return finish(TubeSetStatus::kInfeasible, infeasible);
 
@@ -456,6 +476,8 @@ TubeSetInput tubeSetInputFor(const graph::Problem& problem, const std::vector<No
   in.input_limits = b.input_limits;
   in.disturbance = b.disturbance;
   for (const auto& s : problem.model->states()) in.angle_states.push_back(s.angle);
+  in.state_names = problem.model->stateNames();
+  in.input_names = problem.model->inputNames();
   for (std::size_t k = 0; k < ldi.size(); ++k) {
     TubeNodeInput nd;
     nd.ldi = ldi[k];

@@ -46,7 +46,10 @@ bool cellReachable(const CoordinatePartition& c, int ci, int cj, double delta) {
   const double lo_j = c.boundaries[static_cast<std::size_t>(cj)];
   const double hi_j = c.boundaries[static_cast<std::size_t>(cj) + 1];
   if (!c.wrap) return intervalsOverlap(lo_i, hi_i, lo_j, hi_j, delta);
-  // S¹: compare with every 2π-shifted copy of C_j that can meet the reachable interval.
+  // S¹: a reachable interval [lo_i − δ, hi_i + δ) at least 2π long covers the circle, so every
+  // cell is reachable (this also bounds the loop below for any finite δ: k_max ≤ 3).
+  if (!(delta + (hi_i - lo_i) < kTwoPi)) return true;
+  // Otherwise compare with every 2π-shifted copy of C_j that can meet the reachable interval.
   const int k_max = static_cast<int>(std::ceil((delta + (hi_i - lo_i)) / kTwoPi)) + 1;
   for (int k = -k_max; k <= k_max; ++k) {
     const double shift = kTwoPi * k;

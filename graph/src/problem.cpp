@@ -20,6 +20,7 @@
 #include "tubewalk/core/angles.hpp"
 #include "tubewalk/core/error.hpp"
 #include "tubewalk/core/hash.hpp"
+#include "tubewalk/core/input_file.hpp"
 #include "tubewalk/core/model_registry.hpp"
 
 namespace tubewalk::graph {
@@ -27,6 +28,9 @@ namespace {
 
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
 constexpr double kInf = std::numeric_limits<double>::infinity();
+/// Largest magnitude of any number in a problem file (decision 76): far beyond any physical value
+/// in SI units, small enough that sums, products with gains and squares stay finite.
+constexpr double kMaxValue = 1e12;
 
 std::string num(double v) {
   std::ostringstream s;
@@ -62,9 +66,11 @@ struct Field {
     return "(unknown)";
   }
 
-  [[noreturn]] void fail(const std::string& rule) const { throw InputError(path, text(), rule, *file, line); }
+  /// Field name in messages: the top level is "(document)".
+  [[nodiscard]] std::string name() const { return path.empty() ? std::string("(document)") : path; }
+  [[noreturn]] void fail(const std::string& rule) const { throw InputError(name(), text(), rule, *file, line); }
   [[noreturn]] void fail(const std::string& value, const std::string& rule) const {
-    throw InputError(path, value, rule, *file, line);
+    throw InputError(name(), value, rule, *file, line);
   }
 
   [[nodiscard]] Field child(const YAML::Node& n, const std::string& sub) const {
@@ -134,17 +140,10 @@ struct Field {
   [[nodiscard]] double number() const {
     if (!present()) fail("required number is missing");
     if (!node.IsScalar()) fail("must be a number");
-    const std::string& s = node.Scalar();
-    std::string lower = s;
-    std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-    if (lower.find("nan") != std::string::npos || lower.find("inf") != std::string::npos) fail("must be a finite number");
-    if (s.empty()) fail("must be a number");
-    errno = 0;
-    char* end = nullptr;
-    const double v = std::strtod(s.c_str(), &end);
-    if (end == s.c_str() || *end != '\0') fail("must be a number");
-    if (errno == ERANGE && std::abs(v) > 1.0) fail("out of range of a double (|value| > 1.8e308)");
-    if (!std::isfinite(v)) fail("must be a finite number");
+    if (node.Tag() == "!") fail("must be a number, not a quoted string");
+    double v = 0.0;
+    if (auto rule = core::parseDecimal(node.Scalar(), v)) fail(*rule);
+    if (std::abs(v) > kMaxValue) fail("must be within +-1e12 (values are physical quantities in SI units)");
     return v;
   }
 
@@ -165,7 +164,9 @@ struct Field {
   [[nodiscard]] long long integer(long long lo, long long hi) const {
     if (!present()) fail("required integer is missing");
     if (!node.IsScalar()) fail("must be an integer");
+    if (node.Tag() == "!") fail("must be an integer, not a quoted string");
     const std::string& s = node.Scalar();
+    if (s.find_first_not_of("+-0123456789") != std::string::npos) fail("must be an integer");
     errno = 0;
     char* end = nullptr;
     const long long v = std::strtoll(s.c_str(), &end, 10);
@@ -291,7 +292,10 @@ PartitionSpec readPartition(const Field& p, const core::ContinuousModel& model, 
   if (s < 0) fc.fail("unknown state; known: " + joinNames(names));
   ps.coord.state = s;
   ps.coord.wrap = p["wrap"].boolean(model.states()[static_cast<std::size_t>(s)].angle);
-  const double offset = p["offset"].number(0.0);
+  // Scheduling coordinates are physical values: bounded so that sums of boundaries, offsets and
+  // centres stay finite (decision 76).
+  constexpr double kMaxCoord = 1e9;
+  const double offset = p["offset"].present() ? p["offset"].numberIn(-kMaxCoord, kMaxCoord, false, false) : 0.0;
 
   const Field fcells = p["cells"];
   const Field fb = p["boundaries"];
@@ -307,6 +311,8 @@ PartitionSpec readPartition(const Field& p, const core::ContinuousModel& model, 
     } else {
       if (!fr.present()) fr.fail("required for cells: N on a non-wrapped coordinate: [lower, upper]");
       const auto [lo, hi] = fr.interval(true);
+      if (std::abs(lo) > kMaxCoord || std::abs(hi) > kMaxCoord)
+        fr.fail("[" + num(lo) + ", " + num(hi) + "]", "must lie within +-1e9");
       for (int i = 0; i <= n; ++i) b.push_back(offset + lo + (hi - lo) * i / n);
     }
   } else {
@@ -316,7 +322,7 @@ PartitionSpec readPartition(const Field& p, const core::ContinuousModel& model, 
     if (fb.node.size() > 4097) fb.fail(std::to_string(fb.node.size()) + " values", "at most 4097 boundaries");
     for (std::size_t i = 0; i < fb.node.size(); ++i) {
       const Field e = fb.item(i);
-      const double v = e.number() + offset;
+      const double v = e.numberIn(-kMaxCoord, kMaxCoord, false, false) + offset;
       if (!b.empty() && !(v > b.back())) e.fail("boundaries must be strictly increasing");
       b.push_back(v);
     }
@@ -335,7 +341,7 @@ PartitionSpec readPartition(const Field& p, const core::ContinuousModel& model, 
       fcen.fail(std::to_string(fcen.node.size()) + " values", "needs one centre per cell (" + std::to_string(ncell) + ")");
     for (int c = 0; c < ncell; ++c) {
       const Field e = fcen.item(static_cast<std::size_t>(c));
-      double v = e.number() + offset;
+      double v = e.numberIn(-kMaxCoord, kMaxCoord, false, false) + offset;
       const double lo = b[static_cast<std::size_t>(c)];
       const double hi = b[static_cast<std::size_t>(c) + 1];
       if (ps.coord.wrap) v = lo + (v - lo) - kTwoPi * std::floor((v - lo) / kTwoPi);  // 2π-equivalent in [lo, lo+2π)
@@ -396,12 +402,13 @@ PartitionSpec readPartition(const Field& p, const core::ContinuousModel& model, 
 }  // namespace
 
 Problem parseProblem(const std::string& text, const std::string& source) {
+  core::checkYamlText(text, source);
   const YAML::Node root = [&] {
     try {
       return YAML::Load(text);
     } catch (const YAML::Exception& e) {
       const int line = e.mark.is_null() ? 0 : e.mark.line + 1;
-      throw InputError("", "malformed YAML", e.msg, source, line);
+      throw InputError("(document)", "malformed YAML", e.msg, source, line);
     }
   }();
   const Field top{root, "", 1, &source};
@@ -719,22 +726,13 @@ Problem parseProblem(const std::string& text, const std::string& source) {
     }
   } catch (const YAML::Exception& e) {  // defensive: conversions are all checked above
     const int line = e.mark.is_null() ? 0 : e.mark.line + 1;
-    throw InputError("", "invalid YAML", e.msg, source, line);
+    throw InputError("(document)", "invalid YAML", e.msg, source, line);
   }
   return pr;
 }
 
 Problem loadProblem(const std::string& path) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  if (!fs::exists(path, ec)) throw InputError("", "cannot read problem file", "no such file", path);
-  if (fs::is_directory(path, ec)) throw InputError("", "cannot read problem file", "is a directory", path);
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError("", "cannot read problem file", "cannot be opened", path);
-  std::ostringstream s;
-  s << in.rdbuf();
-  if (in.bad()) throw InputError("", "cannot read problem file", "read error", path);
-  return parseProblem(s.str(), path);
+  return parseProblem(core::readInputFile(path, "problem file"), path);
 }
 
 }  // namespace tubewalk::graph

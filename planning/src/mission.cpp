@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "tubewalk/core/error.hpp"
+#include "tubewalk/core/input_file.hpp"
 
 namespace tubewalk::planning {
 namespace {
@@ -41,7 +42,9 @@ struct Field {
     if (node.IsScalar()) return node.Scalar();
     return node.IsMap() ? "(mapping)" : "(sequence)";
   }
-  [[noreturn]] void fail(const std::string& rule) const { throw InputError(path, text(), rule, *file, line); }
+  [[noreturn]] void fail(const std::string& rule) const {
+    throw InputError(path.empty() ? std::string("(document)") : path, text(), rule, *file, line);
+  }
   [[nodiscard]] Field operator[](const std::string& k) const {
     const YAML::Node& cn = node;  // const access never inserts
     return Field(node.IsMap() ? cn[k] : YAML::Node(YAML::NodeType::Undefined), path.empty() ? k : path + "." + k, line,
@@ -53,13 +56,12 @@ struct Field {
   }
   [[nodiscard]] double real() const {
     if (!present() || !node.IsScalar()) fail("must be a number");
-    try {
-      const double v = node.as<double>();
-      if (!std::isfinite(v)) fail("must be finite");
-      return v;
-    } catch (const YAML::Exception&) {
-      fail("must be a number");
-    }
+    if (node.Tag() == "!") fail("must be a number, not a quoted string");
+    double v = 0.0;
+    if (auto rule = core::parseDecimal(node.Scalar(), v)) fail(*rule);
+    // Same bound as the problem file (decision 76).
+    if (std::abs(v) > 1e12) fail("must be within +-1e12 (values are physical quantities in SI units)");
+    return v;
   }
   [[nodiscard]] double real(double def) const { return present() ? real() : def; }
   [[nodiscard]] long integer(long lo, long hi) const {
@@ -87,6 +89,7 @@ struct Field {
     requireMap();
     std::set<std::string> seen;
     for (const auto& kv : node) {
+      if (!kv.first.IsScalar()) Field(kv.first, path, line, file).fail("keys must be plain names");
       const std::string k = kv.first.Scalar();
       if (!seen.insert(k).second)
         Field(kv.first, path.empty() ? k : path + "." + k, line, file).fail("duplicate key");
@@ -107,10 +110,23 @@ int stateIndex(const Field& f, const std::vector<std::string>& names, const std:
   throw InputError(f.path, name, "unknown name; the model has: " + list, *f.file, f.line);
 }
 
+/// Fails on a duplicate or non-scalar key of mapping `f` (yaml-cpp keeps both and `f[k]` would
+/// silently return the first).
+void uniqueKeys(const Field& f) {
+  std::set<std::string> seen;
+  for (const auto& kv : f.node) {
+    const std::string k = kv.first.IsScalar() ? kv.first.Scalar() : std::string();
+    Field key(kv.first, f.path.empty() ? k : f.path + "." + k, f.line, f.file);
+    if (!kv.first.IsScalar()) key.fail("keys must be plain names");
+    if (!seen.insert(k).second) key.fail("duplicate key");
+  }
+}
+
 /// {name: value} into v (by model names).
 void namedValues(const Field& f, const std::vector<std::string>& names, VectorXd& v) {
   if (!f.present()) return;
   f.requireMap();
+  uniqueKeys(f);
   for (const auto& kv : f.node) {
     const std::string k = kv.first.Scalar();
     const Field e = f[k];
@@ -122,6 +138,7 @@ void namedValues(const Field& f, const std::vector<std::string>& names, VectorXd
 void namedRanges(const Field& f, const std::vector<std::string>& names, core::Box& b) {
   if (!f.present()) return;
   f.requireMap();
+  uniqueKeys(f);
   for (const auto& kv : f.node) {
     const std::string k = kv.first.Scalar();
     const Field e = f[k];
@@ -164,11 +181,12 @@ Obstacle parseObstacle(const Field& f, std::size_t index) {
 }  // namespace
 
 Mission parseMission(const std::string& text, const std::string& source, const std::string& base_dir) {
+  core::checkYamlText(text, source);
   YAML::Node doc;
   try {
     doc = YAML::Load(text);
   } catch (const YAML::ParserException& e) {
-    throw InputError("", "", "YAML syntax error: " + e.msg, source, e.mark.line >= 0 ? e.mark.line + 1 : 0);
+    throw InputError("(document)", "malformed YAML", e.msg, source, e.mark.line >= 0 ? e.mark.line + 1 : 1);
   }
   const Field root(doc, "", 1, &source);
   root.keys({"name", "problem", "start", "goal", "goal_free", "floor", "obstacles", "obstacle_margin", "duration",
@@ -181,7 +199,9 @@ Mission parseMission(const std::string& text, const std::string& source, const s
     std::filesystem::path pp(pf.str());
     if (pp.is_relative()) pp = std::filesystem::path(base_dir) / pp;
     m.problem_file = pp.lexically_normal().string();
-    if (!std::filesystem::exists(m.problem_file)) pf.fail("file not found (resolved to " + m.problem_file + ")");
+    std::error_code ec;  // non-throwing: a mutated path may be too long for the file system
+    if (!std::filesystem::is_regular_file(m.problem_file, ec))
+      pf.fail("not found or not a regular file (resolved to " + m.problem_file + ")");
     m.problem = graph::loadProblem(m.problem_file);
   }
   const auto& model = *m.problem.model;
@@ -406,11 +426,8 @@ Mission parseMission(const std::string& text, const std::string& source, const s
 }
 
 Mission loadMission(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError("", path, "cannot be read", path);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parseMission(ss.str(), path, std::filesystem::path(path).parent_path().string());
+  return parseMission(core::readInputFile(path, "mission file"), path,
+                      std::filesystem::path(path).parent_path().string());
 }
 
 }  // namespace tubewalk::planning

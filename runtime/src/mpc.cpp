@@ -260,6 +260,11 @@ void TubeMpc::auxiliaryLaw(long k, Eigen::Ref<VectorXd> u, StepResult& res) noex
     }
     u[j] = v;
   }
+  if (!u.allFinite()) {  // gains × error overflowed: never hand NaN/Inf to the plant
+    u = ur;
+    saturate(u);
+    res.command_refused = true;
+  }
 }
 
 StepResult TubeMpc::step(long k, const Eigen::Ref<const VectorXd>& x, Eigen::Ref<VectorXd> u) noexcept {

@@ -80,6 +80,16 @@ TEST(PartitionGraph, RingFromRateBoundHasNeighboursWithWrap) {
   ASSERT_EQ(g.stronglyConnectedComponents().size(), 1u);
 }
 
+TEST(PartitionGraph, HugeRateBoundsConnectEveryCellWithoutLooping) {
+  // Issue 16: k_max = ceil((δ + w)/2π) + 1 looped ~1e9 times for rate_bound 1.5e11 (40 s for 3
+  // nodes) and overflowed int above (rate_bound 1e12 kept only the self-loops).
+  for (double rate : {50.0, 1.5e11, 1e12, 1e300}) {
+    const PartitionGraph g = fromRate(ring({0, 3, 5}), rate, 0.04);
+    EXPECT_EQ(g.edgeCount(), 9) << "rate_bound " << rate;  // complete on 3 nodes, self-loops included
+    EXPECT_TRUE(g.hasEdge(0, 5)) << rate;
+  }
+}
+
 TEST(PartitionGraph, RateBoundBoundaryTouchingIsNotAnEdge) {
   // One sample moves θ by δ = r T_s. Reaching cell i+2 needs δ > π/4 (the far cell starts exactly
   // π/4 above the top of C_i; touching does not count, cells are half-open).

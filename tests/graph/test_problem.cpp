@@ -96,11 +96,11 @@ INSTANTIATE_TEST_SUITE_P(
     Graph, BadProblem,
     ::testing::Values(
         BadCase{"MalformedYaml", edit(9, "  cells: [8"),
-                "p.yaml:10: malformed YAML: end of sequence flow not found"},
+                "p.yaml:10: (document): malformed YAML: end of sequence flow not found"},
         BadCase{"EmptyDocument", "# nothing here\n",
-                "p.yaml:1: empty file: a problem file must be a YAML mapping (see docs/problem-format.md)"},
+                "p.yaml:1: (document): empty file: a problem file must be a YAML mapping (see docs/problem-format.md)"},
         BadCase{"TopLevelNotAMapping", "- a\n- b\n",
-                "p.yaml:1: (sequence): must be a YAML mapping of sections (name, model, sample_time, ...)"},
+                "p.yaml:1: (document): (sequence): must be a YAML mapping of sections (name, model, sample_time, ...)"},
         BadCase{"UnknownTopLevelKey", edit(0, "colour: red"),
                 "p.yaml:17: colour: red: unknown key; allowed keys of the top level: " + kTop},
         BadCase{"UnknownNestedKey", edit(9, "  cell: 8"),
@@ -202,7 +202,7 @@ TEST(Problem, MissingFileDirectoryAndEmptyFile) {
   const std::string empty = (dir / "empty.yaml").string();
   { std::ofstream(empty).flush(); }
   EXPECT_EQ(loadError(empty),
-            empty + ":1: empty file: a problem file must be a YAML mapping (see docs/problem-format.md)");
+            empty + ":1: (document): empty file: a problem file must be a YAML mapping (see docs/problem-format.md)");
   std::filesystem::remove_all(dir);
 }
 
@@ -234,6 +234,34 @@ TEST(Problem, TruncatedAndMutilatedFilesGiveInputErrors) {
       EXPECT_EQ(std::string(e.what()).rfind("del.yaml:", 0), 0u) << e.what();
     }
   }
+}
+
+TEST(Problem, NumbersAreDecimalUnquotedAndBounded) {
+  // Issue 16: hex and quoted numbers were accepted; subnormals were accepted here but refused in
+  // REF.csv (now accepted in both); values beyond 1e12 let sums and products overflow.
+  EXPECT_EQ(errorOf(edit(5, "sample_time: 0x1p-5")), "p.yaml:5: sample_time: 0x1p-5: must be a decimal number (no hex)");
+  EXPECT_EQ(errorOf(edit(5, "sample_time: \"0.04\"")), "p.yaml:5: sample_time: 0.04: must be a number, not a quoted string");
+  EXPECT_EQ(errorOf(edit(9, "  cells: '8'")), "p.yaml:9: partition.cells: 8: must be an integer, not a quoted string");
+  EXPECT_EQ(errorOf(edit(9, "  cells: 0x8")), "p.yaml:9: partition.cells: 0x8: must be an integer");
+  EXPECT_EQ(errorOf(edit(5, "sample_time: 1e-320")), "(no error)");
+  EXPECT_EQ(errorOf(edit(12, "  state_error: {x: 1e13, z: 0.2, theta: 0.1, v_f: 0.1, v_u: 0.1, iz: 0.2}")),
+            "p.yaml:12: bounds.state_error.x: 1e13: must be within +-1e12 (values are physical quantities in SI units)");
+}
+
+TEST(Problem, PartitionValuesStayFinite) {
+  // Issue 16: boundaries and offsets near 1e308 made the cell centres overflow to inf.
+  const std::string b = "  coordinate: theta\n  wrap: false\n  boundaries: [-1e300, 1e300]\n  edges: {rate_bound: 3}";
+  std::string text = edit(8, b);
+  text = text.replace(text.find("  cells: 8\n"), 11, "");
+  text = text.replace(text.find("  edges: {rate_bound: 3.0}\n"), 27, "");
+  EXPECT_EQ(errorOf(text), "p.yaml:10: partition.boundaries[0]: -1e300: must be within +-1e12 (values are physical "
+                           "quantities in SI units)");
+}
+
+TEST(Problem, DevicesFifosAndDeepNestingAreRefused) {
+  // Issue 16: `tubewalk graph /dev/zero` read forever (900 MB after 60 s).
+  EXPECT_EQ(loadError("/dev/zero"), "/dev/zero: cannot read problem file: not a regular file (device, FIFO or socket)");
+  EXPECT_NE(errorOf("a: " + std::string(100000, '[')).find("nest at most 64 levels"), std::string::npos);
 }
 
 Problem example(const std::string& name) {

@@ -142,6 +142,23 @@ TEST(Missions, BadMissionFieldsNameFileLineAndRule) {
                InputError);
 }
 
+TEST(Missions, DuplicateKeysInsideMappingsAreErrors) {
+  // Issue 16: `goal: {x: 1, z: 0, x: 7}` planned to x = 1 with exit 0.
+  try {
+    (void)parseMission("problem: ../problems/crazyflie_forward.yaml\ngoal: {x: 1, z: 0, x: 7}\nduration: {min: 5}\n",
+                       "dup.yaml", kMissions);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), "dup.yaml:2: goal.x: x: duplicate key");
+  }
+  EXPECT_THROW((void)parseMission("problem: ../problems/crazyflie_forward.yaml\ngoal: {x: \"1\"}\nduration: {min: 5}\n",
+                                  "q.yaml", kMissions),
+               InputError);  // quoted number
+  EXPECT_THROW((void)parseMission("problem: ../problems/crazyflie_forward.yaml\ngoal: {x: 0x1}\nduration: {min: 5}\n",
+                                  "h.yaml", kMissions),
+               InputError);  // hex
+}
+
 const std::string kStageWeightsHead =
     "problem: ../problems/crazyflie_forward.yaml\ngoal: {x: 1}\nduration: {min: 10}\nstage_weights:\n";
 

@@ -265,6 +265,26 @@ TEST(TubeMpc, FallbackWithoutTubeSetsSaturatesToUOnly) {
   EXPECT_TRUE(res.saturated);
 }
 
+TEST(TubeMpc, RefusesANonFiniteCommand) {
+  // Issue 16: K rows of ±1e308 made u_ref − K Δx NaN, and saturation let the NaN through.
+  core::DesignArtifact d = lqrArtifact(1);
+  d.nodes[0].K(0, 1) = 1e308;
+  d.nodes[0].K(0, 3) = -1e308;
+  TubeMpc mpc(Scheduler(d, hoverReference(20)));
+  Eigen::VectorXd u(2);
+  Eigen::VectorXd x = farState();
+  x[3] = 2.0;  // K Δx = 2e308 − 2e308: inf − inf = NaN
+  const runtime::StepResult res = mpc.step(0, x, u);
+  ASSERT_EQ(res.status, StepStatus::kFallback) << runtime::toString(res.qp_status);
+  EXPECT_TRUE(res.command_refused);
+  ASSERT_TRUE(u.allFinite()) << u.transpose();
+  const Eigen::VectorXd sat = hoverInput().cwiseMax(d.sets.input_limits.lower).cwiseMin(d.sets.input_limits.upper);
+  EXPECT_TRUE(matricesNear(u, sat, 0.0));
+  // A finite fallback is not flagged.
+  TubeMpc ok(Scheduler(lqrArtifact(1), hoverReference(20)));
+  EXPECT_FALSE(ok.step(0, farState(), u).command_refused);
+}
+
 TEST(TubeMpc, RefusesAnInputErrorBoxWithoutZero) {
   core::DesignArtifact d = lqrArtifact(1);
   d.sets.input_error = core::Box((Eigen::VectorXd(2) << 0.01, -0.6).finished(), (Eigen::VectorXd(2) << 0.05, 0.6).finished());

@@ -50,6 +50,8 @@ struct TubeSetInput {
   core::Box input_limits;     ///< U, absolute input limits (m)
   core::Box disturbance;      ///< D, user box (n)
   std::vector<bool> angle_states;  ///< per state: wrap differences (may be empty)
+  /// Names for messages (may be empty: then "state j" / "input j").
+  std::vector<std::string> state_names, input_names;
   /// Design map and simulation plant for the sampled discretisation error; both null: skipped.
   const core::DiscreteModel* design_map = nullptr;
   const core::DiscreteModel* plant = nullptr;

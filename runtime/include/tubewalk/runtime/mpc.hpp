@@ -16,7 +16,8 @@
 /// (`sets.input_error`: the applied-input box the disturbance bound W assumes, decision 46), to U
 /// otherwise, and says so (kFallback; `input_error_clamped` when the ΔU part acted). A measurement with NaN/Inf is refused: the step
 /// returns kInvalidMeasurement, applies sat_U(u_ref(k)) and keeps nothing of it (the next solve
-/// starts cold). Without tube sets in the design (not computed, or computed without ΔX₋ because
+/// starts cold). A command that comes out non-finite from any law is refused: sat_U(u_ref(k)) is
+/// applied with status kFallback and `command_refused`. Without tube sets in the design (not computed, or computed without ΔX₋ because
 /// the set computation failed) the constraints fall back to the untightened
 /// boxes of TubeMpcOptions (flag `untightened`), the start to x̄_0 = Δx, and a missing X_f to no
 /// terminal constraint (flag `no_terminal_set`).
@@ -55,6 +56,9 @@ struct StepResult {
   bool input_error_clamped = false;
   bool untightened = false;    ///< design had no sets: untightened boxes
   bool no_terminal_set = false;///< terminal mode `set` without X_f for σ(k+N_H): no terminal constraint
+  /// The command came out non-finite (NaN/Inf from gains × error, e.g. a design with huge gains):
+  /// it was refused and sat_U(u_ref(k)) applied instead (status kFallback). Never NaN to the plant.
+  bool command_refused = false;
   double objective = 0.0;      ///< QP objective (valid when usable)
   double solve_seconds = 0.0;  ///< wall time of QP build + solve
 };
