@@ -12,10 +12,11 @@ add_executable(tubewalk_cli
   cmd_design.cpp
   cmd_study.cpp
   cmd_mission.cpp
+  cmd_check.cpp
 )
 set_target_properties(tubewalk_cli PROPERTIES OUTPUT_NAME tubewalk)
 target_compile_definitions(tubewalk_cli PRIVATE TUBEWALK_VERSION="${PROJECT_VERSION}")
 target_include_directories(tubewalk_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(tubewalk_cli PRIVATE tubewalk::tubewalk CLI11::CLI11 nlohmann_json::nlohmann_json
+target_link_libraries(tubewalk_cli PRIVATE tubewalk::tubewalk CLI11::CLI11 nlohmann_json::nlohmann_json yaml-cpp
                       tubewalk_warnings)
 install(TARGETS tubewalk_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

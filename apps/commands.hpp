@@ -43,4 +43,7 @@ void registerDesignCommand(CLI::App& app, CommandContext& ctx);
 /// `tubewalk study STUDY.yaml --out DIR` (apps/cmd_study.cpp).
 void registerStudyCommand(CLI::App& app, CommandContext& ctx);
 
+/// `tubewalk check FILE... [--kind K] [--design DESIGN.json]` (apps/cmd_check.cpp).
+void registerCheckCommand(CLI::App& app, CommandContext& ctx);
+
 }  // namespace tubewalk::apps
