@@ -16,6 +16,7 @@ option(TUBEWALK_ALLOC_CHECK "Compile tests with EIGEN_RUNTIME_NO_MALLOC checks" 
 option(TUBEWALK_BUILD_TESTS "Build the test suite" ON)
 option(TUBEWALK_BUILD_BENCH "Build the benchmarks" ON)
 option(TUBEWALK_BUILD_APPS "Build the tubewalk command line" ON)
+option(TUBEWALK_FUZZ "Build the libFuzzer targets (clang only; preset fuzz, decision 77)" OFF)
 option(BUILD_SHARED_LIBS "Build shared libraries" ON)
 
 include(GNUInstallDirs)
@@ -43,6 +44,9 @@ target_link_libraries(tubewalk_tubewalk INTERFACE tubewalk_core tubewalk_graph t
                       tubewalk_planning tubewalk_runtime tubewalk_missions)
 install(TARGETS tubewalk_tubewalk EXPORT tubewalkTargets)
 
+if(TUBEWALK_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()
 if(TUBEWALK_BUILD_APPS)
   add_subdirectory(apps)
 endif()

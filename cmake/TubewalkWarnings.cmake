@@ -6,7 +6,14 @@ target_compile_options(tubewalk_warnings INTERFACE
   -Woverloaded-virtual -Wnull-dereference -Wimplicit-fallthrough
   $<$<BOOL:${TUBEWALK_WERROR}>:-Werror>)
 
-if(TUBEWALK_SANITIZE)
+if(TUBEWALK_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "TUBEWALK_FUZZ needs clang (e.g. -DCMAKE_CXX_COMPILER=clang++-14; preset fuzz)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+elseif(TUBEWALK_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
