@@ -4,6 +4,7 @@
 
 #include "commands.hpp"
 #include "tubewalk/core/error.hpp"
+#include "tubewalk/core/input_file.hpp"
 
 int main(int argc, char** argv) {
   using namespace tubewalk::apps;
@@ -21,6 +22,7 @@ int main(int argc, char** argv) {
   registerMissionCommand(app, ctx);
   registerMonteCarloCommand(app, ctx);
   registerExportCommand(app, ctx);
+  registerCheckCommand(app, ctx);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -30,7 +32,7 @@ int main(int argc, char** argv) {
     std::cerr << "error: " << e.what() << "\n";
     return kExitBadInput;
   } catch (const std::exception& e) {
-    std::cerr << "internal error: " << e.what() << "\n";
+    std::cerr << "internal error: " << tubewalk::core::printable(e.what(), 800) << "\n";
     return kExitInternal;
   }
   return ctx.exit_code;

@@ -8,6 +8,7 @@ tubewalk_add_module(core
     src/expression.cpp
     src/expression_model.cpp
     src/hash.cpp
+    src/input_file.cpp
     src/interval.cpp
     src/model.cpp
     src/model_registry.cpp
