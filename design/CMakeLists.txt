@@ -3,14 +3,17 @@ tubewalk_add_module(design
     src/certificate.cpp
     src/csdp_backend.cpp
     src/design.cpp
+    src/discretization_error.cpp
     src/jacobian_polytope.cpp
     src/lmi.cpp
+    src/lmi_tube.cpp
     src/sdp.cpp
     src/study.cpp
     src/lp_glpk.cpp
     src/moas.cpp
     src/rpi.cpp
     src/set_lp.cpp
+    src/tube_gains.cpp
     src/tube_sets.cpp
     src/verify.cpp
   PUBLIC_DEPS tubewalk::graph tubewalk::core

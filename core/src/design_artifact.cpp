@@ -199,6 +199,12 @@ std::string toJson(const DesignArtifact& d) {
     o["vertex_count"] = n.vertex_count;
     o["margin"] = n.margin;
     if (n.disturbance.dim() > 0) o["disturbance"] = box(n.disturbance);
+    if (!n.disturbance_parts.empty()) {
+      json parts = json::array();
+      for (const DisturbancePart& w : n.disturbance_parts)
+        parts.push_back(json{{"name", w.name}, {"method", w.method}, {"lower", vec(w.box.lower)}, {"upper", vec(w.box.upper)}});
+      o["disturbance_parts"] = parts;
+    }
     if (n.terminal_set.rows() > 0) o["terminal_set"] = poly(n.terminal_set);
     if (n.input_tightening.size() > 0) o["input_tightening"] = vec(n.input_tightening);
     nodes.push_back(o);
@@ -345,6 +351,21 @@ DesignArtifact designFromJson(const std::string& text, const std::string& source
     nd.vertex_count = o.getOr<int>("vertex_count", 0);
     nd.margin = o.getOr<double>("margin", 0.0);
     nd.disturbance = o.box("disturbance");
+    if (o.has("disturbance_parts")) {
+      Reader ps = o.at("disturbance_parts");
+      for (std::size_t k = 0; k < ps.size(); ++k) {
+        Reader w = ps.at(k);
+        DisturbancePart part;
+        part.name = w.get<std::string>("name");
+        part.method = w.get<std::string>("method");
+        if (part.method != "given" && part.method != "proved" && part.method != "sampled")
+          w.fail("method", part.method, "must be given, proved or sampled");
+        VectorXd lo = w.vector("lower"), up = w.vector("upper");
+        if (lo.size() != up.size()) w.fail("upper", "", "must have the size of lower");
+        part.box = Box(lo, up);
+        nd.disturbance_parts.push_back(std::move(part));
+      }
+    }
     nd.terminal_set = o.poly("terminal_set");
     nd.input_tightening = o.vectorOr("input_tightening");
     d.nodes.push_back(std::move(nd));

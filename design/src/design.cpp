@@ -321,7 +321,15 @@ DesignResult designProblem(const graph::Problem& problem, const DesignRunOptions
 
   // 2. LMI (9) and 3. certificate.
   auto backend = makeCsdpBackend();
-  const LmiDesign d = designLmi(res.lmi_nodes, res.lmi_options, *backend);
+  LmiDesign d;
+  if (problem.design.tube_aware) {
+    TubeGainResult tg = designTubeAwareLmi(problem, res.ldi, res.lmi_nodes, res.lmi_options, *backend);
+    res.tube_gains_summary = tg.summary;
+    log("tube-aware gains:\n" + tg.summary);
+    d = std::move(tg.design);
+  } else {
+    d = designLmi(res.lmi_nodes, res.lmi_options, *backend);
+  }
   res.size = d.lmi.size;
   log("LMI: " + std::to_string(d.lmi.size.lmi_blocks) + " blocks of " +
       std::to_string(3 * problem.model->stateDim() + problem.model->inputDim()) + ", " +
@@ -447,6 +455,7 @@ std::string summarizeDesign(const DesignResult& r) {
     }
     if (!a.diagnosis.empty()) s << a.diagnosis << "\n";
   }
+  if (!r.tube_gains_summary.empty()) s << "tube-aware gains:\n" << r.tube_gains_summary;
   for (const auto& w : r.warnings) s << "warning: " << w << "\n";
   return s.str();
 }

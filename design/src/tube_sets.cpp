@@ -3,6 +3,7 @@
 #include "tubewalk/design/tube_sets.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <iomanip>
@@ -72,7 +73,6 @@ TubeSetResult computeTubeSets(const TubeSetInput& in, const graph::SetOptions& o
     TUBEWALK_DEMAND(nd.ldi.A_nominal.rows() == n && nd.ldi.B_nominal.cols() == m, "computeTubeSets: nominal sizes");
     TUBEWALK_DEMAND(!nd.ldi.vertices.empty(), "computeTubeSets: node without vertices");
   }
-  const core::Box D = in.disturbance.dim() == n ? in.disturbance : core::Box(VectorXd::Zero(n), VectorXd::Zero(n));
   const core::Box Unom = in.input_error.dim() == m ? in.input_error : core::Box(VectorXd::Zero(m), VectorXd::Zero(m));
 
   res.sets.state_constraints = core::HPolytope::fromBox(in.state_error);
@@ -82,39 +82,9 @@ TubeSetResult computeTubeSets(const TubeSetInput& in, const graph::SetOptions& o
   std::vector<core::Box> W(N);
   res.nodes.resize(N);
   for (std::size_t i = 0; i < N; ++i) {
-    const TubeNodeInput& nd = in.nodes[i];
-    NodeTubeReport& rep = res.nodes[i];
-    rep.id = nd.ldi.id;
-    rep.disturbance_user = D;
-    rep.model_mismatch_vertex = modelMismatchBox(nd.ldi, in.state_error, Unom);
-    rep.model_mismatch = rep.model_mismatch_vertex;
-    rep.disturbance_sampled = core::Box(VectorXd::Zero(n), VectorXd::Zero(n));
-    core::Box R = nd.reference_region.dim() == n ? nd.reference_region
-                  : nd.region.dim() == n          ? referenceRegion(nd.region, in.state_error)
-                                                  : core::Box();
-    for (Index j = 0; j < R.dim(); ++j)  // unbounded: the map does not depend on it; the reference at 0
-      if (!std::isfinite(R.lower[j]) || !std::isfinite(R.upper[j])) R.lower[j] = R.upper[j] = 0.0;
-    const bool finiteR = R.dim() == n;
-    if (in.design_map != nullptr && finiteR) {
-      // ū ∈ U − u_ref for any u_ref ∈ U (the QP keeps u_ref + ū in U).
-      const core::Box Ubar(in.input_limits.lower - in.input_limits.upper, in.input_limits.upper - in.input_limits.lower);
-      rep.model_mismatch_local =
-          localModelMismatchBox(*in.design_map, R, in.input_limits, in.state_error, in.input_limits, in.state_error, Ubar);
-      rep.model_mismatch = core::Box(rep.model_mismatch_vertex.lower.cwiseMax(rep.model_mismatch_local.lower),
-                                     rep.model_mismatch_vertex.upper.cwiseMin(rep.model_mismatch_local.upper));
-    }
-    if (in.design_map != nullptr && in.plant != nullptr && finiteR && opt.disturbance_samples > 0) {
-      // The reference obeys the plant (planned with RK4): what enters the error is the change of
-      // the discretisation error between the reference and the perturbed point. Inputs: u_ref
-      // and the applied input within ΔU_nom of the node's steady input (decision 30).
-      const VectorXd uc = nd.u_ref_range.dim() == m ? nd.u_ref_range.center() : in.input_limits.center();
-      const core::Box Uref((uc + Unom.lower).cwiseMax(in.input_limits.lower), (uc + Unom.upper).cwiseMin(in.input_limits.upper));
-      rep.disturbance_sampled =
-          sampledDiscretizationErrorChange(*in.design_map, *in.plant, R, Uref, in.state_error, Unom, in.input_limits,
-                                           opt.disturbance_samples, in.seed + static_cast<unsigned>(i), in.angle_states);
-    }
-    rep.effective = D + rep.disturbance_sampled + rep.model_mismatch;
-    W[i] = rep.effective;
+    res.nodes[i] = NodeTubeReport{};
+    computeNodeDisturbance(in, i, opt, res.nodes[i]);
+    W[i] = res.nodes[i].effective;
   }
 
   // 1b. Lower bound of every RPI set: the walk may stay at a node with a self-loop, so Z_x must
@@ -434,6 +404,75 @@ TubeSetResult computeTubeSets(const TubeSetInput& in, const graph::SetOptions& o
   return finish(res.rpi_certified ? TubeSetStatus::kCertified : TubeSetStatus::kNotCertified, "");
 }
 
+void computeNodeDisturbance(const TubeSetInput& in, std::size_t i, const graph::SetOptions& opt, NodeTubeReport& rep) {
+  TUBEWALK_DEMAND(i < in.nodes.size(), "computeNodeDisturbance: node index");
+  const Index n = in.state_error.dim();
+  const Index m = in.input_limits.dim();
+  const core::Box D = in.disturbance.dim() == n ? in.disturbance : core::Box(VectorXd::Zero(n), VectorXd::Zero(n));
+  const core::Box Unom = in.input_error.dim() == m ? in.input_error : core::Box(VectorXd::Zero(m), VectorXd::Zero(m));
+  const TubeNodeInput& nd = in.nodes[i];
+  rep.id = nd.ldi.id;
+  rep.disturbance_user = D;
+  rep.model_mismatch_vertex = modelMismatchBox(nd.ldi, in.state_error, Unom);
+  rep.model_mismatch = rep.model_mismatch_vertex;
+  rep.disturbance_sampled = core::Box(VectorXd::Zero(n), VectorXd::Zero(n));
+  core::Box R = nd.reference_region.dim() == n ? nd.reference_region
+                : nd.region.dim() == n          ? referenceRegion(nd.region, in.state_error)
+                                                : core::Box();
+  for (Index j = 0; j < R.dim(); ++j)  // unbounded: the map does not depend on it; the reference at 0
+    if (!std::isfinite(R.lower[j]) || !std::isfinite(R.upper[j])) R.lower[j] = R.upper[j] = 0.0;
+  const bool finiteR = R.dim() == n;
+  if (in.design_map != nullptr && finiteR) {
+    // ū ∈ U − u_ref for any u_ref ∈ U (the QP keeps u_ref + ū in U).
+    const core::Box Ubar(in.input_limits.lower - in.input_limits.upper, in.input_limits.upper - in.input_limits.lower);
+    rep.model_mismatch_local =
+        localModelMismatchBox(*in.design_map, R, in.input_limits, in.state_error, in.input_limits, in.state_error, Ubar);
+    rep.model_mismatch = core::Box(rep.model_mismatch_vertex.lower.cwiseMax(rep.model_mismatch_local.lower),
+                                   rep.model_mismatch_vertex.upper.cwiseMin(rep.model_mismatch_local.upper));
+  }
+  rep.discretization_change = core::Box(VectorXd::Zero(n), VectorXd::Zero(n));
+  rep.discretization_detail = "no plant given: design map taken as the plant";
+  bool have_plant = false;
+  core::Box Uref;
+  if (in.design_map != nullptr && in.plant != nullptr && finiteR) {
+    // The reference obeys the plant (planned with RK4): what enters the error is the change of
+    // the discretisation error between the reference and the perturbed point. Inputs: u_ref
+    // and the applied input within ΔU_nom of the node's steady input (decision 30).
+    have_plant = true;
+    const VectorXd uc = nd.u_ref_range.dim() == m ? nd.u_ref_range.center() : in.input_limits.center();
+    Uref = core::Box((uc + Unom.lower).cwiseMax(in.input_limits.lower), (uc + Unom.upper).cwiseMin(in.input_limits.upper));
+    DiscretizationErrorInfo info;
+    rep.discretization_change = provedDiscretizationErrorChange(*in.design_map, *in.plant, R, Uref, in.state_error,
+                                                                Unom, in.input_limits, 4000, &info);
+    rep.discretization_detail =
+        info.same_map ? "0: the design map is the plant map"
+                      : "interval mean-value bound over " + std::to_string(info.boxes) + " sub-boxes, " +
+                            core::toString(in.design_map->discretization().method) + " x" +
+                            std::to_string(in.design_map->discretization().substeps) + " vs " +
+                            core::toString(in.plant->discretization().method) + " x" +
+                            std::to_string(in.plant->discretization().substeps);
+  }
+  if (have_plant && opt.disturbance_samples > 0)
+    rep.disturbance_sampled =
+        sampledDiscretizationErrorChange(*in.design_map, *in.plant, R, Uref, in.state_error, Unom, in.input_limits,
+                                         opt.disturbance_samples, in.seed + static_cast<unsigned>(i), in.angle_states);
+  const bool sampled = opt.discretization_error == "sampled" && have_plant && opt.disturbance_samples > 0;
+  rep.w_parts.clear();
+  rep.w_parts.push_back({"D (plant/model mismatch, user box)", D, BoundMethod::kAssumed, "bounds.disturbance"});
+  if (sampled)
+    rep.w_parts.push_back({"discretisation-error change", rep.disturbance_sampled, BoundMethod::kSampled,
+                           std::to_string(opt.disturbance_samples) + " samples widened by 10 % (sets.discretization_error: sampled)"});
+  else
+    rep.w_parts.push_back({"discretisation-error change", rep.discretization_change, BoundMethod::kProved,
+                           rep.discretization_detail});
+  rep.w_parts.push_back({"W_mm (model mismatch of the prediction)", rep.model_mismatch, BoundMethod::kProved,
+                         rep.model_mismatch_local.dim() > 0
+                             ? "cell-vertex bound (exact over the polytope) ∩ interval local bound"
+                             : "cell-vertex bound (exact over the polytope)"});
+  rep.effective = rep.w_parts.front().box;
+  for (std::size_t k = 1; k < rep.w_parts.size(); ++k) rep.effective = rep.effective + rep.w_parts[k].box;
+}
+
 core::Box referenceRegion(const core::Box& region, const core::Box& state_error) {
   TUBEWALK_DEMAND(region.dim() == state_error.dim(), "referenceRegion: sizes");
   core::Box r(region.lower - state_error.lower, region.upper - state_error.upper);
@@ -479,9 +518,14 @@ TubeSetInput tubeSetInputFor(const graph::Problem& problem, const std::vector<No
 }
 
 core::DiscreteModel makePlantFor(const graph::Problem& problem) {
+  // The simulation plant of runtime::Plant and the CLI by default: RK4 with 10 sub-steps. A
+  // problem discretised with RK4 and at least as many sub-steps is its own plant (decision 55).
+  constexpr int kPlantSubsteps = 10;
+  if (problem.discretization.method == core::DiscretizationMethod::kRk4 && problem.discretization.substeps >= kPlantSubsteps)
+    return core::DiscreteModel(problem.model, problem.discretization);
   core::Discretization d = problem.discretization;
   d.method = core::DiscretizationMethod::kRk4;
-  d.substeps = std::max(4, problem.discretization.substeps);
+  d.substeps = kPlantSubsteps;
   return core::DiscreteModel(problem.model, d);
 }
 
@@ -491,6 +535,8 @@ void applyTubeSets(const TubeSetResult& r, core::DesignArtifact& artifact) {
     for (core::NodeDesign& nd : artifact.nodes)
       if (nd.id == rep.id) {
         nd.disturbance = rep.effective;
+        nd.disturbance_parts.clear();
+        for (const WPart& w : rep.w_parts) nd.disturbance_parts.push_back({w.name, w.box, toString(w.method)});
         nd.terminal_set = rep.terminal_set;
         nd.input_tightening = rep.input_tightening;
       }
@@ -511,7 +557,15 @@ std::string summarizeTubeSets(const TubeSetResult& r, const std::vector<std::str
     s << "  node " << n.id << ": W widths " << widths(n.effective) << "\n";
     s << "          W_mm " << widths(n.model_mismatch) << " (cell vertices " << widths(n.model_mismatch_vertex);
     if (n.model_mismatch_local.dim() > 0) s << "; local " << widths(n.model_mismatch_local);
-    s << ")\n          change of the discretisation error (SAMPLED) " << widths(n.disturbance_sampled) << "\n";
+    s << ")\n";
+    for (const WPart& w : n.w_parts) {
+      std::string method = toString(w.method);
+      std::transform(method.begin(), method.end(), method.begin(), [](unsigned char c) { return static_cast<char>(std::toupper(c)); });
+      s << "          W part [" << method << "] " << w.name << ": " << widths(w.box) << " (" << w.detail << ")\n";
+    }
+    if (n.disturbance_sampled.dim() > 0 && n.disturbance_sampled.upper.size() > 0 &&
+        (n.disturbance_sampled.upper.cwiseAbs().maxCoeff() > 0.0 || n.disturbance_sampled.lower.cwiseAbs().maxCoeff() > 0.0))
+      s << "          (diagnostic) sampled discretisation-error change " << widths(n.disturbance_sampled) << "\n";
   }
   s << "  minimal-RPI lower bound / dX bound (worst coordinate): " << fmt(r.rpi_lower_bound, 3);
   if (r.rpi_lower_support.size() > 0) {

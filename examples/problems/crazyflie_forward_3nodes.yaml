@@ -35,5 +35,8 @@ weights:
   R: [89.88850370226833, 0.1]
 sets:
   template_powers: 3
+  # The proved bound of the Euler-vs-RK4 change (design/src/discretization_error.cpp) does not fit
+  # this problem's tube yet (decision 55): the sampled one is kept, reported as SAMPLED in W.
+  discretization_error: sampled
 mpc:
   horizon: 6

@@ -644,7 +644,8 @@ Problem parseProblem(const std::string& text, const std::string& source) {
     if (fdes.present()) {
       fdes.requireMap();
       fdes.checkKeys({"epsilon", "gamma", "common_q", "objective", "enclosure", "polygon_piece_deg", "scaling",
-                      "state_scale", "input_scale", "sample_check", "diagnose", "vertex_warning", "max_iterations"});
+                      "state_scale", "input_scale", "sample_check", "diagnose", "vertex_warning", "max_iterations",
+                      "tube_aware", "tube_weight", "tube_contractions"});
       DesignOptions& d = pr.design;
       if (fdes["epsilon"].present()) d.epsilon = fdes["epsilon"].numberIn(0.0, 1.0, true, false);
       if (fdes["gamma"].present()) d.gamma = fdes["gamma"].numberIn(0.0, 1.0, true, false);
@@ -666,6 +667,15 @@ Problem parseProblem(const std::string& text, const std::string& source) {
       d.diagnose = fdes["diagnose"].boolean(d.diagnose);
       d.vertex_warning = fdes["vertex_warning"].integer(d.vertex_warning, 1, 1 << 30);
       d.max_iterations = fdes["max_iterations"].integer(d.max_iterations, 1, 100000);
+      d.tube_aware = fdes["tube_aware"].boolean(d.tube_aware);
+      if (fdes["tube_weight"].present()) d.tube_weight = fdes["tube_weight"].numberIn(0.0, 1e12, false, false);
+      const Field fc = fdes["tube_contractions"];
+      if (fc.present()) {
+        fc.requireSequence();
+        d.tube_contractions.clear();
+        for (std::size_t i = 0; i < fc.node.size(); ++i) d.tube_contractions.push_back(fc.item(i).numberIn(0.0, 1.0, true, true));
+        if (d.tube_contractions.empty()) fc.fail("(empty)", "give at least one contraction in (0, 1)");
+      }
     }
 
     // set options
@@ -673,7 +683,7 @@ Problem parseProblem(const std::string& text, const std::string& source) {
     if (fsets.present()) {
       fsets.requireMap();
       fsets.checkKeys({"compute", "max_iterations", "terminal_row_cap", "terminal_all_vertices", "terminal_per_node",
-                       "disturbance_samples", "extra_directions", "template_powers"});
+                       "disturbance_samples", "discretization_error", "extra_directions", "template_powers"});
       SetOptions& so = pr.sets;
       so.compute = fsets["compute"].boolean(so.compute);
       so.max_iterations = fsets["max_iterations"].integer(so.max_iterations, 1, 1000000);
@@ -681,6 +691,11 @@ Problem parseProblem(const std::string& text, const std::string& source) {
       so.terminal_all_vertices = fsets["terminal_all_vertices"].boolean(so.terminal_all_vertices);
       so.terminal_per_node = fsets["terminal_per_node"].boolean(so.terminal_per_node);
       so.disturbance_samples = fsets["disturbance_samples"].integer(so.disturbance_samples, 0, 100000000);
+      if (fsets["discretization_error"].present()) {
+        so.discretization_error = fsets["discretization_error"].str();
+        if (so.discretization_error != "proved" && so.discretization_error != "sampled")
+          fsets["discretization_error"].fail(so.discretization_error, "must be proved or sampled");
+      }
       so.template_powers = fsets["template_powers"].integer(so.template_powers, 0, 20);
       const Field fx = fsets["extra_directions"];
       if (fx.present()) {

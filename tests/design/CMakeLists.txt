@@ -14,3 +14,7 @@ tubewalk_add_test(tubewalk_design_study_tests
   SOURCES test_study.cpp
   LIBS tubewalk::design
   LABELS "design;quick")
+tubewalk_add_test(tubewalk_design_lmi_tube_tests
+  SOURCES test_lmi_tube.cpp
+  LIBS tubewalk::design tubewalk::core
+  LABELS "design;quick;envelope")

@@ -16,3 +16,9 @@ tubewalk_add_test(tubewalk_sets_graph_tests
   SOURCES test_sets_drone_graph.cpp
   LIBS tubewalk::design
   LABELS "sets;slow")
+
+# W parts against true one-step errors of the RK4 plant (issue 13: certified envelope).
+tubewalk_add_test(tubewalk_sets_wparts_tests
+  SOURCES test_sets_wparts.cpp
+  LIBS tubewalk::design tubewalk::graph
+  LABELS "sets;quick;envelope")

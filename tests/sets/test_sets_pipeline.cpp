@@ -74,7 +74,9 @@ TEST(SetsPipeline, PendulumSetsCertifiedAndMonteCarloHolds) {
   EXPECT_TRUE(nd.terminal_invariant && nd.terminal_admissible && nd.terminal_bounded && nd.terminal_nonempty);
   EXPECT_GT(nd.disturbance_sampled.width().maxCoeff(), 0.0);
   const std::string summary = design::summarizeTubeSets(r, {"phi", "dphi"});
-  EXPECT_NE(summary.find("SAMPLED"), std::string::npos);
+  // Every part of W is proved (issue 13): the discretisation-error change by interval arithmetic.
+  EXPECT_NE(summary.find("[PROVED] discretisation-error change"), std::string::npos) << summary;
+  EXPECT_EQ(summary.find("[SAMPLED]"), std::string::npos) << summary;
 
   std::mt19937 rng(42);
   const Eigen::MatrixXd& K = c.in.nodes[0].K;

@@ -74,6 +74,15 @@ struct CertificationReport {
   void close();
 };
 
+/// One part of a node's effective disturbance W_i (Minkowski summand), with how its bound was
+/// obtained: "given" (a user bound, e.g. D), "proved" (sound: exact analysis or interval
+/// arithmetic with outward rounding) or "sampled" (a sample bound, not sound).
+struct DisturbancePart {
+  std::string name;
+  Box box;
+  std::string method;
+};
+
 struct NodeDesign {
   int id = 0;
   VectorXd theta;               ///< Θ_i, scheduling coordinates of the linearisation centre
@@ -91,6 +100,7 @@ struct NodeDesign {
   double margin = 0.0;          ///< worst certificate margin of this node
   // Tube sets of this node (empty matrices when not computed).
   Box disturbance;              ///< W_i = D ⊕ W_mm,i (outer box)
+  std::vector<DisturbancePart> disturbance_parts;  ///< the summands of W_i with their methods
   HPolytope terminal_set;       ///< X_f(i) in error coordinates
   VectorXd input_tightening;    ///< 2m: [lower margins; upper margins], max over K_i Z_x rows
 };

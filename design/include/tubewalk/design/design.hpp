@@ -44,6 +44,30 @@ struct LmiDesign {
 };
 [[nodiscard]] LmiDesign designLmi(const std::vector<LmiNode>& nodes, const LmiOptions& options, SdpBackend& backend);
 
+/// Tube-aware gains (design.tube_aware): LMI (9) plus the invariant-ellipsoid blocks of
+/// TubeLmiOptions under each node's W (computeNodeDisturbance, no gain needed), solved for every
+/// contraction of design.tube_contractions; the certified solve with the smallest ellipsoid
+/// scale s wins. None certified: LMI (9) alone (found = false).
+struct TubeGainResult {
+  struct Try {
+    double contraction = 0.0;
+    bool certified = false;
+    double scale = 0.0;      ///< s (E_k,ii ≤ s ΔX_i²)
+    double trace_p = 0.0;    ///< Σ tr P_k
+  };
+  LmiDesign design;
+  bool found = false;
+  double contraction = 0.0;
+  std::vector<Try> tried;
+  std::string summary;       ///< one line per contraction
+};
+[[nodiscard]] TubeGainResult designTubeAwareLmi(const graph::Problem& problem, const std::vector<NodeLdi>& ldi,
+                                                const std::vector<LmiNode>& nodes, const LmiOptions& base,
+                                                SdpBackend& backend);
+/// Per node (ldi order) the symmetric half-widths max(|lower|, |upper|) of W_i.
+[[nodiscard]] std::vector<VectorXd> nodeDisturbanceHalfWidths(const graph::Problem& problem,
+                                                              const std::vector<NodeLdi>& ldi);
+
 /// Which nodes (alone, with a self-loop) and which edges (i → j between two nodes feasible
 /// alone, with their self-loops) make the LMI infeasible.
 struct Diagnosis {
@@ -66,6 +90,7 @@ struct DesignResult {
   bool sets_attempted = false;
   std::string sets_status;           ///< tube-set status word when attempted
   std::string sets_summary;          ///< summarizeTubeSets() text when attempted
+  std::string tube_gains_summary;    ///< designTubeAwareLmi() lines when design.tube_aware
   double seconds = 0.0;              ///< whole design (without sets)
   [[nodiscard]] bool certified() const { return artifact.feasible; }
 };

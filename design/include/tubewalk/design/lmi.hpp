@@ -30,6 +30,27 @@ struct LmiNode {
 
 enum class LmiObjective { kTrace, kMinEigenvalue };
 
+/// Tube-aware gains (issue 13), solveTubeGains: two convex stages.
+///  1. Gains for small tubes: per node an ellipsoid ℰ_k = {e : eᵀ E_k⁻¹ e ≤ 1} with
+///     Φ ℰ_k ⊕ W_k ⊆ ℰ_j for every successor j and vertex (W_k the box |w_i| ≤ w̄_{k,i}), by the
+///     S-procedure with contraction λ and multipliers μ ≥ 0, λ + Σ μ_i ≤ 1, in Y_k = K_k E_k:
+///       ┌ λ E_k             0                 (A E_k − B Y_k)ᵀ ┐
+///       │ 0                 diag(μ_i / w̄_i²)  I_active          │ ⪰ 0
+///       └ A E_k − B Y_k     I_activeᵀ         E_j              ┘
+///     (coordinates with w̄_i = 0 dropped), E_k,ii ≤ s ΔX_i² and the input budget; minimise s.
+///  2. The decrease condition of (9) for those gains: P_k − Φᵀ P_j Φ ⪰ L_k + K_kᵀ R_k K_k + ε I
+///     for every (k, j, vertex), linear in P for fixed K; minimise Σ tr P_k.
+/// s < 1: every ℰ_k fits in ΔX (√s of it per axis).
+struct TubeLmiOptions {
+  /// Input budget of the tube: √(K_r E_k K_rᵀ) ≤ input_fraction · input_error_r (the support of
+  /// K ℰ_k; skipped when input_error is empty).
+  VectorXd input_error;
+  double input_fraction = 0.5;
+  double contraction = 0.9;              ///< λ ∈ (0, 1)
+  VectorXd state_error;                  ///< ΔX half-widths (n), > 0
+  std::vector<VectorXd> disturbance;     ///< per node (input order): half-widths w̄ (n), ≥ 0
+};
+
 struct LmiOptions {
   double epsilon = 1e-6;  ///< strictness margin ε > 0 (scaled coordinates)
   double gamma = 1.0;     ///< γ_k ∈ (0, 1]
@@ -71,6 +92,8 @@ struct LmiSolution {
   std::vector<MatrixXd> P;    ///< per node, n×n, physical units
   bool solved_point = false;  ///< K and P hold a point returned by the solver
   LmiSize size;
+  double tube_scale = 0.0;        ///< tube option: s of the solver's point (E_k,ii ≤ s ΔX_i²)
+  std::vector<MatrixXd> tube_E;   ///< tube option: E_k per node, physical units
 };
 
 /// Builds the SDP (exposed for tests and benchmarks). Throws InputError on inconsistent data.
@@ -79,6 +102,12 @@ struct LmiSolution {
 /// Solves LMI (9) and recovers K_k, P_k. Never throws for an infeasible LMI: see status and the
 /// certificate (certificate.hpp), which alone decides success.
 [[nodiscard]] LmiSolution solveLmi(const std::vector<LmiNode>& nodes, const LmiOptions& options, SdpBackend& backend);
+
+/// Both stages of TubeLmiOptions on the LMI nodes (options: ε, scaling, SDP settings). K, P in
+/// physical units; solved_point false when a stage failed (status/solver_status say which). The
+/// certificate of (9) (certificate.hpp) alone decides success.
+[[nodiscard]] LmiSolution solveTubeGains(const std::vector<LmiNode>& nodes, const LmiOptions& options,
+                                         const TubeLmiOptions& tube, SdpBackend& backend);
 
 /// Symmetric square root of a symmetric positive semidefinite matrix (eigen-decomposition;
 /// negative eigenvalues below −1e-12·‖M‖ throw std::invalid_argument, smaller ones are clipped).

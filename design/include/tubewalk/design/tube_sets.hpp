@@ -56,15 +56,40 @@ struct TubeSetInput {
   unsigned seed = 12345;      ///< sampling seed
 };
 
+/// How a bound was obtained; the certification report prints it. A design is certified by proof
+/// only when no part of its chain is kSampled.
+enum class BoundMethod {
+  kAssumed,  ///< a user bound (the plant/model mismatch box D): an assumption, not a computation
+  kProved,   ///< sound: exact analysis, or interval arithmetic with outward rounding
+  kSampled,  ///< a sample bound, NOT sound
+};
+/// "given" | "proved" | "sampled" (the words of core::CertificationLink).
+[[nodiscard]] std::string toString(BoundMethod m);
+
+/// One Minkowski summand of a node's effective disturbance W_i, with its method.
+struct WPart {
+  std::string name;
+  core::Box box;
+  BoundMethod method = BoundMethod::kSampled;
+  std::string detail;  ///< how it was bounded (one line)
+};
+
 /// Per-node result besides what goes into core::NodeDesign.
 struct NodeTubeReport {
   int id = 0;
   core::Box disturbance_user;      ///< D
-  core::Box disturbance_sampled;   ///< sampled discretisation error box (design map vs plant), SAMPLED
+  /// Sampled discretisation-error change (design map vs plant): a diagnostic, in W only under
+  /// sets.discretization_error: sampled (then W has a SAMPLED part).
+  core::Box disturbance_sampled;
   core::Box model_mismatch;        ///< W_mm,i: vertex bound ∩ local bound (both sound)
   core::Box model_mismatch_vertex; ///< W_mm,i over the cell's vertices (modelMismatchBox)
   core::Box model_mismatch_local;  ///< W_mm,i from the local Jacobian variation (localModelMismatchBox; empty if not run)
-  core::Box effective;             ///< W_i = D ⊕ sampled ⊕ W_mm,i
+  /// Proved box of the change of the discretisation error (provedDiscretizationErrorChange);
+  /// zero when the design map is the plant map.
+  core::Box discretization_change;
+  std::string discretization_detail;  ///< how discretization_change was obtained
+  core::Box effective;             ///< W_i = Σ w_parts (D ⊕ discretisation-error change ⊕ W_mm,i)
+  std::vector<WPart> w_parts;      ///< the summands of W_i with their methods
   VectorXd input_tightening;       ///< 2m [lower; upper] margins h_Z(∓K_iᵀ e_j)
   core::Box input_set;             ///< ΔU₋,i for X_f: ū with u_ref + ū ∈ U ⊖ K_i Z_x ∀ u_ref in range
   core::HPolytope terminal_set;    ///< X_f(i), error coordinates
@@ -131,6 +156,11 @@ struct TubeSetResult {
 /// continuous model under RK4 with max(4, substeps) sub-steps at the problem's T_s.
 [[nodiscard]] core::DiscreteModel makePlantFor(const graph::Problem& problem);
 
+/// Step 1 of computeTubeSets for node i: W_i = D ⊕ (change of the discretisation error) ⊕ W_mm,i,
+/// each part with its method (rep.w_parts), into rep (id, model_mismatch*, discretization_change,
+/// disturbance_sampled, effective). Needs no gain: in.nodes[i].K may be empty.
+void computeNodeDisturbance(const TubeSetInput& in, std::size_t i, const graph::SetOptions& opt, NodeTubeReport& rep);
+
 /// Computes W_i, Z_x, ΔX₋, ΔU₋ and X_f(i) and checks every one of them.
 /// Fills result.sets and, through applyTubeSets, the per-node fields of the artifact.
 /// Never throws for an infeasible or uncertifiable design: the status says it.
@@ -189,6 +219,33 @@ struct LocalMismatchInfo {
     const core::DiscreteModel& design_map, const core::DiscreteModel& plant, const core::Box& ref_states,
     const core::Box& ref_inputs, const core::Box& state_error, const core::Box& input_deviation,
     const core::Box& input_limits, int samples, unsigned seed, const std::vector<bool>& angle_states);
+
+/// Whether two discrete maps are the same function (same continuous model and parameters, method,
+/// sub-steps and sample time): then their discretisation error is identically 0.
+[[nodiscard]] bool sameDiscreteMap(const core::DiscreteModel& a, const core::DiscreteModel& b);
+
+/// Facts of provedDiscretizationErrorChange.
+struct DiscretizationErrorInfo {
+  bool same_map = false;     ///< the maps are equal: the bound is exactly 0
+  long boxes = 0;            ///< sub-boxes of the reference region evaluated
+  std::vector<int> pieces;   ///< split count per coordinate (n states, then m inputs)
+};
+
+/// PROVED box of the same quantity as sampledDiscretizationErrorChange, the change of
+/// δ = f_plant − f_design between the reference and the perturbed point,
+///   δ(x_ref + Δx, u) − δ(x_ref, u_ref) = (∫₀¹ ∂δ(ξ_ref + sΔξ) ds) Δξ,  Δξ = (Δx, u − u_ref),
+/// with x_ref ∈ ref_states, u_ref ∈ ref_inputs, Δx ∈ state_error, u − u_ref ∈ input_deviation
+/// (u in input_limits). The reference box is split into sub-boxes along the coordinates ∂δ depends
+/// on (at most `max_boxes`), the segment into 8 pieces; per piece ∂δ is enclosed by forward-mode
+/// derivatives in interval arithmetic with outward rounding over the piece's box (the sub-box
+/// moved by the piece's share of the deviation, inputs intersected with U), and the interval
+/// product of the mean with the deviation box bounds each row; the accumulated double sums are
+/// widened by 1e-13 of their absolute sums. Exactly 0 when sameDiscreteMap(design_map, plant).
+[[nodiscard]] core::Box provedDiscretizationErrorChange(const core::DiscreteModel& design_map, const core::DiscreteModel& plant,
+                                                        const core::Box& ref_states, const core::Box& ref_inputs,
+                                                        const core::Box& state_error, const core::Box& input_deviation,
+                                                        const core::Box& input_limits, int max_boxes = 4000,
+                                                        DiscretizationErrorInfo* info = nullptr);
 
 /// Sampled box of f_design(x, u) − f_plant(x, u) over x ∈ X, u ∈ U (NOT sound: a sample bound).
 [[nodiscard]] core::Box sampledDiscretizationError(const core::DiscreteModel& design_map,

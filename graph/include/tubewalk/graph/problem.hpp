@@ -43,6 +43,12 @@ struct DesignOptions {
   bool diagnose = true;            ///< on infeasibility, find the nodes and edges
   int vertex_warning = 256;        ///< warn above this many vertices per node
   int max_iterations = 100;        ///< SDP iteration limit
+  /// Tube-aware gains (design::TubeLmiOptions): add the invariant-ellipsoid condition under each
+  /// node's W to (9), for every contraction in `tube_contractions`, keep the certified solve with
+  /// the smallest ellipsoid scale s.
+  bool tube_aware = false;
+  double tube_weight = 1.0;        ///< objective weight of s next to Σ tr Z (scaled coordinates)
+  std::vector<double> tube_contractions{0.6, 0.8, 0.9, 0.95};
 };
 
 /// Section `sets`.
@@ -52,7 +58,11 @@ struct SetOptions {
   int terminal_row_cap = 400;      ///< X_f row cap
   bool terminal_all_vertices = true;   ///< X_f for every vertex loop (false: nominal loops only, NOT certified)
   bool terminal_per_node = true;   ///< graph variant: one X_f per node
-  int disturbance_samples = 2000;  ///< samples of the discretisation error vs the RK4 plant
+  int disturbance_samples = 2000;  ///< samples of the discretisation error vs the RK4 plant (diagnostic)
+  /// Which bound of the discretisation-error change enters W: "proved" (interval arithmetic,
+  /// provedDiscretizationErrorChange; 0 when the design map is the plant) or "sampled" (the
+  /// sample bound; W then has a SAMPLED part and no design is certified by proof).
+  std::string discretization_error = "proved";
   std::vector<VectorXd> extra_directions;  ///< user template directions (n each)
   /// Also the images (Φ_iᵀ)ᵏ (±e_j), k = 1..template_powers, of the nominal closed loops.
   int template_powers = 0;

@@ -1,0 +1,191 @@
+// Every part of W is a bound of the true one-step error of the RK4 plant (issue 13): random
+// reference points, nominal deviations and disturbances; the residual of the prediction with the
+// design map's Jacobian at the reference must lie in the sum of the parts, and removing any
+// nonzero part must let samples out.
+#include <gtest/gtest.h>
+
+#include <iostream>
+#include <memory>
+#include <random>
+#include <string>
+
+#include "tubewalk/design/design.hpp"
+#include "tubewalk/design/jacobian_polytope.hpp"
+#include "tubewalk/design/tube_sets.hpp"
+#include "tubewalk/graph/problem.hpp"
+
+using namespace tubewalk;
+
+namespace {
+
+constexpr int kSamples = 20000;
+constexpr double kTol = 1e-12;  ///< rounding of the double evaluation of the residual
+
+struct Case {
+  graph::Problem prob;
+  std::shared_ptr<core::DiscreteModel> map, plant;
+  design::TubeSetInput in;
+  design::NodeTubeReport rep;
+};
+
+/// Node 0 of examples/problems/<file>: its Jacobian polytope and its W parts (no LMI needed).
+Case wParts(const std::string& file) {
+  Case c;
+  c.prob = graph::loadProblem(std::string(TUBEWALK_SOURCE_DIR) + "/examples/problems/" + file);
+  c.map = std::make_shared<core::DiscreteModel>(c.prob.model, c.prob.discretization);
+  c.plant = std::make_shared<core::DiscreteModel>(design::makePlantFor(c.prob));
+  const graph::Node& gn = c.prob.graph.nodes().front();
+  const auto e = design::encloseJacobians(*c.map, gn.region, gn.input_region, gn.x_center, gn.u_center,
+                                          design::enclosureOptionsFor(c.prob));
+  core::NodeDesign nd;
+  nd.id = gn.id;
+  nd.region = gn.region;
+  nd.input_region = gn.input_region;
+  nd.u_center = gn.u_center;
+  nd.K = MatrixXd::Zero(c.prob.model->inputDim(), c.prob.model->stateDim());
+  nd.P = MatrixXd::Identity(c.prob.model->stateDim(), c.prob.model->stateDim());
+  design::NodeLdi ldi = e.ldi;
+  ldi.id = gn.id;
+  c.in = design::tubeSetInputFor(c.prob, {ldi}, {nd});
+  c.in.design_map = c.map.get();
+  c.in.plant = c.plant.get();
+  graph::SetOptions so = c.prob.sets;
+  so.discretization_error = "proved";  // the shipped problem keeps the sampled one for its tube
+  design::computeNodeDisturbance(c.in, 0, so, c.rep);
+  return c;
+}
+
+struct Violations {
+  long all = 0;               ///< ρ outside the sum of the parts
+  std::vector<long> part;     ///< per part: its component outside the part
+  std::vector<long> without;  ///< per part: its component outside {0} (the part removed)
+  std::vector<double> reach;  ///< per part: max over samples and coordinates of |component| / bound
+};
+
+/// The true one-step error of the RK4 plant against the prediction with the design map's Jacobian
+/// at the reference, ρ = [f_p(x_ref + x̄, u) + d − f_p(x_ref, u_ref)] − J_ref [x̄; u − u_ref], is
+/// the sum of its three components, each of which one part bounds: d ∈ D; the change of the
+/// discretisation error δ = f_p − f_d between the two points; the linearisation error of the
+/// design map, f_d(x_ref + x̄, u) − f_d(x_ref, u_ref) − J_ref [x̄; u − u_ref] ∈ W_mm.
+Violations check(const Case& c, unsigned seed) {
+  const Index n = c.in.state_error.dim();
+  const design::TubeNodeInput& nd = c.in.nodes.front();
+  core::Box R = design::referenceRegion(nd.region, c.in.state_error);
+  for (Index j = 0; j < n; ++j)
+    if (!std::isfinite(R.lower[j]) || !std::isfinite(R.upper[j])) R.lower[j] = R.upper[j] = 0.0;
+  const core::Box& U = c.in.input_limits;
+  const core::Box Unom = c.in.input_error;
+  const VectorXd uc = nd.u_ref_range.center();
+  const core::Box Uref((uc + Unom.lower).cwiseMax(U.lower), (uc + Unom.upper).cwiseMin(U.upper));
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  // Uniform, with each coordinate at a corner with probability `corner` (extremes drive the errors).
+  auto draw = [&](const core::Box& b, double corner) {
+    VectorXd v(b.dim());
+    for (Index i = 0; i < b.dim(); ++i) {
+      const double t = uni(rng);
+      v[i] = t < corner * 0.5 ? b.lower[i] : t < corner ? b.upper[i] : b.lower[i] + uni(rng) * (b.upper[i] - b.lower[i]);
+    }
+    return v;
+  };
+  const auto& parts = c.rep.w_parts;
+  Violations out;
+  out.part.assign(parts.size(), 0);
+  out.without.assign(parts.size(), 0);
+  out.reach.assign(parts.size(), 0.0);
+  auto in = [&](const VectorXd& v, const VectorXd& lo, const VectorXd& hi) {
+    return ((v - lo).array() >= -kTol).all() && ((hi - v).array() >= -kTol).all();
+  };
+  MatrixXd A, B;
+  for (int s = 0; s < kSamples; ++s) {
+    const VectorXd xr = draw(R, 0.3), ur = draw(Uref, 0.3);
+    const VectorXd xb = draw(c.in.state_error, 0.3);
+    const VectorXd ub = draw(Unom, 0.3);
+    const VectorXd d = draw(c.in.disturbance, 0.5);
+    const VectorXd u = (ur + ub).cwiseMax(U.lower).cwiseMin(U.upper);
+    const VectorXd x = xr + xb;
+    c.map->jacobians(xr, ur, A, B);
+    const VectorXd pred = A * xb + B * (u - ur);
+    const VectorXd rho = (c.plant->step(x, u) + d - c.plant->step(xr, ur)) - pred;
+    const VectorXd q_delta = (c.plant->step(x, u) - c.map->step(x, u)) - (c.plant->step(xr, ur) - c.map->step(xr, ur));
+    const VectorXd q_mm = (c.map->step(x, u) - c.map->step(xr, ur)) - pred;
+    const VectorXd comp[3] = {d, q_delta, q_mm};
+    VectorXd lo = VectorXd::Zero(n), hi = VectorXd::Zero(n);
+    for (const auto& w : parts) {
+      lo += w.box.lower;
+      hi += w.box.upper;
+    }
+    if (!in(rho, lo, hi)) ++out.all;
+    for (std::size_t k = 0; k < parts.size(); ++k) {
+      if (!in(comp[k], parts[k].box.lower, parts[k].box.upper)) ++out.part[k];
+      if (!in(comp[k], VectorXd::Zero(n), VectorXd::Zero(n))) ++out.without[k];
+      for (Index j = 0; j < n; ++j) {
+        const double bound = std::max(std::abs(parts[k].box.lower[j]), std::abs(parts[k].box.upper[j]));
+        if (bound > 1e-9) out.reach[k] = std::max(out.reach[k], std::abs(comp[k][j]) / bound);
+      }
+    }
+  }
+  return out;
+}
+
+void expectSound(const Case& c, unsigned seed) {
+  ASSERT_EQ(c.rep.w_parts.size(), 3u);
+  for (const auto& w : c.rep.w_parts)
+    std::cout << "  " << design::toString(w.method) << " " << w.name << ": lower " << w.box.lower.transpose()
+              << " upper " << w.box.upper.transpose() << "\n";
+  for (const auto& w : c.rep.w_parts) EXPECT_NE(w.method, design::BoundMethod::kSampled) << w.name;
+  const Violations v = check(c, seed);
+  EXPECT_EQ(v.all, 0) << "true one-step errors outside W";
+  for (std::size_t k = 0; k < c.rep.w_parts.size(); ++k) {
+    const auto& w = c.rep.w_parts[k];
+    std::cout << "  part '" << w.name << "': " << v.part[k] << " of " << kSamples << " outside, "
+              << v.without[k] << " outside when removed, largest |component| / bound " << v.reach[k] << "\n";
+    EXPECT_EQ(v.part[k], 0) << w.name;
+    // Removing the part (bound {0}) lets its component out; and the bound is not vacuous.
+    EXPECT_GT(v.without[k], kSamples / 2) << w.name;
+    EXPECT_GT(v.reach[k], 0.2) << w.name;
+  }
+}
+
+}  // namespace
+
+TEST(SetsWParts, EveryPartIsProvedAndBoundsTheRk4PlantOneStepErrorEulerDesign) {
+  const Case c = wParts("crazyflie_forward_tube.yaml");
+  EXPECT_FALSE(design::sameDiscreteMap(*c.map, *c.plant));
+  // The discretisation part is a real (nonzero) proved bound here, and at least the sampled one.
+  const auto& dpart = c.rep.w_parts[1];
+  EXPECT_EQ(dpart.method, design::BoundMethod::kProved);
+  EXPECT_GT(dpart.box.upper.maxCoeff(), 0.0);
+  for (Index j = 0; j < dpart.box.dim(); ++j) {
+    EXPECT_LE(dpart.box.lower[j], c.rep.disturbance_sampled.lower[j] / 1.1 + kTol) << j;
+    EXPECT_GE(dpart.box.upper[j], c.rep.disturbance_sampled.upper[j] / 1.1 - kTol) << j;
+  }
+  expectSound(c, 11);
+}
+
+TEST(SetsWParts, SameMapHasExactlyZeroDiscretisationPart) {
+  auto model = std::shared_ptr<const core::ContinuousModel>(graph::loadProblem(
+      std::string(TUBEWALK_SOURCE_DIR) + "/examples/problems/crazyflie_forward_tube.yaml").model);
+  const core::DiscreteModel a(model, core::Discretization{core::DiscretizationMethod::kRk4, 10, 0.04});
+  const core::DiscreteModel b(model, core::Discretization{core::DiscretizationMethod::kRk4, 10, 0.04});
+  const core::DiscreteModel c(model, core::Discretization{core::DiscretizationMethod::kRk4, 4, 0.04});
+  EXPECT_TRUE(design::sameDiscreteMap(a, b));
+  EXPECT_FALSE(design::sameDiscreteMap(a, c));
+  const core::Box X = core::Box::symmetric(VectorXd::Constant(6, 0.1));
+  const core::Box U(Eigen::Vector2d(0.0, -3.0), Eigen::Vector2d(0.6, 3.0));
+  const core::Box Ur(Eigen::Vector2d(0.3, -0.5), Eigen::Vector2d(0.35, 0.5));
+  const core::Box dU = core::Box::symmetric(Eigen::Vector2d(0.05, 0.6));
+  design::DiscretizationErrorInfo info;
+  const core::Box z = design::provedDiscretizationErrorChange(a, b, X, Ur, X, dU, U, 100, &info);
+  EXPECT_TRUE(info.same_map);
+  EXPECT_EQ(z.upper.cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ(z.lower.cwiseAbs().maxCoeff(), 0.0);
+  // RK4 x4 against RK4 x10: a nonzero proved bound that contains sampled changes.
+  const core::Box w = design::provedDiscretizationErrorChange(c, a, X, Ur, X, dU, U, 100, &info);
+  EXPECT_FALSE(info.same_map);
+  const core::Box s = design::sampledDiscretizationErrorChange(c, a, X, Ur, X, dU, U, 2000, 3, {});
+  for (Index j = 0; j < 6; ++j) {
+    EXPECT_LE(w.lower[j], s.lower[j] / 1.1 + kTol) << j;
+    EXPECT_GE(w.upper[j], s.upper[j] / 1.1 - kTol) << j;
+  }
+}
