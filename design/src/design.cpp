@@ -109,25 +109,30 @@ core::CertificationReport certificationReport(const DesignResult& r, const TubeS
     rep.close();
     return rep;
   }
-  // 3. W per part (worst node).
+  // 3. W per part (worst node), each with the method computeNodeDisturbance recorded (decision 55).
   {
-    double d = 0.0, mm = 0.0, samp = 0.0;
-    bool any_sampled = false;
-    for (const NodeTubeReport& n : ts->nodes) {
-      d = std::max(d, maxWidth(n.disturbance_user));
-      mm = std::max(mm, maxWidth(n.model_mismatch));
-      samp = std::max(samp, maxWidth(n.disturbance_sampled));
-      any_sampled = any_sampled || samp > 0.0;
+    std::vector<std::string> names;
+    std::vector<double> width;
+    std::vector<std::string> method, detail;
+    for (const NodeTubeReport& n : ts->nodes)
+      for (std::size_t k = 0; k < n.w_parts.size(); ++k) {
+        const WPart& w = n.w_parts[k];
+        if (k >= names.size()) {
+          names.push_back(w.name);
+          width.push_back(0.0);
+          method.push_back(toString(w.method));
+          detail.push_back(w.detail);
+        }
+        width[k] = std::max(width[k], maxWidth(w.box));
+        if (w.method == BoundMethod::kSampled) method[k] = "sampled";
+      }
+    for (std::size_t k = 0; k < names.size(); ++k) {
+      std::string d = detail[k] + " (largest width)";
+      if (method[k] == "proved" && names[k].rfind("W_mm", 0) == 0)
+        d += "; widened by " + fmt(ts->proof.w_inflation_rel) + " relative + " + fmt(ts->proof.w_inflation_abs) +
+             " absolute in every proof";
+      rep.links.push_back(link("W: " + names[k], method[k], true, width[k], d));
     }
-    rep.links.push_back(link("W: disturbance box D", "given", true, d, "the problem's bound of the plant/model mismatch per step (largest width)"));
-    rep.links.push_back(link("W: model mismatch W_mm", "proved", true, mm,
-                             "exact vertex bound intersected with the interval bound of the local Jacobian variation "
-                             "(largest width); widened by " + fmt(ts->proof.w_inflation_rel) + " relative + " +
-                                 fmt(ts->proof.w_inflation_abs) + " absolute in every proof"));
-    rep.links.push_back(link("W: discretisation-error change (design map vs RK4 plant)", any_sampled ? "sampled" : "proved",
-                             true, samp,
-                             any_sampled ? "a sample bound widened by 10 %, not a proof (largest width)"
-                                         : "zero: not sampled (no plant given, or the sampled change vanished)"));
   }
   // 4. Z_x.
   rep.links.push_back(link("Z_x robust positive invariance", "proved", ts->proof.rpi.holds, ts->proof.rpi.worst_slack,
