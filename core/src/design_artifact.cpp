@@ -557,6 +557,12 @@ std::string toJson(const DesignArtifact& d) {
     o["vertex_count"] = n.vertex_count;
     o["margin"] = n.margin;
     if (n.disturbance.dim() > 0) o["disturbance"] = box(n.disturbance);
+    if (!n.disturbance_parts.empty()) {
+      json parts = json::array();
+      for (const DisturbancePart& w : n.disturbance_parts)
+        parts.push_back(json{{"name", w.name}, {"method", w.method}, {"lower", vec(w.box.lower)}, {"upper", vec(w.box.upper)}});
+      o["disturbance_parts"] = parts;
+    }
     if (n.terminal_set.rows() > 0) o["terminal_set"] = poly(n.terminal_set);
     if (n.input_tightening.size() > 0) o["input_tightening"] = vec(n.input_tightening);
     nodes.push_back(o);
@@ -742,6 +748,20 @@ DesignArtifact designFromJson(const std::string& text, const std::string& source
     nd.vertex_count = o.intOr("vertex_count", 0, 0, 1000000000);
     nd.margin = o.numOr("margin", 0.0, -1e300, 1e300);
     nd.disturbance = o.box("disturbance", n);
+    if (o.has("disturbance_parts")) {
+      Reader ps = o.at("disturbance_parts");
+      ps.requireArray();
+      for (std::size_t k = 0; k < ps.size(); ++k) {
+        Reader w = ps.at(k);
+        DisturbancePart part;
+        part.name = w.str("name");
+        part.method = w.str("method");
+        if (part.method != "given" && part.method != "proved" && part.method != "sampled")
+          w.at("method").failHere(part.method, "must be given, proved or sampled");
+        part.box = w.boxFrom("lower", "upper", n);
+        nd.disturbance_parts.push_back(std::move(part));
+      }
+    }
     nd.terminal_set = o.poly("terminal_set", n);
     nd.input_tightening = o.vectorOr("input_tightening", 2 * mu);
     d.nodes.push_back(std::move(nd));

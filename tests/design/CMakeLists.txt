@@ -18,3 +18,7 @@ tubewalk_add_test(tubewalk_yaml_model_tests
   SOURCES test_yaml_model.cpp
   LIBS tubewalk::design tubewalk::graph
   LABELS "design;slow;models")
+tubewalk_add_test(tubewalk_design_lmi_tube_tests
+  SOURCES test_lmi_tube.cpp
+  LIBS tubewalk::design tubewalk::core
+  LABELS "design;quick;envelope")
