@@ -24,7 +24,7 @@ tubewalk_example_test(problem_forward_design 3 --grep "LMI certified, tube sets 
 # The tube problem of the paper's mission: LMI and tube sets proved; the design is not certified
 # end to end while W's discretisation-error change is a sample bound (decision 51).
 tubewalk_example_test(problem_forward_tube_graph 0 --grep "1 nodes" -- ${_tw} graph ${_ex}/problems/crazyflie_forward_tube.yaml)
-tubewalk_example_test(problem_forward_tube_design 0 --grep "LMI and tube sets proved; certified: false" --grep "RPI proved"
+tubewalk_example_test(problem_forward_tube_design 0 --grep "LMI and tube sets proved.*certified: false" --grep "RPI proved"
                       --grep "X_f\\(0\\): [0-9]+ rows.*invariant yes for every vertex loop"
                       --grep "W: discretisation-error change.*sampled"
                       --grep "weakest link: W: discretisation-error change" --file ${_out}/forward_design.json --

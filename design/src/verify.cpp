@@ -22,6 +22,22 @@ constexpr double kUnit = std::numeric_limits<double>::epsilon() / 2.0;  // unit 
 
 glp_prob* P(void* p) { return static_cast<glp_prob*>(p); }
 
+/// glp_simplex from the current basis, once more from the standard basis when that fails
+/// (GLPK's return code; `solves` counts the attempts). Terminal output off.
+int simplexWithRetry(glp_prob* p, long& solves) {
+  glp_smcp parm;
+  glp_init_smcp(&parm);
+  parm.msg_lev = GLP_MSG_OFF;
+  int rc = glp_simplex(p, &parm);
+  ++solves;
+  if (rc != 0) {
+    glp_std_basis(p);
+    rc = glp_simplex(p, &parm);
+    ++solves;
+  }
+  return rc;
+}
+
 /// max over x ∈ [lo, hi] and r ∈ [r.lo, r.hi] of r·x, rounded up.
 double productRangeUp(const Interval& r, double lo, double hi) {
   const Interval a = r * Interval(lo);
@@ -193,19 +209,10 @@ VerifiedPolytope::VerifiedPolytope(const core::HPolytope& S) : S_(S) {
   glp_load_matrix(p, static_cast<int>(ar.size()) - 1, ia.data(), ja.data(), ar.data());
   // 1. Approximate box by plain LPs (free columns).
   VectorXd approx(2 * n);
-  glp_smcp parm;
-  glp_init_smcp(&parm);
-  parm.msg_lev = GLP_MSG_OFF;
   for (Index k = 0; k < 2 * n; ++k) {
     for (int j = 1; j <= n; ++j) glp_set_obj_coef(p, j, 0.0);
     glp_set_obj_coef(p, static_cast<int>(k % n + 1), k < n ? 1.0 : -1.0);
-    int rc = glp_simplex(p, &parm);
-    ++solves_;
-    if (rc != 0) {
-      glp_std_basis(p);
-      rc = glp_simplex(p, &parm);
-      ++solves_;
-    }
+    const int rc = simplexWithRetry(p, solves_);
     if (rc != 0 || glp_get_status(p) != GLP_OPT) {
       why_ = "bounding box LP for coordinate " + std::to_string(k % n) + " did not solve (unbounded or failed)";
       return;
@@ -281,16 +288,7 @@ double VerifiedPolytope::boundWith(const IVector& c, const core::Box& B) {
   const Index n = S_.dim();
   const Index r = S_.rows();
   for (Index j = 0; j < n; ++j) glp_set_obj_coef(p, static_cast<int>(j + 1), c[j].mid());
-  glp_smcp parm;
-  glp_init_smcp(&parm);
-  parm.msg_lev = GLP_MSG_OFF;
-  int rc = glp_simplex(p, &parm);
-  ++solves_;
-  if (rc != 0) {
-    glp_std_basis(p);
-    rc = glp_simplex(p, &parm);
-    ++solves_;
-  }
+  const int rc = simplexWithRetry(p, solves_);
   // Multipliers y ≥ 0 (any are valid; zero when the LP failed: then the bound is the box's).
   VectorXd y = VectorXd::Zero(r);
   if (rc == 0 && glp_get_status(p) == GLP_OPT)
