@@ -94,6 +94,7 @@ inline core::DesignArtifact lqrArtifact(int node_count = 1, bool with_sets = tru
     core::NodeDesign nd;
     nd.id = i;
     nd.successors = i + 1 < node_count ? std::vector<int>{i, i + 1} : std::vector<int>{i};
+    nd.theta = Eigen::VectorXd::Zero(1);  // one entry per scheduling state (the reader demands it)
     nd.x_center = Eigen::VectorXd::Zero(6);
     nd.u_center = hoverInput();
     nd.K = lqr.K;
