@@ -4,6 +4,7 @@
 // plant with random references, nominal states and inputs, tube errors and disturbances in D.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <iostream>
 #include <random>
 
@@ -141,6 +142,12 @@ TEST(SetsDroneTube, TerminalSetIsInvariantForTheWholeModelFamily) {
   EXPECT_TRUE(f.sets.proof.terminal.invariance.holds) << f.sets.proof.terminal.invariance.worst_slack;
   const int samples = test::terminalSamples(200);
   const auto sets = test::terminalSets(f.sets);
+  if (std::getenv("TUBEWALK_XF_REFERENCE_ONLY") != nullptr) {  // the long measurement of the closing note
+    const double ref = test::worstTerminalSlack(f, sets, samples, 6, false);
+    std::cout << "X_f(0): worst relative slack over " << samples << " reference-point Jacobians " << ref << "\n";
+    EXPECT_GE(ref, 0.0);
+    return;
+  }
   const double mix = test::worstTerminalSlack(f, sets, samples, 5, true);
   const double ref = test::worstTerminalSlack(f, sets, samples, 6, false);
   std::cout << "X_f(0) " << sets[0].rows() << " rows (" << f.sets.proof.terminal_method << "): worst relative slack over "
