@@ -192,7 +192,7 @@ def test_design_releases_the_gil(tube_problem):
 
     def work():
         t0 = time.perf_counter()
-        result["design"] = tubewalk.design(tube_problem, sets=False)
+        result["design"] = tubewalk.design(tube_problem, sets=True)
         result["seconds"] = time.perf_counter() - t0
         done.set()
 
