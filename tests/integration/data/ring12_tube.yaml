@@ -1,7 +1,9 @@
 # A hopeless tube-set computation (issue 17): the 12-cell pitch ring on cells {11, 0, 1} with the
 # tube problem's bounds. The LMI (9) certifies in seconds; the template RPI of the three nodes
 # does not settle (it ran 17.6 minutes before it gave up at 200 iterations), so it is the
-# problem the `--time-limit` test stops.
+# problem the `--time-limit` test stops. It bounds the discretisation-error change by sampling
+# (not proved): with the proved bound the minimal-RPI lower bound rejects the tube in 15 s
+# before the time limit is reached, which is a different test.
 name: ring12_tube
 model:
   name: crazyflie_longitudinal
@@ -28,5 +30,6 @@ design:
   sample_check: 0
 sets:
   template_powers: 3
+  discretization_error: sampled
 mpc:
   horizon: 6
