@@ -10,6 +10,7 @@ tubewalk_add_module(core
     src/hash.cpp
     src/input_file.cpp
     src/interval.cpp
+    src/jacobian_correction.cpp
     src/model.cpp
     src/model_registry.cpp
     src/pendulum.cpp

@@ -11,6 +11,7 @@ tubewalk_add_module(design
     src/study.cpp
     src/lp_glpk.cpp
     src/moas.cpp
+    src/plant_correction.cpp
     src/rpi.cpp
     src/set_lp.cpp
     src/tube_gains.cpp

@@ -21,13 +21,13 @@ tubewalk_example_test(problem_8cells_design 3 --grep "infeasible" -- ${_tw} desi
 tubewalk_example_test(problem_forward_design 3 --grep "LMI certified, tube sets NOT certified" --grep "needs at least"
                       --file ${_out}/forward_8cells_design.json --
                       ${_tw} design ${_ex}/problems/crazyflie_forward.yaml -o ${_out}/forward_8cells_design.json)
-# The tube problem of the paper's mission: LMI and tube sets proved; the design is not certified
-# end to end while W's discretisation-error change is a sample bound (decision 51).
+# The tube problem of the paper's mission: every link proved, certified end to end (decision 106:
+# the plant-corrected polytope leaves only the fit's proved remainder in W).
 tubewalk_example_test(problem_forward_tube_graph 0 --grep "1 nodes" -- ${_tw} graph ${_ex}/problems/crazyflie_forward_tube.yaml)
-tubewalk_example_test(problem_forward_tube_design 0 --grep "LMI and tube sets proved.*certified: false" --grep "RPI proved"
+tubewalk_example_test(problem_forward_tube_design 0 --grep "LMI and tube sets proved. certified: true" --grep "RPI proved"
                       --grep "X_f\\(0\\): [0-9]+ rows.*invariant yes for every vertex loop"
-                      --grep "W: discretisation-error change.*sampled"
-                      --grep "weakest link: W: discretisation-error change" --file ${_out}/forward_design.json --
+                      --grep "W: discretisation-error change +proved +ok.*remainder of the fitted plant correction"
+                      --grep-not "sampled +ok" --file ${_out}/forward_design.json --
                       ${_tw} design ${_ex}/problems/crazyflie_forward_tube.yaml -o ${_out}/forward_design.json)
 # Custom 16-cell partition (unequal cells, fine around hover): 8 used cells, LMI (9) certified.
 tubewalk_example_test(problem_16cells_graph 0 --grep "8 nodes" -- ${_tw} graph ${_ex}/problems/crazyflie_16cells.yaml)

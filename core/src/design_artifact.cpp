@@ -552,6 +552,10 @@ std::string toJson(const DesignArtifact& d) {
     o["P"] = mat(n.P);
     o["A"] = mat(n.A);
     o["B"] = mat(n.B);
+    if (n.jacobian_correction.size() > 0)
+      o["jacobian_correction"] = {{"features", "1, parameters, inputs"},
+                                  {"terms", n.jacobian_correction.rows() / std::max<Index>(1, n.A.rows())},
+                                  {"C", mat(n.jacobian_correction)}};
     o["L"] = mat(n.L);
     o["R"] = mat(n.R);
     o["vertex_count"] = n.vertex_count;
@@ -744,6 +748,12 @@ DesignArtifact designFromJson(const std::string& text, const std::string& source
       nd.B = o.matrixOr("B", n, mu);
       nd.L = o.matrixOr("L", n, n);
       nd.R = o.matrixOr("R", mu, mu);
+    }
+    if (o.has("jacobian_correction")) {
+      Reader c = o.at("jacobian_correction");
+      c.requireObject();
+      const int terms = c.intOr("terms", 0, 1, 100000);
+      nd.jacobian_correction = c.matrix("C", terms * n, n + mu);
     }
     nd.vertex_count = o.intOr("vertex_count", 0, 0, 1000000000);
     nd.margin = o.numOr("margin", 0.0, -1e300, 1e300);

@@ -1,4 +1,5 @@
 #include "tubewalk/design/design.hpp"
+#include "tubewalk/design/plant_correction.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -339,6 +340,7 @@ DesignResult designProblem(const graph::Problem& problem, const DesignRunOptions
       "raise --time-limit or design.time_limit, or use fewer nodes (partition.use), narrower bounds.jacobian_ranges "
       "or a smaller design.max_iterations";
 
+  std::optional<core::DiscreteModel> plant_for_correction;
   // 1. Jacobian polytopes per node.
   log("design: Jacobian polytopes of " + std::to_string(node_count) + " nodes");
   for (const auto& nd : problem.graph.nodes()) {
@@ -349,7 +351,18 @@ DesignResult designProblem(const graph::Problem& problem, const DesignRunOptions
                                      "the LMI (not started) and the tube sets", lmi_change);
       throw;
     }
-    const auto e = encloseJacobians(dm, nd.region, nd.input_region, nd.x_center, nd.u_center, enc);
+    auto e = encloseJacobians(dm, nd.region, nd.input_region, nd.x_center, nd.u_center, enc);
+    if (problem.design.plant_correction) {
+      // Plant-consistent polytope (decision 106): the fitted correction toward the plant's map is
+      // part of every vertex, of the nominal and of the QP's prediction; W keeps its remainder.
+      if (e.method != "parametric")
+        throw InputError("design.plant_correction", "true",
+                         "needs the parametric enclosure (discretization euler with 1 substep and a model with an "
+                         "affine Jacobian parametrisation); node " + std::to_string(nd.id) + " uses " + e.method);
+      if (!plant_for_correction) plant_for_correction.emplace(makePlantFor(problem));
+      const MatrixXd C = fitPlantCorrection(dm, *plant_for_correction, nd.region, nd.input_region, 2000, 77 + nd.id);
+      applyPlantCorrection(e, dm, C, nd.input_region, nd.x_center, nd.u_center);
+    }
     NodeReport rep;
     rep.id = nd.id;
     rep.enclosure = e.method;
@@ -463,6 +476,7 @@ DesignResult designProblem(const graph::Problem& problem, const DesignRunOptions
     }
     nd.A = res.ldi[k].A_nominal;
     nd.B = res.ldi[k].B_nominal;
+    nd.jacobian_correction = res.ldi[k].correction;
     nd.L = gn.L;
     nd.R = gn.R;
     nd.vertex_count = res.reports[k].vertices;

@@ -5,6 +5,7 @@
 
 #include "tubewalk/core/assert.hpp"
 #include "tubewalk/core/interval.hpp"
+#include "tubewalk/design/plant_correction.hpp"
 #include "tubewalk/design/tube_sets.hpp"
 
 namespace tubewalk::design {
@@ -80,7 +81,8 @@ bool sameDiscreteMap(const core::DiscreteModel& a, const core::DiscreteModel& b)
 core::Box provedDiscretizationErrorChange(const core::DiscreteModel& design_map, const core::DiscreteModel& plant,
                                           const core::Box& ref_states, const core::Box& ref_inputs,
                                           const core::Box& state_error, const core::Box& input_deviation,
-                                          const core::Box& input_limits, int max_boxes, DiscretizationErrorInfo* info) {
+                                          const core::Box& input_limits, int max_boxes, DiscretizationErrorInfo* info,
+                                          const MatrixXd* correction) {
   const Index n = design_map.stateDim(), m = design_map.inputDim(), q = n + m;
   TUBEWALK_DEMAND(plant.stateDim() == n && plant.inputDim() == m, "provedDiscretizationErrorChange: map sizes");
   TUBEWALK_DEMAND(ref_states.dim() == n && state_error.dim() == n, "provedDiscretizationErrorChange: state sizes");
@@ -159,7 +161,15 @@ core::Box provedDiscretizationErrorChange(const core::DiscreteModel& design_map,
     for (int k = 0; k < kSegmentPieces; ++k) {
       VectorXd pl, ph;
       pieceBox(a, b, static_cast<double>(k + 1) / kSegmentPieces, pl, ph);
-      const DeltaBounds J = deltaJacobianBounds(design_map, plant, pl, ph);
+      DeltaBounds J = deltaJacobianBounds(design_map, plant, pl, ph);
+      if (correction != nullptr && correction->size() > 0) {
+        // The fitted part of ∂δ is in the node's polytope: only ∂δ − Σ φ_j C_j is left for W.
+        MatrixXd clo, chi;
+        correctionBounds(design_map, *correction, core::Box(pl.head(n), ph.head(n)), core::Box(pl.tail(m), ph.tail(m)),
+                         clo, chi);
+        J.lo -= chi;
+        J.hi -= clo;
+      }
       mlo += J.lo / kSegmentPieces;
       mhi += J.hi / kSegmentPieces;
     }

@@ -187,7 +187,7 @@ SampleCheckResult checkSampledJacobians(const core::DiscreteModel& model, const 
   r.worst_violation = -std::numeric_limits<double>::infinity();
   std::mt19937_64 rng(seed);
   const int n = model.stateDim(), m = model.inputDim();
-  const auto par = e.method == "parametric" ? model.continuous().affineJacobian() : std::nullopt;
+  const auto par = e.method.rfind("parametric", 0) == 0 ? model.continuous().affineJacobian() : std::nullopt;
   const double ts = model.sampleTime();
   const MatrixXd I = MatrixXd::Identity(n, n);
   VectorXd x(n), u(m);

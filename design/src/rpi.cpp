@@ -12,6 +12,7 @@
 #include "tubewalk/core/budget.hpp"
 #include "tubewalk/design/jacobian_polytope.hpp"
 #include "tubewalk/design/lp_glpk.hpp"
+#include "tubewalk/design/plant_correction.hpp"
 #include "tubewalk/design/tube_sets.hpp"
 #include "set_lp.hpp"
 
@@ -183,12 +184,19 @@ struct EntryBounds {
   MatrixXd lo, hi;  ///< n × (n + m)
 };
 
-EntryBounds jacobianBounds(const core::DiscreteModel& map, const core::Box& xs, const core::Box& us) {
+EntryBounds jacobianBounds(const core::DiscreteModel& map, const core::Box& xs, const core::Box& us,
+                           const MatrixXd* correction = nullptr) {
   const JacobianEnclosure e = intervalEnclosure(map, xs, us, false);
   const Index n = e.A_lower.rows(), m = e.B_lower.cols();
   EntryBounds b{MatrixXd(n, n + m), MatrixXd(n, n + m)};
   b.lo << e.A_lower, e.B_lower;
   b.hi << e.A_upper, e.B_upper;
+  if (correction != nullptr && correction->size() > 0) {
+    MatrixXd clo, chi;
+    correctionBounds(map, *correction, xs, us, clo, chi);
+    b.lo += clo;
+    b.hi += chi;
+  }
   return b;
 }
 
@@ -196,7 +204,8 @@ EntryBounds jacobianBounds(const core::DiscreteModel& map, const core::Box& xs, 
 
 core::Box localModelMismatchBox(const core::DiscreteModel& map, const core::Box& ref_states, const core::Box& ref_inputs,
                                 const core::Box& state_error, const core::Box& input_limits, const core::Box& Xbar,
-                                const core::Box& Ubar, int max_boxes, LocalMismatchInfo* info) {
+                                const core::Box& Ubar, int max_boxes, LocalMismatchInfo* info,
+                                const MatrixXd* correction, const core::Box* input_deviation) {
   const Index n = map.stateDim(), m = map.inputDim();
   TUBEWALK_DEMAND(ref_states.dim() == n && state_error.dim() == n && Xbar.dim() == n, "localModelMismatchBox: state sizes");
   TUBEWALK_DEMAND(ref_inputs.dim() == m && input_limits.dim() == m && Ubar.dim() == m, "localModelMismatchBox: input sizes");
@@ -218,7 +227,7 @@ core::Box localModelMismatchBox(const core::DiscreteModel& map, const core::Box&
   // coordinate at its centre must change the enclosure over the whole segment box.
   core::Box fx, fu;
   refBox(lo, hi, fx, fu);
-  const EntryBounds full = jacobianBounds(map, fx, fu);
+  const EntryBounds full = jacobianBounds(map, fx, fu, correction);
   std::vector<int> pieces(static_cast<std::size_t>(q), 1);
   for (Index c = 0; c < q; ++c) {
     if (!(hi[c] > lo[c])) continue;
@@ -226,7 +235,7 @@ core::Box localModelMismatchBox(const core::DiscreteModel& map, const core::Box&
     a[c] = b[c] = 0.5 * (lo[c] + hi[c]);
     core::Box sx, su;
     refBox(a, b, sx, su);
-    const EntryBounds fixed = jacobianBounds(map, sx, su);
+    const EntryBounds fixed = jacobianBounds(map, sx, su, correction);
     if ((fixed.lo - full.lo).cwiseAbs().maxCoeff() <= 1e-15 && (fixed.hi - full.hi).cwiseAbs().maxCoeff() <= 1e-15) continue;
     // Pieces of width ≤ half the deviation of that coordinate (states) or 1/16 of the range (inputs).
     const double d = c < n ? std::max(dev_hi[c] - dev_lo[c], 1e-12) / 4.0 : (hi[c] - lo[c]) / 16.0;
@@ -260,7 +269,13 @@ core::Box localModelMismatchBox(const core::DiscreteModel& map, const core::Box&
     }
     core::Box rx, ru;
     refBox(a, b, rx, ru);
-    const EntryBounds Jr = jacobianBounds(map, rx, ru);  // J at the reference
+    // With a plant correction the design map's part and the correction's part are bounded
+    // apart: the correction's input term changes by exactly C_u (u − u_ref), u − u_ref ∈ s·ΔU.
+    const bool split = correction != nullptr && correction->size() > 0 && input_deviation != nullptr &&
+                       input_deviation->dim() == m;
+    const EntryBounds Jr = jacobianBounds(map, rx, ru, split ? nullptr : correction);  // J at the reference
+    MatrixXd prlo, prhi;
+    if (split) correctionBounds(map, *correction, rx, ru, prlo, prhi, kCorrectionParameters);
     // J̄ − J_ref = ∫₀¹ (J(ξ_ref + sΔ) − J_ref) ds: on s ∈ [s_k, s_{k+1}] the point lies in the
     // sub-box ⊕ s_{k+1}·(ΔX × U − u_ref), so the mean is bounded by the weighted sum of the piece
     // bounds (about half of the one-piece bound for a Lipschitz Jacobian).
@@ -268,9 +283,25 @@ core::Box localModelMismatchBox(const core::DiscreteModel& map, const core::Box&
     for (int k = 0; k < kSegmentPieces; ++k) {
       const double s1 = static_cast<double>(k + 1) / kSegmentPieces;
       core::Box sx(a.head(n) + s1 * dev_lo.head(n), b.head(n) + s1 * dev_hi.head(n)), su = input_limits;
-      const EntryBounds Js = jacobianBounds(map, sx, su);
+      if (input_deviation != nullptr && input_deviation->dim() == m) {
+        // The applied input stays within ΔU of u_ref (the tightening keeps it there, W assumes it):
+        // the segment's input lies in the reference sub-box ⊕ s·ΔU, inside U.
+        su = core::Box((a.tail(m) + s1 * input_deviation->lower).cwiseMax(input_limits.lower),
+                       (b.tail(m) + s1 * input_deviation->upper).cwiseMin(input_limits.upper));
+        for (Index c = 0; c < m; ++c)
+          if (!(su.lower[c] <= su.upper[c])) su.lower[c] = su.upper[c] = std::clamp(0.5 * (a[n + c] + b[n + c]), input_limits.lower[c], input_limits.upper[c]);
+      }
+      const EntryBounds Js = jacobianBounds(map, sx, su, split ? nullptr : correction);
       dlo += (Js.lo - Jr.hi) / kSegmentPieces;
       dhi += (Js.hi - Jr.lo) / kSegmentPieces;
+      if (split) {
+        MatrixXd pslo, pshi, culo, cuhi;
+        correctionBounds(map, *correction, sx, su, pslo, pshi, kCorrectionParameters);
+        const core::Box du(s1 * input_deviation->lower, s1 * input_deviation->upper);  // 0 ∈ ΔU
+        correctionBounds(map, *correction, sx, du, culo, cuhi, kCorrectionInputs);
+        dlo += (pslo - prhi + culo) / kSegmentPieces;
+        dhi += (pshi - prlo + cuhi) / kSegmentPieces;
+      }
     }
     worst_entry = std::max(worst_entry, std::max(dlo.cwiseAbs().maxCoeff(), dhi.cwiseAbs().maxCoeff()));
     for (Index row = 0; row < n; ++row) {

@@ -377,7 +377,9 @@ TubeSetResult computeTubeSets(const TubeSetInput& in, const graph::SetOptions& o
     res.proof.terminal_method = "maximal admissible set (lambda-contractive, lambda = " + fmt(kTerminalContraction, 8) + ")";
   }
   const bool maximal_proved = moas.converged && res.proof.terminal.invariance.holds && res.proof.terminal.admissible.holds;
-  if (!maximal_proved && res.rpi_certified && moas.message.find("empty") == std::string::npos) {
+  // An "empty" maximal set is a numerical verdict of its LPs (the λ-contractive maximal set of
+  // a constraint set around 0 always holds 0): the scaled tube is tried then too; its own proof decides.
+  if (!maximal_proved && res.rpi_certified) {
     const std::string why = moas.converged ? "proof failed (invariance slack " + fmt(res.proof.terminal.invariance.worst_slack) +
                                                  ", admissibility slack " + fmt(res.proof.terminal.admissible.worst_slack) + ")"
                                            : moas.message;
@@ -431,6 +433,7 @@ void computeNodeDisturbance(const TubeSetInput& in, std::size_t i, const graph::
   const core::Box D = in.disturbance.dim() == n ? in.disturbance : core::Box(VectorXd::Zero(n), VectorXd::Zero(n));
   const core::Box Unom = in.input_error.dim() == m ? in.input_error : core::Box(VectorXd::Zero(m), VectorXd::Zero(m));
   const TubeNodeInput& nd = in.nodes[i];
+  const bool corrected = nd.ldi.correction.size() > 0;
   rep.id = nd.ldi.id;
   rep.disturbance_user = D;
   rep.model_mismatch_vertex = modelMismatchBox(nd.ldi, in.state_error, Unom);
@@ -444,9 +447,16 @@ void computeNodeDisturbance(const TubeSetInput& in, std::size_t i, const graph::
   const bool finiteR = R.dim() == n;
   if (in.design_map != nullptr && finiteR) {
     // ū ∈ U − u_ref for any u_ref ∈ U (the QP keeps u_ref + ū in U).
-    const core::Box Ubar(in.input_limits.lower - in.input_limits.upper, in.input_limits.upper - in.input_limits.lower);
+    // With an input error box the runtime keeps ū in ΔU_nom (tightened by K Z_x), as the vertex
+    // bound above assumes; without one ū ∈ U − u_ref for any u_ref ∈ U.
+    const core::Box Ubar = in.input_error.dim() == m
+                               ? Unom
+                               : core::Box(in.input_limits.lower - in.input_limits.upper,
+                                           in.input_limits.upper - in.input_limits.lower);
     rep.model_mismatch_local =
-        localModelMismatchBox(*in.design_map, R, in.input_limits, in.state_error, in.input_limits, in.state_error, Ubar);
+        localModelMismatchBox(*in.design_map, R, in.input_limits, in.state_error, in.input_limits, in.state_error, Ubar,
+                              20000, nullptr, corrected ? &nd.ldi.correction : nullptr,
+                              in.input_error.dim() == m ? &in.input_error : nullptr);
     rep.model_mismatch = core::Box(rep.model_mismatch_vertex.lower.cwiseMax(rep.model_mismatch_local.lower),
                                    rep.model_mismatch_vertex.upper.cwiseMin(rep.model_mismatch_local.upper));
   }
@@ -463,10 +473,12 @@ void computeNodeDisturbance(const TubeSetInput& in, std::size_t i, const graph::
     Uref = core::Box((uc + Unom.lower).cwiseMax(in.input_limits.lower), (uc + Unom.upper).cwiseMin(in.input_limits.upper));
     DiscretizationErrorInfo info;
     rep.discretization_change = provedDiscretizationErrorChange(*in.design_map, *in.plant, R, Uref, in.state_error,
-                                                                Unom, in.input_limits, 4000, &info);
+                                                                Unom, in.input_limits, 4000, &info,
+                                                                corrected ? &nd.ldi.correction : nullptr);
     rep.discretization_detail =
         info.same_map ? "0: the design map is the plant map"
-                      : "interval mean-value bound over " + std::to_string(info.boxes) + " sub-boxes, " +
+                      : std::string(corrected ? "remainder of the fitted plant correction (in the polytope), " : "") +
+                            "interval mean-value bound over " + std::to_string(info.boxes) + " sub-boxes, " +
                             core::toString(in.design_map->discretization().method) + " x" +
                             std::to_string(in.design_map->discretization().substeps) + " vs " +
                             core::toString(in.plant->discretization().method) + " x" +
@@ -476,7 +488,10 @@ void computeNodeDisturbance(const TubeSetInput& in, std::size_t i, const graph::
     rep.disturbance_sampled =
         sampledDiscretizationErrorChange(*in.design_map, *in.plant, R, Uref, in.state_error, Unom, in.input_limits,
                                          opt.disturbance_samples, in.seed + static_cast<unsigned>(i), in.angle_states);
-  const bool sampled = opt.discretization_error == "sampled" && have_plant && opt.disturbance_samples > 0;
+  // With a plant correction the proved remainder is always used: the sampled diagnostic measures
+  // the uncorrected change, which is not the quantity left in W.
+  const bool sampled =
+      !corrected && opt.discretization_error == "sampled" && have_plant && opt.disturbance_samples > 0;
   rep.w_parts.clear();
   rep.w_parts.push_back({"D (plant/model mismatch, user box)", D, BoundMethod::kAssumed, "bounds.disturbance"});
   if (sampled)

@@ -11,6 +11,10 @@
 #    (the QP's nominal input is tightened by K Z_x inside that box), which bounds the change of
 #    the Euler-vs-RK4 discretisation error entering the tube;
 #  - D = 1e-4 per sample on the physical states and 0 on the integrator iz (computed, exact);
+#  - plant-consistent polytope (design.plant_correction, decision 106): the Euler Jacobians plus a
+#    fitted correction toward the RK4 plant, in every vertex and in the QP's prediction; W keeps
+#    only the proved remainder of the fit, so every part of W is proved (no sampled term);
+#  - |dv_u| <= 0.25 m/s with the Jacobian range |v_u| <= 0.32 m/s (the tube needs 0.22 in v_u);
 #  - faster closed loop: L = diag(40, 40, 1, 10, 10, 20), R = diag(89.9, 0.1) (thrust in N).
 name: crazyflie_forward_tube
 model:
@@ -26,18 +30,18 @@ partition:
   use: [0]
   edges: {rate_bound: 3.0}
 bounds:
-  state_error: {x: 0.3, z: 0.2, theta: 0.05, v_f: 0.2, v_u: 0.2, iz: 0.2}
+  state_error: {x: 0.3, z: 0.2, theta: 0.05, v_f: 0.2, v_u: 0.25, iz: 0.2}
   input_limits: {T: [0.0, 0.6], omega: [-3.0, 3.0]}
   input_error: {T: 0.05, omega: 0.6}
   disturbance: {x: 1.0e-4, z: 1.0e-4, theta: 1.0e-4, v_f: 1.0e-4, v_u: 1.0e-4, iz: 0}
-  jacobian_ranges: {v_f: [-0.3, 0.3], v_u: [-0.3, 0.3]}
+  jacobian_ranges: {v_f: [-0.3, 0.3], v_u: [-0.32, 0.32]}
 weights:
   L: [40, 40, 1, 10, 10, 20]
   R: [89.88850370226833, 0.1]
+design:
+  plant_correction: true
 sets:
   template_powers: 3
-  # The proved bound of the Euler-vs-RK4 change (design/src/discretization_error.cpp) does not fit
-  # this problem's tube yet (decision 55): the sampled one is kept, reported as SAMPLED in W.
-  discretization_error: sampled
+  discretization_error: proved
 mpc:
   horizon: 6

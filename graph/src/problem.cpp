@@ -655,7 +655,7 @@ Problem parseProblem(const std::string& text, const std::string& source) {
       fdes.requireMap();
       fdes.checkKeys({"epsilon", "gamma", "common_q", "objective", "enclosure", "polygon_piece_deg", "scaling",
                       "state_scale", "input_scale", "sample_check", "diagnose", "vertex_warning", "max_iterations",
-                      "time_limit", "tube_aware", "tube_weight", "tube_contractions"});
+                      "time_limit", "tube_aware", "tube_weight", "tube_contractions", "plant_correction"});
       DesignOptions& d = pr.design;
       if (fdes["epsilon"].present()) d.epsilon = fdes["epsilon"].numberIn(0.0, 1.0, true, false);
       if (fdes["gamma"].present()) d.gamma = fdes["gamma"].numberIn(0.0, 1.0, true, false);
@@ -679,6 +679,7 @@ Problem parseProblem(const std::string& text, const std::string& source) {
       d.max_iterations = fdes["max_iterations"].integer(d.max_iterations, 1, 100000);
       if (fdes["time_limit"].present()) d.time_limit = fdes["time_limit"].numberIn(0.0, 1e7, false, false);
       d.tube_aware = fdes["tube_aware"].boolean(d.tube_aware);
+      d.plant_correction = fdes["plant_correction"].boolean(d.plant_correction);
       if (fdes["tube_weight"].present()) d.tube_weight = fdes["tube_weight"].numberIn(0.0, 1e12, false, false);
       const Field fc = fdes["tube_contractions"];
       if (fc.present()) {

@@ -7,10 +7,12 @@
 #include <cstdio>
 #include <map>
 #include <memory>
+#include <optional>
 
 #include "tubewalk/core/discretization.hpp"
 #include "tubewalk/core/error.hpp"
 #include "tubewalk/core/expression_model.hpp"
+#include "tubewalk/core/jacobian_correction.hpp"
 #include "tubewalk/core/model_registry.hpp"
 
 namespace tubewalk::runtime {
@@ -196,7 +198,25 @@ Scheduler::Scheduler(const core::DesignArtifact& design, const core::Reference& 
   // Prediction Jacobians at the reference points: the same map as the design.
   A_.resize(reference_.x.size());
   B_.resize(reference_.x.size());
-  for (std::size_t k = 0; k < reference_.x.size(); ++k) map.jacobians(reference_.x[k], reference_.u[k], A_[k], B_[k]);
+  // A node with a plant-map correction (decision 106) adds it at every reference point: the
+  // same affine function of (p(x, u), u) whose range the node's polytope covers.
+  std::optional<core::AffineJacobianParametrization> par;
+  for (std::size_t i = 0; i < design_.nodes.size(); ++i) {
+    const core::NodeDesign& nd = design_.nodes[i];
+    if (nd.jacobian_correction.size() == 0) continue;
+    if (!par) par = model->affineJacobian();
+    const std::string f = "nodes[" + std::to_string(i) + "].jacobian_correction";
+    if (!par)
+      throw InputError(f, "present", "needs a model with an affine Jacobian parametrisation (" + model->name() + " has none)",
+                       design_src);
+    demandSize(nd.jacobian_correction, (1 + par->count() + m_) * n_, n_ + m_, f + ".C", design_src);
+  }
+  for (std::size_t k = 0; k < reference_.x.size(); ++k) {
+    map.jacobians(reference_.x[k], reference_.u[k], A_[k], B_[k]);
+    const core::NodeDesign& nd = design_.nodes[walk_index_[k]];
+    if (nd.jacobian_correction.size() > 0)
+      core::applyJacobianCorrection(*par, nd.jacobian_correction, reference_.x[k], reference_.u[k], A_[k], B_[k]);
+  }
 
   angle_states_ = design_.angle_states;
   if (angle_states_.size() != static_cast<std::size_t>(n_)) angle_states_ = model->angleMask();

@@ -51,6 +51,30 @@ TEST(DesignArtifact, RoundTripsThroughJson) {
   EXPECT_EQ(e.problem_hash, d.problem_hash);
 }
 
+TEST(DesignArtifact, RoundTripsThePlantCorrectionExactly) {
+  DesignArtifact d = sample();
+  // (1 + p + m) n rows: p = 2 parameters here, m = 1, n = 2.
+  d.nodes[0].jacobian_correction = MatrixXd::Zero(8, 3);
+  d.nodes[0].jacobian_correction(5, 1) = 0.1 / 3.0;
+  d.nodes[0].jacobian_correction(7, 2) = -2.5e-7;
+  const DesignArtifact e = designFromJson(toJson(d));
+  EXPECT_TRUE(test::matricesNear(e.nodes[0].jacobian_correction, d.nodes[0].jacobian_correction, 0.0));
+  // Without one, none is read back.
+  EXPECT_EQ(designFromJson(toJson(sample())).nodes[0].jacobian_correction.size(), 0);
+  // A C with the wrong number of rows for its terms is refused with the key.
+  std::string j = toJson(d);
+  const auto at = j.find("\"terms\"");
+  ASSERT_NE(at, std::string::npos);
+  const auto p0 = j.find_first_of("0123456789", at);
+  j.replace(p0, j.find_first_not_of("0123456789", p0) - p0, "5");
+  try {
+    (void)designFromJson(j);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& err) {
+    EXPECT_NE(std::string(err.what()).find("jacobian_correction.C"), std::string::npos) << err.what();
+  }
+}
+
 TEST(DesignArtifact, BadFilesNameTheKey) {
   EXPECT_THROW((void)designFromJson("{ not json"), InputError);
   std::string txt = toJson(sample());

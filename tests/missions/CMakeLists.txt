@@ -14,9 +14,9 @@ function(tubewalk_mission_test name code)
   set_tests_properties(missions.${name} PROPERTIES LABELS "missions;examples;quick" TIMEOUT 600)
 endfunction()
 
-# The paper's mission on its tube problem (crazyflie_forward_tube.yaml, docs/results.md): every set
-# proved, not certified end to end while W has a sampled part (decision 51).
-tubewalk_mission_test(mission_crazyflie_forward_certified 0 --grep "certified no \\(weakest link: W: discretisation-error change" --grep "violations 0 state / 0 input, tube exits 0"
+# The paper's mission on its tube problem (crazyflie_forward_tube.yaml, docs/results.md): every
+# link proved (plant-corrected polytope, decision 106), certified end to end.
+tubewalk_mission_test(mission_crazyflie_forward_certified 0 --grep "certified yes" --grep "violations 0 state / 0 input, tube exits 0"
                       --grep "QP usable ([0-9]+)/\\1," --file ${_out}/forward_certified/summary.json --
                       ${_tw} mission ${_ex}/missions/crazyflie_forward.yaml --out ${_out}/forward_certified --no-plots)
 # The whole pipeline without sets (untightened constraints, reported as not certified).

@@ -85,6 +85,44 @@ TEST(Scheduler, JacobiansAtReferencePointsMatchFiniteDifferencesOfTheDesignMap) 
   EXPECT_FALSE(matricesNear(s.A(0), s.A(3), 1e-6));
 }
 
+TEST(Scheduler, AddsTheNodesPlantCorrectionAtEveryReferencePoint) {
+  // Decision 106: [A B](ref) = design-map Jacobian + Σ φ_j C_j, φ = (1, p(x, u), u).
+  core::DesignArtifact d = lqrArtifact(1);
+  core::Reference r = hoverReference(3);
+  r.x[1] << 0.0, 0.0, 0.2, 0.1, -0.05, 0.0;
+  r.u[1] << 0.35, 0.7;
+  const core::CrazyflieLongitudinal model;
+  const auto par = model.affineJacobian();
+  ASSERT_TRUE(par.has_value());
+  const Eigen::Index n = 6, m = 2, k = 1 + par->count() + m;
+  Eigen::MatrixXd C = Eigen::MatrixXd::Zero(k * n, n + m);
+  C(0 * n + 0, 2) = 1e-3;             // constant term on dx+/dtheta
+  C(1 * n + 3, 2) = 2e-3;             // cos(theta) term on dv_f+/dtheta
+  C((1 + par->count() + 1) * n + 4, 2) = 5e-3;  // omega term on dv_u+/dtheta
+  const Scheduler plain(d, r);
+  d.nodes[0].jacobian_correction = C;
+  const Scheduler corrected(d, r);
+  for (int s = 0; s < 3; ++s) {
+    const Eigen::VectorXd& x = r.x[static_cast<std::size_t>(s)];
+    const Eigen::VectorXd& u = r.u[static_cast<std::size_t>(s)];
+    Eigen::MatrixXd dA = corrected.A(s) - plain.A(s);
+    EXPECT_NEAR(dA(0, 2), 1e-3, 1e-15);
+    EXPECT_NEAR(dA(3, 2), 2e-3 * std::cos(x[2]), 1e-15);
+    EXPECT_NEAR(dA(4, 2), 5e-3 * u[1], 1e-15);
+    dA(0, 2) = dA(3, 2) = dA(4, 2) = 0.0;
+    EXPECT_EQ(dA.cwiseAbs().maxCoeff(), 0.0);
+    EXPECT_TRUE(matricesNear(corrected.B(s), plain.B(s), 0.0));
+  }
+  // A correction of the wrong size is refused with its field.
+  d.nodes[0].jacobian_correction = Eigen::MatrixXd::Zero(n, n + m);
+  try {
+    const Scheduler bad(d, r, "REF.csv");
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("nodes[0].jacobian_correction.C"), std::string::npos) << e.what();
+  }
+}
+
 std::string errorOf(const core::DesignArtifact& d, const core::Reference& r) {
   try {
     const Scheduler s(d, r, "REF.csv");

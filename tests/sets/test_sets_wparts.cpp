@@ -10,7 +10,9 @@
 #include <string>
 
 #include "tubewalk/design/design.hpp"
+#include "tubewalk/core/jacobian_correction.hpp"
 #include "tubewalk/design/jacobian_polytope.hpp"
+#include "tubewalk/design/plant_correction.hpp"
 #include "tubewalk/design/tube_sets.hpp"
 #include "tubewalk/graph/problem.hpp"
 
@@ -29,14 +31,18 @@ struct Case {
 };
 
 /// Node 0 of examples/problems/<file>: its Jacobian polytope and its W parts (no LMI needed).
-Case wParts(const std::string& file) {
+Case wParts(const std::string& file, bool corrected = false) {
   Case c;
   c.prob = graph::loadProblem(std::string(TUBEWALK_SOURCE_DIR) + "/examples/problems/" + file);
   c.map = std::make_shared<core::DiscreteModel>(c.prob.model, c.prob.discretization);
   c.plant = std::make_shared<core::DiscreteModel>(design::makePlantFor(c.prob));
   const graph::Node& gn = c.prob.graph.nodes().front();
-  const auto e = design::encloseJacobians(*c.map, gn.region, gn.input_region, gn.x_center, gn.u_center,
-                                          design::enclosureOptionsFor(c.prob));
+  auto e = design::encloseJacobians(*c.map, gn.region, gn.input_region, gn.x_center, gn.u_center,
+                                    design::enclosureOptionsFor(c.prob));
+  if (corrected) {  // as designProblem does with design.plant_correction (decision 106)
+    const MatrixXd C = design::fitPlantCorrection(*c.map, *c.plant, gn.region, gn.input_region, 2000, 77 + gn.id);
+    design::applyPlantCorrection(e, *c.map, C, gn.input_region, gn.x_center, gn.u_center);
+  }
   core::NodeDesign nd;
   nd.id = gn.id;
   nd.region = gn.region;
@@ -70,6 +76,9 @@ struct Violations {
 Violations check(const Case& c, unsigned seed) {
   const Index n = c.in.state_error.dim();
   const design::TubeNodeInput& nd = c.in.nodes.front();
+  const MatrixXd& C = nd.ldi.correction;
+  const bool corrected = C.size() > 0;
+  const auto par = c.map->continuous().affineJacobian();
   core::Box R = design::referenceRegion(nd.region, c.in.state_error);
   for (Index j = 0; j < n; ++j)
     if (!std::isfinite(R.lower[j]) || !std::isfinite(R.upper[j])) R.lower[j] = R.upper[j] = 0.0;
@@ -105,10 +114,29 @@ Violations check(const Case& c, unsigned seed) {
     const VectorXd u = (ur + ub).cwiseMax(U.lower).cwiseMin(U.upper);
     const VectorXd x = xr + xb;
     c.map->jacobians(xr, ur, A, B);
+    if (corrected) core::applyJacobianCorrection(*par, C, xr, ur, A, B);
     const VectorXd pred = A * xb + B * (u - ur);
     const VectorXd rho = (c.plant->step(x, u) + d - c.plant->step(xr, ur)) - pred;
-    const VectorXd q_delta = (c.plant->step(x, u) - c.map->step(x, u)) - (c.plant->step(xr, ur) - c.map->step(xr, ur));
-    const VectorXd q_mm = (c.map->step(x, u) - c.map->step(xr, ur)) - pred;
+    VectorXd q_delta = (c.plant->step(x, u) - c.map->step(x, u)) - (c.plant->step(xr, ur) - c.map->step(xr, ur));
+    VectorXd q_mm = (c.map->step(x, u) - c.map->step(xr, ur)) - pred;
+    if (corrected) {
+      // The corrected polytope holds the mean corrected Jacobian of the segment (Gauss-Legendre,
+      // 8 nodes, exact to rounding for this smooth integrand); W holds the plant's remainder.
+      static const double gx[4] = {0.1834346424956498, 0.5255324099163290, 0.7966664774136267, 0.9602898564975363};
+      static const double gw[4] = {0.3626837833783620, 0.3137066458778873, 0.2223810344533745, 0.1012285362903763};
+      const VectorXd du = u - ur;
+      VectorXd mean_step = VectorXd::Zero(n);
+      MatrixXd As, Bs;
+      for (int q = 0; q < 8; ++q) {
+        const double t = 0.5 * (1.0 + (q < 4 ? -gx[q] : gx[q - 4]));
+        const double w = 0.5 * gw[q % 4];
+        c.map->jacobians(xr + t * xb, ur + t * du, As, Bs);
+        core::applyJacobianCorrection(*par, C, xr + t * xb, ur + t * du, As, Bs);
+        mean_step += w * (As * xb + Bs * du);
+      }
+      q_delta = (c.plant->step(x, u) - c.plant->step(xr, ur)) - mean_step;
+      q_mm = mean_step - pred;
+    }
     const VectorXd comp[3] = {d, q_delta, q_mm};
     VectorXd lo = VectorXd::Zero(n), hi = VectorXd::Zero(n);
     for (const auto& w : parts) {
@@ -128,7 +156,7 @@ Violations check(const Case& c, unsigned seed) {
   return out;
 }
 
-void expectSound(const Case& c, unsigned seed) {
+void expectSound(const Case& c, unsigned seed, double min_reach = 0.2) {
   ASSERT_EQ(c.rep.w_parts.size(), 3u);
   for (const auto& w : c.rep.w_parts)
     std::cout << "  " << design::toString(w.method) << " " << w.name << ": lower " << w.box.lower.transpose()
@@ -143,7 +171,7 @@ void expectSound(const Case& c, unsigned seed) {
     EXPECT_EQ(v.part[k], 0) << w.name;
     // Removing the part (bound {0}) lets its component out; and the bound is not vacuous.
     EXPECT_GT(v.without[k], kSamples / 2) << w.name;
-    EXPECT_GT(v.reach[k], 0.2) << w.name;
+    EXPECT_GT(v.reach[k], min_reach) << w.name;
   }
 }
 
@@ -161,6 +189,20 @@ TEST(SetsWParts, EveryPartIsProvedAndBoundsTheRk4PlantOneStepErrorEulerDesign) {
     EXPECT_GE(dpart.box.upper[j], c.rep.disturbance_sampled.upper[j] / 1.1 - kTol) << j;
   }
   expectSound(c, 11);
+}
+
+TEST(SetsWParts, EveryPartIsProvedAndBoundsTheRk4PlantOneStepErrorWithPlantCorrection) {
+  // Decision 106: the corrected polytope and prediction; W keeps the fit's remainder. The
+  // remainder is an interval bound about 4 times the true one (dependency of the intervals),
+  // hence the smaller non-vacuity floor; removing it still lets most samples out.
+  const Case plain = wParts("crazyflie_forward_tube.yaml");
+  const Case c = wParts("crazyflie_forward_tube.yaml", true);
+  ASSERT_GT(c.in.nodes.front().ldi.correction.size(), 0);
+  // The remainder is far below the uncorrected change where the plant's coupling is structural
+  // (v_f: g cos(theta) T_s^2 / 2 per rad/s of omega error).
+  const Index vf = 3;
+  EXPECT_LT(c.rep.w_parts[1].box.upper[vf], 0.2 * plain.rep.w_parts[1].box.upper[vf]);
+  expectSound(c, 12, 0.01);
 }
 
 TEST(SetsWParts, SameMapHasExactlyZeroDiscretisationPart) {

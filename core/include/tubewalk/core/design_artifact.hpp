@@ -98,7 +98,11 @@ struct NodeDesign {
   VectorXd u_center;            ///< ū_i (size m)
   MatrixXd K;                   ///< m×n, u = u_ref − K Δx
   MatrixXd P;                   ///< n×n terminal penalty
-  MatrixXd A, B;                ///< nominal Jacobians of the discrete map at the centre
+  MatrixXd A, B;                ///< nominal Jacobians of the discrete map at the centre (corrected)
+  /// Plant-map correction of the prediction Jacobians (jacobian_correction.hpp, decision 106):
+  /// the matrices C_j stacked, (1 + p + m)·n rows × (n + m); empty: none. The runtime adds
+  /// Σ_j φ_j(x_ref, u_ref) C_j to the design map's Jacobians at every reference point of the node.
+  MatrixXd jacobian_correction;
   MatrixXd L, R;                ///< stage weights (n×n, m×m)
   int vertex_count = 0;
   double margin = 0.0;          ///< worst certificate margin of this node

@@ -20,6 +20,9 @@ struct NodeLdi {
   std::vector<JacobianVertex> vertices;  ///< vertices of a polytope ⊇ conv S_i
   MatrixXd A_nominal;                    ///< ∂f/∂x at the centre (n×n)
   MatrixXd B_nominal;                    ///< ∂f/∂u at the centre (n×m)
+  /// Plant-map correction (core/jacobian_correction.hpp, decision 106): C_j stacked, empty: none.
+  /// The vertices and the nominal already include it; W bounds only the fit's remainder.
+  MatrixXd correction;
 };
 
 }  // namespace tubewalk::design

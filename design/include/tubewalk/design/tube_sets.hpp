@@ -204,12 +204,17 @@ struct LocalMismatchInfo {
 /// width, at most `max_boxes` sub-boxes); per sub-box the entry-wise interval enclosures of J over
 /// the sub-box and over the segment box bound J̄ − J_ref, and the interval product with [x̄; ū]
 /// bounds each row. First order in ΔX where the vertex bound (modelMismatchBox) is first order
-/// in the cell width.
+/// in the cell width. With a plant correction, J is the corrected Jacobian J + Σ φ_j C_j (its
+/// enclosure over a box adds correctionBounds), the one the polytope and the prediction use.
+/// With `input_deviation` (ΔU, the box of u − u_ref that the tightening keeps) the segment's
+/// input lies in u_ref ⊕ ΔU instead of anywhere in input_limits.
 [[nodiscard]] core::Box localModelMismatchBox(const core::DiscreteModel& map, const core::Box& ref_states,
                                               const core::Box& ref_inputs, const core::Box& state_error,
                                               const core::Box& input_limits, const core::Box& Xbar,
                                               const core::Box& Ubar, int max_boxes = 20000,
-                                              LocalMismatchInfo* info = nullptr);
+                                              LocalMismatchInfo* info = nullptr,
+                                              const MatrixXd* correction = nullptr,
+                                              const core::Box* input_deviation = nullptr);
 
 /// Sampled box of the change of the discretisation error δ = f_plant − f_design between the
 /// reference point and the perturbed point: δ(x_ref + Δx, u_ref + Δu) − δ(x_ref, u_ref), with
@@ -243,11 +248,15 @@ struct DiscretizationErrorInfo {
 /// moved by the piece's share of the deviation, inputs intersected with U), and the interval
 /// product of the mean with the deviation box bounds each row; the accumulated double sums are
 /// widened by 1e-13 of their absolute sums. Exactly 0 when sameDiscreteMap(design_map, plant).
+/// With a plant correction (NodeLdi::correction, decision 106) the bound is of the change of
+/// the remainder: per piece the sound enclosure of Σ φ_j C_j (correctionBounds) is subtracted
+/// from that of ∂δ, because the corrected polytope already holds the fitted part.
 [[nodiscard]] core::Box provedDiscretizationErrorChange(const core::DiscreteModel& design_map, const core::DiscreteModel& plant,
                                                         const core::Box& ref_states, const core::Box& ref_inputs,
                                                         const core::Box& state_error, const core::Box& input_deviation,
                                                         const core::Box& input_limits, int max_boxes = 4000,
-                                                        DiscretizationErrorInfo* info = nullptr);
+                                                        DiscretizationErrorInfo* info = nullptr,
+                                                        const MatrixXd* correction = nullptr);
 
 /// Sampled box of f_design(x, u) − f_plant(x, u) over x ∈ X, u ∈ U (NOT sound: a sample bound).
 [[nodiscard]] core::Box sampledDiscretizationError(const core::DiscreteModel& design_map,

@@ -48,6 +48,9 @@ struct DesignOptions {
   /// node's W to (9), for every contraction in `tube_contractions`, keep the certified solve with
   /// the smallest ellipsoid scale s.
   bool tube_aware = false;
+  /// Plant-consistent polytopes (decision 106): add a fitted correction toward the plant's map
+  /// (RK4, 10 sub-steps) to the parametric Euler Jacobians; W keeps only the fit's proved remainder.
+  bool plant_correction = false;
   double tube_weight = 1.0;        ///< objective weight of s next to Σ tr Z (scaled coordinates)
   std::vector<double> tube_contractions{0.6, 0.8, 0.9, 0.95};
 };
