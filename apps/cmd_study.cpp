@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -21,6 +22,8 @@
 #include "tubewalk/missions/progress.hpp"
 #include "tubewalk/core/error.hpp"
 #include "tubewalk/core/input_file.hpp"
+#include "tubewalk/core/budget.hpp"
+#include "tubewalk/design/envelope_study.hpp"
 #include "tubewalk/design/study.hpp"
 
 namespace tubewalk::apps {
@@ -39,6 +42,7 @@ struct StudyCliOptions {
   std::vector<std::string> sbatch_args; ///< extra #SBATCH lines (e.g. --partition=short)
   bool slurm_wait = false;              ///< wait for the merge job (sbatch --wait)
   std::string sbatch = "sbatch";        ///< the sbatch program
+  double time_limit = 0.0;              ///< envelope studies: whole-study budget, s (0: none)
 };
 
 /// Single-quoted for a POSIX shell.
@@ -135,6 +139,43 @@ void reportOutputs(const design::StudyResult& r, const std::string& out, const s
   for (const auto& w : warnings) std::cerr << "warning: " << w << "\n";
 }
 
+/// `type: envelope` (design/envelope_study.hpp): searches of full designs; no shards.
+void runEnvelope(const StudyCliOptions& o, CommandContext& ctx) {
+  if (!o.shard.empty() || o.slurm > 0)
+    throw InputError(o.shard.empty() ? "--slurm" : "--shard", o.study, "envelope studies run in one process (no shards)");
+  design::EnvelopeSpec spec = design::loadEnvelopeStudy(o.study);
+  if (o.quick) design::makeEnvelopeQuick(spec);
+  missions::ProgressBar bar(!o.quiet);
+  const core::Budget budget(o.time_limit);
+  const core::Budget::Scope scope(budget);
+  const design::EnvelopeResult r = design::runEnvelopeStudy(
+      spec, [&bar](int done, int total, const std::string& label) { bar.update(done, total, label); });
+  bar.finish();
+  const auto warnings = design::writeEnvelopeOutputs(r, o.out);
+  std::cout << "envelope " << spec.title << ": " << r.evaluations.size() << " designs, " << r.seconds << " s\n";
+  for (const auto& p : r.points) {
+    std::string label;
+    for (std::size_t a = 0; a < spec.grid.size(); ++a)
+      label += (a ? ", " : "") + spec.grid[a].parameter + "=" + p.values[a];
+    for (const auto& sr : p.searches) {
+      std::cout << "  " << (label.empty() ? "" : label + ": ") << design::toString(sr.search) << ": ";
+      if (sr.found)
+        std::cout << "certified at " << sr.certified_value;
+      else
+        std::cout << "not certified";
+      if (!std::isnan(sr.failed_value)) std::cout << ", fails at " << sr.failed_value;
+      std::cout << " (" << sr.designs << " designs)\n";
+    }
+  }
+  if (!r.stopped.empty()) std::cout << "stopped early: " << r.stopped << " (--time-limit " << o.time_limit << " s)\n";
+  bool png = true;
+  for (const auto& w : warnings) png = png && w.find("envelope.png") == std::string::npos;
+  std::cout << "wrote " << o.out << "/envelope.csv, " << o.out << "/envelope.md" << (png ? ", " + o.out + "/envelope.png" : "")
+            << "\n";
+  for (const auto& w : warnings) std::cerr << "warning: " << w << "\n";
+  ctx.exit_code = kExitOk;
+}
+
 void runStudyCommand(const StudyCliOptions& o, CommandContext& ctx) {
   // Regular file of bounded size, UTF-8, bounded nesting, before any YAML parser sees it (a
   // device such as /dev/zero would be read forever).
@@ -144,6 +185,11 @@ void runStudyCommand(const StudyCliOptions& o, CommandContext& ctx) {
     return;
   }
   if (o.no_sets) throw InputError("--no-sets", o.study, "applies to horizon studies (type: horizon) only");
+  if (design::isEnvelopeStudy(o.study)) {
+    runEnvelope(o, ctx);
+    return;
+  }
+  if (o.time_limit > 0) throw InputError("--time-limit", o.study, "applies to envelope studies (type: envelope) only");
   design::StudySpec spec = design::loadStudy(o.study);
   if (o.slurm > 0) {
     if (!o.shard.empty()) throw InputError("--shard", o.shard, "cannot be combined with --slurm (it sets the shards)");
@@ -178,7 +224,7 @@ void runStudyCommand(const StudyCliOptions& o, CommandContext& ctx) {
 
 void registerStudyCommand(CLI::App& app, CommandContext& ctx) {
   auto o = std::make_shared<StudyCliOptions>();
-  CLI::App* cmd = app.add_subcommand("study", "Feasibility study (grid sweeps and bisection over problem-file values) or, with `type: horizon`, the closed-loop horizon study");
+  CLI::App* cmd = app.add_subcommand("study", "Feasibility study (grid sweeps and bisection over problem-file values), with `type: envelope` the certified envelope (full designs with tube sets), or with `type: horizon` the closed-loop horizon study");
   cmd->add_option("STUDY", o->study, "study YAML file")->required()->check(CLI::ExistingFile);
   cmd->add_option("--out", o->out, "output directory (study.csv, study.md, study.png)")->required();
   cmd->add_flag("-q,--quiet", o->quiet, "no progress bar");
@@ -198,6 +244,10 @@ void registerStudyCommand(CLI::App& app, CommandContext& ctx) {
       ->take_all();
   cmd->add_flag("--slurm-wait", o->slurm_wait, "with --slurm: wait until the merge job has finished (sbatch --wait)");
   cmd->add_option("--sbatch", o->sbatch, "the sbatch program (default: sbatch on PATH)");
+  cmd->add_option("--time-limit", o->time_limit,
+                  "envelope studies: stop after this many seconds with the results so far (the running design is "
+                  "stopped through its time budget and counts as not certified)")
+      ->check(CLI::NonNegativeNumber);
   cmd->callback([o, &ctx] { runStudyCommand(*o, ctx); });
 
   struct MergeArgs {

@@ -9,6 +9,7 @@ tubewalk_add_module(design
     src/lmi_tube.cpp
     src/sdp.cpp
     src/study.cpp
+    src/envelope_study.cpp
     src/lp_glpk.cpp
     src/moas.cpp
     src/rpi.cpp

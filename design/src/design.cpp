@@ -490,6 +490,8 @@ DesignResult designProblem(const graph::Problem& problem, const DesignRunOptions
       sets_budget->check("the tube sets");  // nothing left after the LMI phase: stop before the sampling
       const auto ts = computeTubeSets(in, problem.sets, lp);
       applyTubeSets(ts, art);
+      res.rpi_lower_bound = ts.rpi_lower_bound;
+      res.rpi_box = ts.rpi_box;
       res.sets_status = toString(ts.status);
       res.sets_summary = summarizeTubeSets(ts, art.state_names);
       art.certification = certificationReport(res, &ts);

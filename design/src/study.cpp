@@ -19,11 +19,13 @@
 #include "tubewalk/core/input_file.hpp"
 #include "tubewalk/design/design.hpp"
 #include "tubewalk/graph/problem.hpp"
+#include "study_detail.hpp"
 
 namespace tubewalk::design {
-namespace {
-
 namespace fs = std::filesystem;
+
+// Reader and output helpers shared with the envelope study (study_detail.hpp).
+namespace study_detail {
 
 /// A user string as a gnuplot single-quoted string: '' for ', control characters as spaces (a
 /// title must not end the string and run gnuplot commands such as system()).
@@ -80,10 +82,10 @@ std::vector<std::string> splitPath(const std::string& p) {
 
 /// Node at a dotted path of a map tree, or an invalid node. Recursion by value: a yaml-cpp node
 /// must never be re-assigned (assignment writes through).
-YAML::Node find(const YAML::Node& n, const std::vector<std::string>& keys, std::size_t i) {
+YAML::Node findPath(const YAML::Node& n, const std::vector<std::string>& keys, std::size_t i) {
   if (i == keys.size()) return n;
   if (!n.IsMap() || !n[keys[i]]) return YAML::Node(YAML::NodeType::Undefined);
-  return find(n[keys[i]], keys, i + 1);
+  return findPath(n[keys[i]], keys, i + 1);
 }
 
 void setPath(YAML::Node n, const std::vector<std::string>& keys, std::size_t i, double value, bool scale) {
@@ -105,7 +107,7 @@ void setPath(YAML::Node n, const std::vector<std::string>& keys, std::size_t i, 
 
 void checkPath(const YAML::Node& problem, const std::string& path, const std::string& field, const std::string& file,
                int line, bool scalable) {
-  const YAML::Node n = find(problem, splitPath(path), 0);
+  const YAML::Node n = findPath(problem, splitPath(path), 0);
   if (!n)
     throw InputError(field, path, "is not a key of the problem file (give the full dotted path, e.g. bounds.state_error.theta)",
                      file, line);
@@ -127,6 +129,12 @@ void checkPath(const YAML::Node& problem, const std::string& path, const std::st
     throw InputError(field, path, scalable ? "must name a number or an interval in the problem file" : "must name a number in the problem file",
                      file, line);
 }
+
+}  // namespace study_detail
+
+namespace {
+
+using namespace study_detail;
 
 struct Evaluation {
   bool certified = false;

@@ -22,3 +22,7 @@ tubewalk_add_test(tubewalk_design_lmi_tube_tests
   SOURCES test_lmi_tube.cpp
   LIBS tubewalk::design tubewalk::core
   LABELS "design;quick;envelope")
+tubewalk_add_test(tubewalk_design_envelope_tests
+  SOURCES test_envelope_study.cpp
+  LIBS tubewalk::design tubewalk::graph
+  LABELS "design;quick;envelope")

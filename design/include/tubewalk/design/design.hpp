@@ -5,6 +5,7 @@
 /// tube sets, assembled into the design artifact. Library entry point for `tubewalk design`, the
 /// studies, planning and missions.
 #include <functional>
+#include <limits>
 #include <optional>
 #include <string>
 #include <utility>
@@ -92,6 +93,11 @@ struct DesignResult {
   std::string sets_status;           ///< tube-set status word when attempted
   std::string sets_summary;          ///< summarizeTubeSets() text when attempted
   std::string tube_gains_summary;    ///< designTubeAwareLmi() lines when design.tube_aware
+  /// TubeSetResult::rpi_lower_bound when the sets ran (max over coordinates of the minimal-RPI
+  /// support / ΔX bound; > 1: no tube fits); NaN when they did not run.
+  double rpi_lower_bound = std::numeric_limits<double>::quiet_NaN();
+  /// Proved outer box of Z_x when the sets produced one (dimension 0 otherwise).
+  core::Box rpi_box;
   double seconds = 0.0;              ///< whole design (without sets)
   /// Non-empty when a time limit (design.time_limit, sets.time_limit or the active budget of
   /// core/budget.hpp, e.g. `--time-limit`) ended a phase: which phase, what was certified, what
