@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -145,11 +146,25 @@ void runEnvelope(const StudyCliOptions& o, CommandContext& ctx) {
     throw InputError(o.shard.empty() ? "--slurm" : "--shard", o.study, "envelope studies run in one process (no shards)");
   design::EnvelopeSpec spec = design::loadEnvelopeStudy(o.study);
   if (o.quick) design::makeEnvelopeQuick(spec);
-  missions::ProgressBar bar(!o.quiet);
+  // A design takes seconds to minutes: on a terminal the bar, otherwise one line per design
+  // started and finished (the bar's 10 % steps would leave a log silent for many minutes).
+  const bool tty = isatty(fileno(stderr)) != 0;
+  missions::ProgressBar bar(!o.quiet && tty);
+  const auto t_start = std::chrono::steady_clock::now();
   const core::Budget budget(o.time_limit);
   const core::Budget::Scope scope(budget);
   const design::EnvelopeResult r = design::runEnvelopeStudy(
-      spec, [&bar](int done, int total, const std::string& label) { bar.update(done, total, label); });
+      spec, [&](int done, int total, const std::string& label) {
+        if (o.quiet) return;
+        if (tty) {
+          bar.update(done, total, label);
+          return;
+        }
+        const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+        char head[64];
+        std::snprintf(head, sizeof head, "[envelope %7.1f s] %d/%d ", t, done, total);
+        std::cerr << head << label << std::endl;
+      });
   bar.finish();
   const auto warnings = design::writeEnvelopeOutputs(r, o.out);
   std::cout << "envelope " << spec.title << ": " << r.evaluations.size() << " designs, " << r.seconds << " s\n";

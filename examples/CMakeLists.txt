@@ -78,3 +78,20 @@ tubewalk_example_test(problem_forward_3nodes_design 0 --grep "LMI and tube sets 
                       ${_tw} design ${_ex}/problems/crazyflie_forward_3nodes.yaml -o ${_out}/forward_3nodes_design.json)
 set_tests_properties(example.problem_forward_3nodes_design PROPERTIES FIXTURES_SETUP forward_3nodes_design
                      LABELS "examples;slow")
+# Envelope studies (type: envelope, docs/study-format.md). A tiny one through the CLI (quick), and
+# the shipped ones in quick mode (every design has tube sets: minutes, label slow).
+tubewalk_example_test(study_envelope_tiny 0 --grep "disturbance: certified at [0-9.]+, fails at [0-9.]+"
+                      --grep "cells: certified at [0-9]+"
+                      --file ${_out}/study_envelope_tiny/envelope.csv --file ${_out}/study_envelope_tiny/envelope.md
+                      --file ${_out}/study_envelope_tiny/envelope_summary.csv --
+                      ${_tw} study ${PROJECT_SOURCE_DIR}/tests/design/data/envelope_tiny.yaml
+                      --out ${_out}/study_envelope_tiny --quiet)
+set_tests_properties(example.study_envelope_tiny PROPERTIES LABELS "examples;quick;envelope")
+tubewalk_example_test(study_envelope_8cells 0 --grep "disturbance: " --grep "speed: "
+                      --file ${_out}/study_envelope_8cells/envelope.csv --file ${_out}/study_envelope_8cells/envelope.md --
+                      ${_tw} study ${_ex}/studies/envelope_8cells.yaml --out ${_out}/study_envelope_8cells --quick --quiet)
+tubewalk_example_test(study_envelope_ring 0 --grep "cells: "
+                      --file ${_out}/study_envelope_ring/envelope.csv --file ${_out}/study_envelope_ring/envelope.md --
+                      ${_tw} study ${_ex}/studies/envelope_ring.yaml --out ${_out}/study_envelope_ring --quick --quiet)
+set_tests_properties(example.study_envelope_8cells example.study_envelope_ring PROPERTIES
+                     LABELS "examples;slow;envelope" TIMEOUT 3600)

@@ -781,13 +781,14 @@ std::vector<std::string> writeEnvelopeOutputs(const EnvelopeResult& res, const s
                                    : kind == EnvelopeSearchKind::kSpeed     ? "speed scale (x jacobian_ranges v_f, v_u)"
                                                                             : "partition.cells")
         << "\n";
-      g << "set ylabel " << gpText("minimal-RPI lower bound / dX (filled: certified)") << "\n";
+      g << "set ylabel " << gpText("minimal-RPI lower bound / dX (worst coordinate)") << "\n";
       g << "plot 1 with lines lc rgb 'gray' dt 2 title 'no tube above 1'";
       for (std::size_t p = 0; p < count; ++p) {
         const std::size_t idx = k * count + p;
         const std::string t = s.grid.empty() ? toString(kind) : gridLabel(s, gridValues(p));
-        g << ", " << gpText("envelope_plot.dat") << " index " << idx
-          << " using 1:2:($3 > 0 ? 7 : 6) with points pt variable ps 1.3 lc " << (p + 1) << " title " << gpText(t);
+        g << ", " << gpText("envelope_plot.dat") << " index " << idx << " using 1:($3 > 0 ? $2 : 1/0) with points pt 7 ps 1.3 lc "
+          << (p + 1) << " title " << gpText(t + " (certified)") << ", " << gpText("envelope_plot.dat") << " index " << idx
+          << " using 1:($3 > 0 ? 1/0 : $2) with points pt 6 ps 1.3 lc " << (p + 1) << " title " << gpText(t + " (not)");
       }
       g << "\n";
     }

@@ -14,4 +14,4 @@ disturbance: {lower: 0.01, upper: 10, tolerance: 0.25, log: true}
 speed: {lower: 0.1, upper: 4, tolerance: 0.25, log: true}
 grid:
   - {parameter: design.tube_aware, values: [false, true]}
-time_limit: 120        # seconds per design; a design stopped by it counts as not certified
+time_limit: 300        # seconds per design; a design stopped by it counts as not certified

@@ -8,4 +8,4 @@ type: envelope
 title: coarsest pitch ring with nodes {n-1, 0, 1} - D = 1e-3, |v| <= 0.5 m/s
 problem: ../problems/crazyflie_8cells_tube.yaml
 cells: {values: [8, 12, 16, 24, 32, 48, 64], use: [-1, 0, 1]}
-time_limit: 120
+time_limit: 300
