@@ -5,6 +5,7 @@
 #include "bind.hpp"
 #include "tubewalk/core/error.hpp"
 #include "tubewalk/core/model_registry.hpp"
+#include "tubewalk/design/envelope_study.hpp"
 #include "tubewalk/design/study.hpp"
 #include "tubewalk/missions/mission_run.hpp"
 #include "tubewalk/planning/mission.hpp"
@@ -415,6 +416,17 @@ void bindRun(py::module_& m) {
             kind = "horizon";
             std::lock_guard<std::mutex> lock(planningMutex());
             return missions::runHorizonStudy(study, out_dir, true, quick, out, err, no_sets, call.hook());
+          }
+          if (design::isEnvelopeStudy(study)) {  // as `tubewalk study` on a type: envelope file
+            kind = "envelope";
+            if (no_sets) throw InputError("no_sets", study, "applies to horizon studies (type: horizon) only");
+            design::EnvelopeSpec spec = design::loadEnvelopeStudy(study);
+            if (quick) design::makeEnvelopeQuick(spec);
+            const design::EnvelopeResult r = design::runEnvelopeStudy(spec, [&](int done, int total, const std::string& label) {
+              call.poll(std::to_string(done) + "/" + std::to_string(total) + " " + label);
+            });
+            for (const auto& w : design::writeEnvelopeOutputs(r, out_dir)) err << "warning: " << w << "\n";
+            return 0;
           }
           kind = "feasibility";
           if (no_sets) throw InputError("no_sets", study, "applies to horizon studies (type: horizon) only");

@@ -180,16 +180,18 @@ def montecarlo(path, runs=100, seed=1, threads=0, extra_samples=50, design=None,
 
 def study(path, out=None, quick=False, no_sets=False, progress=None):
     """`tubewalk study PATH --out OUT [--quick] [--no-sets]`: a feasibility study (grid and
-    bisection over problem-file values) or a horizon study (``type: horizon``).
+    bisection over problem-file values), an envelope study (``type: envelope``) or a horizon study
+    (``type: horizon``).
 
-    Returns a dict: ``kind`` ('feasibility' or 'horizon'), ``exit_code``, ``table`` (study.csv or
-    horizon.csv columns as numpy arrays), ``report`` (study.md or horizon.md), ``stdout``, ``out``.
+    Returns a dict: ``kind`` ('feasibility', 'envelope' or 'horizon'), ``exit_code``, ``table``
+    (study.csv, envelope.csv or horizon.csv columns as numpy arrays), ``report`` (study.md,
+    envelope.md or horizon.md), ``stdout``, ``out``.
     """
     with _OutDir(out) as d:
         r = _tubewalk._study(_os.fspath(path), d, bool(quick), bool(no_sets), progress)
         res = {"kind": r["kind"], "exit_code": r["exit_code"], "stdout": r["stdout"], "stderr": r["stderr"],
                "out": None if out is None else d}
-        stem = "horizon" if r["kind"] == "horizon" else "study"
+        stem = {"horizon": "horizon", "envelope": "envelope"}.get(r["kind"], "study")
         if r["exit_code"] == 0:
             res["table"] = read_csv(_os.path.join(d, stem + ".csv"))
             res["report"] = _read_text(_os.path.join(d, stem + ".md"))

@@ -110,3 +110,18 @@ sample_check: 0
             assert np.array_equal(r["table"][k], v), k
     with pytest.raises(tubewalk.InputError):
         tubewalk.study(path, no_sets=True)
+
+
+def test_envelope_study_equals_cli(tmp_path):
+    # The tiny pendulum envelope (tests/design/data/envelope_tiny.yaml, about 3 s).
+    import os
+    path = os.path.join(os.path.dirname(__file__), "..", "design", "data", "envelope_tiny.yaml")
+    run_cli("study", path, "--out", tmp_path / "cli", "--quiet")
+    r = tubewalk.study(path, out=tmp_path / "py")
+    assert r["kind"] == "envelope" and r["exit_code"] == 0
+    with open(tmp_path / "cli" / "envelope.csv") as f:
+        cli_text = f.read()
+    with open(tmp_path / "py" / "envelope.csv") as f:
+        assert f.read() == cli_text  # results only: the same bytes
+    assert "certified" in r["table"] and len(r["table"]["search"]) > 0
+    assert "## Envelope" in r["report"]
