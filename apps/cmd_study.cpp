@@ -179,7 +179,10 @@ void runEnvelope(const StudyCliOptions& o, CommandContext& ctx) {
       else
         std::cout << "not certified";
       if (!std::isnan(sr.failed_value)) std::cout << ", fails at " << sr.failed_value;
-      std::cout << " (" << sr.designs << " designs)\n";
+      std::cout << " (" << sr.designs << " designs)";
+      if (sr.reason.rfind("incomplete", 0) == 0 || sr.reason.rfind("not run", 0) == 0)
+        std::cout << " [" << sr.reason.substr(0, sr.reason.find(';')) << "]";
+      std::cout << "\n";
     }
   }
   if (!r.stopped.empty()) std::cout << "stopped early: " << r.stopped << " (--time-limit " << o.time_limit << " s)\n";
