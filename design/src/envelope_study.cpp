@@ -769,7 +769,15 @@ std::vector<std::string> writeEnvelopeOutputs(const EnvelopeResult& res, const s
     const int w = 520 * static_cast<int>(kinds.size());
     g << "set terminal pngcairo size " << std::max(w, 600) << ",520 font 'sans,10'\n";
     g << "set output " << gpText("envelope.png") << "\n";
+    // y range from the results, always showing the limit 1.
+    double ylo = 0.5, yhi = 2.0;
+    for (const auto& e : res.evaluations)
+      if (std::isfinite(e.rpi_ratio) && e.rpi_ratio > 0) {
+        ylo = std::min(ylo, e.rpi_ratio);
+        yhi = std::max(yhi, e.rpi_ratio);
+      }
     g << "set termoption noenhanced\nset grid\nset logscale y\nset key bottom right\n";
+    g << "set yrange [" << num(ylo / 1.5) << ":" << num(yhi * 1.5) << "]\n";
     g << "set multiplot layout 1," << kinds.size() << " title " << gpText(s.title) << "\n";
     for (std::size_t k = 0; k < kinds.size(); ++k) {
       const auto kind = kinds[k];
