@@ -449,6 +449,7 @@ EnvelopeEvaluation evaluateOn(const EnvelopeSpec& spec, const YAML::Node& base, 
     e.certified = a.certified();
     e.lmi_feasible = a.feasible;
     e.lmi_margin = a.certificate.worst_margin;
+    e.gains = r.gains;
     e.sets_computed = r.sets_attempted && a.sets.computed;
     e.sets_feasible = e.sets_computed && a.sets.certified;
     e.rpi_ratio = r.rpi_lower_bound;
@@ -619,7 +620,7 @@ std::vector<std::string> writeEnvelopeOutputs(const EnvelopeResult& res, const s
     std::ofstream f(fs::path(dir) / "envelope.csv");
     if (!f) throw InputError("--out", dir, "cannot write envelope.csv");
     for (const auto& a : s.grid) f << a.parameter << ",";
-    f << "search,value,physical,certified,lmi_feasible,sets_computed,sets_feasible,lmi_margin,rpi_lower_ratio";
+    f << "search,value,physical,certified,lmi_feasible,sets_computed,sets_feasible,lmi_margin,gains,rpi_lower_ratio";
     for (const auto& nm : names) f << ",tube_" << nm;
     f << ",weakest_link,reason\n";
     const YAML::Node base = loadYaml(s.problem_file, "problem file");
@@ -632,7 +633,7 @@ std::vector<std::string> writeEnvelopeOutputs(const EnvelopeResult& res, const s
       }
       f << toString(e.search) << "," << num(e.value) << "," << num(phys) << "," << (e.certified ? 1 : 0) << ","
         << (e.lmi_feasible ? 1 : 0) << "," << (e.sets_computed ? 1 : 0) << "," << (e.sets_feasible ? 1 : 0) << ","
-        << num(e.lmi_margin) << "," << numOrEmpty(e.rpi_ratio);
+        << num(e.lmi_margin) << "," << csvQuote(e.gains) << "," << numOrEmpty(e.rpi_ratio);
       for (std::size_t j = 0; j < names.size(); ++j)
         f << "," << (j < e.tube_half_width.size() ? num(e.tube_half_width[j]) : std::string());
       f << "," << csvQuote(e.weakest) << "," << csvQuote(e.reason) << "\n";
@@ -718,8 +719,8 @@ std::vector<std::string> writeEnvelopeOutputs(const EnvelopeResult& res, const s
     f << "). *physical*: the largest |D| entry (disturbance), the largest |v| of the Jacobian ranges (speed), the cell "
          "count (cells).\n\n|";
     for (const auto& a : s.grid) f << " `" << a.parameter << "` |";
-    f << " search | value | physical | certified | LMI | sets | RPI/ΔX | Z_x half-widths | weakest link: reason |\n|";
-    for (std::size_t k = 0; k < s.grid.size() + 9; ++k) f << "---|";
+    f << " search | value | physical | certified | LMI | gains | sets | RPI/ΔX | Z_x half-widths | weakest link: reason |\n|";
+    for (std::size_t k = 0; k < s.grid.size() + 10; ++k) f << "---|";
     f << "\n";
     const YAML::Node base = loadYaml(s.problem_file, "problem file");
     for (const auto& e : res.evaluations) {
@@ -734,7 +735,7 @@ std::vector<std::string> writeEnvelopeOutputs(const EnvelopeResult& res, const s
       for (double w : e.tube_half_width) hw += (hw.empty() ? "" : " ") + num(w);
       std::string why = e.certified ? "" : (e.weakest.empty() ? "" : e.weakest + ": ") + shortReason(e.reason);
       f << " " << toString(e.search) << " | " << num(e.value) << " | " << num(phys) << " | "
-        << (e.certified ? "**yes**" : "no") << " | " << (e.lmi_feasible ? "yes" : "no") << " | "
+        << (e.certified ? "**yes**" : "no") << " | " << (e.lmi_feasible ? "yes" : "no") << " | " << e.gains << " | "
         << (e.sets_computed ? (e.sets_feasible ? "yes" : "no") : "-") << " | " << numOrDash(e.rpi_ratio) << " | "
         << (hw.empty() ? "-" : hw) << " | " << why << " |\n";
     }

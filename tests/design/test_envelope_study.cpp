@@ -151,6 +151,7 @@ TEST(EnvelopeStudy, BisectionAgreesWithDirectDesignsAtTheBracketEnds) {
   // Every evaluation carries what the table shows.
   for (const auto& e : r.evaluations) {
     EXPECT_TRUE(e.lmi_feasible);
+    EXPECT_EQ(e.gains, "LMI (9)");
     EXPECT_TRUE(std::isfinite(e.rpi_ratio)) << e.value;
     if (e.certified) {
       EXPECT_TRUE(e.sets_feasible);
@@ -179,7 +180,7 @@ TEST(EnvelopeStudy, BisectionAgreesWithDirectDesignsAtTheBracketEnds) {
   EXPECT_EQ(slurp(out / "envelope.md"), slurp(out2 / "envelope.md"));
   const std::string csv = slurp(out / "envelope.csv");
   EXPECT_EQ(csv.rfind("search,value,physical,certified,lmi_feasible,sets_computed,sets_feasible,lmi_margin,"
-                      "rpi_lower_ratio,tube_phi,tube_phi_dot,weakest_link,reason\n", 0),
+                      "gains,rpi_lower_ratio,tube_phi,tube_phi_dot,weakest_link,reason\n", 0),
             0u)
       << csv;
   // One CSV row per design.

@@ -93,6 +93,9 @@ struct DesignResult {
   std::string sets_status;           ///< tube-set status word when attempted
   std::string sets_summary;          ///< summarizeTubeSets() text when attempted
   std::string tube_gains_summary;    ///< designTubeAwareLmi() lines when design.tube_aware
+  /// Which gains the design uses: "LMI (9)", "tube-aware (contraction λ)" or, when
+  /// design.tube_aware found no certified contraction, "LMI (9) (tube-aware: none certified)".
+  std::string gains = "LMI (9)";
   /// TubeSetResult::rpi_lower_bound when the sets ran (max over coordinates of the minimal-RPI
   /// support / ΔX bound; > 1: no tube fits); NaN when they did not run.
   double rpi_lower_bound = std::numeric_limits<double>::quiet_NaN();

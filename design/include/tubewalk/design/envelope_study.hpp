@@ -82,6 +82,7 @@ struct EnvelopeEvaluation {
   bool sets_computed = false;
   bool sets_feasible = false;  ///< the tube sets are certified (status "certified")
   double lmi_margin = 0.0;     ///< worst margin of the LMI certificate
+  std::string gains;           ///< DesignResult::gains: LMI (9) or tube-aware (and whether it fell back)
   double rpi_ratio = std::numeric_limits<double>::quiet_NaN();  ///< minimal-RPI lower bound / ΔX (worst coordinate)
   std::vector<double> tube_half_width;  ///< per state, max(|lower|, |upper|) of the outer box of Z_x; empty: none
   std::string weakest;       ///< the certification report's weakest link ("" when certified)
