@@ -406,6 +406,7 @@ DesignResult designProblem(const graph::Problem& problem, const DesignRunOptions
   if (problem.design.tube_aware) {
     TubeGainResult tg = designTubeAwareLmi(problem, res.ldi, res.lmi_nodes, res.lmi_options, *backend);
     res.tube_gains_summary = tg.summary;
+    res.gains = tg.found ? "tube-aware (contraction " + fmt(tg.contraction) + ")" : "LMI (9) (tube-aware: none certified)";
     log("tube-aware gains:\n" + tg.summary);
     d = std::move(tg.design);
   } else {
@@ -504,6 +505,8 @@ DesignResult designProblem(const graph::Problem& problem, const DesignRunOptions
       sets_budget->check("the tube sets");  // nothing left after the LMI phase: stop before the sampling
       const auto ts = computeTubeSets(in, problem.sets, lp);
       applyTubeSets(ts, art);
+      res.rpi_lower_bound = ts.rpi_lower_bound;
+      res.rpi_box = ts.rpi_box;
       res.sets_status = toString(ts.status);
       res.sets_summary = summarizeTubeSets(ts, art.state_names);
       art.certification = certificationReport(res, &ts);
