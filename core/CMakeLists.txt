@@ -14,6 +14,7 @@ tubewalk_add_module(core
     src/model_registry.cpp
     src/pendulum.cpp
     src/reference.cpp
+    src/reference_track.cpp
     src/sets.cpp
   PUBLIC_DEPS Eigen3::Eigen
   PRIVATE_DEPS nlohmann_json::nlohmann_json)

@@ -267,6 +267,21 @@ void TubeMpc::auxiliaryLaw(long k, Eigen::Ref<VectorXd> u, StepResult& res) noex
   }
 }
 
+core::Refusal TubeMpc::pickUp(core::ReferenceExchange& exchange, long k, bool* adopted) noexcept {
+  if (adopted != nullptr) *adopted = false;
+  const core::ReferenceTrack* t = exchange.pending();
+  if (t == nullptr) return core::Refusal::kNone;
+  const core::Refusal why = scheduler_.admissible(*t, k);
+  if (why != core::Refusal::kNone) {
+    exchange.refuse(k, why);
+    return why;
+  }
+  scheduler_.adopt(t);
+  exchange.adopt(k);
+  if (adopted != nullptr) *adopted = true;
+  return why;
+}
+
 StepResult TubeMpc::step(long k, const Eigen::Ref<const VectorXd>& x, Eigen::Ref<VectorXd> u) noexcept {
   const auto t0 = std::chrono::steady_clock::now();
   StepResult res;

@@ -187,16 +187,20 @@ Scheduler::Scheduler(const core::DesignArtifact& design, const core::Reference& 
   if (!we.valid)
     throw InputError("node", std::to_string(we.pair.first) + " -> " + std::to_string(we.pair.second), we.message,
                      source);
-  walk_index_.resize(reference_.node.size());
-  for (std::size_t k = 0; k < reference_.node.size(); ++k) {
+  // Samples, node indices and the prediction Jacobians at the reference points (the same map as
+  // the design) in the scheduler's own track.
+  own_.allocate(n_, m_, reference_.size());
+  for (std::size_t k = 0; k < reference_.x.size(); ++k) {
     const core::NodeDesign* nd = design_.node(reference_.node[k]);
-    walk_index_[k] = static_cast<std::size_t>(nd - design_.nodes.data());
+    own_.x[k] = reference_.x[k];
+    own_.u[k] = reference_.u[k];
+    own_.node[k] = reference_.node[k];
+    own_.node_index[k] = static_cast<int>(nd - design_.nodes.data());
+    map.jacobians(reference_.x[k], reference_.u[k], own_.A[k], own_.B[k]);
   }
-
-  // Prediction Jacobians at the reference points: the same map as the design.
-  A_.resize(reference_.x.size());
-  B_.resize(reference_.x.size());
-  for (std::size_t k = 0; k < reference_.x.size(); ++k) map.jacobians(reference_.x[k], reference_.u[k], A_[k], B_[k]);
+  own_.t0 = reference_.t.front();
+  own_.sample_time = sample_time_;
+  own_.length = reference_.size();
 
   angle_states_ = design_.angle_states;
   if (angle_states_.size() != static_cast<std::size_t>(n_)) angle_states_ = model->angleMask();
@@ -207,7 +211,7 @@ Scheduler::Scheduler(const core::DesignArtifact& design, const core::Reference& 
 void Scheduler::setupWeights() {
   const WeightSchedule& ws = weights_;
   ws.validate(n_, m_);
-  const std::size_t samples = walk_index_.size();
+  const std::size_t samples = static_cast<std::size_t>(own_.length);
   const double t_end = static_cast<double>(samples - 1) * sample_time_;
   // Per phase and node: the scaled weights, each checked to lie below the design's.
   const std::size_t phases = ws.phases.size(), nodes = design_.nodes.size();
@@ -246,7 +250,7 @@ void Scheduler::setupWeights() {
     int p = 0;
     double s = 1.0;
     ws.blendAt(static_cast<double>(k) * sample_time_, p, s);
-    const std::size_t i = walk_index_[k];
+    const std::size_t i = static_cast<std::size_t>(own_.node_index[k]);
     const std::size_t cur = static_cast<std::size_t>(p) * nodes + i;
     if (p == 0 || s >= 1.0) {
       L_[k] = Lp[cur];
@@ -263,12 +267,45 @@ void Scheduler::setupWeights() {
 }
 
 int Scheduler::sample(long k) const noexcept {
-  const long last = static_cast<long>(walk_index_.size()) - 1;
+  const long last = static_cast<long>(track().length) - 1;
   return static_cast<int>(std::clamp(k, 0L, last));
 }
 
-double Scheduler::time(long k) const noexcept {
-  return reference_.t[0] + static_cast<double>(k) * sample_time_;
+double Scheduler::time(long k) const noexcept { return track().t0 + static_cast<double>(k) * sample_time_; }
+
+namespace {
+bool close(const VectorXd& a, const VectorXd& b) noexcept {
+  for (Index i = 0; i < a.size(); ++i)
+    if (!(std::abs(a[i] - b[i]) <= 1e-12 * std::max(1.0, std::abs(b[i])))) return false;
+  return true;
+}
+}  // namespace
+
+core::Refusal Scheduler::admissible(const core::ReferenceTrack& t, long k) const noexcept {
+  if (scheduled_) return core::Refusal::kSchedule;
+  if (t.n != n_ || t.m != m_ || t.length < 1 || t.length > t.capacity() ||
+      !(std::abs(t.sample_time - sample_time_) <= 1e-12 * sample_time_) ||
+      !(std::abs(t.t0 - track().t0) <= 1e-9 * std::max(1.0, std::abs(track().t0))))
+    return core::Refusal::kMismatch;
+  const long ks = t.splice_sample;
+  if (ks < k) return core::Refusal::kSplicePassed;
+  if (ks >= t.length) return core::Refusal::kMismatch;
+  for (long j = std::max(k, 0L); j <= ks; ++j) {
+    const auto ju = static_cast<std::size_t>(j);
+    if (t.x[ju].size() != n_ || t.u[ju].size() != m_) return core::Refusal::kMismatch;
+    if (!close(t.x[ju], xRef(j)) || !close(t.u[ju], uRef(j)) || t.node[ju] != nodeId(j))
+      return core::Refusal::kDiscontinuous;
+  }
+  const long nodes = static_cast<long>(design_.nodes.size());
+  for (long j = std::max(k, 0L); j < t.length; ++j) {
+    const auto ju = static_cast<std::size_t>(j);
+    const int ni = t.node_index[ju];
+    if (ni < 0 || ni >= nodes || design_.nodes[static_cast<std::size_t>(ni)].id != t.node[ju]) return core::Refusal::kWalk;
+    if (j == std::max(k, 0L)) continue;
+    const auto& succ = design_.nodes[static_cast<std::size_t>(t.node_index[ju - 1])].successors;
+    if (std::find(succ.begin(), succ.end(), t.node[ju]) == succ.end()) return core::Refusal::kWalk;
+  }
+  return core::Refusal::kNone;
 }
 
 }  // namespace tubewalk::runtime

@@ -1,6 +1,6 @@
 # Runtime loop: scheduler, tube MPC step, closed-loop simulator.
 tubewalk_add_test(tubewalk_runtime_loop_tests
-  SOURCES test_scheduler.cpp test_plant.cpp test_mpc.cpp test_closed_loop.cpp
+  SOURCES test_scheduler.cpp test_plant.cpp test_mpc.cpp test_closed_loop.cpp test_adoption.cpp
   LIBS tubewalk::runtime
   LABELS "runtime;quick")
 # Own executable: it replaces malloc and operator new for the whole process.

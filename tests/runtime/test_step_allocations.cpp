@@ -102,6 +102,7 @@ void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { __libc
 
 #include "drone_fixture.hpp"
 #include "test_qp_support.hpp"
+#include "tubewalk/core/reference_track.hpp"
 #include "tubewalk/runtime/mpc.hpp"
 
 namespace tubewalk::test {
@@ -177,6 +178,65 @@ TEST(StepAllocations, NoHeapAllocationPerStepAfterSetup) {
     EXPECT_EQ(results[30].node, 2);
     EXPECT_EQ(results[50].node, 2);  // held beyond the end of the walk
   }
+}
+
+// Picking up a reference from another thread's hand-over (issue 18) inside the loop: one offer
+// refused (its splice sample has passed), one adopted, steps before and after: nothing allocated.
+TEST(StepAllocations, PickingUpAnOfferedReferenceAllocatesNothing) {
+  const core::DesignArtifact d = lqrArtifact(2, true, core::TerminalMode::kSoft);
+  const core::Reference base = hoverReference(40);
+  runtime::TubeMpc mpc(runtime::Scheduler(d, base));
+  core::ReferenceExchange ex(6, 2, 100);
+  const core::DesignMap map(d);
+  core::Reference next = base;
+  for (int k = 40; k < 90; ++k) {
+    next.t.push_back(k * kSampleTime);
+    next.x.push_back(base.x.back());
+    next.u.push_back(base.u.back());
+    next.node.push_back(k < 60 ? 0 : 1);
+  }
+  for (int k = 31; k < 90; ++k) next.x[static_cast<std::size_t>(k)][0] = 1e-3 * (k - 30);
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(6), u(2);
+  std::vector<core::Refusal> why(60, core::Refusal::kNone);
+  std::vector<char> adopted(60, 0);
+  const auto offer = [&](long ks, std::uint64_t seq) {
+    core::ReferenceTrack* t = ex.writable();
+    ASSERT_NE(t, nullptr);
+    ASSERT_EQ(core::fillTrack(map, d, next, *t), "");
+    t->splice_sample = ks;
+    t->sequence = seq;
+    ex.offer();
+  };
+  offer(5, 1);  // will be seen at k = 10: too late
+  const Window w1 = counted([&] {
+    for (long k = 0; k < 20; ++k) {
+      bool a = false;
+      if (k >= 10) why[static_cast<std::size_t>(k)] = mpc.pickUp(ex, k, &a);
+      adopted[static_cast<std::size_t>(k)] = a;
+      (void)mpc.step(k, x, u);
+    }
+  });
+  EXPECT_EQ(why[10], core::Refusal::kSplicePassed);
+  EXPECT_EQ(ex.answer().state, core::ReferenceExchange::State::kRefused);
+  offer(30, 2);
+  const Window w2 = counted([&] {
+    for (long k = 20; k < 60; ++k) {
+      bool a = false;
+      why[static_cast<std::size_t>(k)] = mpc.pickUp(ex, k, &a);
+      adopted[static_cast<std::size_t>(k)] = a;
+      (void)mpc.step(k, x, u);
+    }
+  });
+  EXPECT_EQ(w1.new_calls + w1.malloc_calls, 0);
+  EXPECT_EQ(w2.new_calls + w2.malloc_calls, 0);
+  EXPECT_TRUE(adopted[20]);
+  EXPECT_EQ(why[20], core::Refusal::kNone);
+  EXPECT_EQ(mpc.scheduler().length(), 90);
+  EXPECT_EQ(mpc.scheduler().xRef(40)[0], 1e-2);
+  const core::ReferenceExchange::Answer a = ex.answer();
+  EXPECT_EQ(a.state, core::ReferenceExchange::State::kAdopted);
+  EXPECT_EQ(a.sample, 20);
+  EXPECT_EQ(a.sequence, 2u);
 }
 
 // The QP solver alone in single precision (the microcontroller path), dynamic sizes, with the

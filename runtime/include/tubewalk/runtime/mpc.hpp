@@ -101,6 +101,11 @@ class TubeMpc {
   void reset() noexcept { have_previous_ = false; }
 
   [[nodiscard]] const Scheduler& scheduler() const noexcept { return scheduler_; }
+  /// Before the step at loop sample k: picks up a reference offered through `exchange`
+  /// (wait-free, no allocation, no lock): adopts it when scheduler().admissible(track, k) is
+  /// kNone, else refuses it with that reason and keeps flying the current one. Returns the
+  /// reason (kNone also when nothing was offered); *adopted says whether one was adopted.
+  core::Refusal pickUp(core::ReferenceExchange& exchange, long k, bool* adopted = nullptr) noexcept;
   [[nodiscard]] const Qp& qp() const noexcept { return qp_; }
   [[nodiscard]] const Solver& solver() const noexcept { return solver_; }
   [[nodiscard]] const Solution& solution() const noexcept { return solver_.solution(); }

@@ -22,12 +22,18 @@
 /// the scheduled stage cost: the schedule keeps the design's certificate.
 ///
 /// Everything is computed at construction; every accessor is noexcept and allocation-free.
+///
+/// Online replanning (issue 18, docs/decisions.md 96, 97): the samples live in a
+/// core::ReferenceTrack. adopt() switches, in O(1) and without allocation, to a track filled on
+/// another thread (core::ReferenceExchange keeps it alive while it is flown); admissible() is the
+/// adoption rule the loop checks first.
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "tubewalk/core/design_artifact.hpp"
 #include "tubewalk/core/reference.hpp"
+#include "tubewalk/core/reference_track.hpp"
 #include "tubewalk/core/types.hpp"
 
 namespace tubewalk::runtime {
@@ -86,15 +92,17 @@ class Scheduler {
   [[nodiscard]] int inputDim() const noexcept { return m_; }
   [[nodiscard]] int horizon() const noexcept { return horizon_; }
   [[nodiscard]] double sampleTime() const noexcept { return sample_time_; }
-  /// Number of reference samples.
-  [[nodiscard]] int length() const noexcept { return static_cast<int>(walk_index_.size()); }
+  /// Number of reference samples (of the track flown).
+  [[nodiscard]] int length() const noexcept { return track().length; }
 
   /// Reference sample used at time k: clamp(k, 0, length − 1).
   [[nodiscard]] int sample(long k) const noexcept;
   /// Node id σ(k) (held at the last node beyond the end).
   [[nodiscard]] int nodeId(long k) const noexcept { return design_.nodes[nodeIndex(k)].id; }
   /// Index into design().nodes of σ(k).
-  [[nodiscard]] std::size_t nodeIndex(long k) const noexcept { return walk_index_[static_cast<std::size_t>(sample(k))]; }
+  [[nodiscard]] std::size_t nodeIndex(long k) const noexcept {
+    return static_cast<std::size_t>(track().node_index[static_cast<std::size_t>(sample(k))]);
+  }
   [[nodiscard]] const core::NodeDesign& node(long k) const noexcept { return design_.nodes[nodeIndex(k)]; }
 
   /// K_σ(k), m×n.
@@ -118,20 +126,33 @@ class Scheduler {
   /// Terminal set of the problem solved at sample k: X_f(σ(k+N_H)) (may be empty: 0 rows).
   [[nodiscard]] const core::HPolytope& terminalSet(long k) const noexcept { return node(k + horizon_).terminal_set; }
   /// ∂f/∂x at (x_ref(k), u_ref(k)), n×n.
-  [[nodiscard]] const MatrixXd& A(long k) const noexcept { return A_[static_cast<std::size_t>(sample(k))]; }
+  [[nodiscard]] const MatrixXd& A(long k) const noexcept { return track().A[static_cast<std::size_t>(sample(k))]; }
   /// ∂f/∂u at (x_ref(k), u_ref(k)), n×m.
-  [[nodiscard]] const MatrixXd& B(long k) const noexcept { return B_[static_cast<std::size_t>(sample(k))]; }
+  [[nodiscard]] const MatrixXd& B(long k) const noexcept { return track().B[static_cast<std::size_t>(sample(k))]; }
   /// x_ref(k) (held at the end), size n.
-  [[nodiscard]] const VectorXd& xRef(long k) const noexcept { return reference_.x[static_cast<std::size_t>(sample(k))]; }
+  [[nodiscard]] const VectorXd& xRef(long k) const noexcept { return track().x[static_cast<std::size_t>(sample(k))]; }
   /// u_ref(k) (held at the end), size m.
-  [[nodiscard]] const VectorXd& uRef(long k) const noexcept { return reference_.u[static_cast<std::size_t>(sample(k))]; }
+  [[nodiscard]] const VectorXd& uRef(long k) const noexcept { return track().u[static_cast<std::size_t>(sample(k))]; }
   /// Time of sample k (extrapolated with T_s beyond the end).
   [[nodiscard]] double time(long k) const noexcept;
 
   /// Per state: on S¹ (errors wrapped into (−π, π]).
   [[nodiscard]] const std::vector<bool>& angleStates() const noexcept { return angle_states_; }
   [[nodiscard]] const core::DesignArtifact& design() const noexcept { return design_; }
+  /// The reference given at construction (adopted tracks are not converted back).
   [[nodiscard]] const core::Reference& reference() const noexcept { return reference_; }
+
+  /// The track flown: the construction's, or the last adopted one.
+  [[nodiscard]] const core::ReferenceTrack& track() const noexcept { return adopted_ != nullptr ? *adopted_ : own_; }
+  /// Adoption rule at loop sample k (allocation-free): kNone when `t` may replace the flown track
+  /// now: same n, m, T_s and t0; k ≤ k_s < t.length; x_ref, u_ref and σ of `t` equal the flown
+  /// ones (within 1e-12 relative) at every sample k..k_s, so the splice is continuous and starts
+  /// where the loop's reference will be; every node of `t` a design node and every consecutive
+  /// pair from k on an edge of the design graph; no weight schedule.
+  [[nodiscard]] core::Refusal admissible(const core::ReferenceTrack& t, long k) const noexcept;
+  /// Flies `t` from now on (O(1), no allocation). The caller keeps `t` alive and unchanged while
+  /// it is flown (core::ReferenceExchange does). Check admissible() first.
+  void adopt(const core::ReferenceTrack* t) noexcept { adopted_ = t; }
 
  private:
   void setupWeights();
@@ -142,8 +163,8 @@ class Scheduler {
   int m_ = 0;
   int horizon_ = 1;
   double sample_time_ = 0.0;
-  std::vector<std::size_t> walk_index_;  ///< per reference sample: index into design_.nodes
-  std::vector<MatrixXd> A_, B_;          ///< per reference sample
+  core::ReferenceTrack own_;             ///< the construction's samples, node indices and Jacobians
+  const core::ReferenceTrack* adopted_ = nullptr;  ///< an adopted track (owned elsewhere), else null
   std::vector<bool> angle_states_;
   WeightSchedule weights_;
   bool scheduled_ = false;
