@@ -127,7 +127,7 @@ OcpProblem ocpProblem(const Mission& m, const std::vector<int>& certified, const
 
 /// The pipeline from m.start (optionally with a fixed first input).
 PlanResult planSteps(const Mission& m, const std::vector<int>& certified, const std::optional<VectorXd>& u_start,
-                     bool tube_sets) {
+                     bool tube_sets, const Trajectory* warm_in = nullptr) {
   PlanResult res;
   res.certified = certified;
   if (certified.empty()) {
@@ -160,10 +160,10 @@ PlanResult planSteps(const Mission& m, const std::vector<int>& certified, const 
     }
   }
   const KinoProblem kp = kinoProblem(m, certified, sb);
-  const Trajectory* warm = nullptr;
+  const Trajectory* warm = warm_in;
   std::string cells_text;
   for (int c : certified) cells_text += (cells_text.empty() ? "" : " ") + std::to_string(c);
-  if (m.use_planner) {
+  if (m.use_planner && warm == nullptr) {
     core::reportProgress("plan: OMPL kinodynamic planner on cells {" + cells_text + "}");
     res.kino = planKinodynamic(kp, m.planner);
     res.plan_seconds = res.kino->seconds;
@@ -218,8 +218,8 @@ PlanResult planSteps(const Mission& m, const std::vector<int>& certified, const 
 
 /// planSteps, with the consistency warnings appended to the message (success or not).
 PlanResult planFrom(const Mission& m, const std::vector<int>& certified, const std::optional<VectorXd>& u_start,
-                    bool tube_sets) {
-  PlanResult res = planSteps(m, certified, u_start, tube_sets);
+                    bool tube_sets, const Trajectory* warm = nullptr) {
+  PlanResult res = planSteps(m, certified, u_start, tube_sets, warm);
   for (const auto& w : res.warnings) res.message += (res.message.empty() ? "warning: " : "; warning: ") + w;
   return res;
 }
@@ -472,6 +472,30 @@ PlanResult replan(const Mission& m, const core::DesignArtifact* design, const co
     throw InputError("replan_at", num(t_replan), "must be a time >= the reference start " + num(current.t.front()));
   int ks = static_cast<int>(std::ceil((t_replan - current.t.front()) / ts - 1e-9));
   ks = std::clamp(ks, 0, current.size() - 1);
+  return replanAtSample(m, design, current, ks, goal_x, goal_z, budget);
+}
+
+PlanResult replanAtSample(const Mission& m, const core::DesignArtifact* design, const core::Reference& current_in,
+                          int ks, double goal_x, double goal_z, const ReplanBudget& budget, const Trajectory* warm_start,
+                          const std::vector<int>* certified_in) {
+  current_in.validate("current reference");
+  if (current_in.size() < 1) throw InputError("reference", "0 samples", "needs at least one sample");
+  if (ks < 0) throw InputError("splice sample", std::to_string(ks), "must be >= 0");
+  const double ts = m.problem.discretization.sample_time;
+  // Beyond the end the loop holds the last sample: the flown reference, written out to k_s.
+  const core::Reference* cur = &current_in;
+  core::Reference held;
+  if (ks >= current_in.size()) {
+    held = current_in;
+    while (held.size() <= ks) {
+      held.t.push_back(held.t.back() + ts);
+      held.x.push_back(held.x.back());
+      held.u.push_back(held.u.back());
+      held.node.push_back(held.node.back());
+    }
+    cur = &held;
+  }
+  const core::Reference& current = *cur;
   Mission m2 = m;
   m2.start = current.x[static_cast<std::size_t>(ks)];
   VectorXd goal = m.goal;
@@ -497,8 +521,8 @@ PlanResult replan(const Mission& m, const core::DesignArtifact* design, const co
   m2.max_duration = budget.max_duration > 0.0 ? budget.max_duration : m.max_duration;
   if (m2.max_duration < m2.min_duration)
     throw InputError("replan.max_duration", num(m2.max_duration), "must be >= the minimum duration " + num(m2.min_duration));
-  const std::vector<int> certified = certifiedCells(m, design);
-  PlanResult res = planFrom(m2, certified, current.u[static_cast<std::size_t>(ks)], hasTubeSets(design));
+  const std::vector<int> certified = certified_in != nullptr ? *certified_in : certifiedCells(m, design);
+  PlanResult res = planFrom(m2, certified, current.u[static_cast<std::size_t>(ks)], hasTubeSets(design), warm_start);
   if (res.status != PlanStatus::kOk) return res;
   core::Reference spliced;
   spliced.state_names = current.state_names;
@@ -514,9 +538,11 @@ PlanResult replan(const Mission& m, const core::DesignArtifact* design, const co
   for (int k = 0; k < res.reference.size(); ++k) {
     const auto ku = static_cast<std::size_t>(k);
     spliced.t.push_back(t0 + res.reference.t[ku]);
-    spliced.x.push_back(res.reference.x[ku]);
-    spliced.u.push_back(res.reference.u[ku]);
-    spliced.node.push_back(res.reference.node[ku]);
+    // The splice sample itself is the flown one, bit for bit (Ipopt holds x_0 = start to its
+    // tolerance only): the loop's continuity rule compares exactly.
+    spliced.x.push_back(k == 0 ? current.x[static_cast<std::size_t>(ks)] : res.reference.x[ku]);
+    spliced.u.push_back(k == 0 ? current.u[static_cast<std::size_t>(ks)] : res.reference.u[ku]);
+    spliced.node.push_back(k == 0 ? current.node[static_cast<std::size_t>(ks)] : res.reference.node[ku]);
   }
   res.reference = std::move(spliced);
   res.check = checkReference(m2, certified, res.reference);

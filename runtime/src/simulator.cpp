@@ -1,6 +1,9 @@
 #include "tubewalk/runtime/simulator.hpp"
 
 #include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <thread>
 #include <cstdio>
 #include <fstream>
 #include <limits>
@@ -72,6 +75,79 @@ SimulationLog simulate(TubeMpc& controller, Plant& plant, const SimulationOption
     log.solve_seconds.push_back(r.solve_seconds);
     x = x_next;
   }
+  log.final_state = x;
+  return log;
+}
+
+void OnlineSimulationOptions::validate(int n) const {
+  base.validate(n);
+  if (!std::isfinite(time_scale) || !(time_scale > 0.0))
+    throw InputError("time_scale", std::to_string(time_scale), "must be a finite number > 0 (wall s per simulated s)");
+}
+
+SimulationLog simulateOnline(TubeMpc& controller, Plant& plant, core::ReferenceExchange& exchange,
+                             const OnlineSimulationOptions& options, OnlineLoopStats* stats) {
+  using Clock = std::chrono::steady_clock;
+  const Scheduler& s = controller.scheduler();
+  const int n = s.stateDim();
+  const int m = s.inputDim();
+  options.validate(n);
+  if (plant.stateDim() != n || plant.inputDim() != m)
+    throw InputError("plant", std::to_string(plant.stateDim()) + " states, " + std::to_string(plant.inputDim()) + " inputs",
+                     "must match the design's " + std::to_string(n) + " states, " + std::to_string(m) + " inputs");
+  const SimulationOptions& o = options.base;
+  OnlineLoopStats local;
+  OnlineLoopStats& st = stats != nullptr ? *stats : local;
+  st = OnlineLoopStats{};
+  st.answers.reserve(64);
+  st.period_seconds = s.sampleTime() * options.time_scale;
+  const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(st.period_seconds));
+
+  SimulationLog log;
+  log.state_names = s.design().state_names;
+  log.input_names = s.design().input_names;
+  const auto cap = static_cast<std::size_t>(o.steps >= 0 ? o.steps : s.length() + o.extra_samples) + 4096;
+  const auto reserve = [cap](auto& v) { v.reserve(cap); };
+  reserve(log.t), reserve(log.x), reserve(log.x_ref), reserve(log.u), reserve(log.u_ref), reserve(log.disturbance);
+  reserve(log.node), reserve(log.status), reserve(log.qp_status), reserve(log.iterations), reserve(log.solve_seconds);
+
+  VectorXd x = o.initial_state.size() == n ? o.initial_state : s.xRef(o.first_sample);
+  if (o.initial_offset.size() == n) x += o.initial_offset;
+  VectorXd u(m), u_applied(m), d(n), x_next(n);
+  controller.reset();
+  exchange.publishSample(o.first_sample);
+  const auto start = Clock::now();
+  for (long k = o.first_sample;; ++k) {
+    const long end = o.first_sample + (o.steps >= 0 ? o.steps : s.length() + o.extra_samples);
+    if (k >= end) break;
+    const auto slot = start + (k - o.first_sample) * period;
+    std::this_thread::sleep_until(slot);
+    const auto t0 = Clock::now();
+    exchange.publishSample(k);
+    bool adopted = false;
+    const core::Refusal why = controller.pickUp(exchange, k, &adopted);
+    const auto t1 = Clock::now();
+    if (adopted || why != core::Refusal::kNone) st.answers.push_back({k, adopted, why});
+    const StepResult r = controller.step(k, x, u);
+    plant.step(x, u, x_next, &u_applied, &d);
+    const auto t2 = Clock::now();
+    st.max_pickup_seconds = std::max(st.max_pickup_seconds, std::chrono::duration<double>(t1 - t0).count());
+    st.max_step_seconds = std::max(st.max_step_seconds, std::chrono::duration<double>(t2 - t0).count());
+    if (t2 > slot + period) ++st.missed_deadlines;
+    log.t.push_back(s.time(k));
+    log.x.push_back(x);
+    log.x_ref.push_back(s.xRef(k));
+    log.u.push_back(u_applied);
+    log.u_ref.push_back(s.uRef(k));
+    log.disturbance.push_back(d);
+    log.node.push_back(r.node);
+    log.status.push_back(r.status);
+    log.qp_status.push_back(r.qp_status);
+    log.iterations.push_back(r.iterations);
+    log.solve_seconds.push_back(r.solve_seconds);
+    x = x_next;
+  }
+  exchange.close();
   log.final_state = x;
   return log;
 }

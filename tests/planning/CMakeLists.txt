@@ -19,3 +19,9 @@ tubewalk_add_test(tubewalk_any_model_tests
   SOURCES test_any_model.cpp
   LIBS tubewalk::planning tubewalk::design tubewalk::runtime
   LABELS "planning;quick;models")
+# Online replanning beside the loop (issue 18): planner thread, wall-time loop, late adoption.
+tubewalk_add_test(tubewalk_online_replanning_tests
+  SOURCES test_online_replanning.cpp
+  LIBS tubewalk::planning tubewalk::runtime
+  LABELS "planning;slow;replan")
+target_include_directories(tubewalk_online_replanning_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/runtime)

@@ -113,6 +113,15 @@ struct ReplanBudget {
 [[nodiscard]] PlanResult replan(const Mission& m, const core::DesignArtifact* design, const core::Reference& current,
                                 double t_replan, double goal_x, double goal_z, const ReplanBudget& budget = {});
 
+/// replan() at a given splice sample k_s (issue 18): the same splice, from sample ks of `current`
+/// (beyond its end, from its held last sample), Ipopt warm-started from `warm_start` when given
+/// (no OMPL then; any length, resampled), else as the mission plans. The splice sample is copied
+/// bit for bit from `current`. `certified` (optional) saves recomputing certifiedCells.
+[[nodiscard]] PlanResult replanAtSample(const Mission& m, const core::DesignArtifact* design,
+                                        const core::Reference& current, int ks, double goal_x, double goal_z,
+                                        const ReplanBudget& budget = {}, const Trajectory* warm_start = nullptr,
+                                        const std::vector<int>* certified = nullptr);
+
 /// Writes a PNG (gnuplot, pngcairo): x–z path with obstacles, pitch with the cell boundaries,
 /// inputs, velocities. Returns false (and a reason in `why`) when gnuplot is missing or fails.
 bool writePlanPlot(const Mission& m, const core::Reference& r, const std::string& png_path, std::string* why = nullptr);

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "tubewalk/core/reference_track.hpp"
 #include "tubewalk/core/types.hpp"
 #include "tubewalk/runtime/mpc.hpp"
 #include "tubewalk/runtime/plant.hpp"
@@ -53,6 +54,37 @@ struct SimulationSummary {
 /// Runs the closed loop from k = options.first_sample. The controller's scheduler provides the
 /// reference; x(first_sample) is options.initial_state, else x_ref(first_sample) (+ offset).
 [[nodiscard]] SimulationLog simulate(TubeMpc& controller, Plant& plant, const SimulationOptions& options);
+
+/// Closed loop beside an online planner (issue 18): the loop runs in wall time, sample k at
+/// start + (k − first_sample)·T_s·time_scale (it sleeps to its next slot and never waits for
+/// anything else), publishes k on `exchange` and, before each step, picks up an offered
+/// reference (TubeMpc::pickUp). A planner thread that is slow in wall time is late in simulated
+/// time by the same factor: latency is modelled, not skipped. The flight lasts options.steps
+/// samples, or (steps −1) until the reference flown at the time, plus extra_samples, has been
+/// flown. Closes the exchange at the end.
+struct OnlineSimulationOptions {
+  SimulationOptions base;
+  double time_scale = 1.0;    ///< wall seconds per simulated second, > 0 (1: real time)
+  void validate(int n) const;
+};
+
+/// One answer of the loop to an offered reference.
+struct AdoptionEvent {
+  long sample = -1;
+  bool adopted = false;
+  core::Refusal refusal = core::Refusal::kNone;
+};
+
+struct OnlineLoopStats {
+  std::vector<AdoptionEvent> answers;
+  int missed_deadlines = 0;       ///< samples whose step ended after the end of their wall slot
+  double max_step_seconds = 0.0;  ///< wall time of pick-up + step + plant, max over samples
+  double max_pickup_seconds = 0.0;///< wall time of the pick-up alone
+  double period_seconds = 0.0;    ///< T_s·time_scale
+};
+
+[[nodiscard]] SimulationLog simulateOnline(TubeMpc& controller, Plant& plant, core::ReferenceExchange& exchange,
+                                           const OnlineSimulationOptions& options, OnlineLoopStats* stats = nullptr);
 
 [[nodiscard]] SimulationSummary summarize(const SimulationLog& log, const std::vector<bool>& angle_states);
 

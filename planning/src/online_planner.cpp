@@ -1,0 +1,234 @@
+#include "tubewalk/planning/online_planner.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include "tubewalk/core/error.hpp"
+
+namespace tubewalk::planning {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+void pause() { std::this_thread::sleep_for(std::chrono::microseconds(200)); }
+
+/// Samples from `from` on of r as a trajectory at T_s, its positions bent linearly (in the sample
+/// index) so that it ends at (gx, gz). Null result (0 samples) when fewer than 2 remain.
+Trajectory bentTail(const core::Reference& r, int from, int px, int pz, double gx, double gz, double ts) {
+  Trajectory tr;
+  tr.step = ts;
+  const int n = r.size() - from;
+  if (n < 2) return tr;
+  const double dx = gx - r.x.back()[px], dz = gz - r.x.back()[pz];
+  for (int k = from; k < r.size(); ++k) {
+    const auto ku = static_cast<std::size_t>(k);
+    const double s = static_cast<double>(k - from) / static_cast<double>(n - 1);
+    VectorXd x = r.x[ku];
+    x[px] += s * dx;
+    x[pz] += s * dz;
+    tr.x.push_back(x);
+    tr.u.push_back(r.u[ku]);
+  }
+  return tr;
+}
+
+}  // namespace
+
+void OnlinePlannerOptions::validate() const {
+  const auto positive = [](double v, const char* f) {
+    if (!std::isfinite(v) || !(v > 0.0)) throw InputError(f, num(v), "must be a finite number > 0 (s)");
+  };
+  positive(deadline, "replan.deadline");
+  if (!std::isfinite(latency_margin) || latency_margin < 0.0)
+    throw InputError("replan.latency_margin", num(latency_margin), "must be a finite number >= 0 (s)");
+  if (!std::isfinite(seconds_per_sample)) throw InputError("replan.seconds_per_sample", num(seconds_per_sample), "must be finite");
+  if (max_retries < 0) throw InputError("replan.max_retries", std::to_string(max_retries), "must be >= 0");
+  if (optimizer_iterations < 1)
+    throw InputError("replan.iterations", std::to_string(optimizer_iterations), "must be >= 1");
+  positive(min_duration, "replan.min_duration");
+  if (!std::isfinite(max_duration) || max_duration < 0.0)
+    throw InputError("replan.max_duration", num(max_duration), "must be 0 (the mission's) or a duration (s)");
+}
+
+std::vector<GoalEvent> movingGoalEvents(double from, double to, double every, double x0, double z0, double x1,
+                                        double z1) {
+  if (!std::isfinite(from) || !std::isfinite(to) || !(to >= from))
+    throw InputError("moving_goal.to", num(to), "must be a time >= from (" + num(from) + " s)");
+  if (!std::isfinite(every) || !(every > 0.0)) throw InputError("moving_goal.every", num(every), "must be > 0 (s)");
+  std::vector<GoalEvent> ev;
+  const int steps = std::max(1, static_cast<int>(std::ceil((to - from) / every - 1e-9)));
+  for (int i = 0; i <= steps; ++i) {
+    const double s = static_cast<double>(i) / steps;
+    ev.push_back({from + s * (to - from), x0 + s * (x1 - x0), z0 + s * (z1 - z0), 0});
+  }
+  return ev;
+}
+
+OnlinePlanner::OnlinePlanner(const Mission& mission, const core::DesignArtifact& design, const core::Reference& flown,
+                             core::ReferenceExchange& exchange, std::vector<GoalEvent> events,
+                             OnlinePlannerOptions options)
+    : mission_(mission),
+      design_(design),
+      flown_(flown),
+      exchange_(exchange),
+      events_(std::move(events)),
+      options_(std::move(options)),
+      map_(design) {
+  options_.validate();
+  flown_.validate("flown reference");
+  for (std::size_t i = 0; i < events_.size(); ++i) {
+    const GoalEvent& e = events_[i];
+    if (!std::isfinite(e.at) || e.at < 0.0 || (i > 0 && e.at < events_[i - 1].at))
+      throw InputError("goal_changes[" + std::to_string(i) + "].at", num(e.at),
+                       "must be a time >= 0, not before the previous event", mission_.file, e.line);
+  }
+  certified_ = certifiedCells(mission_, &design_);
+  sample_time_ = design_.sample_time;
+  wall_per_sample_ = options_.seconds_per_sample > 0.0 ? options_.seconds_per_sample : sample_time_;
+}
+
+OnlinePlanner::~OnlinePlanner() {
+  if (thread_.joinable()) {
+    exchange_.close();
+    thread_.join();
+  }
+}
+
+void OnlinePlanner::start() {
+  if (thread_.joinable()) return;
+  thread_ = std::thread([this] { run(); });
+}
+
+void OnlinePlanner::join() {
+  if (thread_.joinable()) thread_.join();
+}
+
+PlanResult OnlinePlanner::solve(const core::Reference& flown, int ks, double gx, double gz,
+                                const core::Reference* previous) const {
+  ReplanBudget b;
+  b.optimizer_iterations = options_.optimizer_iterations;
+  b.optimizer_seconds = options_.deadline;
+  b.planner_seconds = options_.deadline;
+  b.min_duration = options_.min_duration;
+  b.max_duration = options_.max_duration;
+  Trajectory warm;
+  if (options_.warm_start) {
+    const int px = mission_.position_x, pz = mission_.position_z;
+    if (previous != nullptr && previous->size() > ks + 1)
+      warm = bentTail(*previous, ks, px, pz, gx, gz, sample_time_);
+    else if (flown.size() > ks + 1)
+      warm = bentTail(flown, ks, px, pz, gx, gz, sample_time_);
+  }
+  return replanAtSample(mission_, &design_, flown, ks, gx, gz, b, warm.x.empty() ? nullptr : &warm, &certified_);
+}
+
+void OnlinePlanner::run() {
+  records_.clear();
+  std::size_t next = 0;
+  const double t0 = flown_.t.front();
+  while (next < events_.size() && !exchange_.closed()) {
+    const long k = exchange_.loopSample();
+    const double now = t0 + static_cast<double>(k) * sample_time_;
+    std::size_t due = next;
+    while (due < events_.size() && events_[due].at <= now + 1e-9) ++due;
+    if (due == next) {
+      std::this_thread::sleep_for(std::chrono::microseconds(500));
+      continue;
+    }
+    for (std::size_t i = next; i + 1 < due; ++i) {  // superseded by a later due event
+      ReplanRecord r;
+      r.event = events_[i];
+      r.event_sample = static_cast<long>(std::ceil((events_[i].at - t0) / sample_time_ - 1e-9));
+      r.superseded = true;
+      r.message = "superseded by a later goal change before it was taken up";
+      records_.push_back(r);
+    }
+    ReplanRecord rec;
+    rec.event = events_[due - 1];
+    rec.event_sample = static_cast<long>(std::ceil((rec.event.at - t0) / sample_time_ - 1e-9));
+    rec.request_sample = k;
+    next = due;
+    try {
+      handle(rec);
+    } catch (const std::exception& e) {  // never into the loop: reported, the old reference flown
+      rec.adopted = false;
+      rec.message = std::string("planner error: ") + e.what();
+    }
+    records_.push_back(rec);
+  }
+}
+
+void OnlinePlanner::handle(ReplanRecord& rec) {
+  const auto t_request = Clock::now();
+  double estimate = options_.deadline + options_.latency_margin;
+  if (options_.adaptive_latency && longest_solve_ > 0.0)
+    estimate = std::min(options_.deadline, 2.0 * longest_solve_) + options_.latency_margin;
+  core::Reference previous;
+  for (int attempt = 0; attempt <= options_.max_retries && !exchange_.closed(); ++attempt) {
+    const long k_now = exchange_.loopSample();
+    const long ks = k_now + static_cast<long>(std::ceil(estimate / wall_per_sample_));
+    const auto t_solve = Clock::now();
+    const auto t_attempt = t_solve;
+    PlanResult res = solve(flown_, static_cast<int>(ks), rec.event.x, rec.event.z, previous.size() > 0 ? &previous : nullptr);
+    rec.solve_seconds.push_back(secondsSince(t_solve));
+    longest_solve_ = std::max(longest_solve_, rec.solve_seconds.back());
+    ++rec.attempts;
+    if (options_.after_solve) options_.after_solve(attempt, ks);
+    rec.status = res.status;
+    rec.message = res.message;
+    rec.splice_sample = ks;
+    if (res.status != PlanStatus::kOk) return;  // anytime: the flown reference stays the best valid one
+    // Hand over: wait for the spare (the previous offer is answered), fill it, offer it.
+    core::ReferenceTrack* t = nullptr;
+    while ((t = exchange_.writable()) == nullptr) {
+      if (exchange_.closed()) return;
+      pause();
+    }
+    const std::string why = core::fillTrack(map_, design_, res.reference, *t);
+    if (!why.empty()) {
+      rec.status = PlanStatus::kReferenceRefused;
+      rec.message = "hand-over refused: " + why;
+      return;
+    }
+    t->splice_sample = ks;
+    t->sequence = ++sequence_;
+    exchange_.offer();
+    core::ReferenceExchange::Answer a;
+    while ((a = exchange_.answer()).state == core::ReferenceExchange::State::kOffered) {
+      if (exchange_.closed()) {
+        // The loop ended before it looked at the offer.
+        rec.message = "the flight ended before the loop picked the reference up";
+        rec.latency_seconds = secondsSince(t_request);
+        return;
+      }
+      pause();
+    }
+    rec.answer_sample = a.sample;
+    rec.latency_seconds = secondsSince(t_request);
+    if (a.state == core::ReferenceExchange::State::kAdopted) {
+      rec.adopted = true;
+      rec.refusal = core::Refusal::kNone;
+      rec.delay_seconds = static_cast<double>(a.sample - rec.event_sample) * sample_time_;
+      rec.splice_delay_seconds = static_cast<double>(ks - rec.event_sample) * sample_time_;
+      flown_ = std::move(res.reference);
+      return;
+    }
+    rec.refusal = a.refusal;
+    if (a.refusal != core::Refusal::kSplicePassed) return;
+    // Late: retry with the measured latency of this attempt, warm from this solution.
+    estimate = 1.5 * secondsSince(t_attempt) + options_.latency_margin;
+    previous = std::move(res.reference);
+  }
+}
+
+}  // namespace tubewalk::planning

@@ -1,0 +1,177 @@
+// Online replanning beside the loop (issue 18, acceptance): the planner runs on its own thread in
+// wall time while the loop flies at T_s scaled to wall time. Made slow on purpose (a sleep in its
+// after-solve callback that lasts until the loop has passed the planned splice sample), its first
+// plan arrives late and is refused; the loop never waited for it (it advanced past the splice
+// sample while the planner slept), and the retried plan is adopted later, continuously (x_ref and
+// u_ref of the flown log obey the RK4 reference map across the splice).
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cstdio>
+#include <thread>
+
+#include "drone_fixture.hpp"
+#include "tubewalk/core/discretization.hpp"
+#include "tubewalk/core/reference_track.hpp"
+#include "tubewalk/planning/mission.hpp"
+#include "tubewalk/planning/online_planner.hpp"
+#include "tubewalk/planning/planner.hpp"
+#include "tubewalk/runtime/mpc.hpp"
+#include "tubewalk/runtime/plant.hpp"
+#include "tubewalk/runtime/simulator.hpp"
+
+namespace tubewalk::test {
+namespace {
+
+const std::string kMissions = std::string(TUBEWALK_SOURCE_DIR) + "/examples/missions/";
+
+/// max_k ‖f(x_ref(k), u_ref(k)) − x_ref(k+1)‖_∞ over a flown log (RK4 of the mission's map).
+double referenceMapResidual(const planning::Mission& m, const runtime::SimulationLog& log) {
+  const core::DiscreteModel f(m.problem.model, core::Discretization{core::DiscretizationMethod::kRk4, m.substeps,
+                                                                     m.problem.discretization.sample_time});
+  double worst = 0.0;
+  for (int k = 0; k + 1 < log.size(); ++k)
+    worst = std::max(worst, (f.step(log.x_ref[k], log.u_ref[k]) - log.x_ref[k + 1]).lpNorm<Eigen::Infinity>());
+  return worst;
+}
+
+struct Flight {
+  runtime::SimulationLog log;
+  runtime::OnlineLoopStats loop;
+  std::vector<planning::ReplanRecord> records;
+};
+
+Flight fly(const planning::Mission& m, const core::DesignArtifact& d, const core::Reference& ref,
+           std::vector<planning::GoalEvent> events, planning::OnlinePlannerOptions po, double time_scale) {
+  runtime::TubeMpcOptions mo;
+  mo.input_limits = m.problem.bounds.input_limits;
+  runtime::TubeMpc mpc(runtime::Scheduler(d, ref), mo);
+  runtime::PlantOptions pl;
+  runtime::Plant plant(m.problem.model, d.sample_time, pl);
+  core::ReferenceExchange ex(6, 2, 4000);
+  po.seconds_per_sample = d.sample_time * time_scale;
+  planning::OnlinePlanner planner(m, d, ref, ex, std::move(events), po);
+  runtime::OnlineSimulationOptions so;
+  so.time_scale = time_scale;
+  so.base.extra_samples = 25;
+  Flight f;
+  planner.start();
+  f.log = runtime::simulateOnline(mpc, plant, ex, so, &f.loop);
+  planner.join();
+  f.records = planner.records();
+  return f;
+}
+
+TEST(OnlineReplanning, SlowPlannerIsAdoptedLateAndContinuouslyWhileTheLoopKeepsGoing) {
+  const planning::Mission m = planning::loadMission(kMissions + "crazyflie_forward.yaml");
+  core::DesignArtifact d = lqrArtifact(1);
+  d.problem_hash = m.problem.hash;
+  d.problem_file = m.problem_file;
+  const planning::PlanResult plan = planning::planMission(m, &d);
+  ASSERT_EQ(plan.status, planning::PlanStatus::kOk) << plan.message;
+
+  planning::OnlinePlannerOptions po;
+  po.deadline = 1.0;
+  po.latency_margin = 0.05;
+  po.adaptive_latency = false;  // k_s of the first attempt: deadline + margin ahead
+  po.min_duration = 2.0;
+  // The slow planner: after its first solve it sleeps until the loop is 5 samples past the splice
+  // sample it planned for (bounded at 120 s of wall time).
+  long first_ks = -1, loop_after_sleep = -1;
+  bool sleep_timed_out = false;
+  std::atomic<long> clock{-1};
+  po.after_solve = [&](int attempt, long ks) {
+    if (attempt != 0) return;
+    first_ks = ks;
+    const auto t0 = std::chrono::steady_clock::now();
+    while (clock.load() < first_ks + 5) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      if (std::chrono::steady_clock::now() - t0 > std::chrono::seconds(120)) {
+        sleep_timed_out = true;
+        break;
+      }
+    }
+    loop_after_sleep = clock.load();
+  };
+  // The loop's clock as the sleeping callback sees it (a probe thread copies the exchange's).
+  runtime::TubeMpcOptions mo;
+  mo.input_limits = m.problem.bounds.input_limits;
+  runtime::TubeMpc mpc(runtime::Scheduler(d, plan.reference), mo);
+  runtime::PlantOptions pl;
+  runtime::Plant plant(m.problem.model, d.sample_time, pl);
+  core::ReferenceExchange ex(6, 2, 4000);
+  const double scale = 0.25;
+  po.seconds_per_sample = d.sample_time * scale;
+  const auto probe = [&] {
+    while (!ex.closed()) {
+      clock.store(ex.loopSample());
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+  };
+  const std::vector<planning::GoalEvent> events{{1.0, 0.6, 0.0, 0}};
+  const long event_sample = 25;
+  planning::OnlinePlanner planner(m, d, plan.reference, ex, events, po);
+  runtime::OnlineSimulationOptions so;
+  so.time_scale = scale;
+  so.base.extra_samples = 25;
+  runtime::OnlineLoopStats loop;
+  std::thread probe_thread(probe);
+  planner.start();
+  const runtime::SimulationLog log = runtime::simulateOnline(mpc, plant, ex, so, &loop);
+  planner.join();
+  probe_thread.join();
+  const auto& rec = planner.records();
+
+  ASSERT_EQ(rec.size(), 1u);
+  const planning::ReplanRecord& r = rec[0];
+  EXPECT_FALSE(sleep_timed_out) << "the loop did not advance while the planner slept";
+  EXPECT_GE(loop_after_sleep, first_ks + 5) << "the loop kept going while the planner was stuck";
+  ASSERT_EQ(loop.answers.size(), 2u);
+  EXPECT_FALSE(loop.answers[0].adopted);
+  EXPECT_EQ(loop.answers[0].refusal, core::Refusal::kSplicePassed) << "the late plan is refused";
+  EXPECT_TRUE(loop.answers[1].adopted);
+  EXPECT_TRUE(r.adopted) << r.message;
+  EXPECT_EQ(r.attempts, 2);
+  EXPECT_GT(r.answer_sample, first_ks + 5) << "adopted late";
+  EXPECT_LE(r.answer_sample, r.splice_sample) << "adopted at or before its splice sample";
+  // Continuous: the flown x_ref, u_ref obey the reference map across both the splice and the hold.
+  EXPECT_LE(referenceMapResidual(m, log), 1e-6);
+  EXPECT_NEAR(log.x_ref.back()[0], 0.6, 1e-6) << "the new goal is flown";
+  EXPECT_EQ(log.size(), mpc.scheduler().length() + 25) << "every sample was flown";
+  for (int k = 0; k < log.size(); ++k) ASSERT_NE(log.status[k], runtime::StepStatus::kInvalidMeasurement) << k;
+  std::printf("slow planner: event at sample %ld, first k_s %ld, loop at %ld after the sleep, adopted at sample %ld "
+              "(k_s %ld), delay %.2f s of flight, latency %.2f s wall, solves %.3f + %.3f s; loop: %d missed deadlines "
+              "of %.1f ms, max step %.2f ms, max pick-up %.1f us\n",
+              event_sample, first_ks, loop_after_sleep, r.answer_sample, r.splice_sample, r.delay_seconds,
+              r.latency_seconds, r.solve_seconds[0], r.solve_seconds.size() > 1 ? r.solve_seconds[1] : 0.0,
+              loop.missed_deadlines, 1e3 * loop.period_seconds, 1e3 * loop.max_step_seconds, 1e6 * loop.max_pickup_seconds);
+}
+
+TEST(OnlineReplanning, GoalChangesAreAdoptedAtTheirSpliceAndAnInvalidGoalKeepsTheFlownReference) {
+  const planning::Mission m = planning::loadMission(kMissions + "crazyflie_forward.yaml");
+  core::DesignArtifact d = lqrArtifact(1);
+  d.problem_hash = m.problem.hash;
+  d.problem_file = m.problem_file;
+  const planning::PlanResult plan = planning::planMission(m, &d);
+  ASSERT_EQ(plan.status, planning::PlanStatus::kOk) << plan.message;
+  planning::OnlinePlannerOptions po;
+  po.deadline = 1.0;
+  po.min_duration = 2.0;
+  // 0.6 at 1 s, then an altitude goal that is no hover steady state (refused by the planner), then 0.8.
+  const Flight f = fly(m, d, plan.reference, {{1.0, 0.6, 0.0, 0}, {8.0, 0.7, 0.3, 0}, {9.0, 0.8, 0.0, 0}}, po, 0.25);
+  ASSERT_EQ(f.records.size(), 3u);
+  EXPECT_TRUE(f.records[0].adopted) << f.records[0].message;
+  EXPECT_EQ(f.records[0].answer_sample <= f.records[0].splice_sample, true);
+  EXPECT_FALSE(f.records[1].adopted);
+  EXPECT_NE(f.records[1].message.find("hover steady state"), std::string::npos) << f.records[1].message;
+  EXPECT_TRUE(f.records[2].adopted) << f.records[2].message;
+  EXPECT_LE(referenceMapResidual(m, f.log), 1e-6);
+  EXPECT_NEAR(f.log.x_ref.back()[0], 0.8, 1e-6);
+  for (const auto& r : f.records)
+    std::printf("event at %.2f s to (%.2f, %.2f): %s, attempts %d, k_s %ld, answered at %ld, delay %.2f s, solve %.3f s\n",
+                r.event.at, r.event.x, r.event.z, r.adopted ? "adopted" : "not adopted", r.attempts, r.splice_sample,
+                r.answer_sample, r.delay_seconds, r.solve_seconds.empty() ? 0.0 : r.solve_seconds[0]);
+}
+
+}  // namespace
+}  // namespace tubewalk::test
