@@ -4,6 +4,10 @@
 add_executable(tubewalk_bench_planning bench_planning.cpp)
 target_link_libraries(tubewalk_bench_planning PRIVATE tubewalk::planning benchmark::benchmark tubewalk_warnings)
 target_compile_definitions(tubewalk_bench_planning PRIVATE TUBEWALK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# Online replanning latency (issue 18): warm vs cold, forward and obstacle missions.
+add_executable(tubewalk_bench_replanning bench_replanning.cpp)
+target_link_libraries(tubewalk_bench_replanning PRIVATE tubewalk::planning benchmark::benchmark tubewalk_warnings)
+target_compile_definitions(tubewalk_bench_replanning PRIVATE TUBEWALK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # Design: time and SDP size for the forward problem, the 8-cell ring and a synthetic 64-node graph.
 add_executable(tubewalk_bench_design bench_design.cpp)
 target_link_libraries(tubewalk_bench_design PRIVATE tubewalk::design tubewalk::graph benchmark::benchmark

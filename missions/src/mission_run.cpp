@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 #include <random>
 #include <sstream>
+#include <thread>
 
 #include "gnuplot.hpp"
 #include "tubewalk/missions/progress.hpp"
@@ -25,6 +26,7 @@
 #include "tubewalk/core/model_registry.hpp"
 #include "tubewalk/design/design.hpp"
 #include "tubewalk/design/lp_glpk.hpp"
+#include "tubewalk/planning/online_planner.hpp"
 #include "tubewalk/planning/planner.hpp"
 #include "tubewalk/runtime/mpc.hpp"
 #include "tubewalk/runtime/scheduler.hpp"
@@ -262,8 +264,30 @@ FlightStats fly(const PreparedMission& p, const core::DesignArtifact& design, co
 
   const VectorXd bound = pr.bounds.state_error;
   const core::HPolytope& Z = design.sets.rpi;
-  const long steps = s.length() + cfg.extra_samples;
+  long steps = s.length() + cfg.extra_samples;
   FlightStats st;
+  // Goal changes in flight: the loop in wall time beside the online planner (issue 18).
+  const bool online = !p.mission.goal_events.empty();
+  std::unique_ptr<core::ReferenceExchange> ex;
+  std::unique_ptr<planning::OnlinePlanner> planner;
+  using Clock = std::chrono::steady_clock;
+  Clock::duration period{};
+  if (online) {
+    if (!s.weightSchedule().empty())
+      throw InputError("goal_changes", std::to_string(p.mission.goal_events.size()) + " events",
+                       "replanning in flight needs the design's stage weights (no stage_weights schedule)", p.mission.file);
+    // Longest spliced reference: a splice after the last event (plus retries' latency) and a
+    // segment of the longest duration.
+    const double longest = p.mission.goal_events.back().at + 60.0 +
+                           (p.mission.replan.max_duration > 0.0 ? p.mission.replan.max_duration : p.mission.max_duration);
+    const int capacity = static_cast<int>(std::ceil(longest / design.sample_time)) + s.length();
+    ex = std::make_unique<core::ReferenceExchange>(n, m, capacity);
+    planner = std::make_unique<planning::OnlinePlanner>(p.mission, design, p.reference, *ex, p.mission.goal_events,
+                                                        planning::onlinePlannerOptions(p.mission));
+    period = std::chrono::duration_cast<Clock::duration>(
+        std::chrono::duration<double>(design.sample_time * p.mission.replan.time_scale));
+    st.online = true;
+  }
   st.max_abs_error = VectorXd::Zero(n);
   st.max_abs_rpi_error = VectorXd::Zero(n);
   st.solve_us.reserve(static_cast<std::size_t>(steps));
@@ -275,8 +299,27 @@ FlightStats fly(const PreparedMission& p, const core::DesignArtifact& design, co
   VectorXd x = s.xRef(0);
   if (cfg.initial_error.size() == n) x += cfg.initial_error;
   VectorXd u(m), ua(m), d(n), xn(n), dx(n), e(n), du(m);
+  const auto start = Clock::now();
+  if (planner) planner->start();
   for (long k = 0; k < steps; ++k) {
+    Clock::time_point slot, t0;
+    if (online) {
+      slot = start + k * period;
+      std::this_thread::sleep_until(slot);
+      t0 = Clock::now();
+      ex->publishSample(k);
+      bool adopted = false;
+      const core::Refusal why = mpc.pickUp(*ex, k, &adopted);
+      st.max_pickup_seconds = std::max(st.max_pickup_seconds, std::chrono::duration<double>(Clock::now() - t0).count());
+      if (why != core::Refusal::kNone) ++st.offers_refused;
+      if (adopted) steps = std::max(steps, static_cast<long>(s.length()) + cfg.extra_samples);
+    }
     const runtime::StepResult r = mpc.step(k, x, u);
+    if (online) {
+      const auto t1 = Clock::now();
+      st.max_step_seconds = std::max(st.max_step_seconds, std::chrono::duration<double>(t1 - t0).count());
+      if (t1 > slot + period) ++st.missed_deadlines;
+    }
     core::wrappedError<double>(x, s.xRef(k), s.angleStates(), dx);
     st.max_abs_error = st.max_abs_error.cwiseMax(dx.cwiseAbs());
     if (bound.size() == n && ((dx.cwiseAbs() - bound).array() > 1e-9).any()) ++st.state_violations;
@@ -315,7 +358,42 @@ FlightStats fly(const PreparedMission& p, const core::DesignArtifact& design, co
     st.final_error = dx;
   }
   st.samples = static_cast<int>(steps);
+  if (online) {
+    ex->close();
+    planner->join();
+    st.replans = planner->records();
+  }
   return st;
+}
+
+std::string replanningJson(const FlightStats& st) {
+  json j;
+  j["missed_loop_deadlines"] = st.missed_deadlines;
+  j["max_step_ms"] = 1e3 * st.max_step_seconds;
+  j["max_pickup_us"] = 1e6 * st.max_pickup_seconds;
+  j["offers_refused"] = st.offers_refused;
+  json ev = json::array();
+  for (const auto& r : st.replans) {
+    json e;
+    e["at"] = r.event.at;
+    e["goal"] = {r.event.x, r.event.z};
+    e["adopted"] = r.adopted;
+    e["superseded"] = r.superseded;
+    e["attempts"] = r.attempts;
+    e["event_sample"] = r.event_sample;
+    e["splice_sample"] = r.splice_sample;
+    e["answer_sample"] = r.answer_sample;
+    e["adoption_delay_s"] = r.delay_seconds;
+    e["splice_delay_s"] = r.splice_delay_seconds;
+    e["latency_wall_s"] = r.latency_seconds;
+    e["solve_wall_s"] = r.solve_seconds;
+    e["refusal"] = core::toString(r.refusal);
+    e["status"] = planning::toString(r.status);
+    e["message"] = r.message;
+    ev.push_back(e);
+  }
+  j["events"] = ev;
+  return j.dump();
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -576,7 +654,13 @@ int runMissionCommand(const MissionCommandOptions& o, std::ostream& out, std::os
   const int total_stages = 5;
   int stage = 0;
   auto progress = [&](const std::string& s) {
-    const std::string line = "[" + std::to_string(std::min(stage, total_stages)) + "/" + std::to_string(total_stages) + "] " + s;
+    // Appended piece by piece: GCC 12's -Wrestrict false positive on "[" + std::string&& (PR 105329).
+    std::string line = "[";
+    line += std::to_string(std::min(stage, total_stages));
+    line += "/";
+    line += std::to_string(total_stages);
+    line += "] ";
+    line += s;
     if (o.progress)
       o.progress(line);
     else if (!o.quiet)
@@ -676,6 +760,8 @@ int runMissionCommand(const MissionCommandOptions& o, std::ostream& out, std::os
                         {"input_factor", namedVector(p.design.input_names, ph.input_factor)}});
     sj["stage_weights"] = {{"ramp", schedule.ramp}, {"phases", phases}};
   }
+  if (st.online) sj["replanning"] = json::parse(replanningJson(st));
+  if (st.online) sj["replanning"] = json::parse(replanningJson(st));
   writeText(o.out_dir + "/summary.json", sj.dump(2) + "\n");
 
   std::ostringstream md;
@@ -745,6 +831,23 @@ int runMissionCommand(const MissionCommandOptions& o, std::ostream& out, std::os
       out << "  " << std::left << std::setw(10) << names[i] << " " << std::setw(10)
           << fmt(st.max_abs_error[static_cast<Index>(i)]) << " "
           << (bound.size() > static_cast<Index>(i) ? fmt(bound[static_cast<Index>(i)]) : "-") << "\n";
+    if (st.online) {
+      out << "  replanning (loop at T_s x " << fmt(p.mission.replan.time_scale) << " wall): missed loop deadlines "
+          << st.missed_deadlines << ", max step " << fmt(1e3 * st.max_step_seconds, "%.2f") << " ms, offers refused "
+          << st.offers_refused << "\n";
+      for (const auto& r : st.replans) {
+        out << "    goal (" << fmt(r.event.x) << ", " << fmt(r.event.z) << ") at " << fmt(r.event.at) << " s: ";
+        if (r.superseded) {
+          out << "superseded\n";
+        } else if (r.adopted) {
+          out << "adopted at sample " << r.answer_sample << " (delay " << fmt(r.delay_seconds, "%.2f")
+              << " s), spliced at sample " << r.splice_sample << " (delay " << fmt(r.splice_delay_seconds, "%.2f")
+              << " s), attempts " << r.attempts << "\n";
+        } else {
+          out << "not adopted, attempts " << r.attempts << ": " << r.message << "\n";
+        }
+      }
+    }
     out << "outputs in " << o.out_dir << ": design.json reference.csv log.csv report.md summary.json"
         << (schedule.empty() ? "" : " weights.csv")
         << (o.plots ? " trajectory.png states.png inputs.png tube.png" : "")
@@ -805,6 +908,24 @@ MonteCarloStats monteCarlo(const PreparedMission& p, const core::DesignArtifact&
       s.converged += ratio <= 0.05;
     }
     solve.insert(solve.end(), f.solve_us.begin(), f.solve_us.end());
+    if (f.online) {
+      s.online = true;
+      s.missed_deadlines += f.missed_deadlines;
+      s.max_step_seconds = std::max(s.max_step_seconds, f.max_step_seconds);
+      s.offers_refused += f.offers_refused;
+      for (const auto& r : f.replans) {
+        ++s.goal_events;
+        if (r.superseded) ++s.superseded;
+        else if (r.adopted) ++s.adopted;
+        else ++s.not_adopted;
+        if (r.adopted) {
+          s.delays.push_back(r.delay_seconds);
+          s.splice_delays.push_back(r.splice_delay_seconds);
+        }
+        s.retries += std::max(0, r.attempts - 1);
+        s.solve_seconds.insert(s.solve_seconds.end(), r.solve_seconds.begin(), r.solve_seconds.end());
+      }
+    }
   }
   s.solve_us_median = median(solve);
   if (per_run) *per_run = std::move(all);
@@ -898,6 +1019,24 @@ int runMonteCarloCommand(const MonteCarloOptions& o, std::ostream& out, std::ost
   j["tube_bound"] = namedVector(names, bound);
   j["qp"] = {{"iterations_max", s.iterations_max}, {"solve_us_median", s.solve_us_median}};
   j["flight_seconds"] = flight_seconds;
+  if (s.online) {
+    const auto mx = [](const std::vector<double>& v) { return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end()); };
+    j["replanning"] = {{"goal_events", s.goal_events},
+                       {"adopted", s.adopted},
+                       {"not_adopted", s.not_adopted},
+                       {"superseded", s.superseded},
+                       {"offers_refused", s.offers_refused},
+                       {"retries", s.retries},
+                       {"missed_loop_deadlines", s.missed_deadlines},
+                       {"max_step_ms", 1e3 * s.max_step_seconds},
+                       {"adoption_delay_s", {{"median", median(s.delays)}, {"max", mx(s.delays)}}},
+                       {"splice_delay_s", {{"median", median(s.splice_delays)}, {"max", mx(s.splice_delays)}}},
+                       {"solve_wall_s", {{"median", median(s.solve_seconds)}, {"max", mx(s.solve_seconds)}}},
+                       {"time_scale", p.mission.replan.time_scale}};
+    std::vector<json> runs_j;
+    for (const auto& f : per) runs_j.push_back(json::parse(replanningJson(f)));
+    j["replanning_runs"] = runs_j;
+  }
   writeText(o.out_dir + "/montecarlo.json", j.dump(2) + "\n");
   if (o.plots && bound.size() > 0) {
     // Per-run max |error| normalised by the bound, per state: every point must stay below 1.
@@ -923,6 +1062,15 @@ int runMonteCarloCommand(const MonteCarloOptions& o, std::ostream& out, std::ost
   out << "  fallback uses " << s.fallback << ", unusable QPs " << s.unusable << "\n";
   out << "  converged " << s.converged << "/" << s.runs << ", QP iterations max " << s.iterations_max << ", median solve "
       << fmt(s.solve_us_median, "%.1f") << " us\n";
+  if (s.online) {
+    const auto mx = [](const std::vector<double>& v) { return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end()); };
+    out << "  replanning: " << s.goal_events << " goal events, " << s.adopted << " adopted, " << s.not_adopted
+        << " not adopted, " << s.superseded << " superseded, " << s.offers_refused << " offers refused (" << s.retries
+        << " retries); missed loop deadlines " << s.missed_deadlines << ", max step " << fmt(1e3 * s.max_step_seconds, "%.2f")
+        << " ms\n  adoption delay median " << fmt(median(s.delays), "%.2f") << " s, max " << fmt(mx(s.delays), "%.2f")
+        << " s; splice delay median " << fmt(median(s.splice_delays), "%.2f") << " s; solve median "
+        << fmt(median(s.solve_seconds), "%.3f") << " s, max " << fmt(mx(s.solve_seconds), "%.3f") << " s wall\n";
+  }
   out << "  max |error|:";
   for (std::size_t i = 0; i < names.size(); ++i) out << " " << names[i] << " " << fmt(s.max_abs_error[static_cast<Index>(i)]);
   out << "\noutputs in " << o.out_dir << ": montecarlo.csv montecarlo.md montecarlo.json" << (o.plots ? " montecarlo.png" : "")

@@ -192,7 +192,8 @@ Mission parseMission(const std::string& text, const std::string& source, const s
   }
   const Field root(doc, "", 1, &source);
   root.keys({"name", "problem", "workspace", "start", "goal", "goal_free", "floor", "obstacles", "obstacle_margin", "duration",
-             "state_bounds", "input_bounds", "weights", "planner", "optimizer", "cells", "disturbance", "substeps", "stage_weights"});
+             "state_bounds", "input_bounds", "weights", "planner", "optimizer", "cells", "disturbance", "substeps", "stage_weights",
+             "goal_changes", "moving_goal", "replan"});
   Mission m;
   m.file = source;
   m.name = root["name"].present() ? root["name"].str() : std::filesystem::path(source).stem().string();
@@ -443,6 +444,84 @@ Mission parseMission(const std::string& text, const std::string& source, const s
       factors(f["state"], names, w.state_factor);
       factors(f["input"], inames, w.input_factor);
       m.stage_weights.phases.push_back(std::move(w));
+    }
+  }
+  // Goal changes in flight (issue 18): hover goals by position (the position states' names).
+  {
+    const std::string& xn = names[static_cast<std::size_t>(m.position_x)];
+    const std::string& zn = names[static_cast<std::size_t>(m.position_z)];
+    const auto position = [&](const Field& g, double& gx, double& gz, double dx, double dz) {
+      g.keys({xn, zn});
+      gx = g[xn].real(dx);
+      gz = g[zn].real(dz);
+      VectorXd goal = m.goal;  // the other states as the mission's goal
+      goal[m.position_x] = gx;
+      goal[m.position_z] = gz;
+      const auto u = model.steadyStateInput(goal);
+      VectorXd xdot(n);
+      if (u) model.rhs(goal, *u, xdot);
+      if (!u || xdot.lpNorm<Eigen::Infinity>() > 1e-9)
+        g.fail("is not a hover steady state (altitudes are relative to the cruise altitude, z = 0; docs/decisions.md 4)");
+    };
+    const Field gc = root["goal_changes"];
+    if (gc.present()) {
+      if (!gc.node.IsSequence()) gc.fail("must be a list of {at: t, goal: {" + xn + ": .., " + zn + ": ..}}");
+      for (std::size_t i = 0; i < gc.node.size(); ++i) {
+        const Field e = gc.at(i);
+        e.keys({"at", "goal"});
+        GoalEvent ev;
+        ev.line = e.line;
+        ev.at = e["at"].real();
+        if (ev.at < 0.0) e["at"].fail("must be >= 0 (s after the start of the flight)");
+        if (!m.goal_events.empty() && ev.at < m.goal_events.back().at)
+          e["at"].fail("goal changes must be listed by time");
+        if (!e["goal"].present()) e["goal"].fail("is required");
+        position(e["goal"], ev.x, ev.z, 0.0, 0.0);
+        m.goal_events.push_back(ev);
+      }
+    }
+    const Field mg = root["moving_goal"];
+    if (mg.present()) {
+      mg.keys({"from", "to", "every", "start", "end"});
+      const double from = mg["from"].real(), to = mg["to"].real(), every = mg["every"].real();
+      if (from < 0.0) mg["from"].fail("must be >= 0 (s)");
+      if (!(to >= from)) mg["to"].fail("must be >= from");
+      if (!(every > 0.0)) mg["every"].fail("must be > 0 (s)");
+      double x0 = m.goal[m.position_x], z0 = m.goal[m.position_z], x1 = x0, z1 = z0;
+      if (mg["start"].present()) position(mg["start"], x0, z0, x0, z0);
+      if (!mg["end"].present()) mg["end"].fail("is required");
+      position(mg["end"], x1, z1, x0, z0);
+      const int steps = std::max(1, static_cast<int>(std::ceil((to - from) / every - 1e-9)));
+      for (int i = 0; i <= steps; ++i) {
+        const double s = static_cast<double>(i) / steps;
+        m.goal_events.push_back({from + s * (to - from), x0 + s * (x1 - x0), z0 + s * (z1 - z0), mg.line});
+      }
+      std::stable_sort(m.goal_events.begin(), m.goal_events.end(),
+                       [](const GoalEvent& a, const GoalEvent& b) { return a.at < b.at; });
+    }
+    const Field rp = root["replan"];
+    if (rp.present()) {
+      rp.keys({"deadline", "latency_margin", "warm_start", "max_retries", "iterations", "min_duration", "max_duration",
+               "time_scale"});
+      MissionReplan& r = m.replan;
+      r.deadline = rp["deadline"].real(r.deadline);
+      if (!(r.deadline > 0.0)) rp["deadline"].fail("must be > 0 (s)");
+      r.latency_margin = rp["latency_margin"].real(r.latency_margin);
+      if (r.latency_margin < 0.0) rp["latency_margin"].fail("must be >= 0 (s)");
+      if (rp["warm_start"].present()) {
+        const std::string w = rp["warm_start"].str();
+        if (w != "true" && w != "false") rp["warm_start"].fail("must be true or false");
+        r.warm_start = w == "true";
+      }
+      if (rp["max_retries"].present()) r.max_retries = static_cast<int>(rp["max_retries"].integer(0, 100));
+      if (rp["iterations"].present()) r.iterations = static_cast<int>(rp["iterations"].integer(1, 100000));
+      r.min_duration = rp["min_duration"].real(r.min_duration);
+      if (!(r.min_duration > 0.0)) rp["min_duration"].fail("must be > 0 (s)");
+      r.max_duration = rp["max_duration"].real(r.max_duration);
+      if (r.max_duration != 0.0 && r.max_duration < r.min_duration)
+        rp["max_duration"].fail("must be 0 (duration.max) or >= min_duration");
+      r.time_scale = rp["time_scale"].real(r.time_scale);
+      if (!(r.time_scale > 0.0) || r.time_scale > 100.0) rp["time_scale"].fail("must be in (0, 100] (wall s per simulated s)");
     }
   }
   return m;

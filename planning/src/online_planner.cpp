@@ -60,6 +60,19 @@ void OnlinePlannerOptions::validate() const {
     throw InputError("replan.max_duration", num(max_duration), "must be 0 (the mission's) or a duration (s)");
 }
 
+OnlinePlannerOptions onlinePlannerOptions(const Mission& m) {
+  OnlinePlannerOptions o;
+  o.deadline = m.replan.deadline;
+  o.latency_margin = m.replan.latency_margin;
+  o.warm_start = m.replan.warm_start;
+  o.max_retries = m.replan.max_retries;
+  o.optimizer_iterations = m.replan.iterations;
+  o.min_duration = m.replan.min_duration;
+  o.max_duration = m.replan.max_duration;
+  o.seconds_per_sample = m.problem.discretization.sample_time * m.replan.time_scale;
+  return o;
+}
+
 std::vector<GoalEvent> movingGoalEvents(double from, double to, double every, double x0, double z0, double x1,
                                         double z1) {
   if (!std::isfinite(from) || !std::isfinite(to) || !(to >= from))

@@ -13,6 +13,7 @@
 #include "tubewalk/core/design_artifact.hpp"
 #include "tubewalk/core/reference.hpp"
 #include "tubewalk/planning/mission.hpp"
+#include "tubewalk/planning/online_planner.hpp"
 #include "tubewalk/runtime/plant.hpp"
 #include "tubewalk/runtime/scheduler.hpp"
 #include "tubewalk/runtime/simulator.hpp"
@@ -68,6 +69,14 @@ struct FlightStats {
   int iterations_max = 0;
   double cost = 0.0;        ///< Σ Δxᵀ L_σ Δx + Δuᵀ R_σ Δu over the flight
   std::vector<double> solve_us;
+  // Online replanning (missions with goal changes, issue 18): the loop ran in wall time
+  // (replan.time_scale) beside an OnlinePlanner thread.
+  bool online = false;
+  std::vector<planning::ReplanRecord> replans;  ///< one per goal event
+  int missed_deadlines = 0;      ///< samples whose step ended after its wall slot
+  double max_step_seconds = 0.0; ///< wall time of pick-up + step, max
+  double max_pickup_seconds = 0.0;
+  int offers_refused = 0;        ///< offers the loop refused (late or not a continuation)
   [[nodiscard]] int unusable() const { return fallback + invalid; }
 };
 
@@ -87,6 +96,9 @@ struct FlightStats {
 /// Random initial error inside the admissible set Z_x ⊕ (X_f(σ(0)) ∩ ΔX₋) (rejection sampling).
 /// Without sets: uniform in 10 % of ΔX.
 [[nodiscard]] VectorXd sampleAdmissibleError(const PreparedMission& p, std::uint64_t seed);
+
+/// JSON object of the replanning figures of one flight (records, missed deadlines, delays).
+[[nodiscard]] std::string replanningJson(const FlightStats& st);
 
 /// `tubewalk mission`: everything of issue 7 item 1. Returns the exit code.
 struct MissionCommandOptions {
@@ -132,6 +144,12 @@ struct MonteCarloStats {
   int converged = 0;        ///< runs whose final |Δx_i| ≤ 5 % of ΔX_i for all i
   int iterations_max = 0;
   double solve_us_median = 0.0;
+  // Online replanning (missions with goal changes).
+  bool online = false;
+  int goal_events = 0, adopted = 0, not_adopted = 0, superseded = 0, offers_refused = 0, retries = 0;
+  long missed_deadlines = 0;
+  double max_step_seconds = 0.0;
+  std::vector<double> delays, splice_delays, solve_seconds;  ///< every adopted event's / every solve
 };
 /// Flies `runs` flights in parallel (seed s + r, uniform and vertex-switching disturbances
 /// alternating, random admissible initial errors). `per_run` receives every run's stats.

@@ -39,6 +39,26 @@ struct MissionStageWeights {
   std::vector<MissionWeightPhase> phases;
 };
 
+/// A change of the hover goal at time `at` (s after the start of the flight): `goal_changes`
+/// entries and the events of a `moving_goal` (docs/mission-format.md, issue 18).
+struct GoalEvent {
+  double at = 0.0;
+  double x = 0.0, z = 0.0;  ///< new hover goal (m): position_x, position_z
+  int line = 0;             ///< line in the mission file (errors), 0: unknown
+};
+
+/// Section `replan`: the online planner's settings for goal changes in flight.
+struct MissionReplan {
+  double deadline = 0.5;        ///< s, Ipopt budget of one solve (CPU s per phase)
+  double latency_margin = 0.2;  ///< s added to the latency estimate for k_s
+  bool warm_start = true;
+  int max_retries = 3;
+  int iterations = 200;         ///< Ipopt iterations per phase
+  double min_duration = 1.0;    ///< s, of a new segment
+  double max_duration = 0.0;    ///< s; 0: duration.max
+  double time_scale = 1.0;      ///< wall s per simulated s of the loop in simulations (1: real time)
+};
+
 struct Mission {
   std::string file;                 ///< mission path as given
   std::string name;
@@ -67,6 +87,9 @@ struct Mission {
   std::vector<int> cells;           ///< certified cells when no design is given (empty: all nodes)
   MissionDisturbance disturbance;
   MissionStageWeights stage_weights;
+  /// Goal changes during flight, by time: `goal_changes` and the events of `moving_goal` merged.
+  std::vector<GoalEvent> goal_events;
+  MissionReplan replan;
 };
 
 /// Loads and validates a mission file and the problem it names. Every error is an InputError

@@ -36,13 +36,6 @@
 
 namespace tubewalk::planning {
 
-/// A change of the hover goal at time `at` (s after the first reference sample).
-struct GoalEvent {
-  double at = 0.0;
-  double x = 0.0, z = 0.0;  ///< new hover goal (m)
-  int line = 0;             ///< line in the mission file (errors), 0: unknown
-};
-
 struct OnlinePlannerOptions {
   double deadline = 0.5;          ///< s: Ipopt budget of one solve (CPU seconds per phase)
   double latency_margin = 0.2;    ///< s added to the latency estimate when choosing k_s
@@ -61,6 +54,9 @@ struct OnlinePlannerOptions {
   /// Throws InputError naming the first violated rule.
   void validate() const;
 };
+
+/// The mission's `replan` section as planner options (seconds_per_sample from its time_scale).
+[[nodiscard]] OnlinePlannerOptions onlinePlannerOptions(const Mission& m);
 
 /// What became of one goal event.
 struct ReplanRecord {
