@@ -3,9 +3,16 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cerrno>
 #include <cstdio>
 
 #include "tubewalk/core/error.hpp"
+
+#if defined(__linux__)
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+#endif
 
 namespace tubewalk::planning {
 namespace {
@@ -52,6 +59,7 @@ void OnlinePlannerOptions::validate() const {
   if (!std::isfinite(latency_margin) || latency_margin < 0.0)
     throw InputError("replan.latency_margin", num(latency_margin), "must be a finite number >= 0 (s)");
   if (!std::isfinite(seconds_per_sample)) throw InputError("replan.seconds_per_sample", num(seconds_per_sample), "must be finite");
+  if (nice < 0 || nice > 19) throw InputError("replan.nice", std::to_string(nice), "must be in [0, 19]");
   if (max_retries < 0) throw InputError("replan.max_retries", std::to_string(max_retries), "must be >= 0");
   if (optimizer_iterations < 1)
     throw InputError("replan.iterations", std::to_string(optimizer_iterations), "must be >= 1");
@@ -134,6 +142,7 @@ PlanResult OnlinePlanner::solve(const core::Reference& flown, int ks, double gx,
   b.planner_seconds = options_.deadline;
   b.min_duration = options_.min_duration;
   b.max_duration = options_.max_duration;
+  b.wall_deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options_.deadline));
   Trajectory warm;
   if (options_.warm_start) {
     const int px = mission_.position_x, pz = mission_.position_z;
@@ -146,6 +155,14 @@ PlanResult OnlinePlanner::solve(const core::Reference& flown, int ks, double gx,
 }
 
 void OnlinePlanner::run() {
+#if defined(__linux__)
+  if (options_.nice > 0) {
+    const auto tid = static_cast<id_t>(syscall(SYS_gettid));
+    errno = 0;
+    const int now = getpriority(PRIO_PROCESS, tid);
+    if (errno == 0) (void)setpriority(PRIO_PROCESS, tid, std::min(19, now + options_.nice));
+  }
+#endif
   records_.clear();
   std::size_t next = 0;
   const double t0 = flown_.t.front();

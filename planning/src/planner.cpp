@@ -517,6 +517,7 @@ PlanResult replanAtSample(const Mission& m, const core::DesignArtifact* design, 
   m2.planner.seconds = budget.planner_seconds;
   m2.optimizer.max_iterations = budget.optimizer_iterations;
   m2.optimizer.max_seconds = budget.optimizer_seconds;
+  m2.optimizer.wall_deadline = budget.wall_deadline;
   m2.min_duration = std::max(budget.min_duration, ts);
   m2.max_duration = budget.max_duration > 0.0 ? budget.max_duration : m.max_duration;
   if (m2.max_duration < m2.min_duration)

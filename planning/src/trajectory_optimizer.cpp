@@ -289,6 +289,7 @@ class ShootingNlp final : public Ipopt::TNLP {
                              Ipopt::Number, Ipopt::Number, Ipopt::Number, Ipopt::Number, Ipopt::Number, Ipopt::Number,
                              Ipopt::Index, const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
     const auto now = std::chrono::steady_clock::now();
+    if (deadline_ && now > *deadline_) return false;  // wall deadline: Ipopt stops (User_Requested_Stop)
     if (core::activeBudget() != nullptr && (iter == 0 || now - last_report_ >= std::chrono::milliseconds(500))) {
       last_report_ = now;
       core::reportProgress("plan: Ipopt iteration " + std::to_string(iter) + ", objective " +
@@ -417,6 +418,11 @@ class ShootingNlp final : public Ipopt::TNLP {
   int substeps_;
   int n_, m_, nobs_, nd_ = 0;
   std::chrono::steady_clock::time_point last_report_{};  // progress throttle
+
+ public:
+  std::optional<std::chrono::steady_clock::time_point> deadline_;  ///< wall deadline (OcpOptions)
+
+ private:
   std::vector<double> guess_;
   core::DiscreteModel discrete_;
   std::vector<VectorXd> fval_;
@@ -435,6 +441,7 @@ OcpStatus mapStatus(Ipopt::ApplicationReturnStatus s) {
     case Ipopt::Maximum_Iterations_Exceeded:
       return OcpStatus::kMaxIterations;
     case Ipopt::Maximum_CpuTime_Exceeded:
+    case Ipopt::User_Requested_Stop:  // the wall deadline (intermediate_callback)
       return OcpStatus::kTimeout;
     case Ipopt::Infeasible_Problem_Detected:
       return OcpStatus::kInfeasible;
@@ -470,8 +477,14 @@ PhaseResult solvePhase(const OcpProblem& p, const OcpOptions& o, int intervals, 
   if (free_time) z.push_back(std::clamp(guess_duration, p.min_duration, p.max_duration));
 
   Ipopt::SmartPtr<ShootingNlp> nlp = new ShootingNlp(p, intervals, free_time, fixed_step, substeps, std::move(z), o.exact_hessian);
+  nlp->deadline_ = o.wall_deadline;
   PhaseResult out;
   std::lock_guard<std::mutex> lock(ipoptMutex());
+  if (o.wall_deadline && std::chrono::steady_clock::now() > *o.wall_deadline) {
+    out.status = OcpStatus::kTimeout;
+    out.ipopt_status = "wall deadline passed before the solve (waiting for the Ipopt mutex)";
+    return out;
+  }
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = new Ipopt::IpoptApplication(false, false);
   if (o.print_level > 0) {
     Ipopt::SmartPtr<Ipopt::StreamJournal> j = new Ipopt::StreamJournal("tubewalk_capture",

@@ -37,7 +37,9 @@
 namespace tubewalk::planning {
 
 struct OnlinePlannerOptions {
-  double deadline = 0.5;          ///< s: Ipopt budget of one solve (CPU seconds per phase)
+  /// s of wall time from the start of a solve (waiting for the Ipopt mutex included) until Ipopt
+  /// stops (anytime: then the flown reference is the best valid one); also Ipopt's CPU limit.
+  double deadline = 0.5;
   double latency_margin = 0.2;    ///< s added to the latency estimate when choosing k_s
   /// After the first solve the estimate is min(deadline, 2 × the longest solve so far) + margin
   /// (a measured-latency model); false: always deadline + margin.
@@ -46,6 +48,8 @@ struct OnlinePlannerOptions {
   bool warm_start = true;         ///< false: every solve as the mission plans from scratch (cold)
   int max_retries = 3;            ///< new splices after a refusal for a passed k_s
   int optimizer_iterations = 200; ///< Ipopt iterations per phase
+  /// Nice increment of the planner thread (Linux; 0: unchanged): the loop thread wins the CPU.
+  int nice = 10;
   double min_duration = 1.0;      ///< s, duration bounds of a new segment
   double max_duration = 0.0;      ///< s; 0: the mission's max duration
   /// Called on the planner thread after every solve (attempt 0, 1, …, its splice sample k_s),

@@ -3,6 +3,7 @@
 /// The planning pipeline (SPEC §7): mission → certified cells (DESIGN.json or a cell list) →
 /// optional OMPL kinodynamic path → Ipopt multiple-shooting refinement at T_s → core::Reference
 /// (REF.csv) with its walk validated against the graph; and online replanning with a splice.
+#include <chrono>
 #include <optional>
 #include <string>
 #include <vector>
@@ -103,6 +104,8 @@ struct ReplanBudget {
   double optimizer_seconds = 5.0;
   double min_duration = 1.0;     ///< s, duration bounds of the new segment
   double max_duration = 0.0;     ///< s; 0: the mission's max duration
+  /// Wall-clock deadline of the Ipopt solve (OcpOptions::wall_deadline); unset: none.
+  std::optional<std::chrono::steady_clock::time_point> wall_deadline;
 };
 
 /// Online replanning: at the first sample boundary k_s ≥ t_replan / T_s of `current`, plan from

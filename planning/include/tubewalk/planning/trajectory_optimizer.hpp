@@ -14,6 +14,7 @@
 /// (error O(ε), ε = 1e-7 (1 + |z_j|)); limited-memory BFGS is selectable.
 /// Ipopt's output is captured into OcpResult::log, never printed. Solves are serialised (Ipopt
 /// 3.11 is not thread-safe).
+#include <chrono>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -63,6 +64,9 @@ struct OcpOptions {
   int print_level = 5;              ///< level of the captured log (0 = nothing, 5 = iterations)
   bool exact_hessian = true;        ///< false: Ipopt's limited-memory quasi-Newton
   std::string linear_solver = "mumps";
+  /// Wall-clock deadline over all phases (online replanning, issue 18): Ipopt stops at the first
+  /// iteration after it (status kTimeout), also while waiting for the Ipopt mutex. Unset: none.
+  std::optional<std::chrono::steady_clock::time_point> wall_deadline;
 };
 
 enum class OcpStatus {
