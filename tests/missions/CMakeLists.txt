@@ -39,6 +39,23 @@ tubewalk_mission_test(montecarlo_forward 0 --grep "state constraint violations 0
                       --grep "tube exits 0" --grep "unusable QPs 0" --file ${_out}/mc/montecarlo.json --
                       ${_tw} montecarlo ${_ex}/missions/crazyflie_forward.yaml --runs 8 --out ${_out}/mc
                       --extra-samples 5 --no-plots)
+# Goal changes in flight (issue 18): the online planner beside the loop in wall time, reusing the
+# forward mission's design (same problem). Wall-time figures (missed deadlines, delays) are in
+# summary.json / montecarlo.json; only outcomes are checked here (label slow: flights in wall time).
+set_tests_properties(missions.mission_crazyflie_forward_certified PROPERTIES FIXTURES_SETUP forward_mission_design)
+tubewalk_mission_test(mission_crazyflie_forward_goal_changes_fly 0 --grep "violations 0 state / 0 input, tube exits 0"
+                      --grep "goal [(]0.6, 0[)] at 4 s: adopted" --grep "goal [(]0.9, 0[)] at 12 s: adopted"
+                      --file ${_out}/forward_goal_changes/summary.json --
+                      ${_tw} mission ${_ex}/missions/crazyflie_forward_goal_changes.yaml
+                      --design ${_out}/forward_certified/design.json --out ${_out}/forward_goal_changes --no-plots)
+tubewalk_mission_test(montecarlo_forward_moving_goal 0 --grep "state constraint violations 0"
+                      --grep "input constraint violations 0" --grep "tube exits 0" --grep "replanning: 25 goal events"
+                      --file ${_out}/mc_moving_goal/montecarlo.json --
+                      ${_tw} montecarlo ${_ex}/missions/crazyflie_forward_moving_goal.yaml --runs 5 --threads 1
+                      --design ${_out}/forward_certified/design.json --out ${_out}/mc_moving_goal --no-plots)
+foreach(t mission_crazyflie_forward_goal_changes_fly montecarlo_forward_moving_goal)
+  set_tests_properties(missions.${t} PROPERTIES FIXTURES_REQUIRED forward_mission_design LABELS "missions;examples;slow")
+endforeach()
 
 # Horizon study (examples/studies/horizon.yaml, `type: horizon`).
 tubewalk_mission_test(study_horizon 0 --grep "\\| 10 \\| LMI P_i \\|" --file ${_out}/study_horizon/horizon.csv --

@@ -7,11 +7,14 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <fstream>
+#include <sstream>
 #include <cstdio>
 #include <thread>
 
 #include "drone_fixture.hpp"
 #include "tubewalk/core/discretization.hpp"
+#include "tubewalk/core/error.hpp"
 #include "tubewalk/core/reference_track.hpp"
 #include "tubewalk/planning/mission.hpp"
 #include "tubewalk/planning/online_planner.hpp"
@@ -171,6 +174,68 @@ TEST(OnlineReplanning, GoalChangesAreAdoptedAtTheirSpliceAndAnInvalidGoalKeepsTh
     std::printf("event at %.2f s to (%.2f, %.2f): %s, attempts %d, k_s %ld, answered at %ld, delay %.2f s, solve %.3f s\n",
                 r.event.at, r.event.x, r.event.z, r.adopted ? "adopted" : "not adopted", r.attempts, r.splice_sample,
                 r.answer_sample, r.delay_seconds, r.solve_seconds.empty() ? 0.0 : r.solve_seconds[0]);
+}
+
+std::string forwardText() {
+  std::ifstream f(kMissions + "crazyflie_forward.yaml");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+planning::Mission parse(const std::string& extra) {
+  return planning::parseMission(forwardText() + extra, "m.yaml", kMissions);
+}
+
+/// The InputError message of parsing `extra`, "" when it parses.
+std::string parseError(const std::string& extra) {
+  try {
+    (void)parse(extra);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(OnlineReplanning, MissionFileGoalChangesMovingGoalAndReplanSection) {
+  const planning::Mission m = parse(
+      "goal_changes:\n  - {at: 4.0, goal: {x: 0.6}}\n  - {at: 12.0, goal: {x: 0.9, z: 0.0}}\n"
+      "moving_goal: {from: 5.0, to: 9.0, every: 2.0, end: {x: 0.5}}\n"
+      "replan: {deadline: 1.5, latency_margin: 0.1, warm_start: false, min_duration: 2.0, time_scale: 0.5}\n");
+  // Merged by time: 4 (0.6), 5 (1.0), 7 (0.75), 9 (0.5), 12 (0.9).
+  ASSERT_EQ(m.goal_events.size(), 5u);
+  const double at[] = {4.0, 5.0, 7.0, 9.0, 12.0}, x[] = {0.6, 1.0, 0.75, 0.5, 0.9};
+  for (std::size_t i = 0; i < 5; ++i) {
+    EXPECT_DOUBLE_EQ(m.goal_events[i].at, at[i]) << i;
+    EXPECT_DOUBLE_EQ(m.goal_events[i].x, x[i]) << i;
+    EXPECT_DOUBLE_EQ(m.goal_events[i].z, 0.0) << i;
+  }
+  EXPECT_EQ(m.goal_events[0].line, 27);  // the forward file has 25 lines
+  EXPECT_DOUBLE_EQ(m.replan.deadline, 1.5);
+  EXPECT_FALSE(m.replan.warm_start);
+  EXPECT_DOUBLE_EQ(m.replan.time_scale, 0.5);
+  const planning::OnlinePlannerOptions o = planning::onlinePlannerOptions(m);
+  EXPECT_DOUBLE_EQ(o.seconds_per_sample, 0.02);
+  EXPECT_DOUBLE_EQ(o.latency_margin, 0.1);
+  EXPECT_TRUE(parse("").goal_events.empty());
+}
+
+TEST(OnlineReplanning, MissionFileRefusesBadGoalChangesWithLineAndRule) {
+  const std::string not_hover = parseError("goal_changes:\n  - {at: 4.0, goal: {x: 0.6, z: 0.3}}\n");
+  EXPECT_NE(not_hover.find("m.yaml:27"), std::string::npos) << not_hover;
+  EXPECT_NE(not_hover.find("hover steady state"), std::string::npos) << not_hover;
+  const std::string order = parseError("goal_changes:\n  - {at: 4.0, goal: {x: 0.6}}\n  - {at: 3.0, goal: {x: 0.7}}\n");
+  EXPECT_NE(order.find("goal_changes[1].at"), std::string::npos) << order;
+  EXPECT_NE(order.find("by time"), std::string::npos) << order;
+  const std::string key = parseError("goal_changes:\n  - {at: 4.0, goal: {theta: 0.1}}\n");
+  EXPECT_NE(key.find("unknown key"), std::string::npos) << key;
+  EXPECT_NE(parseError("moving_goal: {from: 5.0, to: 4.0, every: 1.0, end: {x: 0.5}}\n").find("moving_goal.to"),
+            std::string::npos);
+  EXPECT_NE(parseError("moving_goal: {from: 1.0, to: 4.0, every: 0, end: {x: 0.5}}\n").find("moving_goal.every"),
+            std::string::npos);
+  EXPECT_NE(parseError("replan: {deadline: 0}\n").find("replan.deadline"), std::string::npos);
+  EXPECT_NE(parseError("replan: {time_scale: -1}\n").find("replan.time_scale"), std::string::npos);
+  EXPECT_NE(parseError("replan: {warm: true}\n").find("unknown key"), std::string::npos);
 }
 
 }  // namespace
