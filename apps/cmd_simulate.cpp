@@ -20,6 +20,7 @@
 #include "tubewalk/core/reference.hpp"
 #include "tubewalk/graph/problem.hpp"
 #include "tubewalk/planning/mission.hpp"
+#include "tubewalk/planning/online_planner.hpp"
 #include "tubewalk/planning/planner.hpp"
 #include "tubewalk/runtime/simulator.hpp"
 
@@ -35,11 +36,13 @@ struct SimulateOptions {
   int max_iterations = -1;
   bool no_warm_start = false;
   bool quiet = false;
-  // Online replanning (planning::replan): at the first sample boundary at or after replan_at, a
-  // new plan from the reference state there to the hover goal new_goal is spliced in.
+  // Online replanning (issue 18, planning::OnlinePlanner): at replan_at the hover goal changes to
+  // new_goal; the planner runs on its own thread beside the loop, which runs in wall time
+  // (T_s × the mission's replan.time_scale, or --time-scale) and adopts the plan when it arrives.
   std::string mission;
   double replan_at = -1.0;
   std::string new_goal;
+  double time_scale = -1.0;
 };
 
 std::string fmt(double v, const char* f = "%.4g") {
@@ -103,29 +106,36 @@ void runSimulate(const SimulateOptions& o, CommandContext& ctx) {
     const planning::Mission mission = planning::loadMission(o.mission);
     if (mission.problem.hash != pr.hash)
       throw InputError("--mission", o.mission, "flies " + mission.problem_file + ", not " + o.problem);
-    const long ks = static_cast<long>(std::ceil(o.replan_at / design.sample_time - 1e-9));
-    // Segment 1: the current reference up to the splice; segment 2: the spliced reference.
-    runtime::SimulationOptions s1 = so;
-    s1.steps = static_cast<int>(std::min<long>(ks, so.steps >= 0 ? so.steps : ref.size() + so.extra_samples));
-    log = runtime::simulate(mpc, plant, s1);
-    const planning::PlanResult rp = planning::replan(mission, &design, ref, o.replan_at, gx, gz);
-    if (rp.status != planning::PlanStatus::kOk) {
+    planning::Mission online = mission;
+    if (o.time_scale > 0.0) online.replan.time_scale = o.time_scale;
+    core::ReferenceExchange ex(design.state_names.empty() ? pr.model->stateDim() : static_cast<int>(design.state_names.size()),
+                               design.input_names.empty() ? pr.model->inputDim() : static_cast<int>(design.input_names.size()),
+                               ref.size() + static_cast<int>(std::ceil((o.replan_at + 60.0 + mission.max_duration) /
+                                                                       design.sample_time)));
+    planning::OnlinePlanner planner(online, design, ref, ex, {{o.replan_at, gx, gz, 0}},
+                                    planning::onlinePlannerOptions(online));
+    runtime::OnlineSimulationOptions oo;
+    oo.base = so;
+    oo.time_scale = online.replan.time_scale;
+    runtime::OnlineLoopStats ls;
+    planner.start();
+    log = runtime::simulateOnline(mpc, plant, ex, oo, &ls);
+    planner.join();
+    const planning::ReplanRecord& r = planner.records().front();
+    if (!r.adopted) {
       replan_failed = true;
-      std::cerr << "replan at t = " << fmt(o.replan_at) << " s to (" << fmt(gx) << ", " << fmt(gz)
-                << "): " << planning::toString(rp.status) << ": " << rp.message << "; flying the current reference\n";
+      std::cerr << "replan at t = " << fmt(o.replan_at) << " s to (" << fmt(gx) << ", " << fmt(gz) << "): not adopted ("
+                << r.attempts << " attempts, " << planning::toString(r.status)
+                << (r.refusal != core::Refusal::kNone ? std::string(", refused: ") + core::toString(r.refusal) : std::string())
+                << "): " << r.message << "; flew the current reference\n";
     } else if (!o.quiet) {
-      std::cout << "replanned at sample " << ks << " (t = " << fmt(ks * design.sample_time) << " s) to (" << fmt(gx)
-                << ", " << fmt(gz) << "): " << rp.reference.size() << " samples, " << fmt(rp.plan_seconds + rp.refine_seconds, "%.2f")
-                << " s of planning\n";
+      std::cout << "replanned online to (" << fmt(gx) << ", " << fmt(gz) << ") at t = " << fmt(o.replan_at)
+                << " s: adopted at sample " << r.answer_sample << ", spliced at sample " << r.splice_sample << " (t = "
+                << fmt(static_cast<double>(r.splice_sample) * design.sample_time) << " s), " << r.attempts
+                << " attempt(s), solve " << fmt(r.solve_seconds.empty() ? 0.0 : r.solve_seconds.back(), "%.2f")
+                << " s wall; loop at T_s x " << fmt(oo.time_scale) << ": " << ls.missed_deadlines
+                << " missed deadlines, max step " << fmt(1e3 * ls.max_step_seconds, "%.2f") << " ms\n";
     }
-    const core::Reference& next = replan_failed ? ref : rp.reference;
-    runtime::TubeMpc mpc2(runtime::Scheduler(design, next, "replanned reference"), mo);
-    runtime::SimulationOptions s2;
-    s2.steps = so.steps >= 0 ? std::max(0, so.steps - s1.steps)
-                             : std::max<int>(0, next.size() + so.extra_samples - s1.steps);
-    s2.initial_state = log.size() > 0 ? log.final_state : VectorXd(next.x.front());
-    s2.first_sample = s1.steps;
-    log.append(runtime::simulate(mpc2, plant, s2));
   }
   runtime::writeLog(log, o.output);
 
@@ -176,9 +186,12 @@ void registerSimulateCommand(CLI::App& app, CommandContext& ctx) {
   c->add_flag("--no-warm-start", o->no_warm_start, "start every QP cold");
   c->add_option("--mission", o->mission, "mission file, needed by --replan-at (planner settings, obstacles)")
       ->check(CLI::ExistingFile);
-  c->add_option("--replan-at", o->replan_at, "online replanning: splice a new plan in at the first sample boundary "
-                                             "at or after T (s)")
+  c->add_option("--replan-at", o->replan_at, "online replanning: the hover goal changes at T (s); the plan is made "
+                                             "beside the loop (in wall time) and spliced in when it arrives")
       ->check(CLI::Range(0.0, 1e9));
+  c->add_option("--time-scale", o->time_scale, "with --replan-at: wall s per simulated s of the loop "
+                                               "(default: the mission's replan.time_scale)")
+      ->check(CLI::Range(1e-3, 100.0));
   c->add_option("--new-goal", o->new_goal, "hover goal X,Z (m) of the replan");
   c->add_flag("-q,--quiet", o->quiet, "no summary on stdout");
   c->callback([o, &ctx] { runSimulate(*o, ctx); });

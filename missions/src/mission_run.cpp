@@ -299,8 +299,10 @@ FlightStats fly(const PreparedMission& p, const core::DesignArtifact& design, co
   VectorXd x = s.xRef(0);
   if (cfg.initial_error.size() == n) x += cfg.initial_error;
   VectorXd u(m), ua(m), d(n), xn(n), dx(n), e(n), du(m);
-  const auto start = Clock::now();
   if (planner) planner->start();
+  const runtime::RealtimeThreadScope rt(online);
+  st.realtime = rt.active();
+  const auto start = Clock::now();
   for (long k = 0; k < steps; ++k) {
     Clock::time_point slot, t0;
     if (online) {
@@ -372,6 +374,7 @@ std::string replanningJson(const FlightStats& st) {
   j["max_step_ms"] = 1e3 * st.max_step_seconds;
   j["max_pickup_us"] = 1e6 * st.max_pickup_seconds;
   j["offers_refused"] = st.offers_refused;
+  j["loop_sched_fifo"] = st.realtime;
   json ev = json::array();
   for (const auto& r : st.replans) {
     json e;

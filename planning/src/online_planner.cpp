@@ -144,14 +144,34 @@ PlanResult OnlinePlanner::solve(const core::Reference& flown, int ks, double gx,
   b.max_duration = options_.max_duration;
   b.wall_deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options_.deadline));
   Trajectory warm;
+  const core::Reference* src = nullptr;
+  const int px = mission_.position_x, pz = mission_.position_z;
   if (options_.warm_start) {
-    const int px = mission_.position_x, pz = mission_.position_z;
     if (previous != nullptr && previous->size() > ks + 1)
-      warm = bentTail(*previous, ks, px, pz, gx, gz, sample_time_);
+      src = previous;
     else if (flown.size() > ks + 1)
-      warm = bentTail(flown, ks, px, pz, gx, gz, sample_time_);
+      src = &flown;
+    if (src != nullptr) warm = bentTail(*src, ks, px, pz, gx, gz, sample_time_);
   }
-  return replanAtSample(mission_, &design_, flown, ks, gx, gz, b, warm.x.empty() ? nullptr : &warm, &certified_);
+  if (warm.x.empty())
+    return replanAtSample(mission_, &design_, flown, ks, gx, gz, b, nullptr, &certified_);
+  if (options_.fixed_duration_warm) {
+    // The tail's duration, stretched by the ratio of the distances still to fly (never shrunk):
+    // one fixed-duration phase on the T_s grid seeded with the bent tail (no free-time phase).
+    const VectorXd& x0 = src->x[static_cast<std::size_t>(ks)];
+    const double d_old = std::hypot(src->x.back()[px] - x0[px], src->x.back()[pz] - x0[pz]);
+    const double d_new = std::hypot(gx - x0[px], gz - x0[pz]);
+    const double max_d = options_.max_duration > 0.0 ? options_.max_duration : mission_.max_duration;
+    double T = warm.duration() * std::max(1.0, d_old > 1e-9 ? d_new / d_old : 1.0);
+    T = std::clamp(T, std::max(options_.min_duration, sample_time_), std::max(max_d, options_.min_duration));
+    T = sample_time_ * std::ceil(T / sample_time_ - 1e-9);
+    ReplanBudget bf = b;
+    bf.min_duration = bf.max_duration = T;
+    PlanResult r = replanAtSample(mission_, &design_, flown, ks, gx, gz, bf, &warm, &certified_);
+    if (r.status == PlanStatus::kOk || Clock::now() >= *b.wall_deadline) return r;
+  }
+  // Free final time until the same deadline.
+  return replanAtSample(mission_, &design_, flown, ks, gx, gz, b, &warm, &certified_);
 }
 
 void OnlinePlanner::run() {

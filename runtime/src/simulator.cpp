@@ -4,6 +4,11 @@
 #include <chrono>
 #include <cmath>
 #include <thread>
+
+#if defined(__linux__)
+#include <pthread.h>
+#include <sched.h>
+#endif
 #include <cstdio>
 #include <fstream>
 #include <limits>
@@ -79,6 +84,29 @@ SimulationLog simulate(TubeMpc& controller, Plant& plant, const SimulationOption
   return log;
 }
 
+RealtimeThreadScope::RealtimeThreadScope(bool enable) noexcept {
+#if defined(__linux__)
+  if (!enable) return;
+  sched_param old{};
+  if (pthread_getschedparam(pthread_self(), &old_policy_, &old) != 0) return;
+  old_priority_ = old.sched_priority;
+  sched_param p{};
+  p.sched_priority = 20;
+  active_ = pthread_setschedparam(pthread_self(), SCHED_FIFO, &p) == 0;
+#else
+  (void)enable;
+#endif
+}
+
+RealtimeThreadScope::~RealtimeThreadScope() {
+#if defined(__linux__)
+  if (!active_) return;
+  sched_param old{};
+  old.sched_priority = old_priority_;
+  (void)pthread_setschedparam(pthread_self(), old_policy_, &old);
+#endif
+}
+
 void OnlineSimulationOptions::validate(int n) const {
   base.validate(n);
   if (!std::isfinite(time_scale) || !(time_scale > 0.0))
@@ -116,6 +144,8 @@ SimulationLog simulateOnline(TubeMpc& controller, Plant& plant, core::ReferenceE
   VectorXd u(m), u_applied(m), d(n), x_next(n);
   controller.reset();
   exchange.publishSample(o.first_sample);
+  const RealtimeThreadScope rt(options.realtime);
+  st.realtime = rt.active();
   const auto start = Clock::now();
   for (long k = o.first_sample;; ++k) {
     const long end = o.first_sample + (o.steps >= 0 ? o.steps : s.length() + o.extra_samples);

@@ -77,6 +77,7 @@ struct FlightStats {
   double max_step_seconds = 0.0; ///< wall time of pick-up + step, max
   double max_pickup_seconds = 0.0;
   int offers_refused = 0;        ///< offers the loop refused (late or not a continuation)
+  bool realtime = false;         ///< the loop thread ran SCHED_FIFO (runtime::RealtimeThreadScope)
   [[nodiscard]] int unusable() const { return fallback + invalid; }
 };
 

@@ -10,7 +10,8 @@
 ///      late arrival the measured latency of that attempt × 1.5 plus the margin);
 ///   2. replanAtSample from x_ref(k_s), u_ref(k_s) of the flown reference to the new hover goal,
 ///      Ipopt warm-started (option) from the previous solution for the same event, else from the
-///      flown tail after k_s bent to the new goal; Ipopt's budget is the deadline (anytime: the
+///      flown tail after k_s bent to the new goal, first with a fixed duration (one phase on the
+///      T_s grid), then with free final time; Ipopt stops at the wall deadline (anytime: the
 ///      best valid reference by the deadline is the new one when it converged and passed
 ///      checkReference, otherwise the flown one, which the loop keeps);
 ///   3. checkReference on the whole spliced reference (inside replanAtSample), core::fillTrack
@@ -46,6 +47,10 @@ struct OnlinePlannerOptions {
   bool adaptive_latency = true;
   double seconds_per_sample = 0;  ///< wall seconds per loop sample; ≤ 0: T_s (real time)
   bool warm_start = true;         ///< false: every solve as the mission plans from scratch (cold)
+  /// With a warm start: first one fixed-duration solve on the T_s grid (the tail's duration,
+  /// stretched by the ratio of the distances to fly, within the duration bounds), then, if it
+  /// fails before the deadline, the free-final-time solve.
+  bool fixed_duration_warm = true;
   int max_retries = 3;            ///< new splices after a refusal for a passed k_s
   int optimizer_iterations = 200; ///< Ipopt iterations per phase
   /// Nice increment of the planner thread (Linux; 0: unchanged): the loop thread wins the CPU.

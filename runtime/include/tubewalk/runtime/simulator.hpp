@@ -65,7 +65,25 @@ struct SimulationSummary {
 struct OnlineSimulationOptions {
   SimulationOptions base;
   double time_scale = 1.0;    ///< wall seconds per simulated second, > 0 (1: real time)
+  bool realtime = true;       ///< run the loop thread SCHED_FIFO when allowed (RealtimeThreadScope)
   void validate(int n) const;
+};
+
+/// Raises the calling thread to SCHED_FIFO (priority 20) for its lifetime when the OS allows it
+/// (Linux with CAP_SYS_NICE), so that the loop wakes on time beside planner threads and other
+/// load; restores the thread's policy when it ends. active() says whether it took effect.
+class RealtimeThreadScope {
+ public:
+  explicit RealtimeThreadScope(bool enable = true) noexcept;
+  ~RealtimeThreadScope();
+  RealtimeThreadScope(const RealtimeThreadScope&) = delete;
+  RealtimeThreadScope& operator=(const RealtimeThreadScope&) = delete;
+  [[nodiscard]] bool active() const noexcept { return active_; }
+
+ private:
+  bool active_ = false;
+  int old_policy_ = 0;
+  int old_priority_ = 0;
 };
 
 /// One answer of the loop to an offered reference.
@@ -81,6 +99,7 @@ struct OnlineLoopStats {
   double max_step_seconds = 0.0;  ///< wall time of pick-up + step + plant, max over samples
   double max_pickup_seconds = 0.0;///< wall time of the pick-up alone
   double period_seconds = 0.0;    ///< T_s·time_scale
+  bool realtime = false;          ///< the loop thread ran SCHED_FIFO
 };
 
 [[nodiscard]] SimulationLog simulateOnline(TubeMpc& controller, Plant& plant, core::ReferenceExchange& exchange,
