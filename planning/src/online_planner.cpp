@@ -58,6 +58,7 @@ void OnlinePlannerOptions::validate() const {
   positive(deadline, "replan.deadline");
   if (!std::isfinite(latency_margin) || latency_margin < 0.0)
     throw InputError("replan.latency_margin", num(latency_margin), "must be a finite number >= 0 (s)");
+  if (!std::isfinite(first_latency)) throw InputError("replan.first_latency", num(first_latency), "must be finite");
   if (!std::isfinite(seconds_per_sample)) throw InputError("replan.seconds_per_sample", num(seconds_per_sample), "must be finite");
   if (nice < 0 || nice > 19) throw InputError("replan.nice", std::to_string(nice), "must be in [0, 19]");
   if (max_retries < 0) throw InputError("replan.max_retries", std::to_string(max_retries), "must be >= 0");
@@ -220,7 +221,7 @@ void OnlinePlanner::run() {
 
 void OnlinePlanner::handle(ReplanRecord& rec) {
   const auto t_request = Clock::now();
-  double estimate = options_.deadline + options_.latency_margin;
+  double estimate = options_.first_latency > 0.0 ? options_.first_latency : options_.deadline + options_.latency_margin;
   if (options_.adaptive_latency && longest_solve_ > 0.0)
     estimate = std::min(options_.deadline, 2.0 * longest_solve_) + options_.latency_margin;
   core::Reference previous;

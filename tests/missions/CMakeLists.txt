@@ -40,11 +40,12 @@ tubewalk_mission_test(montecarlo_forward 0 --grep "state constraint violations 0
                       ${_tw} montecarlo ${_ex}/missions/crazyflie_forward.yaml --runs 8 --out ${_out}/mc
                       --extra-samples 5 --no-plots)
 # Goal changes in flight (issue 18): the online planner beside the loop in wall time, reusing the
-# forward mission's design (same problem). Wall-time figures (missed deadlines, delays) are in
-# summary.json / montecarlo.json; only outcomes are checked here (label slow: flights in wall time).
+# forward mission's design (same problem). Whether a plan beats its wall deadline depends on the
+# machine's load, so only what holds either way is checked (no violations; every event reported);
+# adoption, delays and missed deadlines are in summary.json / montecarlo.json (label slow).
 set_tests_properties(missions.mission_crazyflie_forward_certified PROPERTIES FIXTURES_SETUP forward_mission_design)
 tubewalk_mission_test(mission_crazyflie_forward_goal_changes_fly 0 --grep "violations 0 state / 0 input, tube exits 0"
-                      --grep "goal [(]0.6, 0[)] at 4 s: adopted" --grep "goal [(]0.9, 0[)] at 12 s: adopted"
+                      --grep "goal [(]0.6, 0[)] at 4 s: " --grep "goal [(]0.9, 0[)] at 12 s: "
                       --file ${_out}/forward_goal_changes/summary.json --
                       ${_tw} mission ${_ex}/missions/crazyflie_forward_goal_changes.yaml
                       --design ${_out}/forward_certified/design.json --out ${_out}/forward_goal_changes --no-plots)

@@ -74,9 +74,12 @@ TEST(OnlineReplanning, SlowPlannerIsAdoptedLateAndContinuouslyWhileTheLoopKeepsG
   ASSERT_EQ(plan.status, planning::PlanStatus::kOk) << plan.message;
 
   planning::OnlinePlannerOptions po;
-  po.deadline = 1.0;
+  // No wall-time outcome: Ipopt's deadline is never reached (60 s), the first splice is planned
+  // 1.05 s of wall time ahead; whatever the machine's load, the sleep makes that plan late.
+  po.deadline = 60.0;
+  po.first_latency = 1.05;
   po.latency_margin = 0.05;
-  po.adaptive_latency = false;  // k_s of the first attempt: deadline + margin ahead
+  po.adaptive_latency = false;
   po.min_duration = 2.0;
   // The slow planner: after its first solve it sleeps until the loop is 5 samples past the splice
   // sample it planned for (bounded at 120 s of wall time).
@@ -158,7 +161,8 @@ TEST(OnlineReplanning, GoalChangesAreAdoptedAtTheirSpliceAndAnInvalidGoalKeepsTh
   const planning::PlanResult plan = planning::planMission(m, &d);
   ASSERT_EQ(plan.status, planning::PlanStatus::kOk) << plan.message;
   planning::OnlinePlannerOptions po;
-  po.deadline = 1.0;
+  po.deadline = 60.0;      // never reached: adoption must not depend on the machine's load
+  po.first_latency = 1.0;  // a late plan is retried (max_retries), not lost
   po.min_duration = 2.0;
   // 0.6 at 1 s, then an altitude goal that is no hover steady state (refused by the planner), then 0.8.
   const Flight f = fly(m, d, plan.reference, {{1.0, 0.6, 0.0, 0}, {8.0, 0.7, 0.3, 0}, {9.0, 0.8, 0.0, 0}}, po, 0.25);

@@ -45,6 +45,9 @@ struct OnlinePlannerOptions {
   /// After the first solve the estimate is min(deadline, 2 × the longest solve so far) + margin
   /// (a measured-latency model); false: always deadline + margin.
   bool adaptive_latency = true;
+  /// s: the latency estimate of the first solve (> 0); ≤ 0: deadline + margin. Lets a test give
+  /// Ipopt a deadline it never reaches on a loaded machine while splicing close to now.
+  double first_latency = 0.0;
   double seconds_per_sample = 0;  ///< wall seconds per loop sample; ≤ 0: T_s (real time)
   bool warm_start = true;         ///< false: every solve as the mission plans from scratch (cold)
   /// With a warm start: first one fixed-duration solve on the T_s grid (the tail's duration,
