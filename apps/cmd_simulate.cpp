@@ -43,6 +43,8 @@ struct SimulateOptions {
   double replan_at = -1.0;
   std::string new_goal;
   double time_scale = -1.0;
+  double replan_deadline = -1.0;
+  double replan_latency = -1.0;
 };
 
 std::string fmt(double v, const char* f = "%.4g") {
@@ -112,8 +114,10 @@ void runSimulate(const SimulateOptions& o, CommandContext& ctx) {
                                design.input_names.empty() ? pr.model->inputDim() : static_cast<int>(design.input_names.size()),
                                ref.size() + static_cast<int>(std::ceil((o.replan_at + 60.0 + mission.max_duration) /
                                                                        design.sample_time)));
-    planning::OnlinePlanner planner(online, design, ref, ex, {{o.replan_at, gx, gz, 0}},
-                                    planning::onlinePlannerOptions(online));
+    if (o.replan_deadline > 0.0) online.replan.deadline = o.replan_deadline;
+    planning::OnlinePlannerOptions po = planning::onlinePlannerOptions(online);
+    if (o.replan_latency > 0.0) po.first_latency = o.replan_latency;
+    planning::OnlinePlanner planner(online, design, ref, ex, {{o.replan_at, gx, gz, 0}}, po);
     runtime::OnlineSimulationOptions oo;
     oo.base = so;
     oo.time_scale = online.replan.time_scale;
@@ -192,6 +196,12 @@ void registerSimulateCommand(CLI::App& app, CommandContext& ctx) {
   c->add_option("--time-scale", o->time_scale, "with --replan-at: wall s per simulated s of the loop "
                                                "(default: the mission's replan.time_scale)")
       ->check(CLI::Range(1e-3, 100.0));
+  c->add_option("--replan-deadline", o->replan_deadline, "with --replan-at: wall-time deadline of the solve (s; default: "
+                                                         "the mission's replan.deadline)")
+      ->check(CLI::Range(1e-3, 1e6));
+  c->add_option("--replan-latency", o->replan_latency, "with --replan-at: latency (wall s) the first splice sample is "
+                                                       "planned for (default: deadline + latency_margin)")
+      ->check(CLI::Range(1e-3, 1e6));
   c->add_option("--new-goal", o->new_goal, "hover goal X,Z (m) of the replan");
   c->add_flag("-q,--quiet", o->quiet, "no summary on stdout");
   c->callback([o, &ctx] { runSimulate(*o, ctx); });

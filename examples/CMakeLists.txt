@@ -53,13 +53,14 @@ tubewalk_example_test(study_base_forward_sector_design 0 --grep "certif" --
                       ${_tw} design ${_ex}/studies/forward_sector.yaml --no-sets -o ${_out}/forward_sector.json)
 # Online replanning from the simulator: the forward flight is re-targeted to x = 0.5 m at t = 6 s,
 # planned beside the loop (issue 18; the planner settings of the goal-change mission, same problem),
-# the loop at T_s x 0.5 of wall time.
+# the loop at T_s x 0.5 of wall time. A deadline Ipopt never reaches and a first splice 1 s ahead
+# (a late plan is retried): adoption does not depend on the machine's load.
 tubewalk_example_test(mission_forward_replan 0 --grep "replanned online to [(]0.5, 0[)] at t = 6 s: adopted at sample"
                       --file ${_out}/replan_log.csv --
                       ${_tw} simulate ${_ex}/problems/crazyflie_forward_tube.yaml --design ${_out}/forward_design.json
                       --reference ${_out}/forward_ref.csv -o ${_out}/replan_log.csv
                       --mission ${_ex}/missions/crazyflie_forward_goal_changes.yaml --replan-at 6 --new-goal 0.5,0
-                      --disturbance uniform --time-scale 0.5)
+                      --disturbance uniform --time-scale 0.5 --replan-deadline 60 --replan-latency 1)
 set_tests_properties(example.problem_forward_tube_design PROPERTIES FIXTURES_SETUP forward_design)
 set_tests_properties(example.mission_forward_plan PROPERTIES FIXTURES_SETUP forward_ref)
 set_tests_properties(example.mission_forward_replan PROPERTIES FIXTURES_REQUIRED "forward_design;forward_ref")
