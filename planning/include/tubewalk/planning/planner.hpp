@@ -3,6 +3,7 @@
 /// The planning pipeline (SPEC §7): mission → certified cells (DESIGN.json or a cell list) →
 /// optional OMPL kinodynamic path → Ipopt multiple-shooting refinement at T_s → core::Reference
 /// (REF.csv) with its walk validated against the graph; and online replanning with a splice.
+#include <chrono>
 #include <optional>
 #include <string>
 #include <vector>
@@ -103,6 +104,8 @@ struct ReplanBudget {
   double optimizer_seconds = 5.0;
   double min_duration = 1.0;     ///< s, duration bounds of the new segment
   double max_duration = 0.0;     ///< s; 0: the mission's max duration
+  /// Wall-clock deadline of the Ipopt solve (OcpOptions::wall_deadline); unset: none.
+  std::optional<std::chrono::steady_clock::time_point> wall_deadline;
 };
 
 /// Online replanning: at the first sample boundary k_s ≥ t_replan / T_s of `current`, plan from
@@ -112,6 +115,15 @@ struct ReplanBudget {
 /// spliced one; its check covers the whole spliced reference.
 [[nodiscard]] PlanResult replan(const Mission& m, const core::DesignArtifact* design, const core::Reference& current,
                                 double t_replan, double goal_x, double goal_z, const ReplanBudget& budget = {});
+
+/// replan() at a given splice sample k_s (issue 18): the same splice, from sample ks of `current`
+/// (beyond its end, from its held last sample), Ipopt warm-started from `warm_start` when given
+/// (no OMPL then; any length, resampled), else as the mission plans. The splice sample is copied
+/// bit for bit from `current`. `certified` (optional) saves recomputing certifiedCells.
+[[nodiscard]] PlanResult replanAtSample(const Mission& m, const core::DesignArtifact* design,
+                                        const core::Reference& current, int ks, double goal_x, double goal_z,
+                                        const ReplanBudget& budget = {}, const Trajectory* warm_start = nullptr,
+                                        const std::vector<int>* certified = nullptr);
 
 /// Writes a PNG (gnuplot, pngcairo): x–z path with obstacles, pitch with the cell boundaries,
 /// inputs, velocities. Returns false (and a reason in `why`) when gnuplot is missing or fails.
