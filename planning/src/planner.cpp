@@ -125,6 +125,91 @@ OcpProblem ocpProblem(const Mission& m, const std::vector<int>& certified, const
   return op;
 }
 
+/// Bounds of the optimiser's last iterate that hold it (issue 16): every state and input bound the
+/// iterate touches (within 0.1 % of the bound's scale) on some sample, named, with the value, the
+/// share of samples and the option that moves it; the free final time at its maximum too. Ipopt
+/// keeps variable bounds satisfied, so an infeasible problem shows as bounds it presses against
+/// while the dynamics or the goal stay unmet.
+std::string activeBounds(const Mission& m, const std::vector<int>& certified, const OcpProblem& op, const Trajectory& tr) {
+  if (tr.x.empty()) return {};
+  const auto snames = m.problem.model->stateNames();
+  const auto inames = m.problem.model->inputNames();
+  const graph::Bounds& pb = m.problem.bounds;
+  struct Hit {
+    double share;
+    std::string text;
+  };
+  std::vector<Hit> hits;
+  const auto scan = [&](const std::vector<VectorXd>& v, const core::Box& b, Index j, bool upper, std::size_t count,
+                        int& touching, int& first) {
+    const double bound = upper ? b.upper[j] : b.lower[j];
+    const double scale = std::max({1e-9, std::isfinite(b.upper[j] - b.lower[j]) ? b.upper[j] - b.lower[j] : 0.0, std::abs(bound)});
+    touching = 0, first = -1;
+    for (std::size_t k = 0; k < count && k < v.size(); ++k) {
+      const double d = upper ? bound - v[k][j] : v[k][j] - bound;
+      if (d <= 1e-3 * scale) {
+        ++touching;
+        if (first < 0) first = static_cast<int>(k);
+      }
+    }
+  };
+  const std::size_t N = tr.x.size();
+  std::string cells;
+  for (int c : certified) cells += (cells.empty() ? "" : ", ") + std::to_string(c);
+  for (Index j = 0; j < op.state_bounds.dim(); ++j)
+    for (bool upper : {false, true}) {
+      const double bound = upper ? op.state_bounds.upper[j] : op.state_bounds.lower[j];
+      if (!std::isfinite(bound)) continue;
+      int touching = 0, first = -1;
+      scan(tr.x, op.state_bounds, j, upper, N, touching, first);
+      // The start and the goal are fixed: a bound touched only there is not what holds the iterate.
+      if (touching == 0 || (touching == 1 && (first == 0 || first == static_cast<int>(N) - 1))) continue;
+      const std::string& name = snames[static_cast<std::size_t>(j)];
+      const double mb = upper ? m.state_bounds.upper[j] : m.state_bounds.lower[j];
+      std::string how;
+      if (bound == mb) {
+        how = j == m.position_z && !upper && bound == m.floor ? "mission floor" : "mission state_bounds." + name;
+      } else if (pb.jacobian_ranges.dim() == op.state_bounds.dim() && pb.state_error.size() == op.state_bounds.dim() &&
+                 bound == (upper ? pb.jacobian_ranges.upper[j] - std::abs(pb.state_error[j])
+                                 : pb.jacobian_ranges.lower[j] + std::abs(pb.state_error[j]))) {
+        how = "problem bounds.jacobian_ranges." + name + " (minus bounds.state_error." + name + ")";
+      } else {
+        how = "the certified cells {" + cells + "} (more cells, or a design that certifies more nodes)";
+      }
+      hits.push_back({static_cast<double>(touching) / static_cast<double>(N),
+                      "state " + name + " at its " + (upper ? "upper" : "lower") + " bound " + num(bound) + " on " +
+                          std::to_string(touching) + "/" + std::to_string(N) + " samples from t = " +
+                          num(first * tr.step) + " s (moved by " + how + ")"});
+    }
+  const std::size_t Nu = tr.u.size() > 1 ? tr.u.size() - 1 : tr.u.size();  // u.back(): the end's steady input
+  for (Index j = 0; j < op.input_bounds.dim(); ++j)
+    for (bool upper : {false, true}) {
+      const double bound = upper ? op.input_bounds.upper[j] : op.input_bounds.lower[j];
+      if (!std::isfinite(bound)) continue;
+      int touching = 0, first = -1;
+      scan(tr.u, op.input_bounds, j, upper, Nu, touching, first);
+      if (touching == 0) continue;
+      const std::string& name = inames[static_cast<std::size_t>(j)];
+      const double mb = upper ? m.input_bounds.upper[j] : m.input_bounds.lower[j];
+      const std::string how = bound == mb ? "mission input_bounds." + name + " (default: the problem's bounds.input_limits." + name + ")"
+                                          : "problem bounds.input_error." + name + " around the certified nodes' u_center";
+      hits.push_back({static_cast<double>(touching) / static_cast<double>(std::max<std::size_t>(Nu, 1)),
+                      "input " + name + " at its " + (upper ? "upper" : "lower") + " bound " + num(bound) + " on " +
+                          std::to_string(touching) + "/" + std::to_string(Nu) + " samples from t = " +
+                          num(first * tr.step) + " s (moved by " + how + ")"});
+    }
+  std::stable_sort(hits.begin(), hits.end(), [](const Hit& a, const Hit& b) { return a.share > b.share; });
+  std::string s;
+  const std::size_t shown = std::min<std::size_t>(hits.size(), 5);
+  for (std::size_t i = 0; i < shown; ++i) s += (s.empty() ? "" : "; ") + hits[i].text;
+  if (hits.size() > shown) s += "; and " + std::to_string(hits.size() - shown) + " more";
+  const double T = tr.duration();
+  if (T >= op.max_duration - std::max(op.sample_time, 1e-6 * op.max_duration))
+    s += (s.empty() ? "" : "; ") + std::string("final time ") + num(T) + " s at its maximum (moved by mission duration.max = " +
+         num(op.max_duration) + " s)";
+  return s.empty() ? s : "bounds holding the last iterate: " + s;
+}
+
 /// The pipeline from m.start (optionally with a fixed first input).
 PlanResult planSteps(const Mission& m, const std::vector<int>& certified, const std::optional<VectorXd>& u_start,
                      bool tube_sets) {
@@ -193,10 +278,12 @@ PlanResult planSteps(const Mission& m, const std::vector<int>& certified, const 
       res.status = PlanStatus::kNoPath;
       res.message = "goal unreachable within the budget: the planner found only an approximate path (" +
                     res.kino->message + ") and its refinement failed (" + res.ocp.message + ")";
+      if (const std::string b = activeBounds(m, certified, op, res.ocp.trajectory); !b.empty()) res.message += "; " + b;
     } else {
       res.status = PlanStatus::kOptimizerFailed;
       res.message = "trajectory optimisation failed: " + res.ocp.message;
       if (res.kino) res.message += " (planner: " + res.kino->message + ")";
+      if (const std::string b = activeBounds(m, certified, op, res.ocp.trajectory); !b.empty()) res.message += "; " + b;
     }
     return res;
   }

@@ -19,3 +19,14 @@ tubewalk_add_test(tubewalk_any_model_tests
   SOURCES test_any_model.cpp
   LIBS tubewalk::planning tubewalk::design tubewalk::runtime
   LABELS "planning;quick;models")
+
+# An infeasible plan names the bounds that rule it out, with the option that moves each (issue 16).
+if(TARGET tubewalk_cli)
+  add_test(NAME planning.cli_infeasible_names_bounds
+           COMMAND bash ${PROJECT_SOURCE_DIR}/tests/integration/expect_exit.sh 3
+                   --grep "state v_f at its upper bound 0.06 on [0-9]+/[0-9]+ samples"
+                   --grep "moved by mission state_bounds.v_f" --grep "final time 3 s at its maximum \\(moved by mission duration.max"
+                   -- $<TARGET_FILE:tubewalk_cli> plan ${CMAKE_CURRENT_SOURCE_DIR}/data/too_short.yaml
+                   -o ${CMAKE_CURRENT_BINARY_DIR}/too_short.csv)
+  set_tests_properties(planning.cli_infeasible_names_bounds PROPERTIES LABELS "planning;quick" TIMEOUT 120)
+endif()
