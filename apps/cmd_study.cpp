@@ -21,6 +21,7 @@
 #include "tubewalk/missions/progress.hpp"
 #include "tubewalk/core/error.hpp"
 #include "tubewalk/core/input_file.hpp"
+#include "tubewalk/core/output_dir.hpp"
 #include "tubewalk/design/study.hpp"
 
 namespace tubewalk::apps {
@@ -151,6 +152,7 @@ void runStudyCommand(const StudyCliOptions& o, CommandContext& ctx) {
     return;
   }
   const design::StudyShard shard = o.shard.empty() ? design::StudyShard{} : design::StudyShard::parse(o.shard);
+  core::OutputDirectory od(o.out);  // written atomically, one writer at a time (decision 91)
   if (o.quick) {  // ctest quick mode: the ends of every axis, a coarse bisection
     for (auto& a : spec.grid)
       if (a.values.size() > 2) a.values = {a.values.front(), a.values.back()};
@@ -162,15 +164,18 @@ void runStudyCommand(const StudyCliOptions& o, CommandContext& ctx) {
   const design::StudyResult r = design::runStudy(
       spec, [&bar](int done, int total, const std::string& label) { bar.update(done, total, label); }, shard);
   bar.finish();
-  design::writeStudyShard(r, o.out);
+  design::writeStudyShard(r, od.path());
   if (shard.count > 1) {
+    od.commit();
     std::cout << "study " << spec.title << ": shard " << shard.index << "/" << shard.count << ", " << r.points.size()
               << " of " << r.grid_points << " points, " << r.seconds << " s\nwrote " << o.out
               << "/study_shard.json (join the shards with `tubewalk study-merge DIR... --out OUT`)\n";
     ctx.exit_code = kExitOk;
     return;
   }
-  reportOutputs(r, o.out, design::writeStudyOutputs(r, o.out));
+  const std::vector<std::string> warnings = design::writeStudyOutputs(r, od.path());
+  od.commit();
+  reportOutputs(r, o.out, warnings);
   ctx.exit_code = kExitOk;
 }
 
@@ -214,7 +219,10 @@ void registerStudyCommand(CLI::App& app, CommandContext& ctx) {
   mc->add_option("--out", m->out, "output directory of the joined study")->required();
   mc->callback([m, &ctx] {
     const design::StudyResult r = design::mergeStudyShards(m->dirs);
-    reportOutputs(r, m->out, design::writeStudyOutputs(r, m->out));
+    core::OutputDirectory od(m->out);  // decision 91
+    const std::vector<std::string> warnings = design::writeStudyOutputs(r, od.path());
+    od.commit();
+    reportOutputs(r, m->out, warnings);
     ctx.exit_code = kExitOk;
   });
 }

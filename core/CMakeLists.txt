@@ -12,6 +12,7 @@ tubewalk_add_module(core
     src/interval.cpp
     src/model.cpp
     src/model_registry.cpp
+    src/output_dir.cpp
     src/pendulum.cpp
     src/reference.cpp
     src/sets.cpp

@@ -15,6 +15,7 @@
 #include "tubewalk/missions/mission_run.hpp"
 #include "tubewalk/missions/progress.hpp"
 #include "tubewalk/core/error.hpp"
+#include "tubewalk/core/output_dir.hpp"
 
 namespace tubewalk::missions {
 namespace fs = std::filesystem;
@@ -136,7 +137,7 @@ bool isHorizonStudy(const std::string& path) {
   }
 }
 
-int runHorizonStudy(const std::string& study_path, const std::string& out_dir, bool quiet, bool quick, std::ostream& out,
+int runHorizonStudy(const std::string& study_path, const std::string& out_target, bool quiet, bool quick, std::ostream& out,
                     std::ostream& err, bool no_sets, const std::function<void(const std::string&)>& progress) {
   HorizonStudy st = loadStudy(study_path);
   if (quick) {  // ctest quick mode: first and last horizon, 2 flights each
@@ -144,14 +145,14 @@ int runHorizonStudy(const std::string& study_path, const std::string& out_dir, b
     if (st.horizons.size() > 2) st.horizons = {st.horizons.front(), st.horizons.back()};
     st.extra_samples = std::min(st.extra_samples, 10);
   }
-  std::error_code ec;
-  fs::create_directories(out_dir, ec);
-  if (!fs::is_directory(out_dir)) throw InputError("--out", out_dir, "cannot be created as a directory");
+  core::OutputDirectory od(out_target);  // written atomically, one writer at a time (decision 91)
+  const std::string out_dir = od.path();
 
   PreparedMission p;
   PrepareOptions po;
   po.mission_path = st.mission;
   po.cache_dir = out_dir;
+  po.cache_name = out_target;
   po.no_sets = no_sets;
   po.progress = [&](const std::string& s) {
     if (progress)
@@ -163,6 +164,7 @@ int runHorizonStudy(const std::string& study_path, const std::string& out_dir, b
   const int rc = prepareMission(po, p, &why);
   if (rc != 0) {
     err << "horizon study: " << why << "\n";
+    od.commit();
     return rc;
   }
 
@@ -270,8 +272,9 @@ int runHorizonStudy(const std::string& study_path, const std::string& out_dir, b
     std::string e;
     if (!runGnuplot(s.str(), &e)) err << "warning: plot horizon.png: " << e << "\n";
   }
+  od.commit();
   out << head.str() << md.str();
-  out << "outputs in " << out_dir << ": horizon.md horizon.csv horizon.png\n";
+  out << "outputs in " << out_target << ": horizon.md horizon.csv horizon.png\n";
   return 0;
 }
 
