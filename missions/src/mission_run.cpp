@@ -23,6 +23,7 @@
 #include "tubewalk/core/angles.hpp"
 #include "tubewalk/core/error.hpp"
 #include "tubewalk/core/model_registry.hpp"
+#include "tubewalk/core/output_dir.hpp"
 #include "tubewalk/design/design.hpp"
 #include "tubewalk/design/lp_glpk.hpp"
 #include "tubewalk/planning/planner.hpp"
@@ -46,12 +47,6 @@ double median(std::vector<double> v) {
   const std::size_t mid = v.size() / 2;
   std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid), v.end());
   return v[mid];
-}
-
-void ensureDir(const std::string& dir) {
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec || !fs::is_directory(dir)) throw InputError("--out", dir, "cannot be created as a directory: " + ec.message());
 }
 
 void writeText(const std::string& path, const std::string& text) {
@@ -95,6 +90,30 @@ bool samplePolytope(const core::HPolytope& P, const core::Box& box, std::mt19937
   return false;
 }
 
+/// `--no-sets` on a design that has tube sets (certified or not): the flight uses none of them
+/// (untightened ΔX and U, no tube start, no X_f), and the certification report says so. The LMI
+/// links (model family, decrease (9)) are kept as they were proved.
+void dropTubeSets(core::DesignArtifact& d) {
+  d.sets = core::TubeSets{};
+  for (core::NodeDesign& nd : d.nodes) {
+    nd.disturbance = core::Box{};
+    nd.disturbance_parts.clear();
+    nd.terminal_set = core::HPolytope{};
+    nd.input_tightening.resize(0);
+  }
+  core::CertificationReport rep;
+  for (const core::CertificationLink& l : d.certification.links)
+    if (l.name.rfind("Jacobian polytopes", 0) == 0 || l.name.rfind("LMI decrease", 0) == 0) rep.links.push_back(l);
+  core::CertificationLink none;
+  none.name = "tube sets (W, Z_x, tightening, X_f)";
+  none.method = "not computed";
+  none.detail = "flown with --no-sets: the design's tube sets are not used (untightened constraints); no robust constraint "
+                "satisfaction or recursive feasibility";
+  rep.links.push_back(none);
+  rep.close();
+  d.certification = std::move(rep);
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
@@ -116,19 +135,25 @@ int prepareMission(const PrepareOptions& o, PreparedMission& out, std::string* w
                        "was designed for problem hash " + d.problem_hash + ", but " + m.problem_file + " has " + hash);
     out.design = std::move(d);
     out.design_origin = "reused " + o.design_path;
+    if (o.no_sets && (out.design.sets.computed || out.design.sets.rpi.rows() > 0)) {
+      dropTubeSets(out.design);
+      out.design_origin += " without its tube sets (--no-sets)";
+    }
     have = true;
   } else if (!o.cache_dir.empty() && fs::exists(fs::path(o.cache_dir) / "design.json")) {
     const std::string cached = (fs::path(o.cache_dir) / "design.json").string();
+    const std::string cached_name =
+        o.cache_name.empty() ? cached : (fs::path(o.cache_name) / "design.json").string();
     try {
       core::DesignArtifact d = core::readDesignArtifact(cached);
       // --no-sets reuses only a design without sets; a cache written before the certification
       // report existed (decision 51) is designed anew rather than flown as uncertified.
       if (d.problem_hash == hash && d.sets.computed == !o.no_sets && !d.certification.links.empty()) {
         out.design = std::move(d);
-        out.design_origin = "reused " + cached;
+        out.design_origin = "reused " + cached_name;
         have = true;
       } else {
-        say("design: " + cached + (d.problem_hash != hash ? " belongs to another problem (hash " + d.problem_hash + ")"
+        say("design: " + cached_name + (d.problem_hash != hash ? " belongs to another problem (hash " + d.problem_hash + ")"
                                    : d.certification.links.empty() ? std::string(" has no certification report")
                                                                    : std::string(d.sets.computed ? " has tube sets" : " has no tube sets")) +
             ", designing anew");
@@ -157,7 +182,9 @@ int prepareMission(const PrepareOptions& o, PreparedMission& out, std::string* w
     return 3;
   }
   if (out.design.sets.computed && !out.design.sets.certified) {
-    if (why) *why = "tube sets are not certified: " + out.design.sets.message;
+    if (why)
+      *why = "tube sets are not certified: " + out.design.sets.message +
+             " (fly without them, untightened and not certified: --no-sets)";
     return 3;
   }
 
@@ -310,6 +337,7 @@ FlightStats fly(const PreparedMission& p, const core::DesignArtifact& design, co
       log->qp_status.push_back(r.qp_status);
       log->iterations.push_back(r.iterations);
       log->solve_seconds.push_back(r.solve_seconds);
+      runtime::appendNominal(*log, mpc, r);
     }
     x = xn;
     st.final_error = dx;
@@ -335,26 +363,105 @@ std::string terminal(int w, int h) {
          " enhanced font 'sans,10'\nset datafile separator ','\nset grid\n";
 }
 
-void plotAll(PlotContext& c, const FlightStats& st, const VectorXd& rpi) {
+/// Axis label "name [unit]" of a state or input (the model's units; none: the name alone).
+std::string axisLabel(const std::string& name, const std::string& unit) {
+  return unit.empty() ? name : name + " [" + unit + "]";
+}
+
+/// gnuplot text literal without enhanced-text surprises in user names (underscores stay literal).
+std::string gpLabel(const std::string& s) {
+  std::string q = "'";
+  for (char ch : s) {
+    if (ch == '\'') q += "''";
+    else if (ch == '_' || ch == '^' || ch == '{' || ch == '}' || ch == '@' || ch == '&' || ch == '~') q += std::string("\\") + ch;
+    else q += ch;
+  }
+  return q + "'";
+}
+
+/// Range [lo, hi] padded by 6 % (at least `floor`) so that lines at lo and hi lie inside the frame.
+struct Range {
+  double lo = std::numeric_limits<double>::infinity();
+  double hi = -std::numeric_limits<double>::infinity();
+  void add(double v) {
+    if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+  }
+  [[nodiscard]] std::string text(double floor = 1e-6) const {
+    double a = lo, b = hi;
+    if (!(a <= b)) a = -1.0, b = 1.0;
+    const double pad = std::max(0.06 * (b - a), floor);
+    std::ostringstream o;  // (ostringstream: GCC 12 -Wrestrict false positive on "[" + string)
+    o << '[' << fmt(a - pad, "%.9g") << ':' << fmt(b + pad, "%.9g") << ']';
+    return o.str();
+  }
+};
+
+void plotAll(PlotContext& c, const FlightStats& st, const runtime::SimulationLog& log, bool certified) {
   const auto& d = c.p->design;
+  const graph::Problem& pr = c.p->mission.problem;
   const int n = static_cast<int>(d.state_names.size());
   const int m = static_cast<int>(d.input_names.size());
+  const std::size_t K = log.t.size();
+  // log.csv columns (1-based, runtime::toCsv): t, x, x_ref, u, u_ref, node, status, qp_status,
+  // iterations, solve_time, x̄₀, ū₀.
   const auto col_x = [&](int i) { return 2 + i; };
   const auto col_xref = [&](int i) { return 2 + n + i; };
   const auto col_u = [&](int i) { return 2 + 2 * n + i; };
   const auto col_uref = [&](int i) { return 2 + 2 * n + m + i; };
-  const std::string L = gpQuote(c.log_csv);
+  const int col_node = 2 + 2 * n + 2 * m;
+  const auto col_xbar = [&](int i) { return col_node + 5 + i; };
+  const auto col_ubar = [&](int i) { return col_node + 5 + n + i; };
+  const bool nominal = log.x_nominal.size() == K;
+  const std::string trange =
+      K > 0 ? "set xrange [" + fmt(log.t.front(), "%.9g") + ":" + fmt(std::max(log.t.back(), log.t.front() + 1e-6), "%.9g") + "]\n"
+            : std::string();
+  const std::string L = "'log.csv'";
   const int px = c.p->mission.position_x, pz = c.p->mission.position_z;
+  const auto sname = [&](int i) { return d.state_names[static_cast<std::size_t>(i)]; };
+  const auto sunit = [&](int i) {
+    const auto& s = pr.model->states();
+    return static_cast<std::size_t>(i) < s.size() ? s[static_cast<std::size_t>(i)].unit : std::string();
+  };
+  const auto uunit = [&](int j) {
+    const auto& s = pr.model->inputs();
+    return static_cast<std::size_t>(j) < s.size() ? s[static_cast<std::size_t>(j)].unit : std::string();
+  };
   auto run = [&](const std::string& name, const std::string& script) {
     std::string why;
-    if (!runGnuplot(script, &why)) c.errors.push_back(name + ": " + why);
+    const std::string gp = name.substr(0, name.size() - 4) + ".gp";
+    if (!runGnuplotIn(c.dir, gp, script, &why)) c.errors.push_back(name + ": " + why);
+  };
+  // The tube: x_ref + x̄₀ ⊕ Z_x, drawn with the outer box of Z_x (exact per axis).
+  VectorXd zlo, zhi;
+  if (d.sets.rpi.rows() > 0 && d.sets.rpi.dim() == n) {
+    design::GlpkLpSolver lp;
+    try {
+      const core::Box zb = d.sets.rpi.boundingBox(lp);
+      zlo = zb.lower, zhi = zb.upper;
+    } catch (const std::exception& e) {
+      c.errors.push_back(std::string("tube: the outer box of Z_x: ") + e.what());
+    }
+  }
+  const bool tube = nominal && zlo.size() == n;
+  const VectorXd bound = stateErrorBound(*c.p);
+  const bool have_bound = bound.size() == n;
+  const std::string tube_fill = "fc rgb '#ff7f0e' fs transparent solid 0.25 noborder";
+  auto nom = [&](int i) {  // gnuplot expression of the nominal state x_ref + x̄₀
+    return "($" + std::to_string(col_xref(i)) + "+$" + std::to_string(col_xbar(i)) + ")";
+  };
+  auto nomShift = [&](int i, double off) {
+    return "($" + std::to_string(col_xref(i)) + "+$" + std::to_string(col_xbar(i)) + "+(" + fmt(off, "%.9g") + "))";
   };
 
-  {  // trajectory.png: x–z path and altitude over time, reference dashed, flown solid (Fig. 2)
+  {  // trajectory.png: the x–z path (equal scales) with the tube, and the altitude over time
     std::ostringstream s;
-    s << terminal(1200, 500) << "set output " << gpQuote(c.dir + "/trajectory.png") << "\n";
-    s << "set multiplot layout 1,2 title 'reference (dashed) and flight (solid)'\n";
+    s << terminal(1200, 900) << "set output 'trajectory.png'\n";
+    s << "set multiplot title " << gpLabel(std::string("reference (dashed), flown (blue)") +
+                                           (tube ? ", nominal x_ref + xbar_0 (orange) in its tube xbar_0 + Z_x" : "") +
+                                           (certified ? "" : " - not certified"))
+      << "\n";
     int obj = 1;
+    Range rx, rz;
     for (const auto& o : c.p->mission.obstacles) {
       if (o.shape == planning::Obstacle::Shape::kCircle)
         s << "set object " << obj++ << " circle at " << o.cx << "," << o.cz << " size " << o.radius
@@ -362,107 +469,189 @@ void plotAll(PlotContext& c, const FlightStats& st, const VectorXd& rpi) {
       else
         s << "set object " << obj++ << " rect from " << o.cx - o.hx << "," << o.cz - o.hz << " to " << o.cx + o.hx
           << "," << o.cz + o.hz << " fc rgb '#cccccc' fs solid 0.6 noborder\n";
-    }
-    // Ranges that hold the reference and every obstacle, equal scales on both axes.
-    double x0 = 1e300, x1 = -1e300, z0 = 1e300, z1 = -1e300;
-    for (const auto& xr : c.p->reference.x) {
-      x0 = std::min(x0, xr[px]), x1 = std::max(x1, xr[px]);
-      z0 = std::min(z0, xr[pz]), z1 = std::max(z1, xr[pz]);
-    }
-    for (const auto& o : c.p->mission.obstacles) {
       const double ex = o.shape == planning::Obstacle::Shape::kCircle ? o.radius : o.hx;
       const double ez = o.shape == planning::Obstacle::Shape::kCircle ? o.radius : o.hz;
-      x0 = std::min(x0, o.cx - ex), x1 = std::max(x1, o.cx + ex);
-      z0 = std::min(z0, o.cz - ez), z1 = std::max(z1, o.cz + ez);
+      rx.add(o.cx - ex), rx.add(o.cx + ex), rz.add(o.cz - ez), rz.add(o.cz + ez);
     }
-    const double pad = 0.05 + 0.05 * std::max(x1 - x0, z1 - z0);
-    const double zc = 0.5 * (z0 + z1), zh = std::max(0.5 * (z1 - z0) + pad, 0.1);
-    s << "set size ratio -1\nset xrange [" << x0 - pad << ":" << x1 + pad << "]\nset yrange [" << zc - zh << ":" << zc + zh
-      << "]\nset xlabel '" << d.state_names[static_cast<std::size_t>(px)] << " [m]'\nset ylabel '"
-      << d.state_names[static_cast<std::size_t>(pz)] << " [m]'\nset title 'x-z path'\n";
-    s << "plot " << L << " every ::1 using " << col_xref(px) << ":" << col_xref(pz)
+    for (std::size_t k = 0; k < K; ++k) {
+      rx.add(log.x[k][px]), rz.add(log.x[k][pz]), rx.add(log.x_ref[k][px]), rz.add(log.x_ref[k][pz]);
+      if (tube) {
+        rx.add(log.x_ref[k][px] + log.x_nominal[k][px] + zlo[px]), rx.add(log.x_ref[k][px] + log.x_nominal[k][px] + zhi[px]);
+        rz.add(log.x_ref[k][pz] + log.x_nominal[k][pz] + zlo[pz]), rz.add(log.x_ref[k][pz] + log.x_nominal[k][pz] + zhi[pz]);
+      }
+    }
+    // Equal scales: both ranges get the larger extent.
+    const double span = std::max({rx.hi - rx.lo, rz.hi - rz.lo, 0.1});
+    const double pad = 0.05 * span;
+    const double xc = 0.5 * (rx.lo + rx.hi), zc = 0.5 * (rz.lo + rz.hi);
+    const double wx = 0.5 * (rx.hi - rx.lo) + pad, wz = std::max(0.5 * (rz.hi - rz.lo) + pad, 0.05 * span);
+    s << "set origin 0,0.38\nset size 1,0.57\nset size ratio -1\n";
+    s << "set xrange [" << fmt(xc - wx, "%.9g") << ":" << fmt(xc + wx, "%.9g") << "]\nset yrange ["
+      << fmt(zc - wz, "%.9g") << ":" << fmt(zc + wz, "%.9g") << "]\n";
+    s << "set xlabel " << gpLabel(axisLabel(sname(px), sunit(px))) << "\nset ylabel "
+      << gpLabel(axisLabel(sname(pz), sunit(pz))) << "\nset title 'x-z path (equal scales)'\nset key outside right\n";
+    s << "plot ";
+    if (tube)
+      s << L << " every 2::1 using " << nom(px) << ":" << nom(pz) << ":" << nomShift(px, zlo[px]) << ":"
+        << nomShift(px, zhi[px]) << ":" << nomShift(pz, zlo[pz]) << ":" << nomShift(pz, zhi[pz])
+        << " with boxxyerror fc rgb '#ffd2a6' fs solid 1.0 noborder title 'tube xbar_0 + Z_x (union of the boxes)', " << L
+        << " every ::1 using " << nom(px) << ":" << nom(pz) << " with lines lw 1.5 lc rgb '#ff7f0e' title 'nominal', ";
+    s << L << " every ::1 using " << col_xref(px) << ":" << col_xref(pz)
       << " with lines dt 2 lw 2 lc rgb 'black' title 'reference', " << L << " every ::1 using " << col_x(px) << ":"
       << col_x(pz) << " with lines lw 2 lc rgb '#1f77b4' title 'flown'\n";
-    s << "unset object\nset size noratio\nset autoscale\nset offsets graph 0, 0, 0.1, 0.1\nset title 'altitude'\nset xlabel 't [s]'\n";
-    s << "plot " << L << " every ::1 using 1:" << col_xref(pz) << " with lines dt 2 lw 2 lc rgb 'black' title 'reference', "
-      << L << " every ::1 using 1:" << col_x(pz) << " with lines lw 2 lc rgb '#1f77b4' title 'flown'\n";
+    s << "unset object\nset size noratio\nset origin 0,0\nset size 1,0.36\nset autoscale x\nset key inside right\n";
+    {
+      Range r;
+      for (std::size_t k = 0; k < K; ++k) {
+        r.add(log.x[k][pz]), r.add(log.x_ref[k][pz]);
+        if (have_bound) r.add(log.x_ref[k][pz] - bound[pz]), r.add(log.x_ref[k][pz] + bound[pz]);
+        if (tube) r.add(log.x_ref[k][pz] + log.x_nominal[k][pz] + zlo[pz]), r.add(log.x_ref[k][pz] + log.x_nominal[k][pz] + zhi[pz]);
+      }
+      s << "set yrange " << r.text() << "\n";
+    }
+    s << "set title " << gpLabel(sname(pz) + " over time") << "\nset xlabel 't [s]'\n" << trange << "plot ";
+    if (tube)
+      s << L << " every ::1 using 1:" << nomShift(pz, zlo[pz]) << ":" << nomShift(pz, zhi[pz]) << " with filledcurves "
+        << tube_fill << " title 'tube', ";
+    if (have_bound)
+      s << L << " every ::1 using 1:($" << col_xref(pz) << "-" << fmt(bound[pz], "%.9g") << ") with lines lc rgb 'red' title "
+        << gpLabel(certified ? "guaranteed bound dX" : "constraint dX") << ", " << L << " every ::1 using 1:($"
+        << col_xref(pz) << "+" << fmt(bound[pz], "%.9g") << ") with lines lc rgb 'red' notitle, ";
+    s << L << " every ::1 using 1:" << col_xref(pz) << " with lines dt 2 lw 2 lc rgb 'black' title 'reference', " << L
+      << " every ::1 using 1:" << col_x(pz) << " with lines lw 2 lc rgb '#1f77b4' title 'flown'\n";
     s << "unset multiplot\n";
     run("trajectory.png", s.str());
   }
-  {  // states.png
+  // The walk: distinct node ids as tick labels.
+  std::vector<int> ids(log.node.begin(), log.node.end());
+  std::sort(ids.begin(), ids.end());
+  ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+  const auto walkPanel = [&](std::ostringstream& s) {
+    s << "set title 'walk: node {/Symbol s}(k) of the scheduler'\nset xlabel 't [s]'\n" << trange << "set ylabel 'node'\nset ytics (";
+    for (std::size_t i = 0; i < ids.size(); ++i)
+      s << (i ? ", " : "") << "'" << ids[i] << "' " << (ids.size() <= 64 ? static_cast<int>(i) : ids[i]);
+    s << ")\nset yrange [-0.5:" << (ids.size() <= 64 ? static_cast<double>(ids.size()) - 0.5 : (ids.empty() ? 1 : ids.back()) + 0.5)
+      << "]\n";
+    // Node ids as rows 0, 1, 2, … (ids such as 0, 1, 63 would leave the axis empty in between).
+    std::ostringstream rs;  // (ostringstream: GCC 12 -Wrestrict false positive on "…" + string)
+    if (ids.size() <= 64) {
+      rs << '(';
+      for (std::size_t i = 0; i < ids.size(); ++i) rs << '$' << col_node << "==" << ids[i] << '?' << i << ':';
+      rs << "NaN)";
+    } else {
+      rs << col_node;
+    }
+    const std::string row = rs.str();
+    s << "plot " << L << " every ::1 using 1:" << row << " with steps lw 2 lc rgb '#2ca02c' notitle\nset ytics auto\n";
+  };
+  {  // states.png: per state the reference, the flight, the tube around the nominal and x_ref ⊕ ΔX; the walk below
     const int cols = 2, rows = (n + 1) / 2;
+    const double h = 1.0 / (rows + 1) * 0.95;
     std::ostringstream s;
-    s << terminal(1100, 260 * rows) << "set output " << gpQuote(c.dir + "/states.png") << "\n";
-    s << "set multiplot layout " << rows << "," << cols << " title 'states: reference (dashed), flown (solid)'\n";
-    for (int i = 0; i < n; ++i)
-      s << "set title '" << d.state_names[static_cast<std::size_t>(i)] << "'\nplot " << L << " every ::1 using 1:"
-        << col_xref(i) << " with lines dt 2 lw 2 lc rgb 'black' notitle, " << L << " every ::1 using 1:" << col_x(i)
-        << " with lines lw 1.5 lc rgb '#1f77b4' notitle\n";
+    s << terminal(1100, 260 * (rows + 1)) << "set output 'states.png'\n";
+    s << "set multiplot title " << gpLabel(std::string("states: reference (dashed), flown (blue), ") +
+                                           (tube ? "nominal (orange) in its tube xbar_0 + Z_x, " : "") +
+                                           (certified ? "guaranteed bound x_ref + dX (red)" : "constraint x_ref + dX (red; not certified)"))
+      << "\n";
+    for (int i = 0; i < n; ++i) {
+      Range r;
+      for (std::size_t k = 0; k < K; ++k) {
+        r.add(log.x[k][i]), r.add(log.x_ref[k][i]);
+        if (have_bound) r.add(log.x_ref[k][i] - bound[i]), r.add(log.x_ref[k][i] + bound[i]);
+        if (tube) r.add(log.x_ref[k][i] + log.x_nominal[k][i] + zlo[i]), r.add(log.x_ref[k][i] + log.x_nominal[k][i] + zhi[i]);
+      }
+      s << "set origin " << (i % cols) * 0.5 << "," << fmt(1.0 - 0.05 - (i / cols + 1) * h, "%.6g") << "\nset size 0.5,"
+        << fmt(h, "%.6g") << "\n";
+      s << "set title " << gpLabel(sname(i)) << "\nset xlabel 't [s]'\n" << trange << "set ylabel " << gpLabel(axisLabel(sname(i), sunit(i)))
+        << "\nset yrange " << r.text() << "\nplot ";
+      if (tube)
+        s << L << " every ::1 using 1:" << nomShift(i, zlo[i]) << ":" << nomShift(i, zhi[i]) << " with filledcurves "
+          << tube_fill << " notitle, " << L << " every ::1 using 1:" << nom(i) << " with lines lw 1 lc rgb '#ff7f0e' notitle, ";
+      if (have_bound)
+        s << L << " every ::1 using 1:($" << col_xref(i) << "-" << fmt(bound[i], "%.9g") << ") with lines lc rgb 'red' notitle, "
+          << L << " every ::1 using 1:($" << col_xref(i) << "+" << fmt(bound[i], "%.9g") << ") with lines lc rgb 'red' notitle, ";
+      s << L << " every ::1 using 1:" << col_xref(i) << " with lines dt 2 lw 2 lc rgb 'black' notitle, " << L
+        << " every ::1 using 1:" << col_x(i) << " with lines lw 1.5 lc rgb '#1f77b4' notitle\n";
+    }
+    s << "set origin 0,0\nset size 1," << fmt(h, "%.6g") << "\n";
+    walkPanel(s);
     s << "unset multiplot\n";
     run("states.png", s.str());
   }
-  {  // inputs.png with limits
-    const core::Box& U = c.p->mission.problem.bounds.input_limits;
+  {  // inputs.png with the limits U inside the frame and the nominal input u_ref + ū₀
+    const core::Box& U = pr.bounds.input_limits;
     std::ostringstream s;
-    s << terminal(1000, 300 * m) << "set output " << gpQuote(c.dir + "/inputs.png") << "\n";
-    s << "set multiplot layout " << m << ",1 title 'inputs: reference (dashed), applied (solid), limits (red)'\n";
-    for (int i = 0; i < m; ++i) {
-      s << "set title '" << d.input_names[static_cast<std::size_t>(i)] << "'\nplot " << L << " every ::1 using 1:"
-        << col_uref(i) << " with lines dt 2 lw 2 lc rgb 'black' notitle, " << L << " every ::1 using 1:" << col_u(i)
-        << " with lines lw 1.5 lc rgb '#1f77b4' notitle";
+    s << terminal(1000, 300 * m) << "set output 'inputs.png'\n";
+    s << "set multiplot layout " << m << ",1 title "
+      << gpLabel(std::string("inputs: reference (dashed), applied (blue), ") + (nominal ? "nominal u_ref + ubar_0 (orange), " : "") +
+                 "limits U (red)")
+      << "\n";
+    for (int j = 0; j < m; ++j) {
+      Range r;
+      for (std::size_t k = 0; k < K; ++k) {
+        r.add(log.u[k][j]), r.add(log.u_ref[k][j]);
+        if (nominal && log.u_nominal[k].size() == m) r.add(log.u_ref[k][j] + log.u_nominal[k][j]);
+      }
+      if (U.dim() == m) r.add(U.lower[j]), r.add(U.upper[j]);
+      s << "set title " << gpLabel(d.input_names[static_cast<std::size_t>(j)]) << "\nset xlabel 't [s]'\n" << trange << "set ylabel "
+        << gpLabel(axisLabel(d.input_names[static_cast<std::size_t>(j)], uunit(j))) << "\nset yrange " << r.text() << "\nplot "
+        << L << " every ::1 using 1:" << col_uref(j) << " with lines dt 2 lw 2 lc rgb 'black' notitle, " << L
+        << " every ::1 using 1:" << col_u(j) << " with lines lw 1.5 lc rgb '#1f77b4' notitle";
+      if (nominal)
+        s << ", " << L << " every ::1 using 1:($" << col_uref(j) << "+$" << col_ubar(j)
+          << ") with lines lw 1 lc rgb '#ff7f0e' notitle";
       if (U.dim() == m)
-        s << ", " << U.lower[i] << " with lines lc rgb 'red' notitle, " << U.upper[i] << " with lines lc rgb 'red' notitle";
+        s << ", " << fmt(U.lower[j], "%.9g") << " with lines lc rgb 'red' notitle, " << fmt(U.upper[j], "%.9g")
+          << " with lines lc rgb 'red' notitle";
       s << "\n";
     }
     s << "unset multiplot\n";
     run("inputs.png", s.str());
   }
-  {  // tube.png: errors against the tube bounds (ΔX: red; Z_x half-width: orange dashed)
-    const std::string dat = c.dir + "/.tube-errors.csv";
-    // Wrapped errors from the log (its columns hold x and x_ref).
-    std::ifstream in(c.log_csv);
-    std::ofstream out(dat);
-    std::string line;
-    std::getline(in, line);  // header
-    const std::vector<bool>& ang = d.angle_states;
-    while (std::getline(in, line)) {
-      std::vector<double> v;
-      std::stringstream ss(line);
-      std::string cell;
-      int col = 0;
-      while (std::getline(ss, cell, ',') && col < 1 + 2 * n) {
-        v.push_back(std::strtod(cell.c_str(), nullptr));
-        ++col;
-      }
-      if (static_cast<int>(v.size()) < 1 + 2 * n) continue;
-      out << v[0];
+  {  // tube.png: the error Δx in the tube x̄₀ ⊕ Z_x (around the nominal error, not around 0) and ΔX
+    std::ostringstream csv;
+    csv << "t";
+    for (int i = 0; i < n; ++i) csv << ",dx_" << sname(i);
+    for (int i = 0; i < n; ++i) csv << ",xbar0_" << sname(i);
+    csv << "\n";
+    VectorXd e(n);
+    std::vector<Range> r(static_cast<std::size_t>(n));
+    for (std::size_t k = 0; k < K; ++k) {
+      core::wrappedError<double>(log.x[k], log.x_ref[k], d.angle_states, e);
+      csv << fmt(log.t[k], "%.9g");
+      for (int i = 0; i < n; ++i) csv << "," << fmt(e[i], "%.9g"), r[static_cast<std::size_t>(i)].add(e[i]);
       for (int i = 0; i < n; ++i) {
-        double e = v[static_cast<std::size_t>(1 + i)] - v[static_cast<std::size_t>(1 + n + i)];
-        if (static_cast<std::size_t>(i) < ang.size() && ang[static_cast<std::size_t>(i)]) e = core::wrapAngle(e);
-        out << "," << e;
+        const double xb = nominal ? log.x_nominal[k][i] : std::numeric_limits<double>::quiet_NaN();
+        csv << "," << fmt(xb, "%.9g");
+        if (tube) r[static_cast<std::size_t>(i)].add(xb + zlo[i]), r[static_cast<std::size_t>(i)].add(xb + zhi[i]);
       }
-      out << "\n";
+      csv << "\n";
     }
-    out.close();
-    const VectorXd bound = stateErrorBound(*c.p);
+    writeText(c.dir + "/tube.csv", csv.str());
     const int cols = 2, rows = (n + 1) / 2;
     std::ostringstream s;
-    s << terminal(1100, 260 * rows) << "set output " << gpQuote(c.dir + "/tube.png") << "\n";
-    s << "set multiplot layout " << rows << "," << cols
-      << " title 'tracking error (blue), guaranteed bound {/Symbol D}X (red), RPI tube Z_x (orange)'\n";
+    s << terminal(1100, 260 * rows) << "set output 'tube.png'\n";
+    s << "set multiplot layout " << rows << "," << cols << " title "
+      << gpLabel(std::string("tracking error dx (blue)") + (tube ? " in the tube xbar_0 + Z_x (orange) around the nominal error xbar_0" : "") +
+                 ", " + (certified ? "guaranteed bound dX (red)" : "constraint dX (red; not certified)"))
+      << "\n";
     for (int i = 0; i < n; ++i) {
-      s << "set title 'error " << d.state_names[static_cast<std::size_t>(i)] << "'\nplot " << gpQuote(dat)
-        << " using 1:" << 2 + i << " with lines lw 1.5 lc rgb '#1f77b4' notitle";
-      if (bound.size() == n)
-        s << ", " << bound[i] << " with lines lc rgb 'red' notitle, " << -bound[i] << " with lines lc rgb 'red' notitle";
-      if (rpi.size() == n)
-        s << ", " << rpi[i] << " with lines dt 2 lc rgb 'orange' notitle, " << -rpi[i]
-          << " with lines dt 2 lc rgb 'orange' notitle";
-      s << "\n";
+      Range& ri = r[static_cast<std::size_t>(i)];
+      if (have_bound) ri.add(-bound[i]), ri.add(bound[i]);
+      const int ce = 2 + i, cb = 2 + n + i;
+      s << "set title " << gpLabel("error " + sname(i)) << "\nset xlabel 't [s]'\n" << trange << "set ylabel "
+        << gpLabel(axisLabel("dx " + sname(i), sunit(i))) << "\nset yrange " << ri.text() << "\nplot ";
+      if (tube)
+        s << "'tube.csv' every ::1 using 1:($" << cb << "+(" << fmt(zlo[i], "%.9g") << ")):($" << cb << "+("
+          << fmt(zhi[i], "%.9g") << ")) with filledcurves " << tube_fill << " notitle, 'tube.csv' every ::1 using 1:" << cb
+          << " with lines lw 1 lc rgb '#ff7f0e' notitle, ";
+      if (have_bound)
+        s << fmt(bound[i], "%.9g") << " with lines lc rgb 'red' notitle, " << fmt(-bound[i], "%.9g")
+          << " with lines lc rgb 'red' notitle, ";
+      s << "'tube.csv' every ::1 using 1:" << ce << " with lines lw 1.5 lc rgb '#1f77b4' notitle\n";
     }
     s << "unset multiplot\n";
     run("tube.png", s.str());
-    std::remove(dat.c_str());
   }
   (void)st;
 }
@@ -551,11 +740,12 @@ void plotWeights(PlotContext& c, const runtime::WeightSchedule& ws, const std::s
 
 /// Preparation of the mission and Monte-Carlo commands: reuse DIR/design.json, write outputs there.
 PrepareOptions prepareOptions(const std::string& mission, const std::string& design, const std::string& out_dir,
-                              bool no_sets) {
+                              bool no_sets, const std::string& out_name) {
   PrepareOptions po;
   po.mission_path = mission;
   po.design_path = design;
   po.cache_dir = out_dir;
+  po.cache_name = out_name;
   po.no_sets = no_sets;
   return po;
 }
@@ -572,7 +762,8 @@ std::string markdownRow(const std::vector<std::string>& cells) {
 // tubewalk mission
 
 int runMissionCommand(const MissionCommandOptions& o, std::ostream& out, std::ostream& err) {
-  ensureDir(o.out_dir);
+  core::OutputDirectory od(o.out_dir);  // written atomically, one writer at a time (decision 91)
+  const std::string dir = od.path();
   const int total_stages = 5;
   int stage = 0;
   auto progress = [&](const std::string& s) {
@@ -583,7 +774,7 @@ int runMissionCommand(const MissionCommandOptions& o, std::ostream& out, std::os
       err << line << "\n";
   };
   PreparedMission p;
-  PrepareOptions po = prepareOptions(o.mission_path, o.design_path, o.out_dir, o.no_sets);
+  PrepareOptions po = prepareOptions(o.mission_path, o.design_path, dir, o.no_sets, o.out_dir);
   po.progress = [&](const std::string& s) {
     if (s.rfind("design", 0) == 0) stage = 1;
     if (s.rfind("plan", 0) == 0) stage = 2;
@@ -598,7 +789,8 @@ int runMissionCommand(const MissionCommandOptions& o, std::ostream& out, std::os
     sj["certified"] = p.design.certified();
     sj["weakest_link"] = p.design.certification.weakest;
     sj["status"] = why;
-    writeText(o.out_dir + "/summary.json", sj.dump(2) + "\n");
+    writeText(dir + "/summary.json", sj.dump(2) + "\n");
+    od.commit();
     return rc;
   }
 
@@ -612,10 +804,10 @@ int runMissionCommand(const MissionCommandOptions& o, std::ostream& out, std::os
            p.mission.disturbance.mode + " x" + fmt(fc.disturbance_scale) + " (seed " + std::to_string(fc.seed) + ")");
   runtime::SimulationLog log;
   const FlightStats st = fly(p, p.design, fc, &log);
-  const std::string log_csv = o.out_dir + "/log.csv";
+  const std::string log_csv = dir + "/log.csv";
   runtime::writeLog(log, log_csv);
   const runtime::WeightSchedule schedule = weightSchedule(p.mission);
-  if (!schedule.empty()) writeWeights(p, schedule, log.size(), o.out_dir + "/weights.csv");
+  if (!schedule.empty()) writeWeights(p, schedule, log.size(), dir + "/weights.csv");
 
   stage = 4;
   progress("report: summary.json, report.md");
@@ -676,7 +868,7 @@ int runMissionCommand(const MissionCommandOptions& o, std::ostream& out, std::os
                         {"input_factor", namedVector(p.design.input_names, ph.input_factor)}});
     sj["stage_weights"] = {{"ramp", schedule.ramp}, {"phases", phases}};
   }
-  writeText(o.out_dir + "/summary.json", sj.dump(2) + "\n");
+  writeText(dir + "/summary.json", sj.dump(2) + "\n");
 
   std::ostringstream md;
   md << "# Mission report: " << (p.mission.name.empty() ? o.mission_path : p.mission.name) << "\n\n";
@@ -700,7 +892,7 @@ int runMissionCommand(const MissionCommandOptions& o, std::ostream& out, std::os
       if (nd != last) md << " " << (last = nd);
   }
   md << "\n\n## Tracking\n\n";
-  md << markdownRow({"state", "max abs error", "final abs error", "guaranteed bound ΔX", "RPI half-width Z_x",
+  md << markdownRow({"state", "max abs error", "final abs error", certified ? "guaranteed bound ΔX" : "constraint ΔX (not guaranteed)", "RPI half-width Z_x",
                      "max abs tube error", "inside"});
   md << markdownRow({"---", "---", "---", "---", "---", "---", "---"});
   for (std::size_t i = 0; i < names.size(); ++i) {
@@ -725,13 +917,14 @@ int runMissionCommand(const MissionCommandOptions& o, std::ostream& out, std::os
   if (o.plots) {
     stage = 5;
     progress("plots: trajectory.png, states.png, inputs.png, tube.png");
-    PlotContext pc{&p, o.out_dir, log_csv, {}};
-    plotAll(pc, st, rpi);
-    if (!schedule.empty()) plotWeights(pc, schedule, o.out_dir + "/weights.csv");
+    PlotContext pc{&p, dir, log_csv, {}};
+    plotAll(pc, st, log, certified);
+    if (!schedule.empty()) plotWeights(pc, schedule, dir + "/weights.csv");
     plot_errors = pc.errors;
     for (const auto& e : plot_errors) err << "warning: plot " << e << "\n";
   }
-  writeText(o.out_dir + "/report.md", md.str());
+  writeText(dir + "/report.md", md.str());
+  od.commit();
 
   if (!o.quiet) {
     out << "mission " << (p.mission.name.empty() ? o.mission_path : p.mission.name) << ": certified "
@@ -813,9 +1006,10 @@ MonteCarloStats monteCarlo(const PreparedMission& p, const core::DesignArtifact&
 
 int runMonteCarloCommand(const MonteCarloOptions& o, std::ostream& out, std::ostream& err) {
   if (o.runs < 1) throw InputError("--runs", std::to_string(o.runs), "must be >= 1");
-  ensureDir(o.out_dir);
+  core::OutputDirectory od(o.out_dir);  // written atomically, one writer at a time (decision 91)
+  const std::string dir = od.path();
   PreparedMission p;
-  PrepareOptions po = prepareOptions(o.mission_path, o.design_path, o.out_dir, o.no_sets);
+  PrepareOptions po = prepareOptions(o.mission_path, o.design_path, dir, o.no_sets, o.out_dir);
   po.progress = [&](const std::string& s) {
     if (o.progress)
       o.progress(s);
@@ -826,6 +1020,7 @@ int runMonteCarloCommand(const MonteCarloOptions& o, std::ostream& out, std::ost
   const int rc = prepareMission(po, p, &why);
   if (rc != 0) {
     err << "montecarlo " << o.mission_path << ": " << why << "\n";
+    od.commit();
     return rc;
   }
   ProgressBar bar(!o.quiet && !o.progress);
@@ -855,7 +1050,7 @@ int runMonteCarloCommand(const MonteCarloOptions& o, std::ostream& out, std::ost
       for (Index i = 0; i < f.max_abs_error.size(); ++i) csv << "," << fmt(f.max_abs_error[i], "%.8g");
       csv << "\n";
     }
-    writeText(o.out_dir + "/montecarlo.csv", csv.str());
+    writeText(dir + "/montecarlo.csv", csv.str());
   }
   std::ostringstream md;
   md << "# Monte-Carlo: " << o.mission_path << "\n\n";
@@ -883,7 +1078,7 @@ int runMonteCarloCommand(const MonteCarloOptions& o, std::ostream& out, std::ost
                        bound.size() > ii ? fmt(bound[ii]) : "-"});
   }
   md << "\n![errors](montecarlo.png)\n";
-  writeText(o.out_dir + "/montecarlo.md", md.str());
+  writeText(dir + "/montecarlo.md", md.str());
   json j;
   j["runs"] = s.runs;
   j["seed"] = o.seed;
@@ -898,23 +1093,27 @@ int runMonteCarloCommand(const MonteCarloOptions& o, std::ostream& out, std::ost
   j["tube_bound"] = namedVector(names, bound);
   j["qp"] = {{"iterations_max", s.iterations_max}, {"solve_us_median", s.solve_us_median}};
   j["flight_seconds"] = flight_seconds;
-  writeText(o.out_dir + "/montecarlo.json", j.dump(2) + "\n");
+  writeText(dir + "/montecarlo.json", j.dump(2) + "\n");
   if (o.plots && bound.size() > 0) {
     // Per-run max |error| normalised by the bound, per state: every point must stay below 1.
     std::ostringstream s2;
-    s2 << terminal(1000, 450) << "set output " << gpQuote(o.out_dir + "/montecarlo.png") << "\n";
-    s2 << "set title 'per-run max |error| / guaranteed bound (must stay below 1)'\nset xlabel 'run'\nset ylabel 'ratio'\n"
+    s2 << terminal(1000, 450) << "set output " << gpQuote(dir + "/montecarlo.png") << "\n";
+    const bool certified = p.design.feasible && p.design.sets.computed && p.design.sets.certified && p.design.certified();
+    s2 << (certified ? "set title 'per-run max |error| / guaranteed bound {/Symbol D}X (must stay below 1)'\n"
+                     : "set title 'per-run max |error| / constraint {/Symbol D}X (not certified: no guarantee)'\n")
+       << "set xlabel 'run'\nset ylabel 'ratio'\n"
        << "set key outside right\nset yrange [0:1.1]\n";
     s2 << "plot 1 with lines lc rgb 'red' lw 2 title 'bound'";
     const int first_col = 11;
     for (std::size_t i = 0; i < names.size(); ++i)
-      s2 << ", " << gpQuote(o.out_dir + "/montecarlo.csv") << " every ::1 using 1:($" << first_col + static_cast<int>(i)
+      s2 << ", " << gpQuote(dir + "/montecarlo.csv") << " every ::1 using 1:($" << first_col + static_cast<int>(i)
          << "/" << bound[static_cast<Index>(i)] << ") with points pt 7 ps 0.4 title '" << names[i] << "'";
     s2 << "\n";
     std::string e;
     const std::string script = "set datafile separator ','\n" + s2.str();
     if (!runGnuplot(script, &e)) err << "warning: plot montecarlo.png: " << e << "\n";
   }
+  od.commit();
   out << "montecarlo " << o.mission_path << ": " << s.runs << " runs, " << s.samples << " samples, flights "
       << fmt(flight_seconds, "%.2f") << " s wall\n";
   out << "  state constraint violations " << s.state_violations << " (runs " << s.runs_with_state_violation << ")\n";

@@ -20,6 +20,20 @@ std::string fmt(double v) {
 
 }  // namespace
 
+void appendNominal(SimulationLog& log, const TubeMpc& controller, const StepResult& r) {
+  const int n = controller.scheduler().stateDim();
+  const int m = controller.scheduler().inputDim();
+  const bool usable = r.status == StepStatus::kOptimal || r.status == StepStatus::kSuboptimal;
+  const auto& sol = controller.solution();
+  if (usable && sol.x.size() > 0 && sol.u.size() > 0) {
+    log.x_nominal.emplace_back(sol.x[0]);
+    log.u_nominal.emplace_back(sol.u[0]);
+  } else {
+    log.x_nominal.push_back(VectorXd::Constant(n, std::numeric_limits<double>::quiet_NaN()));
+    log.u_nominal.push_back(VectorXd::Constant(m, std::numeric_limits<double>::quiet_NaN()));
+  }
+}
+
 void SimulationOptions::validate(int n) const {
   if (first_sample < 0) throw InputError("first_sample", std::to_string(first_sample), "must be >= 0");
   if (steps < -1) throw InputError("steps", std::to_string(steps), "must be >= 0 (or -1 for the reference length)");
@@ -51,6 +65,7 @@ SimulationLog simulate(TubeMpc& controller, Plant& plant, const SimulationOption
   const auto reserve = [steps](auto& v) { v.reserve(static_cast<std::size_t>(steps)); };
   reserve(log.t), reserve(log.x), reserve(log.x_ref), reserve(log.u), reserve(log.u_ref), reserve(log.disturbance);
   reserve(log.node), reserve(log.status), reserve(log.qp_status), reserve(log.iterations), reserve(log.solve_seconds);
+  reserve(log.x_nominal), reserve(log.u_nominal);
 
   VectorXd x = options.initial_state.size() == n ? options.initial_state : s.xRef(options.first_sample);
   if (options.initial_offset.size() == n) x += options.initial_offset;
@@ -70,6 +85,7 @@ SimulationLog simulate(TubeMpc& controller, Plant& plant, const SimulationOption
     log.qp_status.push_back(r.qp_status);
     log.iterations.push_back(r.iterations);
     log.solve_seconds.push_back(r.solve_seconds);
+    appendNominal(log, controller, r);
     x = x_next;
   }
   log.final_state = x;
@@ -81,6 +97,7 @@ void SimulationLog::append(const SimulationLog& tail) {
   cat(t, tail.t), cat(x, tail.x), cat(x_ref, tail.x_ref), cat(u, tail.u), cat(u_ref, tail.u_ref);
   cat(disturbance, tail.disturbance), cat(node, tail.node), cat(status, tail.status), cat(qp_status, tail.qp_status);
   cat(iterations, tail.iterations), cat(solve_seconds, tail.solve_seconds);
+  cat(x_nominal, tail.x_nominal), cat(u_nominal, tail.u_nominal);
   final_state = tail.final_state;
 }
 
@@ -126,7 +143,13 @@ std::string toCsv(const SimulationLog& log) {
   for (const auto& s : log.state_names) o << ",x_ref_" << s;
   for (const auto& s : log.input_names) o << ",u_" << s;
   for (const auto& s : log.input_names) o << ",u_ref_" << s;
-  o << ",node,status,qp_status,iterations,solve_time\n";
+  o << ",node,status,qp_status,iterations,solve_time";
+  const bool nominal = log.x_nominal.size() == log.t.size() && log.u_nominal.size() == log.t.size();
+  if (nominal) {  // x̄₀, ū₀ of the QP (deviations from x_ref, u_ref)
+    for (const auto& s : log.state_names) o << ",xbar0_" << s;
+    for (const auto& s : log.input_names) o << ",ubar0_" << s;
+  }
+  o << "\n";
   for (int k = 0; k < log.size(); ++k) {
     const std::size_t s = static_cast<std::size_t>(k);
     o << fmt(log.t[s]);
@@ -135,7 +158,12 @@ std::string toCsv(const SimulationLog& log) {
     for (Index i = 0; i < log.u[s].size(); ++i) o << ',' << fmt(log.u[s][i]);
     for (Index i = 0; i < log.u_ref[s].size(); ++i) o << ',' << fmt(log.u_ref[s][i]);
     o << ',' << log.node[s] << ',' << toString(log.status[s]) << ',' << toString(log.qp_status[s]) << ','
-      << log.iterations[s] << ',' << fmt(log.solve_seconds[s]) << '\n';
+      << log.iterations[s] << ',' << fmt(log.solve_seconds[s]);
+    if (nominal) {
+      for (Index i = 0; i < log.x_nominal[s].size(); ++i) o << ',' << fmt(log.x_nominal[s][i]);
+      for (Index i = 0; i < log.u_nominal[s].size(); ++i) o << ',' << fmt(log.u_nominal[s][i]);
+    }
+    o << '\n';
   }
   return o.str();
 }

@@ -65,3 +65,52 @@ tubewalk_mission_test(montecarlo_forward_3nodes 0 --grep "state constraint viola
                       ${_tw} montecarlo ${_ex}/missions/crazyflie_forward_3nodes.yaml --runs 8
                       --design ${_out}/forward_3nodes_design.json --out ${_out}/mc_3nodes --no-plots)
 set_tests_properties(missions.montecarlo_forward_3nodes PROPERTIES FIXTURES_REQUIRED forward_3nodes_design)
+
+# --no-sets with a design that has tube sets (issue 16): the flight uses none of them (untightened,
+# not certified) and nothing on it speaks of a guaranteed bound.
+tubewalk_mission_test(mission_crazyflie_forward_3nodes_no_sets 0 --grep "certified no \\(no tube sets: untightened constraints\\)"
+                      --grep "violations 0 state" --grep-not "guaranteed"
+                      --file ${_out}/forward_3nodes_no_sets/report.md --
+                      ${_tw} mission ${_ex}/missions/crazyflie_forward_3nodes.yaml --design ${_out}/forward_3nodes_design.json
+                      --out ${_out}/forward_3nodes_no_sets --no-sets --extra-samples 5)
+add_test(NAME missions.mission_crazyflie_forward_3nodes_no_sets_report
+         COMMAND bash ${_expect} 0 --grep "tube sets: not computed" --grep "constraint ΔX \\(not guaranteed\\)"
+                 --grep-not "guaranteed bound" --grep-not "Z_x robust positive invariance" --
+                 cat ${_out}/forward_3nodes_no_sets/report.md ${_out}/forward_3nodes_no_sets/design.json)
+set_tests_properties(missions.mission_crazyflie_forward_3nodes_no_sets PROPERTIES
+                     FIXTURES_REQUIRED forward_3nodes_design FIXTURES_SETUP forward_3nodes_no_sets_flight)
+set_tests_properties(missions.mission_crazyflie_forward_3nodes_no_sets_report PROPERTIES
+                     LABELS "missions;examples;quick" FIXTURES_REQUIRED forward_3nodes_no_sets_flight)
+
+# --out written atomically (decision 91): a second writer of the same directory is refused with the
+# directory's name (here the lock is held by flock(1) as another tubewalk would hold it), and a run
+# that fails leaves no directory behind (it used to leave an empty or half-written one).
+find_program(_flock flock)
+if(_flock)
+  add_test(NAME missions.out_locked_by_another_writer
+           COMMAND bash ${_expect} 2 --grep "--out: .*locked_run.*being written by another tubewalk process" --
+                   ${_flock} ${_out}/.locked_run.tubewalk-lock
+                   ${_tw} mission ${_ex}/missions/crazyflie_forward.yaml --out ${_out}/locked_run --no-sets --no-plots)
+  set_tests_properties(missions.out_locked_by_another_writer PROPERTIES LABELS "missions;quick" TIMEOUT 60)
+endif()
+add_test(NAME missions.out_failed_run_leaves_no_directory
+         COMMAND sh -c "rm -rf '${_out}/failed_run' && '$<TARGET_FILE:tubewalk_cli>' mission '${_ex}/missions/crazyflie_forward.yaml' --design '${_out}/no-such-design.json' --out '${_out}/failed_run' --no-plots --quiet 2>/dev/null
+                        test $? -eq 2 && test ! -e '${_out}/failed_run' && test -z \"$(ls -A '${_out}' | grep failed_run)\"")
+set_tests_properties(missions.out_failed_run_leaves_no_directory PROPERTIES LABELS "missions;quick" TIMEOUT 60)
+
+# Plots (issue 16): the scripts a mission writes beside its PNGs, checked by tests/missions/check_plots.py
+# (tube around the nominal, units, walk panel, every line inside its frame, x̄₀/ū₀ in log.csv).
+find_program(_python3 python3)
+if(_python3)
+  tubewalk_mission_test(mission_crazyflie_forward_3nodes_plots 0 --grep "violations 0 state" --file ${_out}/forward_3nodes_plots/states.gp --
+                        ${_tw} mission ${_ex}/missions/crazyflie_forward_3nodes.yaml --design ${_out}/forward_3nodes_design.json
+                        --out ${_out}/forward_3nodes_plots --extra-samples 5)
+  set_tests_properties(missions.mission_crazyflie_forward_3nodes_plots PROPERTIES
+                       FIXTURES_REQUIRED forward_3nodes_design FIXTURES_SETUP forward_3nodes_plots)
+  add_test(NAME missions.plot_scripts_with_tube
+           COMMAND ${_python3} ${CMAKE_CURRENT_SOURCE_DIR}/check_plots.py ${_out}/forward_3nodes_plots --tube)
+  set_tests_properties(missions.plot_scripts_with_tube PROPERTIES LABELS "missions;quick" FIXTURES_REQUIRED forward_3nodes_plots)
+  add_test(NAME missions.plot_scripts_no_sets
+           COMMAND ${_python3} ${CMAKE_CURRENT_SOURCE_DIR}/check_plots.py ${_out}/forward_3nodes_no_sets)
+  set_tests_properties(missions.plot_scripts_no_sets PROPERTIES LABELS "missions;quick" FIXTURES_REQUIRED forward_3nodes_no_sets_flight)
+endif()

@@ -141,7 +141,8 @@ TEST(ClosedLoop, LogsEverySampleToCsv) {
   std::getline(in, header);
   EXPECT_EQ(header,
             "t,x_x,x_z,x_theta,x_v_f,x_v_u,x_iz,x_ref_x,x_ref_z,x_ref_theta,x_ref_v_f,x_ref_v_u,x_ref_iz,u_T,u_omega,"
-            "u_ref_T,u_ref_omega,node,status,qp_status,iterations,solve_time");
+            "u_ref_T,u_ref_omega,node,status,qp_status,iterations,solve_time,xbar0_x,xbar0_z,xbar0_theta,xbar0_v_f,"
+            "xbar0_v_u,xbar0_iz,ubar0_T,ubar0_omega");
   int rows = 0;
   std::string first;
   while (std::getline(in, line)) {
@@ -152,6 +153,23 @@ TEST(ClosedLoop, LogsEverySampleToCsv) {
   // First row: t = 0, z = 0.2, node 0, status optimal.
   EXPECT_EQ(first.rfind("0,0,0.20000000000000001,", 0), 0u) << first;
   EXPECT_NE(first.find(",0,optimal,solved,"), std::string::npos) << first;
+  // x̄₀, ū₀ are the QP's: the applied input of the first row is u_ref + ū₀ − K (Δx − x̄₀).
+  std::vector<std::string> cells;
+  {
+    std::stringstream ss(first);
+    std::string c;
+    while (std::getline(ss, c, ',')) cells.push_back(c);
+  }
+  ASSERT_EQ(cells.size(), 30u) << first;
+  const auto num = [&](std::size_t i) { return std::stod(cells[i]); };
+  Eigen::VectorXd dx(6), xbar(6), ubar(2), u(2), uref(2);
+  for (int i = 0; i < 6; ++i) dx[i] = num(1 + i) - num(7 + i), xbar[i] = num(22 + i);
+  for (int j = 0; j < 2; ++j) u[j] = num(13 + j), uref[j] = num(15 + j), ubar[j] = num(28 + j);
+  ASSERT_TRUE(xbar.allFinite() && ubar.allFinite());
+  const core::DesignArtifact d = lqrArtifact(1, true, core::TerminalMode::kNone);
+  const Eigen::VectorXd expect = uref + ubar - d.nodes[0].K * (dx - xbar);
+  EXPECT_NEAR(u[0], expect[0], 1e-9);
+  EXPECT_NEAR(u[1], expect[1], 1e-9);
 }
 
 }  // namespace

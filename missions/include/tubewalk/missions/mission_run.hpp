@@ -34,6 +34,8 @@ struct PrepareOptions {
   std::string mission_path;
   std::string design_path;      ///< reuse this DESIGN.json when its problem hash matches
   std::string cache_dir;        ///< reuse CACHE/design.json when its hash matches (may be empty)
+  std::string cache_name;       ///< cache_dir as messages name it (the --out target while the
+                                ///< command writes into its temporary directory); empty: cache_dir
   bool write_outputs = true;    ///< write cache_dir/design.json and reference.csv
   bool no_sets = false;         ///< design without tube sets: the flight uses the untightened
                                 ///< constraints and is reported as not certified

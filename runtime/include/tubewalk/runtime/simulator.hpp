@@ -31,6 +31,10 @@ struct SimulationLog {
   std::vector<SolveStatus> qp_status;
   std::vector<int> iterations;
   std::vector<double> solve_seconds;
+  /// The QP's first nominal state x̄₀ and input ū₀ (error coordinates: deviations from x_ref, u_ref)
+  /// of each sample; NaN where the step used the fallback (no usable QP). The tube of the sample is
+  /// x_ref + x̄₀ ⊕ Z_x.
+  std::vector<VectorXd> x_nominal, u_nominal;
   VectorXd final_state;       ///< plant state after the last logged sample (where a continuation starts)
   [[nodiscard]] int size() const { return static_cast<int>(t.size()); }
   /// Appends every per-sample entry of `tail` and takes its final state.
@@ -49,6 +53,9 @@ struct SimulationSummary {
   double max_solve_seconds = 0.0;
   double mean_solve_seconds = 0.0;
 };
+
+/// Appends the step's x̄₀, ū₀ (NaN when the step was not a usable QP) to log.x_nominal, u_nominal.
+void appendNominal(SimulationLog& log, const TubeMpc& controller, const StepResult& r);
 
 /// Runs the closed loop from k = options.first_sample. The controller's scheduler provides the
 /// reference; x(first_sample) is options.initial_state, else x_ref(first_sample) (+ offset).
