@@ -4,10 +4,12 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <set>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -15,6 +17,7 @@
 #include "tubewalk/missions/mission_run.hpp"
 #include "tubewalk/missions/progress.hpp"
 #include "tubewalk/core/error.hpp"
+#include "tubewalk/core/input_file.hpp"
 #include "tubewalk/core/output_dir.hpp"
 
 namespace tubewalk::missions {
@@ -43,16 +46,35 @@ struct HorizonStudy {
   throw InputError(field, value, rule, file, n.Mark().line >= 0 ? n.Mark().line + 1 : 0);
 }
 
+/// A scalar (not a list or mapping) of `field`.
+std::string scalar(const std::string& file, const YAML::Node& n, const std::string& field) {
+  if (!n.IsScalar()) fail(file, n, field, n.IsSequence() ? "(sequence)" : n.IsMap() ? "(mapping)" : "(null)", "must be a single value");
+  return n.Scalar();
+}
+
+/// An integer in [lo, hi] written in decimal digits (no sign for lo >= 0, no fraction, no hex).
+long long integer(const std::string& file, const YAML::Node& n, const std::string& field, long long lo, long long hi) {
+  const std::string t = scalar(file, n, field);
+  const std::string rule = "must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+  std::size_t i = (!t.empty() && t[0] == '-' && lo < 0) ? 1 : 0;
+  if (i == t.size() || t.size() > 19) fail(file, n, field, t, rule);
+  for (std::size_t k = i; k < t.size(); ++k)
+    if (t[k] < '0' || t[k] > '9') fail(file, n, field, t, rule);
+  const long long v = std::stoll(t);
+  if (v < lo || v > hi) fail(file, n, field, t, rule);
+  return v;
+}
+
 Penalty parsePenalty(const std::string& file, const YAML::Node& n) {
-  const std::string s = n.as<std::string>();
+  const std::string s = scalar(file, n, "penalties");
   if (s == "lmi") return {"lmi", 0.0};
   if (s.size() >= 1 && s.back() == 'L') {
     const std::string num = s.substr(0, s.size() - 1);
     double f = 1.0;
     if (!num.empty()) {
-      char* end = nullptr;
-      f = std::strtod(num.c_str(), &end);
-      if (end == nullptr || *end != '\0' || !(f > 0.0)) fail(file, n, "penalties", s, "must be lmi, L or <positive number>L");
+      // The readers' number syntax (no hex, inf or nan), finite and positive.
+      if (core::parseDecimal(num, f) || !std::isfinite(f) || !(f > 0.0) || f > 1e12)
+        fail(file, n, "penalties", s, "must be lmi, L or <positive number>L (number in (0, 1e12], decimal)");
     }
     return {s, f};
   }
@@ -62,7 +84,10 @@ Penalty parsePenalty(const std::string& file, const YAML::Node& n) {
 HorizonStudy loadStudy(const std::string& path) {
   YAML::Node root;
   try {
-    root = YAML::LoadFile(path);
+    // Regular file of bounded size, UTF-8 and bounded nesting before the YAML parser sees it.
+    const std::string text = core::readInputFile(path, "study file");
+    core::checkYamlText(text, path);
+    root = YAML::Load(text);
   } catch (const YAML::BadFile&) {
     throw InputError("", path, "cannot be read", path);
   } catch (const YAML::ParserException& e) {
@@ -72,37 +97,55 @@ HorizonStudy loadStudy(const std::string& path) {
   HorizonStudy s;
   const std::string base = fs::path(path).parent_path().string();
   try {
+    std::set<std::string> seen;
     for (const auto& kv : root) {
-      const std::string key = kv.first.as<std::string>();
+      const std::string key = scalar(path, kv.first, "(key)");
       const YAML::Node& v = kv.second;
+      if (!seen.insert(key).second) fail(path, kv.first, key, "", "duplicate key");
       if (key == "type") {
-        if (v.as<std::string>() != "horizon") fail(path, v, "type", v.as<std::string>(), "must be horizon");
+        if (scalar(path, v, "type") != "horizon") fail(path, v, "type", v.Scalar(), "must be horizon");
       } else if (key == "name" || key == "description") {
+        (void)scalar(path, v, key);
       } else if (key == "mission") {
-        s.mission = (fs::path(base) / v.as<std::string>()).lexically_normal().string();
+        const std::string m = scalar(path, v, "mission");
+        if (m.empty()) fail(path, v, "mission", "", "must name a mission file");
+        s.mission = (fs::path(base) / m).lexically_normal().string();
+        std::error_code ec;
+        if (!fs::is_regular_file(s.mission, ec))
+          fail(path, v, "mission", m, "must be a mission file (" + s.mission + " is not a readable regular file)");
       } else if (key == "horizons") {
         if (!v.IsSequence() || v.size() == 0) fail(path, v, "horizons", "", "must be a non-empty list of integers");
+        if (v.size() > 50) fail(path, v, "horizons", std::to_string(v.size()) + " entries", "must have at most 50 entries");
         for (const auto& h : v) {
-          const int N = h.as<int>();
-          if (N < 1 || N > 50) fail(path, h, "horizons", std::to_string(N), "must be in [1, 50]");
+          const int N = static_cast<int>(integer(path, h, "horizons", 1, 50));
+          if (std::find(s.horizons.begin(), s.horizons.end(), N) != s.horizons.end())
+            fail(path, h, "horizons", std::to_string(N), "appears twice");
           s.horizons.push_back(N);
         }
       } else if (key == "penalties") {
         if (!v.IsSequence() || v.size() == 0) fail(path, v, "penalties", "", "must be a non-empty list");
-        for (const auto& p : v) s.penalties.push_back(parsePenalty(path, p));
+        if (v.size() > 20) fail(path, v, "penalties", std::to_string(v.size()) + " entries", "must have at most 20 entries");
+        for (const auto& p : v) {
+          Penalty pen = parsePenalty(path, p);
+          for (const Penalty& q : s.penalties)
+            if (q.label == pen.label) fail(path, p, "penalties", pen.label, "appears twice");
+          s.penalties.push_back(std::move(pen));
+        }
       } else if (key == "runs") {
-        s.runs = v.as<int>();
-        if (s.runs < 1 || s.runs > 100000) fail(path, v, "runs", std::to_string(s.runs), "must be in [1, 100000]");
+        s.runs = static_cast<int>(integer(path, v, "runs", 1, 100000));
       } else if (key == "seed") {
-        s.seed = v.as<std::uint64_t>();
+        s.seed = static_cast<std::uint64_t>(integer(path, v, "seed", 0, 9223372036854775807LL));
       } else if (key == "extra_samples") {
-        s.extra_samples = v.as<int>();
-        if (s.extra_samples < 0) fail(path, v, "extra_samples", std::to_string(s.extra_samples), "must be >= 0");
+        s.extra_samples = static_cast<int>(integer(path, v, "extra_samples", 0, 100000));
       } else if (key == "terminal") {
-        s.terminal = v.as<std::string>();
-        (void)core::parseTerminalMode(s.terminal);
+        s.terminal = scalar(path, v, "terminal");
+        try {
+          (void)core::parseTerminalMode(s.terminal);
+        } catch (const InputError& e) {
+          fail(path, v, "terminal", s.terminal, e.rule());
+        }
       } else if (key == "threads") {
-        s.threads = v.as<int>();
+        s.threads = static_cast<int>(integer(path, v, "threads", 0, 256));
       } else {
         fail(path, kv.first, key, "", "unknown key; known: type, name, description, mission, horizons, penalties, runs, "
                                       "seed, extra_samples, terminal, threads");
@@ -114,8 +157,8 @@ HorizonStudy loadStudy(const std::string& path) {
     if (!e.file().empty()) throw;
     throw e.at(path, 0);
   }
-  if (s.mission.empty()) throw InputError("mission", "", "is required", path, 1);
-  if (s.horizons.empty()) throw InputError("horizons", "", "is required", path, 1);
+  if (s.mission.empty()) throw InputError("mission", "(missing)", "is required", path, 1);
+  if (s.horizons.empty()) throw InputError("horizons", "(missing)", "is required", path, 1);
   if (s.penalties.empty()) s.penalties = {{"lmi", 0.0}, {"L", 1.0}, {"10L", 10.0}};
   return s;
 }

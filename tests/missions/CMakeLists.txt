@@ -114,3 +114,19 @@ if(_python3)
            COMMAND ${_python3} ${CMAKE_CURRENT_SOURCE_DIR}/check_plots.py ${_out}/forward_3nodes_no_sets)
   set_tests_properties(missions.plot_scripts_no_sets PROPERTIES LABELS "missions;quick" FIXTURES_REQUIRED forward_3nodes_no_sets_flight)
 endif()
+
+# Horizon-study reader (issue 16): every rule broken exits 2 with FILE:LINE: field: value: rule.
+set(_sd ${CMAKE_CURRENT_SOURCE_DIR}/data)
+foreach(case_grep
+    "duplicate_key|study_duplicate_key.yaml:5: runs: \\(empty\\): duplicate key"
+    "hex_penalty|study_hex_penalty.yaml:4: penalties: 0x10L: must be lmi, L or <positive number>L"
+    "threads|study_threads.yaml:4: threads: 100000: must be an integer in \\[0, 256\\]"
+    "missing_mission|study_missing_mission.yaml:2: mission: no_such_mission.yaml: must be a mission file"
+    "fraction_horizon|study_fraction_horizon.yaml:3: horizons: 2.5: must be an integer in \\[1, 50\\]")
+  string(REPLACE "|" ";" _pair "${case_grep}")
+  list(GET _pair 0 _case)
+  list(GET _pair 1 _grep)
+  add_test(NAME missions.study_reader_${_case}
+           COMMAND bash ${_expect} 2 --grep "${_grep}" -- ${_tw} study ${_sd}/study_${_case}.yaml --out ${_out}/study_reader_${_case})
+  set_tests_properties(missions.study_reader_${_case} PROPERTIES LABELS "missions;quick" TIMEOUT 60)
+endforeach()

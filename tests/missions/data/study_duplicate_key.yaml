@@ -1,0 +1,5 @@
+type: horizon
+mission: ../../../examples/missions/crazyflie_forward.yaml
+horizons: [1, 2]
+runs: 2
+runs: 3

@@ -1,0 +1,3 @@
+type: horizon
+mission: ../../../examples/missions/crazyflie_forward.yaml
+horizons: [1, 2.5]

@@ -1,0 +1,3 @@
+type: horizon
+mission: no_such_mission.yaml
+horizons: [1, 2]
