@@ -165,6 +165,9 @@ void registerSimulateCommand(CLI::App& app, CommandContext& ctx) {
   c->add_option("--design", o->design, "design artifact (DESIGN.json)")->required()->check(CLI::ExistingFile);
   c->add_option("--reference", o->reference, "reference with its walk (REF.csv)")->required()->check(CLI::ExistingFile);
   c->add_option("-o,--output", o->output, "log file (CSV, one row per sample)")->required();
+  // A tube MPC is there to reject disturbances: simulate flies with them unless told otherwise
+  // (uniform in the problem's D, seed 1; `--disturbance none` for the nominal loop).
+  o->plant.disturbance = "uniform";
   addPlantOptions(c, o->plant);
   c->add_option("--steps", o->steps, "samples to simulate (default: reference length + --extra-samples)")
       ->check(CLI::Range(0, 100000000));

@@ -56,6 +56,11 @@ tubewalk_example_test(mission_forward_replan 0 --grep "replanned at sample 150" 
                       ${_tw} simulate ${_ex}/problems/crazyflie_forward_tube.yaml --design ${_out}/forward_design.json
                       --reference ${_out}/forward_ref.csv -o ${_out}/replan_log.csv
                       --mission ${_ex}/missions/crazyflie_forward.yaml --replan-at 6 --new-goal 0.5,0 --disturbance uniform)
+# simulate flies with disturbances by default (uniform in D, seed 1), and says so (issue 16).
+tubewalk_example_test(simulate_default_disturbance 0 --grep "disturbance uniform \\(seed 1\\)" --file ${_out}/default_log.csv --
+                      ${_tw} simulate ${_ex}/problems/crazyflie_forward_tube.yaml --design ${_out}/forward_design.json
+                      --reference ${_out}/forward_ref.csv -o ${_out}/default_log.csv)
+set_tests_properties(example.simulate_default_disturbance PROPERTIES FIXTURES_REQUIRED "forward_design;forward_ref")
 set_tests_properties(example.problem_forward_tube_design PROPERTIES FIXTURES_SETUP forward_design)
 set_tests_properties(example.mission_forward_plan PROPERTIES FIXTURES_SETUP forward_ref)
 set_tests_properties(example.mission_forward_replan PROPERTIES FIXTURES_REQUIRED "forward_design;forward_ref")
