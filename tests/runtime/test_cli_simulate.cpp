@@ -5,7 +5,9 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <algorithm>
 #include <filesystem>
+#include <vector>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -85,10 +87,19 @@ TEST_F(CliSimulate, WritesTheLogAndRecoversFromAnAltitudeOffset) {
                             " --offset z=0.2 --extra-samples 300 --coriolis on --disturbance uniform --seed 3 -q";
   ASSERT_EQ(runCli(args2, dir_).rc, 0);
   // Solve times differ between runs; compare everything up to the solve-time column.
-  const auto strip = [](const std::string& text) {
+  const auto strip = [](const std::string& text) {  // every column but solve_time (wall clock)
     std::stringstream in(text), out;
     std::string l;
-    while (std::getline(in, l)) out << l.substr(0, l.rfind(',')) << '\n';
+    long drop = -1;
+    while (std::getline(in, l)) {
+      std::vector<std::string> cells;
+      std::stringstream ls(l);
+      for (std::string c; std::getline(ls, c, ',');) cells.push_back(c);
+      if (drop < 0) drop = std::find(cells.begin(), cells.end(), "solve_time") - cells.begin();
+      for (std::size_t i = 0; i < cells.size(); ++i)
+        if (static_cast<long>(i) != drop) out << cells[i] << ',';
+      out << '\n';
+    }
     return out.str();
   };
   EXPECT_EQ(strip(slurp(dir_ / "log.csv")), strip(slurp(dir_ / "log2.csv")));
