@@ -66,7 +66,11 @@ def test_simulate_equals_cli_log_csv(cli_files, tmp_path):
     assert r["status"] == cli["status"] and r["qp_status"] == cli["qp_status"]
     assert r["x"].shape == (len(r["t"]), 6) and r["summary"]["samples"] == len(r["t"])
     # The csv text equals the file in every column but the wall-clock solve time.
-    strip = lambda text: [line.rsplit(",", 1)[0] for line in text.splitlines()]  # noqa: E731
+    def strip(text):
+        rows = [line.split(",") for line in text.splitlines()]
+        drop = rows[0].index("solve_time")
+        return [row[:drop] + row[drop + 1:] for row in rows]
+
     with open(log_path) as f:
         assert strip(r["csv"]) == strip(f.read())
     assert abs(r["x"][0, 1] - r["x_ref"][0, 1] - 0.02) < 1e-12
