@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # One entry point for the README quick start and CI.
 #   scripts/bootstrap.sh main   install deps, configure, build, run the main job (the paper's mission)
-#   scripts/bootstrap.sh test   install deps, configure, build, run every test
+#   scripts/bootstrap.sh test   install deps, configure, build, run every test, then the ASan stage
+#                               (scripts/asan-ci.sh; TUBEWALK_ASAN=0 skips it)
 # Build tree: build/ (Release); the CLI ends up at build/bin/tubewalk.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -22,8 +23,11 @@ case "$what" in
     exec bash scripts/main-job.sh
     ;;
   test)
-    cd build
-    exec ctest --output-on-failure -j"$jobs" --timeout 900
+    rc=0
+    (cd build && ctest --output-on-failure -j"$jobs" --timeout 900) || rc=$?
+    # The CLI and the quick unit suites again under ASan+UBSan (decision 95; TUBEWALK_ASAN=0 skips).
+    bash scripts/asan-ci.sh || rc=1
+    exit "$rc"
     ;;
   *)
     echo "usage: scripts/bootstrap.sh main|test" >&2

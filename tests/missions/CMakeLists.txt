@@ -24,6 +24,9 @@ foreach(m crazyflie_forward obstacle)
   tubewalk_mission_test(mission_${m}_fly 0 --grep "certified no" --grep "violations 0 state" --file ${_out}/${m}/summary.json
                         -- ${_tw} mission ${_ex}/missions/${m}.yaml --out ${_out}/${m} --no-sets --extra-samples 5)
 endforeach()
+# Under ASan+UBSan in CI (scripts/asan-ci.sh full, decision 95): the whole pipeline once (LMI design
+# without sets, Ipopt plan, flight, report, plots).
+set_tests_properties(missions.mission_crazyflie_forward_fly PROPERTIES LABELS "missions;examples;quick;asan-cli")
 # The 16-cell mission: its walk switches between cells 7 and 8 (hover is their boundary).
 tubewalk_mission_test(mission_crazyflie_16cells_fly 0 --grep "certified no" --grep "violations 0 state"
                       --grep "QP usable ([0-9]+)/\\1," --file ${_out}/crazyflie_16cells/summary.json
@@ -91,12 +94,12 @@ if(_flock)
            COMMAND bash ${_expect} 2 --grep "--out: .*locked_run.*being written by another tubewalk process" --
                    ${_flock} ${_out}/.locked_run.tubewalk-lock
                    ${_tw} mission ${_ex}/missions/crazyflie_forward.yaml --out ${_out}/locked_run --no-sets --no-plots)
-  set_tests_properties(missions.out_locked_by_another_writer PROPERTIES LABELS "missions;quick" TIMEOUT 60)
+  set_tests_properties(missions.out_locked_by_another_writer PROPERTIES LABELS "missions;quick;asan-cli" TIMEOUT 60)
 endif()
 add_test(NAME missions.out_failed_run_leaves_no_directory
          COMMAND sh -c "rm -rf '${_out}/failed_run' && '$<TARGET_FILE:tubewalk_cli>' mission '${_ex}/missions/crazyflie_forward.yaml' --design '${_out}/no-such-design.json' --out '${_out}/failed_run' --no-plots --quiet 2>/dev/null
                         test $? -eq 2 && test ! -e '${_out}/failed_run' && test -z \"$(ls -A '${_out}' | grep failed_run)\"")
-set_tests_properties(missions.out_failed_run_leaves_no_directory PROPERTIES LABELS "missions;quick" TIMEOUT 60)
+set_tests_properties(missions.out_failed_run_leaves_no_directory PROPERTIES LABELS "missions;quick;asan-cli" TIMEOUT 60)
 
 # Plots (issue 16): the scripts a mission writes beside its PNGs, checked by tests/missions/check_plots.py
 # (tube around the nominal, units, walk panel, every line inside its frame, x̄₀/ū₀ in log.csv).
@@ -128,5 +131,5 @@ foreach(case_grep
   list(GET _pair 1 _grep)
   add_test(NAME missions.study_reader_${_case}
            COMMAND bash ${_expect} 2 --grep "${_grep}" -- ${_tw} study ${_sd}/study_${_case}.yaml --out ${_out}/study_reader_${_case})
-  set_tests_properties(missions.study_reader_${_case} PROPERTIES LABELS "missions;quick" TIMEOUT 60)
+  set_tests_properties(missions.study_reader_${_case} PROPERTIES LABELS "missions;quick;asan-cli" TIMEOUT 60)
 endforeach()

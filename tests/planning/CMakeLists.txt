@@ -8,7 +8,7 @@ if(TARGET tubewalk_cli)
   foreach(case goal_in_obstacle behind_wall)
     add_test(NAME planning.cli_exit3_${case}
              COMMAND sh -c "'$<TARGET_FILE:tubewalk_cli>' plan '${CMAKE_CURRENT_SOURCE_DIR}/data/${case}.yaml' -o '${CMAKE_CURRENT_BINARY_DIR}/${case}.csv'; test $? -eq 3")
-    set_tests_properties(planning.cli_exit3_${case} PROPERTIES LABELS "planning;quick" TIMEOUT 60)
+    set_tests_properties(planning.cli_exit3_${case} PROPERTIES LABELS "planning;quick;asan-cli" TIMEOUT 120)
   endforeach()
   add_test(NAME planning.cli_forward
            COMMAND tubewalk_cli plan ${PROJECT_SOURCE_DIR}/examples/missions/crazyflie_forward.yaml
@@ -28,5 +28,5 @@ if(TARGET tubewalk_cli)
                    --grep "moved by mission state_bounds.v_f" --grep "final time 3 s at its maximum \\(moved by mission duration.max"
                    -- $<TARGET_FILE:tubewalk_cli> plan ${CMAKE_CURRENT_SOURCE_DIR}/data/too_short.yaml
                    -o ${CMAKE_CURRENT_BINARY_DIR}/too_short.csv)
-  set_tests_properties(planning.cli_infeasible_names_bounds PROPERTIES LABELS "planning;quick" TIMEOUT 120)
+  set_tests_properties(planning.cli_infeasible_names_bounds PROPERTIES LABELS "planning;quick;asan-cli" TIMEOUT 120)
 endif()

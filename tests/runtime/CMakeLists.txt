@@ -2,7 +2,7 @@
 tubewalk_add_test(tubewalk_runtime_loop_tests
   SOURCES test_scheduler.cpp test_plant.cpp test_mpc.cpp test_closed_loop.cpp
   LIBS tubewalk::runtime
-  LABELS "runtime;quick")
+  LABELS "runtime;quick;asan-unit")
 # Own executable: it replaces malloc and operator new for the whole process.
 tubewalk_add_test(tubewalk_runtime_alloc_tests
   SOURCES test_step_allocations.cpp
@@ -13,7 +13,7 @@ if(TUBEWALK_BUILD_APPS)
   tubewalk_add_test(tubewalk_runtime_cli_tests
     SOURCES test_cli_simulate.cpp
     LIBS tubewalk::core
-    LABELS "runtime;apps;quick")
+    LABELS "runtime;apps;quick;asan-cli")
   add_dependencies(tubewalk_runtime_cli_tests tubewalk_cli)
 endif()
 # QP solver: random-QP KKT, float/double, status paths, shared benchmark family.
