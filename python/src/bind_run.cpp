@@ -307,7 +307,7 @@ void bindRun(py::module_& m) {
         out["csv"] = runtime::toCsv(log);
         return out;
       },
-      py::arg("problem"), py::arg("design"), py::arg("reference"), py::arg("disturbance") = "none", py::arg("seed") = 1,
+      py::arg("problem"), py::arg("design"), py::arg("reference"), py::arg("disturbance") = "uniform", py::arg("seed") = 1,
       py::arg("substeps") = 10, py::arg("coriolis") = "problem", py::arg("steps") = -1, py::arg("extra_samples") = 0,
       py::arg("offset") = py::none(), py::arg("max_iterations") = -1, py::arg("warm_start") = true,
       "The closed loop of `tubewalk simulate` (same defaults and flags). Returns the log as numpy arrays (t, x, "
