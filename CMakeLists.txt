@@ -17,6 +17,7 @@ option(TUBEWALK_BUILD_TESTS "Build the test suite" ON)
 option(TUBEWALK_BUILD_BENCH "Build the benchmarks" ON)
 option(TUBEWALK_BUILD_APPS "Build the tubewalk command line" ON)
 option(TUBEWALK_FUZZ "Build the libFuzzer targets (clang only; preset fuzz, decision 77)" OFF)
+option(TUBEWALK_LONG_TESTS "Register the long example studies (5-25 min each on 2 cores)" OFF)
 option(BUILD_SHARED_LIBS "Build shared libraries" ON)
 
 include(GNUInstallDirs)

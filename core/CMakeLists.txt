@@ -13,6 +13,7 @@ tubewalk_add_module(core
     src/jacobian_correction.cpp
     src/model.cpp
     src/model_registry.cpp
+    src/output_dir.cpp
     src/pendulum.cpp
     src/reference.cpp
     src/reference_track.cpp

@@ -61,6 +61,11 @@ tubewalk_example_test(mission_forward_replan 0 --grep "replanned online to [(]0.
                       --reference ${_out}/forward_ref.csv -o ${_out}/replan_log.csv
                       --mission ${_ex}/missions/crazyflie_forward_goal_changes.yaml --replan-at 6 --new-goal 0.5,0
                       --disturbance uniform --time-scale 0.5 --replan-deadline 60 --replan-latency 1)
+# simulate flies with disturbances by default (uniform in D, seed 1), and says so (issue 16).
+tubewalk_example_test(simulate_default_disturbance 0 --grep "disturbance uniform \\(seed 1\\)" --file ${_out}/default_log.csv --
+                      ${_tw} simulate ${_ex}/problems/crazyflie_forward_tube.yaml --design ${_out}/forward_design.json
+                      --reference ${_out}/forward_ref.csv -o ${_out}/default_log.csv)
+set_tests_properties(example.simulate_default_disturbance PROPERTIES FIXTURES_REQUIRED "forward_design;forward_ref")
 set_tests_properties(example.problem_forward_tube_design PROPERTIES FIXTURES_SETUP forward_design)
 set_tests_properties(example.mission_forward_plan PROPERTIES FIXTURES_SETUP forward_ref)
 set_tests_properties(example.mission_forward_replan PROPERTIES FIXTURES_REQUIRED "forward_design;forward_ref")
@@ -92,6 +97,9 @@ tubewalk_example_test(study_envelope_tiny 0 --grep "disturbance: certified at [0
                       ${_tw} study ${PROJECT_SOURCE_DIR}/tests/design/data/envelope_tiny.yaml
                       --out ${_out}/study_envelope_tiny --quiet)
 set_tests_properties(example.study_envelope_tiny PROPERTIES LABELS "examples;quick;envelope")
+# The shipped envelope studies take 5 to 25 minutes each on 2 cores: registered only with
+# -DTUBEWALK_LONG_TESTS=ON (docs/results.md has their figures and commands).
+if(TUBEWALK_LONG_TESTS)
 tubewalk_example_test(study_envelope_8cells 0 --grep "disturbance: " --grep "speed: "
                       --file ${_out}/study_envelope_8cells/envelope.csv --file ${_out}/study_envelope_8cells/envelope.md --
                       ${_tw} study ${_ex}/studies/envelope_8cells.yaml --out ${_out}/study_envelope_8cells --quick --quiet)
@@ -100,3 +108,4 @@ tubewalk_example_test(study_envelope_ring 0 --grep "cells: "
                       ${_tw} study ${_ex}/studies/envelope_ring.yaml --out ${_out}/study_envelope_ring --quick --quiet)
 set_tests_properties(example.study_envelope_8cells example.study_envelope_ring PROPERTIES
                      LABELS "examples;slow;envelope" TIMEOUT 3600)
+endif()

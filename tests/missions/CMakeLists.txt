@@ -24,6 +24,9 @@ foreach(m crazyflie_forward obstacle)
   tubewalk_mission_test(mission_${m}_fly 0 --grep "certified no" --grep "violations 0 state" --file ${_out}/${m}/summary.json
                         -- ${_tw} mission ${_ex}/missions/${m}.yaml --out ${_out}/${m} --no-sets --extra-samples 5)
 endforeach()
+# Under ASan+UBSan in CI (scripts/asan-ci.sh full, decision 95): the whole pipeline once (LMI design
+# without sets, Ipopt plan, flight, report, plots).
+set_tests_properties(missions.mission_crazyflie_forward_fly PROPERTIES LABELS "missions;examples;quick;asan-cli")
 # The 16-cell mission: its walk switches between cells 7 and 8 (hover is their boundary).
 tubewalk_mission_test(mission_crazyflie_16cells_fly 0 --grep "certified no" --grep "violations 0 state"
                       --grep "QP usable ([0-9]+)/\\1," --file ${_out}/crazyflie_16cells/summary.json
@@ -83,3 +86,68 @@ tubewalk_mission_test(montecarlo_forward_3nodes 0 --grep "state constraint viola
                       ${_tw} montecarlo ${_ex}/missions/crazyflie_forward_3nodes.yaml --runs 8
                       --design ${_out}/forward_3nodes_design.json --out ${_out}/mc_3nodes --no-plots)
 set_tests_properties(missions.montecarlo_forward_3nodes PROPERTIES FIXTURES_REQUIRED forward_3nodes_design)
+
+# --no-sets with a design that has tube sets (issue 16): the flight uses none of them (untightened,
+# not certified) and nothing on it speaks of a guaranteed bound.
+tubewalk_mission_test(mission_crazyflie_forward_3nodes_no_sets 0 --grep "certified no \\(no tube sets: untightened constraints\\)"
+                      --grep "violations 0 state" --grep-not "guaranteed"
+                      --file ${_out}/forward_3nodes_no_sets/report.md --
+                      ${_tw} mission ${_ex}/missions/crazyflie_forward_3nodes.yaml --design ${_out}/forward_3nodes_design.json
+                      --out ${_out}/forward_3nodes_no_sets --no-sets --extra-samples 5)
+add_test(NAME missions.mission_crazyflie_forward_3nodes_no_sets_report
+         COMMAND bash ${_expect} 0 --grep "tube sets: not computed" --grep "constraint ΔX \\(not guaranteed\\)"
+                 --grep-not "guaranteed bound" --grep-not "Z_x robust positive invariance" --
+                 cat ${_out}/forward_3nodes_no_sets/report.md ${_out}/forward_3nodes_no_sets/design.json)
+set_tests_properties(missions.mission_crazyflie_forward_3nodes_no_sets PROPERTIES
+                     FIXTURES_REQUIRED forward_3nodes_design FIXTURES_SETUP forward_3nodes_no_sets_flight)
+set_tests_properties(missions.mission_crazyflie_forward_3nodes_no_sets_report PROPERTIES
+                     LABELS "missions;examples;quick" FIXTURES_REQUIRED forward_3nodes_no_sets_flight)
+
+# --out written atomically (decision 91): a second writer of the same directory is refused with the
+# directory's name (here the lock is held by flock(1) as another tubewalk would hold it), and a run
+# that fails leaves no directory behind (it used to leave an empty or half-written one).
+find_program(_flock flock)
+if(_flock)
+  add_test(NAME missions.out_locked_by_another_writer
+           COMMAND bash ${_expect} 2 --grep "--out: .*locked_run.*being written by another tubewalk process" --
+                   ${_flock} ${_out}/.locked_run.tubewalk-lock
+                   ${_tw} mission ${_ex}/missions/crazyflie_forward.yaml --out ${_out}/locked_run --no-sets --no-plots)
+  set_tests_properties(missions.out_locked_by_another_writer PROPERTIES LABELS "missions;quick;asan-cli" TIMEOUT 60)
+endif()
+add_test(NAME missions.out_failed_run_leaves_no_directory
+         COMMAND sh -c "rm -rf '${_out}/failed_run' && '$<TARGET_FILE:tubewalk_cli>' mission '${_ex}/missions/crazyflie_forward.yaml' --design '${_out}/no-such-design.json' --out '${_out}/failed_run' --no-plots --quiet 2>/dev/null
+                        test $? -eq 2 && test ! -e '${_out}/failed_run' && test -z \"$(ls -A '${_out}' | grep failed_run)\"")
+set_tests_properties(missions.out_failed_run_leaves_no_directory PROPERTIES LABELS "missions;quick;asan-cli" TIMEOUT 60)
+
+# Plots (issue 16): the scripts a mission writes beside its PNGs, checked by tests/missions/check_plots.py
+# (tube around the nominal, units, walk panel, every line inside its frame, x̄₀/ū₀ in log.csv).
+find_program(_python3 python3)
+if(_python3)
+  tubewalk_mission_test(mission_crazyflie_forward_3nodes_plots 0 --grep "violations 0 state" --file ${_out}/forward_3nodes_plots/states.gp --
+                        ${_tw} mission ${_ex}/missions/crazyflie_forward_3nodes.yaml --design ${_out}/forward_3nodes_design.json
+                        --out ${_out}/forward_3nodes_plots --extra-samples 5)
+  set_tests_properties(missions.mission_crazyflie_forward_3nodes_plots PROPERTIES
+                       FIXTURES_REQUIRED forward_3nodes_design FIXTURES_SETUP forward_3nodes_plots)
+  add_test(NAME missions.plot_scripts_with_tube
+           COMMAND ${_python3} ${CMAKE_CURRENT_SOURCE_DIR}/check_plots.py ${_out}/forward_3nodes_plots --tube)
+  set_tests_properties(missions.plot_scripts_with_tube PROPERTIES LABELS "missions;quick" FIXTURES_REQUIRED forward_3nodes_plots)
+  add_test(NAME missions.plot_scripts_no_sets
+           COMMAND ${_python3} ${CMAKE_CURRENT_SOURCE_DIR}/check_plots.py ${_out}/forward_3nodes_no_sets)
+  set_tests_properties(missions.plot_scripts_no_sets PROPERTIES LABELS "missions;quick" FIXTURES_REQUIRED forward_3nodes_no_sets_flight)
+endif()
+
+# Horizon-study reader (issue 16): every rule broken exits 2 with FILE:LINE: field: value: rule.
+set(_sd ${CMAKE_CURRENT_SOURCE_DIR}/data)
+foreach(case_grep
+    "duplicate_key|study_duplicate_key.yaml:5: runs: \\(empty\\): duplicate key"
+    "hex_penalty|study_hex_penalty.yaml:4: penalties: 0x10L: must be lmi, L or <positive number>L"
+    "threads|study_threads.yaml:4: threads: 100000: must be an integer in \\[0, 256\\]"
+    "missing_mission|study_missing_mission.yaml:2: mission: no_such_mission.yaml: must be a mission file"
+    "fraction_horizon|study_fraction_horizon.yaml:3: horizons: 2.5: must be an integer in \\[1, 50\\]")
+  string(REPLACE "|" ";" _pair "${case_grep}")
+  list(GET _pair 0 _case)
+  list(GET _pair 1 _grep)
+  add_test(NAME missions.study_reader_${_case}
+           COMMAND bash ${_expect} 2 --grep "${_grep}" -- ${_tw} study ${_sd}/study_${_case}.yaml --out ${_out}/study_reader_${_case})
+  set_tests_properties(missions.study_reader_${_case} PROPERTIES LABELS "missions;quick;asan-cli" TIMEOUT 60)
+endforeach()
