@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "tubewalk/core/jacobian_correction.hpp"
 #include "tubewalk/design/design.hpp"
 #include "tubewalk/design/lp_glpk.hpp"
 #include "tubewalk/design/tube_sets.hpp"
@@ -89,7 +90,7 @@ inline double violation(const core::HPolytope& S, const Eigen::VectorXd& x) {
 /// Worst relative invariance slack min (g_r − h_{X_f(i)}(Φᵀ f_r)) / |g_r| of the terminal sets over
 /// random closed loops Φ = A − B K_i the QP can meet at node i, for every successor j and row
 /// (f_r, g_r) of X_f(j): with `mixtures` random convex combinations of the node's vertex loops,
-/// otherwise the true Jacobians of the design map at random reference points (x_ref in the
+/// otherwise the prediction Jacobians (design map, plus the node's plant correction) at random reference points (x_ref in the
 /// node's reference region, u_ref in its input region). ≥ 0: invariant for those loops.
 inline double worstTerminalSlack(const DroneTubeCase& c, const std::vector<core::HPolytope>& sets, int samples,
                                  unsigned seed, bool mixtures) {
@@ -120,6 +121,8 @@ inline double worstTerminalSlack(const DroneTubeCase& c, const std::vector<core:
           u[k] = nd.input_region.lower[k] + uni(rng) * (nd.input_region.upper[k] - nd.input_region.lower[k]);
         Eigen::MatrixXd A, B;
         c.map->jacobians(x, u, A, B);
+        if (nd.ldi.correction.size() > 0)  // the QP's prediction: with the node's plant correction
+          core::applyJacobianCorrection(*c.map->continuous().affineJacobian(), nd.ldi.correction, x, u, A, B);
         Phi = A - B * nd.K;
       }
       for (int jid : nd.successors)

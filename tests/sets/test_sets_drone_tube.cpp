@@ -9,6 +9,7 @@
 #include <random>
 
 #include "drone_tube_support.hpp"
+#include "tubewalk/core/jacobian_correction.hpp"
 #include "tubewalk/core/angles.hpp"
 
 using namespace tubewalk;
@@ -67,15 +68,17 @@ TEST(SetsDroneTube, TerminalSetHoldsForTheNonlinearMapUnderTheAuxiliaryLaw) {
   const MatrixXd& K = f.in.nodes.front().K;
   PolytopeSampler sampler(Xf, 80, 11);
   ASSERT_GT(sampler.size(), 12u);
-  // Nominal case: the hover reference of node 0 (a fixed point of the design map).
+  // Nominal case: the hover reference of node 0 (a fixed point of the design map and of the
+  // plant). With a plant correction the polytope describes the plant, so the plant steps.
   const VectorXd xr = VectorXd::Zero(6);
   const VectorXd ur = f.dr.artifact.nodes.front().u_center;
-  ASSERT_LT((f.map->step(xr, ur) - xr).norm(), 1e-12);
+  const core::DiscreteModel& map = f.in.nodes.front().ldi.correction.size() > 0 ? *f.plant : *f.map;
+  ASSERT_LT((map.step(xr, ur) - xr).norm(), 1e-12);
   double worst = -1e300;
   for (int s = 0; s < 10000; ++s) {
     const VectorXd e = sampler.draw();
     const VectorXd u = ur - K * e;
-    const VectorXd ep = f.map->step(xr + e, u) - xr;
+    const VectorXd ep = map.step(xr + e, u) - xr;
     worst = std::max(worst, violation(Xf, ep));
   }
   // Inside up to the second-order terms of the nonlinear map (0.1 mm / 0.1 mrad).
@@ -117,6 +120,8 @@ TEST(SetsDroneTube, TrueErrorUnderTheRk4PlantStaysInTheTube) {
     const VectorXd e = sampler.draw();
     MatrixXd A, B;
     f.map->jacobians(xr, ur, A, B);
+    const MatrixXd& C = f.in.nodes.front().ldi.correction;  // the QP's prediction (decision 106)
+    if (C.size() > 0) core::applyJacobianCorrection(*f.map->continuous().affineJacobian(), C, xr, ur, A, B);
     const VectorXd xr_next = f.plant->step(xr, ur);
     const VectorXd x_next = f.plant->step(xr + xb + e, ur + ub - K * e) + d;
     VectorXd dx = x_next - xr_next;
