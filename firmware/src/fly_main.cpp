@@ -5,8 +5,9 @@
 // with a fixed seed (the certified problem's bounds.disturbance, examples/problems/
 // crazyflie_forward_tube.yaml). Two flights: 0 starts at x_ref(0) (the mission: its QPs are
 // solved by the solver's screening phase, the error staying inside Z_x), 1 starts off the
-// reference by Δx = −0.04 m, Δz = +0.03 m (outside Z_x: the first steps run the full interior
-// point and the polish), with tw_reset() between. One log line per sample goes to stdout
+// reference by Δx = −0.03 m, Δz = +0.022 m (outside Z_x: the first steps run the full interior
+// point and the polish; the plant-corrected design's tightened set is thin, and −0.04/+0.03 is
+// outside the QP's feasible set, decision 106), with tw_reset() between. One log line per sample goes to stdout
 // (semihosting on the chip):
 //   S flight k status qp_status iterations saturated off_cell x[n] (double, hex bits) u[m] x̄0[n]
 //     ū0[m] (float, hex bits) systick_ticks
@@ -138,7 +139,7 @@ int main() {
     return 2;
   }
   constexpr int kFlights = 2;
-  constexpr double kOffset[kFlights][TW_NX] = {{0, 0, 0, 0, 0, 0}, {-0.04, 0.03, 0, 0, 0, 0}};
+  constexpr double kOffset[kFlights][TW_NX] = {{0, 0, 0, 0, 0, 0}, {-0.03, 0.022, 0, 0, 0, 0}};
   ticksStart();
   for (int flight = 0; flight < kFlights; ++flight) {
     tw_reset();
