@@ -26,6 +26,22 @@ std::string fmt(double v) {
   return buf;
 }
 
+/// One sample of the log: time, state, references, applied input, disturbance and step facts.
+void appendSample(SimulationLog& log, const Scheduler& s, long k, const VectorXd& x, const VectorXd& u_applied,
+                  const VectorXd& d, const StepResult& r) {
+  log.t.push_back(s.time(k));
+  log.x.push_back(x);
+  log.x_ref.push_back(s.xRef(k));
+  log.u.push_back(u_applied);
+  log.u_ref.push_back(s.uRef(k));
+  log.disturbance.push_back(d);
+  log.node.push_back(r.node);
+  log.status.push_back(r.status);
+  log.qp_status.push_back(r.qp_status);
+  log.iterations.push_back(r.iterations);
+  log.solve_seconds.push_back(r.solve_seconds);
+}
+
 }  // namespace
 
 void appendNominal(SimulationLog& log, const TubeMpc& controller, const StepResult& r) {
@@ -82,17 +98,7 @@ SimulationLog simulate(TubeMpc& controller, Plant& plant, const SimulationOption
   for (long k = options.first_sample; k < options.first_sample + steps; ++k) {
     const StepResult r = controller.step(k, x, u);
     plant.step(x, u, x_next, &u_applied, &d);
-    log.t.push_back(s.time(k));
-    log.x.push_back(x);
-    log.x_ref.push_back(s.xRef(k));
-    log.u.push_back(u_applied);
-    log.u_ref.push_back(s.uRef(k));
-    log.disturbance.push_back(d);
-    log.node.push_back(r.node);
-    log.status.push_back(r.status);
-    log.qp_status.push_back(r.qp_status);
-    log.iterations.push_back(r.iterations);
-    log.solve_seconds.push_back(r.solve_seconds);
+    appendSample(log, s, k, x, u_applied, d, r);
     appendNominal(log, controller, r);
     x = x_next;
   }
@@ -180,17 +186,7 @@ SimulationLog simulateOnline(TubeMpc& controller, Plant& plant, core::ReferenceE
     st.max_pickup_seconds = std::max(st.max_pickup_seconds, std::chrono::duration<double>(t1 - t0).count());
     st.max_step_seconds = std::max(st.max_step_seconds, std::chrono::duration<double>(t2 - t0).count());
     if (t2 > slot + period) ++st.missed_deadlines;
-    log.t.push_back(s.time(k));
-    log.x.push_back(x);
-    log.x_ref.push_back(s.xRef(k));
-    log.u.push_back(u_applied);
-    log.u_ref.push_back(s.uRef(k));
-    log.disturbance.push_back(d);
-    log.node.push_back(r.node);
-    log.status.push_back(r.status);
-    log.qp_status.push_back(r.qp_status);
-    log.iterations.push_back(r.iterations);
-    log.solve_seconds.push_back(r.solve_seconds);
+    appendSample(log, s, k, x, u_applied, d, r);
     x = x_next;
   }
   exchange.close();
