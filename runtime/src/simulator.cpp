@@ -26,6 +26,13 @@ std::string fmt(double v) {
   return buf;
 }
 
+/// The plant must have the design's state and input sizes.
+void checkPlantSize(const Plant& plant, int n, int m) {
+  if (plant.stateDim() != n || plant.inputDim() != m)
+    throw InputError("plant", std::to_string(plant.stateDim()) + " states, " + std::to_string(plant.inputDim()) + " inputs",
+                     "must match the design's " + std::to_string(n) + " states, " + std::to_string(m) + " inputs");
+}
+
 /// One sample of the log: time, state, references, applied input, disturbance and step facts.
 void appendSample(SimulationLog& log, const Scheduler& s, long k, const VectorXd& x, const VectorXd& u_applied,
                   const VectorXd& d, const StepResult& r) {
@@ -78,9 +85,7 @@ SimulationLog simulate(TubeMpc& controller, Plant& plant, const SimulationOption
   const int n = s.stateDim();
   const int m = s.inputDim();
   options.validate(n);
-  if (plant.stateDim() != n || plant.inputDim() != m)
-    throw InputError("plant", std::to_string(plant.stateDim()) + " states, " + std::to_string(plant.inputDim()) + " inputs",
-                     "must match the design's " + std::to_string(n) + " states, " + std::to_string(m) + " inputs");
+  checkPlantSize(plant, n, m);
   const int steps = options.steps >= 0 ? options.steps : s.length() + options.extra_samples;
 
   SimulationLog log;
@@ -142,9 +147,7 @@ SimulationLog simulateOnline(TubeMpc& controller, Plant& plant, core::ReferenceE
   const int n = s.stateDim();
   const int m = s.inputDim();
   options.validate(n);
-  if (plant.stateDim() != n || plant.inputDim() != m)
-    throw InputError("plant", std::to_string(plant.stateDim()) + " states, " + std::to_string(plant.inputDim()) + " inputs",
-                     "must match the design's " + std::to_string(n) + " states, " + std::to_string(m) + " inputs");
+  checkPlantSize(plant, n, m);
   const SimulationOptions& o = options.base;
   OnlineLoopStats local;
   OnlineLoopStats& st = stats != nullptr ? *stats : local;
