@@ -48,6 +48,24 @@ double groupViolation(const core::ParameterGroup& g, const VectorXd& theta) {
 
 }  // namespace
 
+std::vector<VectorXd> parameterVertices(const std::vector<core::ParameterGroup>& groups, int p) {
+  std::size_t total = 1;
+  for (const auto& g : groups) total *= g.vertices.size();
+  std::vector<VectorXd> out;
+  out.reserve(total);
+  VectorXd theta = VectorXd::Zero(p);
+  for (std::size_t v = 0; v < total; ++v) {
+    std::size_t r = v;
+    for (const auto& g : groups) {
+      const std::size_t k = r % g.vertices.size();
+      r /= g.vertices.size();
+      for (std::size_t c = 0; c < g.indices.size(); ++c) theta[g.indices[c]] = g.vertices[k][static_cast<Index>(c)];
+    }
+    out.push_back(theta);
+  }
+  return out;
+}
+
 bool parametricApplies(const core::DiscreteModel& model) {
   return model.discretization().method == core::DiscretizationMethod::kEuler && model.discretization().substeps == 1 &&
          model.continuous().affineJacobian().has_value();
@@ -73,25 +91,14 @@ JacobianEnclosure parametricEnclosure(const core::DiscreteModel& model, const co
   e.method = "parametric";
   e.groups = par->enclose(states, inputs, o);
   std::set<int> seen;
-  std::size_t total = 1;
   for (const auto& g : e.groups) {
     TUBEWALK_DEMAND(!g.vertices.empty(), "parameter group without vertices");
     TUBEWALK_DEMAND(g.indices.size() == 1 || g.indices.size() == 2, "parameter groups have one or two parameters");
     for (int i : g.indices) TUBEWALK_DEMAND(seen.insert(i).second, "parameter in two groups");
-    total *= g.vertices.size();
   }
   TUBEWALK_DEMAND(static_cast<int>(seen.size()) == par->count(), "every parameter must be in a group");
   const MatrixXd I = MatrixXd::Identity(n, n);
-  std::vector<std::size_t> idx(e.groups.size(), 0);
-  VectorXd theta(par->count());
-  for (std::size_t v = 0; v < total; ++v) {
-    std::size_t r = v;
-    for (std::size_t gi = 0; gi < e.groups.size(); ++gi) {
-      const auto& g = e.groups[gi];
-      const std::size_t k = r % g.vertices.size();
-      r /= g.vertices.size();
-      for (std::size_t c = 0; c < g.indices.size(); ++c) theta[g.indices[c]] = g.vertices[k][static_cast<Index>(c)];
-    }
+  for (const VectorXd& theta : parameterVertices(e.groups, par->count())) {
     MatrixXd Ac, Bc;
     par->jacobians(theta, Ac, Bc);
     e.ldi.vertices.push_back({I + ts * Ac, ts * Bc});

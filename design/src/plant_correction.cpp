@@ -112,18 +112,10 @@ void applyPlantCorrection(JacobianEnclosure& e, const core::DiscreteModel& desig
   for (Index k = 0; k < m; ++k)
     if (inputs.upper[k] > inputs.lower[k] && C.middleRows((1 + p + k) * n, n).cwiseAbs().maxCoeff() > 0.0)
       corner_inputs.push_back(k);
-  std::size_t total = 1;
-  for (const auto& g : e.groups) total *= g.vertices.size();
   const std::size_t corners = std::size_t{1} << corner_inputs.size();
   e.ldi.vertices.clear();
-  VectorXd theta(p), phi(1 + p + m);
-  for (std::size_t v = 0; v < total; ++v) {
-    std::size_t r = v;
-    for (const auto& g : e.groups) {
-      const std::size_t kv = r % g.vertices.size();
-      r /= g.vertices.size();
-      for (std::size_t c = 0; c < g.indices.size(); ++c) theta[g.indices[c]] = g.vertices[kv][static_cast<Index>(c)];
-    }
+  VectorXd phi(1 + p + m);
+  for (const VectorXd& theta : parameterVertices(e.groups, static_cast<int>(p))) {
     MatrixXd Ac, Bc;
     par.jacobians(theta, Ac, Bc);
     for (std::size_t corner = 0; corner < corners; ++corner) {

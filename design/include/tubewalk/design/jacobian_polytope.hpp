@@ -49,6 +49,10 @@ struct JacobianEnclosure {
                                                  const core::Box& inputs, const VectorXd& x_center,
                                                  const VectorXd& u_center, const JacobianEnclosureOptions& options);
 
+/// Every parameter vector θ (size p) at a vertex of the Cartesian product of the groups, in the
+/// order of parametricEnclosure's vertices (first group fastest).
+[[nodiscard]] std::vector<VectorXd> parameterVertices(const std::vector<core::ParameterGroup>& groups, int p);
+
 [[nodiscard]] JacobianEnclosure parametricEnclosure(const core::DiscreteModel& model, const core::Box& states,
                                                     const core::Box& inputs, const core::ParameterEnclosureOptions& o);
 /// Entry bounds only (no vertices) when `with_vertices` is false.
