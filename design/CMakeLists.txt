@@ -19,4 +19,4 @@ tubewalk_add_module(design
     src/tube_sets.cpp
     src/verify.cpp
   PUBLIC_DEPS tubewalk::graph tubewalk::core
-  PRIVATE_DEPS tubewalk_ext_glpk tubewalk_ext_csdp yaml-cpp nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS tubewalk_ext_glpk tubewalk_ext_csdp TBB::tbb yaml-cpp nlohmann_json::nlohmann_json)

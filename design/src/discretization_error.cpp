@@ -5,6 +5,7 @@
 
 #include "tubewalk/core/assert.hpp"
 #include "tubewalk/core/interval.hpp"
+#include "parallel.hpp"
 #include "tubewalk/design/plant_correction.hpp"
 #include "tubewalk/design/tube_sets.hpp"
 
@@ -143,7 +144,9 @@ core::Box provedDiscretizationErrorChange(const core::DiscreteModel& design_map,
     *it = std::max(1, *it / 2);
   }
   const long count = static_cast<long>(total());
-  for (long s = 0; s < count; ++s) {
+  // Sub-boxes in parallel (decision 104); each writes its own column, reduced in order below.
+  MatrixXd part_lo(n, count), part_hi(n, count);
+  detail::parallelFor(count, [&](long s) {
     long r = s;
     VectorXd a(q), b(q);
     for (Index c = 0; c < q; ++c) {
@@ -181,10 +184,15 @@ core::Box provedDiscretizationErrorChange(const core::DiscreteModel& design_map,
     for (Index row = 0; row < n; ++row) {
       double wl = 0.0, wh = 0.0;
       intervalRow(mlo, mhi, row, dev_lo, dev_hi, wl, wh);
-      out.lower[row] = std::min(out.lower[row], wl);
-      out.upper[row] = std::max(out.upper[row], wh);
+      part_lo(row, s) = wl;
+      part_hi(row, s) = wh;
     }
-  }
+  });
+  for (long s = 0; s < count; ++s)
+    for (Index row = 0; row < n; ++row) {
+      out.lower[row] = std::min(out.lower[row], part_lo(row, s));
+      out.upper[row] = std::max(out.upper[row], part_hi(row, s));
+    }
   if (info != nullptr) {
     info->same_map = false;
     info->boxes = count;

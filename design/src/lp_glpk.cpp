@@ -8,6 +8,8 @@
 #include <memory>
 #include <vector>
 
+#include <Eigen/LU>
+
 #include "tubewalk/core/assert.hpp"
 #include "tubewalk/core/budget.hpp"
 
@@ -130,6 +132,87 @@ core::LpResult GlpkLpSolver::maximize(const VectorXd& c, const MatrixXd& A, cons
   return r;
 }
 
+/// Basis cache of maximizeBatch (decision 102): per objective, its vector and the rows of its
+/// last optimal basis (n rows of A, A_B invertible, multipliers λ_B = A_B⁻ᵀc ≥ 0).
+struct GlpkLpSolver::BatchCache {
+  struct Entry {
+    VectorXd c;
+    std::vector<int> rows;
+  };
+  MatrixXd A;
+  std::vector<Entry> entries;
+  void reset(const MatrixXd& a) {
+    A = a;
+    entries.clear();
+  }
+};
+
+namespace {
+
+/// Dual simplex on max cᵀx, A x ≤ b from the dual feasible basis `rows` (decision 102). Each step
+/// refactors A_B (n×n), recomputes λ_B = A_B⁻ᵀc and x = A_B⁻¹b_B, lets the most violated row q
+/// enter and the ratio test min λ_p/μ_p (μ = A_B⁻ᵀa_q, μ_p > 0) pick the leaving row. Returns true
+/// with the optimal x and multipliers when x is primal feasible within `ptol` and λ_B ≥ 0; false
+/// (the caller asks GLPK) on a singular basis, lost dual feasibility, an empty ratio test
+/// (infeasible LP: GLPK reports it) or more than `max_steps` steps.
+bool dualSimplex(const MatrixXd& A, const VectorXd& b, const VectorXd& c, std::vector<int>& rows, double ptol,
+                 int max_steps, VectorXd& x, VectorXd& lambda) {
+  const Index n = A.cols();
+  MatrixXd AB(n, n);
+  VectorXd bB(n);
+  for (int step = 0; step <= max_steps; ++step) {
+    for (Index i = 0; i < n; ++i) {
+      AB.row(i) = A.row(rows[static_cast<std::size_t>(i)]);
+      bB[i] = b[rows[static_cast<std::size_t>(i)]];
+    }
+    const Eigen::PartialPivLU<MatrixXd> lu(AB);
+    lambda = lu.transpose().solve(c);
+    x = lu.solve(bB);
+    if (!lambda.allFinite() || !x.allFinite()) return false;
+    // Residual checks: a near-singular basis shows here.
+    if ((AB.transpose() * lambda - c).lpNorm<Eigen::Infinity>() > 1e-11 * (1.0 + c.lpNorm<Eigen::Infinity>())) return false;
+    if (lambda.minCoeff() < 0.0) return false;
+    Index q = -1;
+    double worst = ptol;
+    for (Index i = 0; i < A.rows(); ++i) {
+      const double v = A.row(i).dot(x) - b[i];
+      if (v > worst) {
+        worst = v;
+        q = i;
+      }
+    }
+    if (q < 0) return true;
+    const VectorXd mu = lu.transpose().solve(A.row(q).transpose());
+    Index leave = -1;
+    double ratio = std::numeric_limits<double>::infinity();
+    const double mu_tol = 1e-12 * (1.0 + mu.lpNorm<Eigen::Infinity>());
+    for (Index i = 0; i < n; ++i)
+      if (mu[i] > mu_tol && lambda[i] / mu[i] < ratio) {
+        ratio = lambda[i] / mu[i];
+        leave = i;
+      }
+    if (leave < 0) return false;
+    rows[static_cast<std::size_t>(leave)] = static_cast<int>(q);
+  }
+  return false;
+}
+
+}  // namespace
+
+GlpkLpSolver::GlpkLpSolver() = default;
+GlpkLpSolver::~GlpkLpSolver() = default;
+GlpkLpSolver::GlpkLpSolver(const GlpkLpSolver& other) : core::LpSolver(other), solves_(other.solves_), cached_(other.cached_) {}
+GlpkLpSolver& GlpkLpSolver::operator=(const GlpkLpSolver& other) {
+  if (this != &other) {
+    solves_ = other.solves_;
+    cached_ = other.cached_;
+    cache_.reset();
+  }
+  return *this;
+}
+GlpkLpSolver::GlpkLpSolver(GlpkLpSolver&&) noexcept = default;
+GlpkLpSolver& GlpkLpSolver::operator=(GlpkLpSolver&&) noexcept = default;
+
 VectorXd GlpkLpSolver::maximizeBatch(const MatrixXd& C, const MatrixXd& A, const VectorXd& b, MatrixXd* duals) {
   TUBEWALK_DEMAND(C.cols() == A.cols() && A.rows() == b.size(), "GlpkLpSolver::maximizeBatch: sizes");
   VectorXd out(C.rows());
@@ -140,18 +223,61 @@ VectorXd GlpkLpSolver::maximizeBatch(const MatrixXd& C, const MatrixXd& A, const
       out[k] = C.row(k).isZero(0.0) ? 0.0 : std::numeric_limits<double>::infinity();
     return out;
   }
+  const Index n = A.cols();
+  const int r = static_cast<int>(A.rows());
+  if (!cache_) cache_ = std::make_unique<BatchCache>();
+  BatchCache& cache = *cache_;
+  if (cache.A.rows() != A.rows() || cache.A.cols() != A.cols() || cache.A != A) cache.reset(A);
+  if (static_cast<Index>(cache.entries.size()) < C.rows()) cache.entries.resize(static_cast<std::size_t>(C.rows()));
   const double sc = rhsScale(b);
-  ProbPtr p = load(A, b / sc);
+  // Primal feasibility of a warm basis: GLPK's own bound tolerance is 1e-7 on the scaled
+  // problem; the warm path accepts only far smaller residuals, so it never answers looser.
+  const double ptol = 1e-10 * sc;
+  const bool b_finite = b.allFinite();
+  constexpr int kMaxSteps = 40;
+  ProbPtr p;  // loaded on the first objective the warm path cannot answer
+  std::vector<int> last_rows;  // the previous objective's optimal basis (a start for new entries)
+  VectorXd x, lambda;
   for (Index k = 0; k < C.rows(); ++k) {
     ++solves_;
-    const core::LpResult r = solve(p.get(), C.row(k).transpose(), false);
-    out[k] = valueOf(r) * sc;
-    if (duals != nullptr) {
-      if (r.status == core::LpStatus::kOptimal)
-        for (int i = 1; i <= static_cast<int>(A.rows()); ++i)
-          (*duals)(k, i - 1) = std::max(0.0, glp_get_row_dual(p.get(), i));
+    BatchCache::Entry& e = cache.entries[static_cast<std::size_t>(k)];
+    const VectorXd ck = C.row(k).transpose();
+    if (b_finite) {
+      std::vector<int> rows;
+      if (static_cast<Index>(e.rows.size()) == n && e.c == ck) rows = e.rows;
+      else if (static_cast<Index>(last_rows.size()) == n) rows = last_rows;
+      if (!rows.empty() && dualSimplex(A, b, ck, rows, ptol, kMaxSteps, x, lambda)) {
+        ++cached_;
+        out[k] = ck.dot(x);
+        if (duals != nullptr)
+          for (Index i = 0; i < n; ++i) (*duals)(k, rows[static_cast<std::size_t>(i)]) = lambda[i];
+        e.c = ck;
+        e.rows = rows;
+        last_rows = std::move(rows);
+        continue;
+      }
     }
-    if (r.status != core::LpStatus::kOptimal) glp_std_basis(p.get());
+    if (!p) p = load(A, b / sc);
+    const core::LpResult res = solve(p.get(), ck, false);
+    out[k] = valueOf(res) * sc;
+    e.rows.clear();
+    if (res.status != core::LpStatus::kOptimal) {
+      glp_std_basis(p.get());
+      continue;
+    }
+    if (duals != nullptr)
+      for (int i = 1; i <= r; ++i) (*duals)(k, i - 1) = std::max(0.0, glp_get_row_dual(p.get(), i));
+    // Keep the optimal basis when it is a vertex basis (every column basic, n rows nonbasic).
+    bool vertex = true;
+    for (int j = 1; j <= static_cast<int>(n) && vertex; ++j) vertex = glp_get_col_stat(p.get(), j) == GLP_BS;
+    if (!vertex) continue;
+    std::vector<int> rows;
+    for (int i = 1; i <= r; ++i)
+      if (glp_get_row_stat(p.get(), i) != GLP_BS) rows.push_back(i - 1);
+    if (static_cast<Index>(rows.size()) != n) continue;
+    e.c = ck;
+    e.rows = rows;
+    last_rows = std::move(rows);
   }
   return out;
 }

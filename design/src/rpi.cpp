@@ -1,10 +1,10 @@
 // Effective disturbance, template RPI sets with certified inflation, Raković et al. 2005 and the
 // ellipsoidal tube (SPEC §5).
 #include <Eigen/Eigenvalues>
+#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <memory>
 #include <random>
 
 #include "tubewalk/core/angles.hpp"
@@ -14,7 +14,7 @@
 #include "tubewalk/design/lp_glpk.hpp"
 #include "tubewalk/design/plant_correction.hpp"
 #include "tubewalk/design/tube_sets.hpp"
-#include "set_lp.hpp"
+#include "parallel.hpp"
 
 namespace tubewalk::design {
 namespace {
@@ -72,64 +72,100 @@ bool mapF(const ObjectiveSet& o, const MatrixXd& T, const VectorXd& c, const std
   return true;
 }
 
+/// For fixed multipliers (one λ_k per objective k of row j, node i), the least c with
+/// c_j ≥ λ_kᵀc + h_{W_i}(t_j) for every objective k: the least fixed point of the max-affine
+/// monotone map G(c)_j = max_k λ_kᵀc + w_k. Howard's policy iteration on the choice of k per row
+/// (decision 103): for a policy σ solve (I − Λ_σ) c = w_σ, then switch each row to its maximising
+/// objective while that strictly increases it; c increases monotonically and the iteration ends
+/// at the fixed point in finitely many steps. When a c ≥ 0 with G(c) ≤ c exists every Λ_σ has
+/// spectral radius < 1, so every solve is well posed; otherwise (a solve is singular, non-finite
+/// or negative) the least c does not exist and false is returned. This replaces an LP in r
+/// variables with K + r rows (6 664 × 136 on the forward tube) by a few r×r solves.
+bool leastFixedPoint(const ObjectiveSet& o, const MatrixXd& duals, const std::vector<VectorXd>& w, Index r,
+                     const VectorXd& c_start, VectorXd& c_out) {
+  const Index K = o.C.rows();
+  VectorXd wk(K);
+  for (Index k = 0; k < K; ++k)
+    wk[k] = w[static_cast<std::size_t>(o.node[static_cast<std::size_t>(k)])][o.row[static_cast<std::size_t>(k)]];
+  // Start: each row's maximiser at c_start.
+  std::vector<Index> sigma(static_cast<std::size_t>(r), -1);
+  VectorXd best = VectorXd::Constant(r, -kInf);
+  VectorXd vals = duals * c_start + wk;
+  for (Index k = 0; k < K; ++k) {
+    const Index j = o.row[static_cast<std::size_t>(k)];
+    if (vals[k] > best[j]) {
+      best[j] = vals[k];
+      sigma[static_cast<std::size_t>(j)] = k;
+    }
+  }
+  for (Index j = 0; j < r; ++j)
+    if (sigma[static_cast<std::size_t>(j)] < 0) return false;
+  VectorXd c;
+  for (int round = 0; round < 200; ++round) {
+    MatrixXd M = MatrixXd::Identity(r, r);
+    VectorXd rhs(r);
+    for (Index j = 0; j < r; ++j) {
+      const Index k = sigma[static_cast<std::size_t>(j)];
+      M.row(j) -= duals.row(k);
+      rhs[j] = wk[k];
+    }
+    const Eigen::PartialPivLU<MatrixXd> lu(M);
+    c = lu.solve(rhs);
+    if (!c.allFinite() || c.minCoeff() < 0.0 || (M * c - rhs).lpNorm<Eigen::Infinity>() > 1e-9 * (1.0 + rhs.lpNorm<Eigen::Infinity>()))
+      return false;
+    vals = duals * c + wk;
+    std::vector<Index> arg(sigma);
+    for (Index k = 0; k < K; ++k) {
+      const Index j = o.row[static_cast<std::size_t>(k)];
+      if (vals[k] > vals[arg[static_cast<std::size_t>(j)]]) arg[static_cast<std::size_t>(j)] = k;
+    }
+    bool changed = false;
+    for (Index j = 0; j < r; ++j) {
+      const Index cur = sigma[static_cast<std::size_t>(j)];
+      const Index k = arg[static_cast<std::size_t>(j)];
+      if (k != cur && vals[k] > vals[cur] + 1e-12 * (1.0 + std::abs(c[j]))) {
+        sigma[static_cast<std::size_t>(j)] = k;
+        changed = true;
+      }
+    }
+    if (!changed) {
+      c_out = c;
+      return true;
+    }
+  }
+  return false;
+}
+
 /// Policy iteration on the dual multipliers (docs/decisions.md): for fixed multipliers λ_k ≥ 0 with
 /// Tᵀλ_k = Φᵀt_j (objective k of row j, node i), every c with λ_kᵀc + h_{W_i}(t_j) ≤ c_j is RPI by weak
-/// duality, and the least such c is one LP. New multipliers at that c give a smaller feasible c.
-/// Returns false when the first policy admits no solution.
+/// duality, and the least such c (leastFixedPoint) is computed exactly. New multipliers at that c
+/// give a smaller feasible c. Returns false when the first policy admits no solution.
 bool policyIteration(const ObjectiveSet& o, const MatrixXd& T, const std::vector<VectorXd>& w, MatrixXd duals,
-                     int rounds, core::LpSolver& lp, VectorXd& c_out, int& used) {
+                     int rounds, const VectorXd& c_start, core::LpSolver& lp, VectorXd& c_out, int& used) {
   const Index r = T.rows();
-  const Index K = o.C.rows();
   VectorXd cmin = VectorXd::Constant(r, -kInf);
   for (const VectorXd& wi : w) cmin = cmin.cwiseMax(wi);
-  MatrixXd A(K + r, r);
-  VectorXd b(K + r);
-  VectorXd obj(r);
-  for (Index j = 0; j < r; ++j) obj[j] = -1.0 / cmin[j];
   bool have = false;
   double best = kInf;
-  // With GLPK the LP stays loaded between rounds and only the rows whose multipliers changed are
-  // replaced: the previous optimal basis is a warm start (the policies of consecutive rounds
-  // differ in few rows).
-  std::unique_ptr<GrowingPolytope> warm;
-  MatrixXd A_prev;
-  const bool glpk = dynamic_cast<GlpkLpSolver*>(&lp) != nullptr;
+  VectorXd start = c_start;
   for (used = 0; used < rounds; ++used) {
-    for (Index k = 0; k < K; ++k) {
-      A.row(k) = duals.row(k);
-      A(k, o.row[static_cast<std::size_t>(k)]) -= 1.0;
-      b[k] = -w[static_cast<std::size_t>(o.node[static_cast<std::size_t>(k)])][o.row[static_cast<std::size_t>(k)]];
-    }
-    A.bottomRows(r) = -MatrixXd::Identity(r, r);
-    b.tail(r) = -cmin;
-    core::LpResult res;
-    if (glpk) {
-      if (!warm) {
-        warm = std::make_unique<GrowingPolytope>(r, std::max(b.cwiseAbs().maxCoeff(), 1e-300));
-        for (Index k = 0; k < K + r; ++k) warm->addRow(A.row(k).transpose(), b[k]);
-      } else {
-        for (Index k = 0; k < K; ++k)
-          if (A.row(k) != A_prev.row(k)) warm->setRow(static_cast<int>(k), A.row(k).transpose(), b[k]);
-      }
-      A_prev = A;
-      res.value = warm->maximize(obj, &res.x);
-      res.status = std::isfinite(res.value) ? core::LpStatus::kOptimal : core::LpStatus::kError;
-    } else {
-      res = lp.maximize(obj, A, b);
-    }
-    if (!res.optimal()) break;
-    const double val = -res.value;
+    VectorXd x;
+    if (!leastFixedPoint(o, duals, w, r, start, x)) break;
+    x = x.cwiseMax(cmin);
+    double val = 0.0;
+    for (Index j = 0; j < r; ++j) val += x[j] / cmin[j];
     VectorXd F;
     MatrixXd next;
-    if (!mapF(o, T, res.x, w, lp, F, &next)) break;
+    if (!mapF(o, T, x, w, lp, F, &next)) break;
     const bool improved = val < best * (1.0 - 1e-6);
     if (val < best) {
       best = val;
-      c_out = res.x;
+      c_out = x;
       have = true;
     }
     if (!improved) break;
     duals = std::move(next);
+    start = x;
   }
   return have;
 }
@@ -256,7 +292,10 @@ core::Box localModelMismatchBox(const core::DiscreteModel& map, const core::Box&
   xi_lo << Xbar.lower, Ubar.lower;
   xi_hi << Xbar.upper, Ubar.upper;
   double worst_entry = 0.0;
-  for (long s = 0; s < count; ++s) {
+  // Sub-boxes in parallel (decision 104); each writes its own column, reduced in order below.
+  MatrixXd part_lo(n, count), part_hi(n, count);
+  VectorXd part_worst(count);
+  detail::parallelFor(count, [&](long s) {
     long r = s;
     VectorXd a(q), b(q);
     for (Index c = 0; c < q; ++c) {
@@ -303,7 +342,7 @@ core::Box localModelMismatchBox(const core::DiscreteModel& map, const core::Box&
         dhi += (pshi - prlo + cuhi) / kSegmentPieces;
       }
     }
-    worst_entry = std::max(worst_entry, std::max(dlo.cwiseAbs().maxCoeff(), dhi.cwiseAbs().maxCoeff()));
+    part_worst[s] = std::max(dlo.cwiseAbs().maxCoeff(), dhi.cwiseAbs().maxCoeff());
     for (Index row = 0; row < n; ++row) {
       double wl = 0.0, wh = 0.0;  // interval Σ_c [dlo, dhi]_c · [ξ̄_lo, ξ̄_hi]_c
       for (Index c = 0; c < q; ++c) {
@@ -312,8 +351,15 @@ core::Box localModelMismatchBox(const core::DiscreteModel& map, const core::Box&
         wl += std::min(std::min(p1, p2), std::min(p3, p4));
         wh += std::max(std::max(p1, p2), std::max(p3, p4));
       }
-      out.lower[row] = std::min(out.lower[row], wl);
-      out.upper[row] = std::max(out.upper[row], wh);
+      part_lo(row, s) = wl;
+      part_hi(row, s) = wh;
+    }
+  });
+  for (long s = 0; s < count; ++s) {
+    worst_entry = std::max(worst_entry, part_worst[s]);
+    for (Index row = 0; row < n; ++row) {
+      out.lower[row] = std::min(out.lower[row], part_lo(row, s));
+      out.upper[row] = std::max(out.upper[row], part_hi(row, s));
     }
   }
   // Outward rounding of the accumulated sums (a few ulps of the magnitudes involved).
@@ -515,7 +561,7 @@ RpiResult templateRpi(const MatrixXd& T, const std::vector<std::vector<MatrixXd>
       // iteration 10, and again at 20 when the duals of iteration 10 gave no certified set).
       VectorXd cp;
       int used = 0;
-      if (policyIteration(o, T, w_support, duals, 50, lp, cp, used)) {
+      if (policyIteration(o, T, w_support, duals, 50, c, lp, cp, used)) {
         r.method = "policy iteration (" + std::to_string(used + 1) + " LP rounds) after " + std::to_string(k) +
                    " fixed-point iterations";
         r.iterations = k + used + 1;

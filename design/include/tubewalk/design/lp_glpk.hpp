@@ -1,8 +1,9 @@
 #pragma once
 /// @file lp_glpk.hpp
 /// GLPK backend of core::LpSolver (simplex, terminal output off). One object per thread: an
-/// object holds no GLPK state between calls except inside maximizeBatch, so distinct objects
-/// can be used from distinct threads at the same time.
+/// object holds no GLPK state between calls (maximizeBatch keeps a plain basis cache, see
+/// there), so distinct objects can be used from distinct threads at the same time.
+#include <memory>
 #include <string>
 
 #include "tubewalk/core/lp.hpp"
@@ -11,20 +12,38 @@ namespace tubewalk::design {
 
 class GlpkLpSolver final : public core::LpSolver {
  public:
-  GlpkLpSolver() = default;
+  GlpkLpSolver();
+  ~GlpkLpSolver() override;
+  /// A copy starts with an empty basis cache (the cache is never shared between objects).
+  GlpkLpSolver(const GlpkLpSolver& other);
+  GlpkLpSolver& operator=(const GlpkLpSolver& other);
+  GlpkLpSolver(GlpkLpSolver&&) noexcept;
+  GlpkLpSolver& operator=(GlpkLpSolver&&) noexcept;
   /// max cᵀx s.t. A x ≤ b, x free.
   core::LpResult maximize(const VectorXd& c, const MatrixXd& A, const VectorXd& b) override;
   /// max c_kᵀx s.t. A x ≤ b for every row c_k of C (k×n), sharing the constraint matrix and
   /// warm-starting each solve from the previous basis. values(k) = optimum, +inf unbounded,
   /// −inf infeasible, NaN solver error. Returns values. With `duals`, row k of *duals (k×r) holds
   /// the optimal multipliers λ ≥ 0 of the constraints (Aᵀλ = c_k, λᵀb = value) when optimal.
+  ///
+  /// Basis cache (decision 102): the optimal basis of objective k (the n rows of A active at the
+  /// optimum, with their multipliers λ_B ≥ 0, A_Bᵀλ_B = c_k) is kept across calls with the same
+  /// A and the same c_k; it stays dual feasible for every b, so the next call only solves
+  /// A_B x = b_B and accepts the basis when x is primal feasible (max(A x − b) ≤ 1e-10·max|b|):
+  /// then x is optimal and the value cᵀx. Otherwise GLPK solves (warm) and the new basis is
+  /// cached. The template RPI iteration changes b only, and few bases change between its steps.
   VectorXd maximizeBatch(const MatrixXd& C, const MatrixXd& A, const VectorXd& b, MatrixXd* duals = nullptr);
   [[nodiscard]] std::string name() const override { return "glpk"; }
-  /// LPs solved so far by this object.
+  /// LPs solved so far by this object (by GLPK or from the basis cache).
   [[nodiscard]] long solves() const { return solves_; }
+  /// Of those, the LPs answered from maximizeBatch's basis cache without GLPK.
+  [[nodiscard]] long cachedSolves() const { return cached_; }
 
  private:
+  struct BatchCache;
   long solves_ = 0;
+  long cached_ = 0;
+  std::unique_ptr<BatchCache> cache_;
 };
 
 /// Values of max C_kᵀx s.t. A x ≤ b with any LpSolver: batched when `lp` is a GlpkLpSolver,
