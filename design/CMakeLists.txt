@@ -18,5 +18,6 @@ tubewalk_add_module(design
     src/tube_gains.cpp
     src/tube_sets.cpp
     src/verify.cpp
+    src/vertex_lp.cpp
   PUBLIC_DEPS tubewalk::graph tubewalk::core
   PRIVATE_DEPS tubewalk_ext_glpk tubewalk_ext_csdp TBB::tbb yaml-cpp nlohmann_json::nlohmann_json)

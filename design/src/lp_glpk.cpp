@@ -8,10 +8,9 @@
 #include <memory>
 #include <vector>
 
-#include <Eigen/LU>
-
 #include "tubewalk/core/assert.hpp"
 #include "tubewalk/core/budget.hpp"
+#include "vertex_lp.hpp"
 
 namespace tubewalk::design {
 namespace {
@@ -147,58 +146,6 @@ struct GlpkLpSolver::BatchCache {
   }
 };
 
-namespace {
-
-/// Dual simplex on max cᵀx, A x ≤ b from the dual feasible basis `rows` (decision 102). Each step
-/// refactors A_B (n×n), recomputes λ_B = A_B⁻ᵀc and x = A_B⁻¹b_B, lets the most violated row q
-/// enter and the ratio test min λ_p/μ_p (μ = A_B⁻ᵀa_q, μ_p > 0) pick the leaving row. Returns true
-/// with the optimal x and multipliers when x is primal feasible within `ptol` and λ_B ≥ 0; false
-/// (the caller asks GLPK) on a singular basis, lost dual feasibility, an empty ratio test
-/// (infeasible LP: GLPK reports it) or more than `max_steps` steps.
-bool dualSimplex(const MatrixXd& A, const VectorXd& b, const VectorXd& c, std::vector<int>& rows, double ptol,
-                 int max_steps, VectorXd& x, VectorXd& lambda) {
-  const Index n = A.cols();
-  MatrixXd AB(n, n);
-  VectorXd bB(n);
-  for (int step = 0; step <= max_steps; ++step) {
-    for (Index i = 0; i < n; ++i) {
-      AB.row(i) = A.row(rows[static_cast<std::size_t>(i)]);
-      bB[i] = b[rows[static_cast<std::size_t>(i)]];
-    }
-    const Eigen::PartialPivLU<MatrixXd> lu(AB);
-    lambda = lu.transpose().solve(c);
-    x = lu.solve(bB);
-    if (!lambda.allFinite() || !x.allFinite()) return false;
-    // Residual checks: a near-singular basis shows here.
-    if ((AB.transpose() * lambda - c).lpNorm<Eigen::Infinity>() > 1e-11 * (1.0 + c.lpNorm<Eigen::Infinity>())) return false;
-    if (lambda.minCoeff() < 0.0) return false;
-    Index q = -1;
-    double worst = ptol;
-    for (Index i = 0; i < A.rows(); ++i) {
-      const double v = A.row(i).dot(x) - b[i];
-      if (v > worst) {
-        worst = v;
-        q = i;
-      }
-    }
-    if (q < 0) return true;
-    const VectorXd mu = lu.transpose().solve(A.row(q).transpose());
-    Index leave = -1;
-    double ratio = std::numeric_limits<double>::infinity();
-    const double mu_tol = 1e-12 * (1.0 + mu.lpNorm<Eigen::Infinity>());
-    for (Index i = 0; i < n; ++i)
-      if (mu[i] > mu_tol && lambda[i] / mu[i] < ratio) {
-        ratio = lambda[i] / mu[i];
-        leave = i;
-      }
-    if (leave < 0) return false;
-    rows[static_cast<std::size_t>(leave)] = static_cast<int>(q);
-  }
-  return false;
-}
-
-}  // namespace
-
 GlpkLpSolver::GlpkLpSolver() = default;
 GlpkLpSolver::~GlpkLpSolver() = default;
 GlpkLpSolver::GlpkLpSolver(const GlpkLpSolver& other) : core::LpSolver(other), solves_(other.solves_), cached_(other.cached_) {}
@@ -246,7 +193,7 @@ VectorXd GlpkLpSolver::maximizeBatch(const MatrixXd& C, const MatrixXd& A, const
       std::vector<int> rows;
       if (static_cast<Index>(e.rows.size()) == n && e.c == ck) rows = e.rows;
       else if (static_cast<Index>(last_rows.size()) == n) rows = last_rows;
-      if (!rows.empty() && dualSimplex(A, b, ck, rows, ptol, kMaxSteps, x, lambda)) {
+      if (!rows.empty() && detail::dualSimplex(A, b, ck, rows, ptol, kMaxSteps, x, lambda)) {
         ++cached_;
         out[k] = ck.dot(x);
         if (duals != nullptr)

@@ -12,6 +12,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "tubewalk/core/assert.hpp"
+#include "vertex_lp.hpp"
 
 namespace tubewalk::design::verified {
 namespace {
@@ -257,7 +258,7 @@ VerifiedPolytope::~VerifiedPolytope() {
 }
 
 VerifiedPolytope::VerifiedPolytope(VerifiedPolytope&& o) noexcept
-    : prob_(o.prob_), S_(std::move(o.S_)), box_(std::move(o.box_)), ok_(o.ok_), why_(std::move(o.why_)), solves_(o.solves_) {
+    : prob_(o.prob_), S_(std::move(o.S_)), box_(std::move(o.box_)), ok_(o.ok_), why_(std::move(o.why_)), solves_(o.solves_), rows_(std::move(o.rows_)) {
   o.prob_ = nullptr;
   o.ok_ = false;
 }
@@ -271,6 +272,7 @@ VerifiedPolytope& VerifiedPolytope::operator=(VerifiedPolytope&& o) noexcept {
     ok_ = o.ok_;
     why_ = std::move(o.why_);
     solves_ = o.solves_;
+    rows_ = std::move(o.rows_);
     o.prob_ = nullptr;
     o.ok_ = false;
   }
@@ -287,12 +289,39 @@ double VerifiedPolytope::boundWith(const IVector& c, const core::Box& B) {
   glp_prob* p = P(prob_);
   const Index n = S_.dim();
   const Index r = S_.rows();
-  for (Index j = 0; j < n; ++j) glp_set_obj_coef(p, static_cast<int>(j + 1), c[j].mid());
-  const int rc = simplexWithRetry(p, solves_);
   // Multipliers y ≥ 0 (any are valid; zero when the LP failed: then the bound is the box's).
+  // First from the last vertex basis by primal simplex steps (b is fixed, only c changes between
+  // queries; decision 102), else from GLPK.
   VectorXd y = VectorXd::Zero(r);
-  if (rc == 0 && glp_get_status(p) == GLP_OPT)
-    for (Index i = 0; i < r; ++i) y[i] = std::max(0.0, glp_get_row_dual(p, static_cast<int>(i + 1)));
+  VectorXd cm(n);
+  for (Index j = 0; j < n; ++j) cm[j] = c[j].mid();
+  bool warm = false;
+  if (static_cast<Index>(rows_.size()) == n) {
+    std::vector<int> rows = rows_;
+    VectorXd x, lambda;
+    const double hs = std::max(1.0, S_.h.cwiseAbs().maxCoeff());
+    if (detail::primalSimplex(S_.H, S_.h, cm, rows, 1e-10 * hs, 1e-12 * (1.0 + cm.lpNorm<Eigen::Infinity>()), 40, x,
+                              lambda)) {
+      ++solves_;
+      for (Index i = 0; i < n; ++i) y[rows[static_cast<std::size_t>(i)]] = std::max(0.0, lambda[i]);
+      rows_ = std::move(rows);
+      warm = true;
+    }
+  }
+  if (!warm) {
+    for (Index j = 0; j < n; ++j) glp_set_obj_coef(p, static_cast<int>(j + 1), cm[j]);
+    const int rc = simplexWithRetry(p, solves_);
+    if (rc == 0 && glp_get_status(p) == GLP_OPT) {
+      for (Index i = 0; i < r; ++i) y[i] = std::max(0.0, glp_get_row_dual(p, static_cast<int>(i + 1)));
+      // Keep the basis for the next query when it is a vertex of S itself (every column basic).
+      std::vector<int> rows;
+      bool vertex = true;
+      for (Index j = 0; j < n && vertex; ++j) vertex = glp_get_col_stat(p, static_cast<int>(j + 1)) == GLP_BS;
+      for (Index i = 0; i < r && vertex; ++i)
+        if (glp_get_row_stat(p, static_cast<int>(i + 1)) != GLP_BS) rows.push_back(static_cast<int>(i));
+      if (vertex && static_cast<Index>(rows.size()) == n) rows_ = std::move(rows);
+    }
+  }
   // r = c − Hᵀy in intervals; bound = yᵀh + max_{x∈B} rᵀx.
   Interval total(0.0);
   for (Index i = 0; i < r; ++i)

@@ -78,6 +78,7 @@ class VerifiedPolytope {
   bool ok_ = false;
   std::string why_;
   long solves_ = 0;
+  std::vector<int> rows_;  ///< last vertex basis of S (warm start of the next query)
 };
 
 /// Outcome of a verified family of inequalities value_r ≤ bound_r.
