@@ -13,11 +13,13 @@
 #include <memory>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "commands.hpp"
 #include "tubewalk/core/design_artifact.hpp"
 #include "tubewalk/core/error.hpp"
+#include "tubewalk/core/output_dir.hpp"
 #include "tubewalk/core/model_registry.hpp"
 #include "tubewalk/core/reference.hpp"
 #include "tubewalk/runtime/scheduler.hpp"
@@ -34,6 +36,21 @@ struct ExportOptions {
   std::string out;
   bool quiet = false;
 };
+
+/// The temporary copy of an --out directory gets the time stamps of the files it copied
+/// (std::filesystem::copy does not keep them).
+void keepTimeStamps(const std::string& from, const std::string& to) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::is_directory(from, ec)) return;
+  for (auto it = fs::recursive_directory_iterator(from, ec); !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
+    if (!it->is_regular_file(ec) || it->is_symlink(ec)) continue;
+    const fs::path copy = fs::path(to) / fs::relative(it->path(), from, ec);
+    std::error_code tec;
+    const auto t = fs::last_write_time(it->path(), tec);
+    if (!tec) fs::last_write_time(copy, t, tec);
+  }
+}
 
 /// Float literal that round-trips the float nearest to v (±INFINITY for infinite v).
 std::string flt(double v) {
@@ -170,8 +187,14 @@ void run(const ExportOptions& o, CommandContext& ctx) {
         }
   }
 
-  std::filesystem::create_directories(o.out);
-  const std::string hpath = o.out + "/tw_design.h", cpath = o.out + "/tw_design.c";
+  // Written atomically, one writer at a time, like mission --out (decisions 91, 113): both files
+  // go into a temporary sibling seeded with DIR's files and appear together with one rename.
+  // The seed keeps every file's time stamp, and a file whose text is unchanged is not rewritten,
+  // so the firmware build does not recompile for the same design.
+  core::OutputDirectory od(o.out);
+  keepTimeStamps(od.target(), od.path());
+  const std::string hpath = od.path() + "/tw_design.h", cpath = od.path() + "/tw_design.c";
+  const std::string hshown = od.target() + "/tw_design.h", cshown = od.target() + "/tw_design.c";
   std::ostringstream h, c;
   const std::string terminal = d.mpc.terminal == core::TerminalMode::kSet    ? "TW_TERMINAL_SET"
                                : d.mpc.terminal == core::TerminalMode::kSoft ? "TW_TERMINAL_SOFT"
@@ -379,7 +402,8 @@ void run(const ExportOptions& o, CommandContext& ctx) {
       << "const float tw_A_var[TW_SAMPLES][TW_A_VAR_CAP] = {\n  " << av << "};\n"
       << "const float tw_B_var[TW_SAMPLES][TW_B_VAR_CAP] = {\n  " << bv << "};\n";
   }
-  for (const auto& [path, text] : {std::pair{hpath, h.str()}, std::pair{cpath, c.str()}}) {
+  for (const auto& [path, shown, text] :
+       {std::tuple{hpath, hshown, h.str()}, std::tuple{cpath, cshown, c.str()}}) {
     {  // unchanged files keep their time stamps (no rebuild of the firmware for the same design)
       std::ifstream old(path);
       std::stringstream have;
@@ -388,14 +412,16 @@ void run(const ExportOptions& o, CommandContext& ctx) {
     }
     std::ofstream f(path);
     f << text;
-    if (!f) throw InputError("--out", o.out, "cannot write " + path);
+    f.close();
+    if (!f) throw InputError("--out", o.out, "cannot write " + shown);
   }
+  od.commit();
   if (!o.quiet)
     std::cout << "exported " << nodes << " node(s), N_H = " << N << ", Z_x " << nz << " rows, X_f max " << xf_max
               << " rows" << (sched ? ", reference " + std::to_string(samples) + " samples (A: " + std::to_string(a_var.size()) +
                                          " varying entries, B: " + std::to_string(b_var.size()) + ")"
                                    : std::string(", no reference"))
-              << " to " << hpath << ", " << cpath << "\n";
+              << " to " << hshown << ", " << cshown << "\n";
   ctx.exit_code = kExitOk;
 }
 

@@ -12,6 +12,7 @@
 #include "commands.hpp"
 #include "tubewalk/core/design_artifact.hpp"
 #include "tubewalk/core/error.hpp"
+#include "tubewalk/core/output_dir.hpp"
 #include "tubewalk/design/lp_glpk.hpp"
 
 namespace tubewalk::apps {
@@ -77,20 +78,25 @@ void writePlot(const std::filesystem::path& dir, const std::string& stem, const 
     f << "\n\n";
   }
   f.close();
+  // Names relative to DIR and gnuplot run in DIR: the directory is written as a temporary
+  // sibling and renamed into place (decision 113), so the script must not name the temporary path.
   std::ofstream g(dir / (stem + ".gp"));
-  g << "set terminal pngcairo size 900,700 noenhanced\nset output '" << (dir / (stem + ".png")).string() << "'\n"
+  g << "set terminal pngcairo size 900,700 noenhanced\nset output '" << stem << ".png'\n"
     << "set xlabel '" << xl << "'\nset ylabel '" << yl << "'\nset grid\nset key outside right\n"
     << "set title '" << stem << "'\nplot ";
   bool first = true;
   for (std::size_t k = 0; k < curves.size(); ++k) {
     if (curves[k].pts.empty()) continue;
-    g << (first ? "" : ", ") << "'" << data.string() << "' index " << k << " with lines " << curves[k].style
+    g << (first ? "" : ", ") << "'" << stem << ".dat' index " << k << " with lines " << curves[k].style
       << " title '" << curves[k].title << "'";
     first = false;
   }
   g << "\n";
   g.close();
-  const std::string cmd = "gnuplot '" + (dir / (stem + ".gp")).string() + "' 2>&1";
+  std::string quoted_dir = "'";
+  for (const char ch : dir.string()) quoted_dir += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
+  quoted_dir += "'";
+  const std::string cmd = "cd " + quoted_dir + " && gnuplot '" + stem + ".gp' 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
   if (p == nullptr) throw std::runtime_error("cannot run gnuplot");
   std::string out;
@@ -195,13 +201,15 @@ void registerSetsCommand(CLI::App& app, CommandContext& ctx) {
         std::cout << "  X_f(" << n.id << "): " << n.terminal_set.rows() << " rows, widths "
                   << widthLine(n.terminal_set, d, lp) << "\n";
     if (!plot_dir->empty()) {
-      const std::filesystem::path dir(*plot_dir);
-      std::filesystem::create_directories(dir);
+      // Written atomically, one writer at a time, like mission --out (decisions 91, 113).
+      core::OutputDirectory od(*plot_dir, "--plot");
+      const std::filesystem::path dir(od.path());
       const Index n = s.rpi.rows() > 0 ? s.rpi.dim() : (d.nodes.empty() ? 0 : d.nodes.front().K.cols());
       if (n >= 2) plotStatePair(d, stateIndex(d, "x", 0), stateIndex(d, "z", 1), dir, lp);
       if (n >= 4) plotStatePair(d, stateIndex(d, "theta", 2), stateIndex(d, "v_f", 3), dir, lp);
       plotInputs(d, dir, lp);
-      std::cout << "plots written to " << dir.string() << "\n";
+      od.commit();
+      std::cout << "plots written to " << od.target() << "\n";
     }
     ctx.exit_code = s.certified ? kExitOk : kExitInfeasible;
   });

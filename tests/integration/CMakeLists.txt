@@ -35,3 +35,28 @@ add_test(NAME time_limit.hopeless_sets
                  --grep "to change: raise --time-limit"
                  -- ${_tw} design ${CMAKE_CURRENT_SOURCE_DIR}/data/ring12_tube.yaml --time-limit 30 -q)
 set_tests_properties(time_limit.hopeless_sets PROPERTIES LABELS "design;slow" TIMEOUT 300)
+
+# `export --out` and `sets --plot` written atomically (decision 113): kept files and time stamps,
+# an unchanged re-export rewrites nothing, a second writer is refused, a failed plot publishes nothing.
+find_program(_flock flock)
+find_program(_gnuplot gnuplot)
+if(_flock AND _gnuplot)
+  add_test(NAME out_atomic.export_and_sets_plot
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/out_atomic.sh ${_tw}
+                   ${PROJECT_SOURCE_DIR}/tests/fuzz/seeds/design/forward_tube.json ${_out}/out_atomic)
+  set_tests_properties(out_atomic.export_and_sets_plot PROPERTIES LABELS "apps;quick;asan-cli" TIMEOUT 120)
+endif()
+
+# `tubewalk check` reads a study as `tubewalk study` does (decision 115): envelope studies were
+# refused ("type: envelope: must be horizon") and a horizon study's own keys were never read.
+add_test(NAME check.study_envelope_is_a_study
+         COMMAND bash ${_expect} 0 --grep "envelope_8cells.yaml: ok: envelope study on .*crazyflie_8cells_tube.yaml"
+                 -- ${_tw} check --kind study ${_ex}/studies/envelope_8cells.yaml)
+add_test(NAME check.study_horizon_reads_its_keys
+         COMMAND bash ${_expect} 2 --grep "^error: .*horizon_twice.yaml:6: horizons: 2: appears twice$"
+                 -- ${_tw} check ${CMAKE_CURRENT_SOURCE_DIR}/data/horizon_twice.yaml)
+add_test(NAME check.study_horizon_ok
+         COMMAND bash ${_expect} 0 --grep "horizon.yaml: ok: horizon study of .*crazyflie_forward.yaml"
+                 -- ${_tw} check --kind study ${_ex}/studies/horizon.yaml)
+set_tests_properties(check.study_envelope_is_a_study check.study_horizon_reads_its_keys check.study_horizon_ok
+                     PROPERTIES LABELS "apps;quick;asan-cli" TIMEOUT 60)
