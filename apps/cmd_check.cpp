@@ -15,8 +15,10 @@
 #include "tubewalk/core/error.hpp"
 #include "tubewalk/core/input_file.hpp"
 #include "tubewalk/core/reference.hpp"
+#include "tubewalk/design/envelope_study.hpp"
 #include "tubewalk/design/study.hpp"
 #include "tubewalk/graph/problem.hpp"
+#include "tubewalk/missions/mission_run.hpp"
 #include "tubewalk/planning/mission.hpp"
 
 namespace tubewalk::apps {
@@ -61,29 +63,14 @@ void checkOne(const std::string& path, const CheckOptions& o) {
     const planning::Mission m = planning::loadMission(path);
     std::cout << path << ": ok: mission " << m.name << " on " << m.problem_file << "\n";
   } else if (kind == "study") {
-    const std::string text = core::readInputFile(path, "study file");
-    core::checkYamlText(text, path);
-    YAML::Node root;
-    try {
-      root = YAML::Load(text);
-    } catch (const YAML::Exception& e) {
-      throw InputError("(document)", "malformed YAML", e.msg, path, e.mark.line >= 0 ? e.mark.line + 1 : 0);
-    }
-    if (root.IsMap() && root["type"]) {
-      // Horizon studies are read by the study command itself (apps/missions); here: the mission.
-      if (!root["type"].IsScalar() || root["type"].Scalar() != "horizon")
-        throw InputError("type", root["type"].IsScalar() ? root["type"].Scalar() : "(not a string)", "must be horizon",
-                         path, root["type"].Mark().line + 1);
-      if (!root["mission"] || !root["mission"].IsScalar())
-        throw InputError("mission", "(missing)", "a horizon study needs the mission it flies", path, 1);
-      const auto mp = (std::filesystem::path(path).parent_path() / root["mission"].Scalar()).lexically_normal();
-      std::error_code ec;
-      if (!std::filesystem::is_regular_file(mp, ec))
-        throw InputError("mission", root["mission"].Scalar(),
-                         "not found or not a regular file (resolved to " + mp.string() + ")", path,
-                         root["mission"].Mark().line + 1);
-      (void)planning::loadMission(mp.string());
-      std::cout << path << ": ok: horizon study of " << mp.string() << "\n";
+    // The same dispatch as `tubewalk study` (apps/cmd_study.cpp): horizon, envelope, grid study.
+    core::checkYamlText(core::readInputFile(path, "study file"), path);
+    if (missions::isHorizonStudy(path)) {
+      const std::string mission = missions::checkHorizonStudy(path);
+      std::cout << path << ": ok: horizon study of " << mission << "\n";
+    } else if (design::isEnvelopeStudy(path)) {
+      const design::EnvelopeSpec e = design::loadEnvelopeStudy(path);
+      std::cout << path << ": ok: envelope study on " << e.problem_file << "\n";
     } else {
       const design::StudySpec s = design::loadStudy(path);
       std::cout << path << ": ok: study " << s.title << ", " << s.grid.size() << " grid axes"

@@ -136,7 +136,7 @@ def main():
     ap.add_argument("--count", type=int, default=10000, help="mutants per kind")
     ap.add_argument("--kinds", default="problem,mission,study,design,reference")
     ap.add_argument("--timeout", type=float, default=10.0)
-    ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--jobs", type=int, default=1, help="parallel CLI processes (the shared machine: 1)")
     ap.add_argument("--seed", type=int, default=16)
     ap.add_argument("--batch", type=int, default=40, help="files per `tubewalk check` process")
     ap.add_argument("--deep", type=int, default=50, help="every Nth design mutant also runs `tubewalk sets` (0: never)")
@@ -167,6 +167,20 @@ def main():
 
     report = {"cli": a.cli, "count": a.count, "timeout_s": a.timeout, "seed": a.seed, "kinds": {}}
     for kind in a.kinds.split(","):
+        # Seeds are files the CLI accepts as this kind: a file that is not one (examples/studies
+        # holds the studies' base problem) would only give mutants rejected at the first key.
+        kept = []
+        for p in seeds[kind]:
+            staged = where[kind] / p.name
+            if not staged.exists():
+                shutil.copy(p, staged)
+            rc, err, _, _ = run([a.cli, "check", "--kind", kind, str(staged)], a.timeout, env)
+            if rc == 0:
+                kept.append(p)
+            else:
+                print(f"{kind}: seed {p.name} is not a valid {kind} file, not used: {err.strip()[:200]}", file=sys.stderr)
+        report.setdefault("seeds", {})[kind] = [p.name for p in kept]
+        seeds[kind] = kept
         if not seeds[kind]:
             print(f"{kind}: no seeds, skipped", file=sys.stderr)
             continue

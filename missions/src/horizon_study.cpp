@@ -89,11 +89,13 @@ HorizonStudy loadStudy(const std::string& path) {
     core::checkYamlText(text, path);
     root = YAML::Load(text);
   } catch (const YAML::BadFile&) {
-    throw InputError("", path, "cannot be read", path);
+    throw InputError("(document)", path, "cannot be read", path, 1);
   } catch (const YAML::ParserException& e) {
-    throw InputError("", "", "malformed YAML: " + e.msg, path, e.mark.line + 1);
+    throw InputError("(document)", "malformed YAML", e.msg, path, e.mark.line >= 0 ? e.mark.line + 1 : 1);
   }
-  if (!root.IsMap()) throw InputError("", "", "a study file must be a mapping", path, 1);
+  if (!root.IsMap())
+    throw InputError("(document)", root.IsSequence() ? "(sequence)" : root.IsNull() ? "(null)" : "(scalar)",
+                     "a study file must be a mapping", path, 1);
   HorizonStudy s;
   const std::string base = fs::path(path).parent_path().string();
   try {
@@ -152,10 +154,10 @@ HorizonStudy loadStudy(const std::string& path) {
       }
     }
   } catch (const YAML::BadConversion& e) {
-    throw InputError("", "", "wrong type: " + e.msg, path, e.mark.line + 1);
+    throw InputError("(value)", "wrong type", e.msg, path, e.mark.line >= 0 ? e.mark.line + 1 : 1);
   } catch (const InputError& e) {
     if (!e.file().empty()) throw;
-    throw e.at(path, 0);
+    throw e.at(path, 1);
   }
   if (s.mission.empty()) throw InputError("mission", "(missing)", "is required", path, 1);
   if (s.horizons.empty()) throw InputError("horizons", "(missing)", "is required", path, 1);
@@ -178,6 +180,12 @@ bool isHorizonStudy(const std::string& path) {
   } catch (const std::exception&) {
     return false;
   }
+}
+
+std::string checkHorizonStudy(const std::string& path) {
+  const HorizonStudy st = loadStudy(path);
+  (void)planning::loadMission(st.mission);
+  return st.mission;
 }
 
 int runHorizonStudy(const std::string& study_path, const std::string& out_target, bool quiet, bool quick, std::ostream& out,

@@ -163,6 +163,10 @@ struct MonteCarloStats {
 
 /// True when the YAML file at `path` has top-level `type: horizon` (false when unreadable).
 [[nodiscard]] bool isHorizonStudy(const std::string& path);
+/// Reads and validates a horizon study as runHorizonStudy does, then the mission it flies
+/// (planning::loadMission), and runs nothing (`tubewalk check`, decision 115). Returns the
+/// mission's path; InputError names file, line, field, value and rule.
+[[nodiscard]] std::string checkHorizonStudy(const std::string& path);
 
 /// Horizon study (examples/studies/horizon.yaml, `type: horizon`). `quick` (ctest): first and last
 /// horizon, 2 flights each. `no_sets`: design without tube sets and fly with the untightened
