@@ -38,11 +38,22 @@ NUMBER = re.compile(rb"-?\d+(?:\.\d+)?(?:[eE][-+]?\d+)?")
 FULL_FORM = re.compile(r"^error: [^\n:]+:\d+: (.+)$")
 
 
-def mutate(data: bytes, rng: random.Random, kind: str) -> bytes:
+VALUES = ["[]", "{}", "[1, 2]", "{a: 1}", "{x: 1, x: 2}", "null", "~", "\"x\"", "-", "!!binary AA==", "!!int 3",
+          "&a 1", "*a", "*undefined", "? [1]", "|\n  block", ">-", "[[[[1]]]]", "1e-400", "-0.0", "0.1e+1"]
+
+
+def alias_bomb(rng: random.Random) -> bytes:
+    """A YAML value whose aliases expand to 10^k nodes (a reader that walks it blindly hangs)."""
+    k = rng.randint(3, 12)
+    chain = ["&b0 [1, 1, 1, 1, 1, 1, 1, 1, 1, 1]"] + [f"&b{i} [" + ", ".join([f"*b{i - 1}"] * 10) + "]" for i in range(1, k)]
+    return ("[" + ", ".join(chain) + f", *b{k - 1}]").encode()
+
+
+def mutate(data: bytes, rng: random.Random, kind: str, donors=()) -> bytes:
     """One to four random edits of the text."""
     b = bytearray(data)
     for _ in range(rng.randint(1, 4)):
-        op = rng.randrange(14)
+        op = rng.randrange(17)
         if not b:
             b = bytearray(b"x")
         i = rng.randrange(len(b))
@@ -89,6 +100,28 @@ def mutate(data: bytes, rng: random.Random, kind: str) -> bytes:
                 while j < len(s) and s[j] not in b",]\n":
                     j += 1
                 del b[c:j]
+        elif op == 14:  # the value after a `key:` / `"key":` replaced by another type or a YAML construct
+            s = bytes(b)
+            seps = [m.end() for m in re.finditer(rb"(?m)[\w\"]\s*:\s", s)]
+            if seps:
+                k = rng.choice(seps)
+                j = k
+                while j < len(s) and s[j] not in b",}\n":
+                    j += 1
+                val = alias_bomb(rng) if kind not in ("design", "reference") and rng.random() < 0.2 else rng.choice(VALUES).encode()
+                b[k:j] = val
+        elif op == 15:  # cross-over: a line of another seed of the same kind
+            if donors:
+                lines = bytes(b).split(b"\n")
+                dl = rng.choice(donors).split(b"\n")
+                lines.insert(rng.randrange(len(lines) + 1), rng.choice(dl))
+                b = bytearray(b"\n".join(lines))
+        elif op == 16:  # a CSV field or JSON array entry emptied / doubled
+            s = bytes(b)
+            commas = [m.start() for m in re.finditer(rb",", s)]
+            if commas:
+                c = rng.choice(commas)
+                b[c:c + 1] = b",," if rng.random() < 0.5 else b", ,"
         else:  # long value
             b[i:i] = b"9" * rng.choice([400, 5000, 100000])
     return bytes(b)
@@ -149,8 +182,9 @@ def main():
     work = out / "work"
     (out / "findings").mkdir(parents=True)
     # Layout that keeps the seeds' relative paths valid: work/{problems,missions,studies}.
-    for d in ("problems", "missions", "studies"):
-        shutil.copytree(ROOT / "examples" / d, work / d)
+    for d in ("problems", "missions", "studies", "models"):  # models: problems name ../models/*.yaml
+        if (ROOT / "examples" / d).is_dir():
+            shutil.copytree(ROOT / "examples" / d, work / d)
     seeds = {
         "problem": sorted((ROOT / "examples/problems").glob("*.yaml")),
         "mission": sorted((ROOT / "examples/missions").glob("*.yaml")),
@@ -190,7 +224,7 @@ def main():
         files = []
         for i in range(a.count):
             f = where[kind] / f"m{i:05d}{ext}"
-            f.write_bytes(mutate(rng.choice(texts), rng, kind))
+            f.write_bytes(mutate(rng.choice(texts), rng, kind, texts))
             files.append(f)
         # Batches of --batch files per process for speed; any anomaly of a batch (exit code not
         # 0/2, signal, timeout, sanitizer text, a file without a result line) re-runs each of its

@@ -4,6 +4,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -60,8 +61,9 @@ long long integer(const std::string& file, const YAML::Node& n, const std::strin
   if (i == t.size() || t.size() > 19) fail(file, n, field, t, rule);
   for (std::size_t k = i; k < t.size(); ++k)
     if (t[k] < '0' || t[k] > '9') fail(file, n, field, t, rule);
-  const long long v = std::stoll(t);
-  if (v < lo || v > hi) fail(file, n, field, t, rule);
+  long long v = 0;  // from_chars: beyond long long is an error code, not an exception (stoll threw: exit 1)
+  const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
+  if (ec != std::errc() || end != t.data() + t.size() || v < lo || v > hi) fail(file, n, field, t, rule);
   return v;
 }
 

@@ -14,7 +14,8 @@ case "$mode" in
     cmake -S "$src" -B "$bin" -G "Unix Makefiles" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
       -DCMAKE_C_COMPILER="$cc" -DCMAKE_CXX_COMPILER="$cxx" -DTUBEWALK_FUZZ=ON \
       -DTUBEWALK_BUILD_TESTS=OFF -DTUBEWALK_BUILD_BENCH=OFF -DTUBEWALK_BUILD_APPS=OFF "${launcher[@]}" >/dev/null
-    cmake --build "$bin" -j"$(nproc 2>/dev/null || echo 2)" --target tubewalk_fuzz_targets
+    # TUBEWALK_FUZZ_JOBS: parallel compile jobs (default: the cores; 1 on a shared machine).
+    cmake --build "$bin" -j"${TUBEWALK_FUZZ_JOBS:-$(nproc 2>/dev/null || echo 2)}" --target tubewalk_fuzz_targets
     ;;
   run)
     bin="$1" name="$2" secs="$3" seeds="$4"

@@ -143,7 +143,9 @@ foreach(case_grep
     "hex_penalty|study_hex_penalty.yaml:4: penalties: 0x10L: must be lmi, L or <positive number>L"
     "threads|study_threads.yaml:4: threads: 100000: must be an integer in \\[0, 256\\]"
     "missing_mission|study_missing_mission.yaml:2: mission: no_such_mission.yaml: must be a mission file"
-    "fraction_horizon|study_fraction_horizon.yaml:3: horizons: 2.5: must be an integer in \\[1, 50\\]")
+    "fraction_horizon|study_fraction_horizon.yaml:3: horizons: 2.5: must be an integer in \\[1, 50\\]"
+    # beyond long long: std::stoll threw (exit 1, "internal error: stoll"; fuzz campaign, decision 115)
+    "huge_seed|study_huge_seed.yaml:4: seed: 9223372036854775808: must be an integer in \\[0, 9223372036854775807\\]")
   string(REPLACE "|" ";" _pair "${case_grep}")
   list(GET _pair 0 _case)
   list(GET _pair 1 _grep)

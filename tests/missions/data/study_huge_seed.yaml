@@ -1,0 +1,4 @@
+type: horizon
+mission: ../../../examples/missions/crazyflie_forward.yaml
+horizons: [1, 2]
+seed: 9223372036854775808
