@@ -1,16 +1,17 @@
 #!/usr/bin/env bash
-# The ASan+UBSan stage of CI (docs/decisions.md 95), in build-asan/ (preset asan):
-#   scripts/asan-ci.sh        the unit suites labelled asan-unit (core: readers, sets, artifact,
-#                             output directories; the runtime loop: scheduler, tube MPC step, closed
-#                             loop) — what bootstrap.sh test runs
-#   scripts/asan-ci.sh full   also the CLI and the tests labelled asan-cli (graph, the CLI's readers
-#                             and input errors, simulate, --out locking, an infeasible plan, one
-#                             whole mission)
-# Every suite: `cmake --preset asan && cmake --build build-asan && ctest --preset asan` (a
-# developer machine; a second full build does not fit CI's budget). TUBEWALK_ASAN=0 skips.
+# The ASan+UBSan stage of CI (docs/decisions.md 95, 113), in build-asan/ (preset asan):
+#   scripts/asan-ci.sh        the CLI and every test executable built under ASan+UBSan, and every
+#                             suite but the labels fuzz (own clang tree, decision 77), slow (the long
+#                             numerical suites, decision 113), firmware, cluster, packaging and
+#                             python (other toolchains, daemons or interpreters; not built by the
+#                             preset) — what bootstrap.sh test runs (ctest preset asan-ci)
+#   scripts/asan-ci.sh unit   only the core and runtime-loop unit suites (label asan-unit; a quick
+#                             local check, ~2 executables)
+#   scripts/asan-ci.sh full   every suite of the preset, the slow ones included (ctest preset asan)
+# TUBEWALK_ASAN=0 skips the stage.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-mode="${1:-unit}"
+mode="${1:-ci}"
 if [ "${TUBEWALK_ASAN:-1}" = "0" ]; then
   echo "asan-ci: skipped (TUBEWALK_ASAN=0)"
   exit 0
@@ -20,20 +21,22 @@ launcher=()
 if command -v ccache >/dev/null 2>&1; then
   launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
 fi
-targets=(tubewalk_core_tests tubewalk_runtime_loop_tests)
+targets=()  # all: the CLI and every test executable (the preset builds no bench, no Python module)
 preset=asan-ci
-if [ "$mode" = "full" ]; then
-  targets+=(tubewalk_graph_tests tubewalk_cli tubewalk_graph_cli_tests tubewalk_runtime_cli_tests)
-  preset=asan-ci-full
-fi
+case "$mode" in
+  ci) ;;
+  unit) targets=(--target tubewalk_core_tests tubewalk_runtime_loop_tests); preset=asan-unit ;;
+  full) preset=asan ;;
+  *) echo "usage: scripts/asan-ci.sh [ci|unit|full]" >&2; exit 2 ;;
+esac
 start=$(date +%s)
 cmake --preset asan "${launcher[@]}" >/dev/null
-cmake --build build-asan -j"$jobs" --target "${targets[@]}"
+cmake --build build-asan -j"$jobs" "${targets[@]+"${targets[@]}"}"
 built=$(date +%s)
 # Leaks are findings too; the first report fails its test.
 export ASAN_OPTIONS="${ASAN_OPTIONS:-halt_on_error=1:detect_leaks=1}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}"
 rc=0
 ctest --preset "$preset" -j"$jobs" --timeout 900 || rc=$?
-echo "asan-ci ($mode): build $((built - start)) s, tests $(( $(date +%s) - built )) s"
+echo "asan-ci ($mode): build $((built - start)) s, tests $(( $(date +%s) - built )) s (ctest preset $preset)"
 exit "$rc"

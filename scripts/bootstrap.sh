@@ -25,7 +25,7 @@ case "$what" in
   test)
     rc=0
     (cd build && ctest --output-on-failure -j"$jobs" --timeout 900) || rc=$?
-    # The core and runtime-loop unit suites again under ASan+UBSan (decision 95; TUBEWALK_ASAN=0 skips).
+    # The CLI and every suite but the slow ones again under ASan+UBSan (decision 113; TUBEWALK_ASAN=0 skips).
     bash scripts/asan-ci.sh || rc=1
     exit "$rc"
     ;;
