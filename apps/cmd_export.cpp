@@ -187,7 +187,7 @@ void run(const ExportOptions& o, CommandContext& ctx) {
         }
   }
 
-  // Written atomically, one writer at a time, like mission --out (decisions 91, 113): both files
+  // Written atomically, one writer at a time, like mission --out (decisions 91, 114): both files
   // go into a temporary sibling seeded with DIR's files and appear together with one rename.
   // The seed keeps every file's time stamp, and a file whose text is unchanged is not rewritten,
   // so the firmware build does not recompile for the same design.

@@ -79,7 +79,7 @@ void writePlot(const std::filesystem::path& dir, const std::string& stem, const 
   }
   f.close();
   // Names relative to DIR and gnuplot run in DIR: the directory is written as a temporary
-  // sibling and renamed into place (decision 113), so the script must not name the temporary path.
+  // sibling and renamed into place (decision 114), so the script must not name the temporary path.
   std::ofstream g(dir / (stem + ".gp"));
   g << "set terminal pngcairo size 900,700 noenhanced\nset output '" << stem << ".png'\n"
     << "set xlabel '" << xl << "'\nset ylabel '" << yl << "'\nset grid\nset key outside right\n"
@@ -201,7 +201,7 @@ void registerSetsCommand(CLI::App& app, CommandContext& ctx) {
         std::cout << "  X_f(" << n.id << "): " << n.terminal_set.rows() << " rows, widths "
                   << widthLine(n.terminal_set, d, lp) << "\n";
     if (!plot_dir->empty()) {
-      // Written atomically, one writer at a time, like mission --out (decisions 91, 113).
+      // Written atomically, one writer at a time, like mission --out (decisions 91, 114).
       core::OutputDirectory od(*plot_dir, "--plot");
       const std::filesystem::path dir(od.path());
       const Index n = s.rpi.rows() > 0 ? s.rpi.dim() : (d.nodes.empty() ? 0 : d.nodes.front().K.cols());

@@ -36,7 +36,7 @@ add_test(NAME time_limit.hopeless_sets
                  -- ${_tw} design ${CMAKE_CURRENT_SOURCE_DIR}/data/ring12_tube.yaml --time-limit 30 -q)
 set_tests_properties(time_limit.hopeless_sets PROPERTIES LABELS "design;slow" TIMEOUT 300)
 
-# `export --out` and `sets --plot` written atomically (decision 113): kept files and time stamps,
+# `export --out` and `sets --plot` written atomically (decision 114): kept files and time stamps,
 # an unchanged re-export rewrites nothing, a second writer is refused, a failed plot publishes nothing.
 find_program(_flock flock)
 find_program(_gnuplot gnuplot)

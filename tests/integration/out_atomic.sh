@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Usage: out_atomic.sh TUBEWALK DESIGN.json WORKDIR
-# `export --out` and `sets --plot` written atomically (decision 113):
+# `export --out` and `sets --plot` written atomically (decision 114):
 #   export: the two files appear together; files already in DIR keep their contents and time
 #           stamps; a re-export of the same design rewrites nothing (time stamps unchanged); a
 #           second writer (lock held) is refused with exit 2 and the directory's name.
