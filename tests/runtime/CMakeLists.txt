@@ -3,11 +3,15 @@ tubewalk_add_test(tubewalk_runtime_loop_tests
   SOURCES test_scheduler.cpp test_plant.cpp test_mpc.cpp test_closed_loop.cpp test_adoption.cpp
   LIBS tubewalk::runtime
   LABELS "runtime;quick;asan-unit")
-# Own executable: it replaces malloc and operator new for the whole process.
-tubewalk_add_test(tubewalk_runtime_alloc_tests
-  SOURCES test_step_allocations.cpp
-  LIBS tubewalk::runtime
-  LABELS "runtime;quick")
+# Own executable: it replaces malloc and operator new for the whole process. Not under ASan
+# (decision 113): its malloc forwards to glibc's __libc_malloc, ASan's allocator owns the heap,
+# and the executable segfaults at once (gtest discovery fails the build of build-asan/).
+if(NOT TUBEWALK_SANITIZE)
+  tubewalk_add_test(tubewalk_runtime_alloc_tests
+    SOURCES test_step_allocations.cpp
+    LIBS tubewalk::runtime
+    LABELS "runtime;quick")
+endif()
 # `tubewalk simulate` end to end (needs the CLI).
 if(TUBEWALK_BUILD_APPS)
   tubewalk_add_test(tubewalk_runtime_cli_tests
