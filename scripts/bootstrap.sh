@@ -2,7 +2,8 @@
 # One entry point for the README quick start and CI.
 #   scripts/bootstrap.sh main   install deps, configure, build, run the main job (the paper's mission)
 #   scripts/bootstrap.sh test   install deps, configure, build, run every test, then the ASan stage
-#                               (scripts/asan-ci.sh; TUBEWALK_ASAN=0 skips it)
+#                               (scripts/asan-ci.sh unit; TUBEWALK_ASAN_MODE=ci the extended one,
+#                               TUBEWALK_ASAN=0 skips it)
 # Build tree: build/ (Release); the CLI ends up at build/bin/tubewalk.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -25,8 +26,9 @@ case "$what" in
   test)
     rc=0
     (cd build && ctest --output-on-failure -j"$jobs" --timeout 900) || rc=$?
-    # The core and runtime-loop unit suites again under ASan+UBSan (decision 95; TUBEWALK_ASAN=0 skips).
-    bash scripts/asan-ci.sh || rc=1
+    # The core and runtime-loop unit suites again under ASan+UBSan (decision 105: the extended stage of
+    # decision 113 is `TUBEWALK_ASAN_MODE=ci` until its cost is measured on CI; TUBEWALK_ASAN=0 skips).
+    bash scripts/asan-ci.sh "${TUBEWALK_ASAN_MODE:-unit}" || rc=1
     exit "$rc"
     ;;
   *)

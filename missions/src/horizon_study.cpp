@@ -4,6 +4,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -60,8 +61,9 @@ long long integer(const std::string& file, const YAML::Node& n, const std::strin
   if (i == t.size() || t.size() > 19) fail(file, n, field, t, rule);
   for (std::size_t k = i; k < t.size(); ++k)
     if (t[k] < '0' || t[k] > '9') fail(file, n, field, t, rule);
-  const long long v = std::stoll(t);
-  if (v < lo || v > hi) fail(file, n, field, t, rule);
+  long long v = 0;  // from_chars: beyond long long is an error code, not an exception (stoll threw: exit 1)
+  const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
+  if (ec != std::errc() || end != t.data() + t.size() || v < lo || v > hi) fail(file, n, field, t, rule);
   return v;
 }
 
@@ -89,11 +91,13 @@ HorizonStudy loadStudy(const std::string& path) {
     core::checkYamlText(text, path);
     root = YAML::Load(text);
   } catch (const YAML::BadFile&) {
-    throw InputError("", path, "cannot be read", path);
+    throw InputError("(document)", path, "cannot be read", path, 1);
   } catch (const YAML::ParserException& e) {
-    throw InputError("", "", "malformed YAML: " + e.msg, path, e.mark.line + 1);
+    throw InputError("(document)", "malformed YAML", e.msg, path, e.mark.line >= 0 ? e.mark.line + 1 : 1);
   }
-  if (!root.IsMap()) throw InputError("", "", "a study file must be a mapping", path, 1);
+  if (!root.IsMap())
+    throw InputError("(document)", root.IsSequence() ? "(sequence)" : root.IsNull() ? "(null)" : "(scalar)",
+                     "a study file must be a mapping", path, 1);
   HorizonStudy s;
   const std::string base = fs::path(path).parent_path().string();
   try {
@@ -152,10 +156,10 @@ HorizonStudy loadStudy(const std::string& path) {
       }
     }
   } catch (const YAML::BadConversion& e) {
-    throw InputError("", "", "wrong type: " + e.msg, path, e.mark.line + 1);
+    throw InputError("(value)", "wrong type", e.msg, path, e.mark.line >= 0 ? e.mark.line + 1 : 1);
   } catch (const InputError& e) {
     if (!e.file().empty()) throw;
-    throw e.at(path, 0);
+    throw e.at(path, 1);
   }
   if (s.mission.empty()) throw InputError("mission", "(missing)", "is required", path, 1);
   if (s.horizons.empty()) throw InputError("horizons", "(missing)", "is required", path, 1);
@@ -178,6 +182,12 @@ bool isHorizonStudy(const std::string& path) {
   } catch (const std::exception&) {
     return false;
   }
+}
+
+std::string checkHorizonStudy(const std::string& path) {
+  const HorizonStudy st = loadStudy(path);
+  (void)planning::loadMission(st.mission);
+  return st.mission;
 }
 
 int runHorizonStudy(const std::string& study_path, const std::string& out_target, bool quiet, bool quick, std::ostream& out,
