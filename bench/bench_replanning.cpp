@@ -79,6 +79,7 @@ void replanBench(benchmark::State& state, const std::string& file, const std::ve
   tw::core::ReferenceTrack track;
   track.allocate(static_cast<int>(d.state_names.size()), static_cast<int>(d.input_names.size()), 6000);
   std::vector<double> ms;
+  double iterations = 0.0;
   int failed = 0;
   std::size_t i = 0;
   for (auto _ : state) {
@@ -87,6 +88,7 @@ void replanBench(benchmark::State& state, const std::string& file, const std::ve
     const auto t0 = std::chrono::steady_clock::now();
     const auto r = planner.solve(plan.reference, ks, c.x, 0.0);
     bool ok = r.status == tw::planning::PlanStatus::kOk;
+    iterations += r.ocp.iterations;
     if (ok) ok = tw::core::fillTrack(map, d, r.reference, track).empty();
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     state.SetIterationTime(s);
@@ -98,6 +100,7 @@ void replanBench(benchmark::State& state, const std::string& file, const std::ve
   state.counters["p99_ms"] = quantile(ms, 0.99);
   state.counters["max_ms"] = quantile(ms, 1.0);
   state.counters["failed"] = failed;
+  state.counters["ipopt_iterations"] = ms.empty() ? 0.0 : iterations / static_cast<double>(ms.size());
   state.counters["cases"] = static_cast<double>(ms.size());
 }
 

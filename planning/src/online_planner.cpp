@@ -61,6 +61,16 @@ void OnlinePlannerOptions::validate() const {
   if (!std::isfinite(first_latency)) throw InputError("replan.first_latency", num(first_latency), "must be finite");
   if (!std::isfinite(seconds_per_sample)) throw InputError("replan.seconds_per_sample", num(seconds_per_sample), "must be finite");
   if (nice < 0 || nice > 19) throw InputError("replan.nice", std::to_string(nice), "must be in [0, 19]");
+  if (block < 1 || block > 50) throw InputError("replan.block", std::to_string(block), "must be in [1, 50]");
+  if (!std::isfinite(warm_tolerance) || !(warm_tolerance > 0.0))
+    throw InputError("replan.warm_tolerance", num(warm_tolerance), "must be > 0");
+  if (!std::isfinite(warm_mu_init) || !(warm_mu_init > 0.0))
+    throw InputError("replan.warm_mu_init", num(warm_mu_init), "must be > 0");
+  if (!std::isfinite(warm_bound_push) || !(warm_bound_push > 0.0))
+    throw InputError("replan.warm_bound_push", num(warm_bound_push), "must be > 0");
+  if (!std::isfinite(warm_constraint_tolerance) || !(warm_constraint_tolerance > 0.0) || warm_constraint_tolerance > 1e-6)
+    throw InputError("replan.warm_constraint_tolerance", num(warm_constraint_tolerance),
+                     "must be in (0, 1e-6] (checkReference's tolerance on the reference map)");
   if (max_retries < 0) throw InputError("replan.max_retries", std::to_string(max_retries), "must be >= 0");
   if (optimizer_iterations < 1)
     throw InputError("replan.iterations", std::to_string(optimizer_iterations), "must be >= 1");
@@ -143,6 +153,7 @@ PlanResult OnlinePlanner::solve(const core::Reference& flown, int ks, double gx,
   b.planner_seconds = options_.deadline;
   b.min_duration = options_.min_duration;
   b.max_duration = options_.max_duration;
+  b.block = options_.block;
   b.wall_deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options_.deadline));
   Trajectory warm;
   const core::Reference* src = nullptr;
@@ -165,9 +176,17 @@ PlanResult OnlinePlanner::solve(const core::Reference& flown, int ks, double gx,
     const double max_d = options_.max_duration > 0.0 ? options_.max_duration : mission_.max_duration;
     double T = warm.duration() * std::max(1.0, d_old > 1e-9 ? d_new / d_old : 1.0);
     T = std::clamp(T, std::max(options_.min_duration, sample_time_), std::max(max_d, options_.min_duration));
-    T = sample_time_ * std::ceil(T / sample_time_ - 1e-9);
+    // A whole number of shooting intervals of `block` samples (optimizeTrajectory would fall back
+    // to the T_s grid otherwise); never beyond the maximum.
+    const double step = sample_time_ * std::max(1, options_.block);
+    const double Tb = step * std::ceil(T / step - 1e-9);
+    T = Tb <= std::max(max_d, options_.min_duration) + 1e-9 ? Tb : sample_time_ * std::ceil(T / sample_time_ - 1e-9);
     ReplanBudget bf = b;
     bf.min_duration = bf.max_duration = T;
+    bf.tolerance = options_.warm_tolerance;
+    bf.mu_init = options_.warm_mu_init;
+    bf.bound_push = options_.warm_bound_push;
+    bf.constraint_tolerance = options_.warm_constraint_tolerance;
     PlanResult r = replanAtSample(mission_, &design_, flown, ks, gx, gz, bf, &warm, &certified_);
     if (r.status == PlanStatus::kOk || Clock::now() >= *b.wall_deadline) return r;
   }

@@ -605,6 +605,11 @@ PlanResult replanAtSample(const Mission& m, const core::DesignArtifact* design, 
   m2.optimizer.max_iterations = budget.optimizer_iterations;
   m2.optimizer.max_seconds = budget.optimizer_seconds;
   m2.optimizer.wall_deadline = budget.wall_deadline;
+  if (budget.block > 0) m2.optimizer.block = budget.block;
+  if (budget.tolerance > 0.0) m2.optimizer.tolerance = budget.tolerance;
+  if (budget.mu_init > 0.0) m2.optimizer.mu_init = budget.mu_init;
+  if (budget.bound_push > 0.0) m2.optimizer.bound_push = budget.bound_push;
+  if (budget.constraint_tolerance > 0.0) m2.optimizer.constraint_tolerance = std::min(budget.constraint_tolerance, 1e-6);
   m2.min_duration = std::max(budget.min_duration, ts);
   m2.max_duration = budget.max_duration > 0.0 ? budget.max_duration : m.max_duration;
   if (m2.max_duration < m2.min_duration)

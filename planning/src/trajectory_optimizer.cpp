@@ -71,6 +71,8 @@ class ShootingNlp final : public Ipopt::TNLP {
     nd_ = n_ + m_ + (free_ ? 1 : 0);
     fval_.assign(static_cast<std::size_t>(N_), VectorXd::Zero(n_));
     fjac_.assign(static_cast<std::size_t>(N_), MatrixXd::Zero(n_, nd_));
+    for (VectorXd* v : {&hx_, &ht_, &hk1_, &hk2_, &hk3_, &hk4_}) v->setZero(n_);
+    hu_.setZero(m_);
   }
 
   [[nodiscard]] int numVars() const { return N_ * (n_ + m_) + n_ + (free_ ? 1 : 0); }
@@ -337,40 +339,53 @@ class ShootingNlp final : public Ipopt::TNLP {
     return s;
   }
 
-  /// ∇_w (λᵀ f_k)(w) for w = (x_k, u_k[, T]) by AutoDiff.
-  void lagrangianGradient(const VectorXd& w, const Eigen::Ref<const VectorXd>& lam, Eigen::Ref<VectorXd> g) const {
-    VectorX<AutoDiff> xa(n_), ua(m_), fa(n_);
-    for (int i = 0; i < n_; ++i) xa[i] = AutoDiff(w[i], nd_, i);
-    for (int j = 0; j < m_; ++j) ua[j] = AutoDiff(w[n_ + j], nd_, n_ + j);
-    if (free_) {
-      const AutoDiff T(w[n_ + m_], nd_, n_ + m_);
-      rk4<AutoDiff>(*p_.model, xa, ua, AutoDiff(T / double(N_)), substeps_, fa);
-    } else {
-      discrete_.step<AutoDiff>(xa, ua, fa);
+  /// λᵀ f_k(w) in double, w = (x_k, u_k[, T]): the RK4 map of this phase (the arithmetic of rk4(),
+  /// into preallocated buffers: no allocation per call).
+  double lagrangianValue(const VectorXd& w, const Eigen::Ref<const VectorXd>& lam) {
+    hx_ = w.head(n_);
+    hu_ = w.segment(n_, m_);
+    const double hs = (free_ ? w[n_ + m_] / double(N_) : h_) / static_cast<double>(substeps_);
+    for (int s = 0; s < substeps_; ++s) {
+      p_.model->rhs(hx_, hu_, hk1_);
+      ht_ = hx_ + (hs / 2.0) * hk1_;
+      p_.model->rhs(ht_, hu_, hk2_);
+      ht_ = hx_ + (hs / 2.0) * hk2_;
+      p_.model->rhs(ht_, hu_, hk3_);
+      ht_ = hx_ + hs * hk3_;
+      p_.model->rhs(ht_, hu_, hk4_);
+      hx_ += (hs / 6.0) * (hk1_ + 2.0 * hk2_ + 2.0 * hk3_ + hk4_);
     }
-    g.setZero();
-    for (int i = 0; i < n_; ++i)
-      if (fa[i].derivatives().size() == nd_) g += lam[i] * fa[i].derivatives();
+    return lam.dot(hx_);
   }
 
-  /// H = ∇²_w (λᵀ f_k): forward differences of the exact gradient Jᵀλ (the Jacobian at z is
-  /// the one cached by eval_jac_g), symmetrised. Error O(ε), ε = 1e-7 (1 + |w_j|).
+  /// H = ∇²_w (λᵀ f_k): second forward differences of the scalar λᵀ f_k in double,
+  ///   H_ij ≈ [φ(w + ε_i e_i + ε_j e_j) − φ(w + ε_i e_i) − φ(w + ε_j e_j) + φ(w)] / (ε_i ε_j),
+  /// ε_j = 1e-4 (1 + |w_j|) (≈ ε_mach^¼: truncation O(ε), rounding O(ε_mach |λᵀf| / ε²)).
+  /// (n+m)(n+m+3)/2 + 1 double RK4 maps per interval instead of n+m AutoDiff ones: the AutoDiff
+  /// maps allocate per scalar operation and were ≈ 60 % of a replan's CPU (decision 110).
   void dynamicsHessian(const double* z, int k, const Eigen::Ref<const VectorXd>& lam, MatrixXd& H) {
-    if (!jac_valid_) stepJacobians(z);
     VectorXd w(nd_);
     for (int i = 0; i < n_ + m_; ++i) w[i] = z[ix(k) + i];
     if (free_) w[n_ + m_] = z[iT()];
-    const VectorXd g0 = fjac_[static_cast<std::size_t>(k)].transpose() * lam;
-    VectorXd gp(nd_);
+    const double f0 = lagrangianValue(w, lam);
+    VectorXd eps(nd_), fi(nd_);
+    VectorXd wp = w;
     for (int j = 0; j < nd_; ++j) {
-      const double eps = 1e-7 * (1.0 + std::abs(w[j]));
-      VectorXd wp = w;
-      wp[j] += eps;
-      lagrangianGradient(wp, lam, gp);
-      H.col(j) = (gp - g0) / eps;
+      eps[j] = 1e-4 * (1.0 + std::abs(w[j]));
+      wp[j] = w[j] + eps[j];
+      fi[j] = lagrangianValue(wp, lam);
+      wp[j] = w[j];
     }
-    const MatrixXd sym = 0.5 * (H + H.transpose());
-    H = sym;
+    for (int i = 0; i < nd_; ++i) {
+      wp[i] = w[i] + eps[i];
+      for (int j = i; j < nd_; ++j) {
+        wp[j] += eps[j];
+        const double fij = lagrangianValue(wp, lam);
+        wp[j] = j == i ? w[i] + eps[i] : w[j];
+        H(i, j) = H(j, i) = (fij - fi[i] - fi[j] + f0) / (eps[i] * eps[j]);
+      }
+      wp[i] = w[i];
+    }
   }
 
   void stepValues(const double* z) {
@@ -427,6 +442,7 @@ class ShootingNlp final : public Ipopt::TNLP {
   core::DiscreteModel discrete_;
   std::vector<VectorXd> fval_;
   std::vector<MatrixXd> fjac_;
+  VectorXd hx_, hu_, ht_, hk1_, hk2_, hk3_, hk4_;  // lagrangianValue's buffers
   bool jac_valid_ = false;
   std::vector<double> sol_;
   double obj_ = 0.0;
@@ -505,6 +521,9 @@ PhaseResult solvePhase(const OcpProblem& p, const OcpOptions& o, int intervals, 
   opt.SetStringValue("mu_strategy", "adaptive");
   opt.SetIntegerValue("limited_memory_max_history", 20);
   (void)warm_phase;
+  opt.SetNumericValue("mu_init", o.mu_init);
+  opt.SetNumericValue("bound_push", o.bound_push);
+  opt.SetNumericValue("bound_frac", std::min(0.5, o.bound_push));
   if (app->Initialize() != Ipopt::Solve_Succeeded) {
     out.ipopt_status = "Ipopt initialisation failed";
     return out;
@@ -535,6 +554,43 @@ Trajectory straightLine(const OcpProblem& p, double duration, double step) {
     tr.u.push_back(p.u_goal);
   }
   return tr;
+}
+
+/// A solution on intervals of b samples as a trajectory at T_s: node k of the solution is sample
+/// k·b, the samples between by the T_s map from the node with the node's input (held).
+Trajectory expandBlocks(const OcpProblem& p, const Trajectory& coarse, int b) {
+  const core::DiscreteModel f(p.model, core::Discretization{core::DiscretizationMethod::kRk4, p.substeps, p.sample_time});
+  Trajectory tr;
+  tr.step = p.sample_time;
+  const int Nc = coarse.intervals();
+  VectorXd x, next;
+  for (int k = 0; k < Nc; ++k) {
+    const auto ku = static_cast<std::size_t>(k);
+    x = coarse.x[ku];
+    for (int j = 0; j < b; ++j) {
+      tr.x.push_back(x);
+      tr.u.push_back(coarse.u[ku]);
+      if (j + 1 < b) {
+        f.step<double>(x, coarse.u[ku], next);
+        x = next;
+      }
+    }
+  }
+  tr.x.push_back(coarse.x.back());
+  tr.u.push_back(coarse.u.back());
+  return tr;
+}
+
+/// Every sample inside the state bounds (1e-7) and every obstacle margin (1e-7): checkReference's
+/// tolerances.
+bool insideBounds(const OcpProblem& p, const Trajectory& tr) {
+  for (const auto& x : tr.x) {
+    for (Index i = 0; i < x.size(); ++i)
+      if (x[i] < p.state_bounds.lower[i] - 1e-7 || x[i] > p.state_bounds.upper[i] + 1e-7) return false;
+    for (const auto& ob : p.obstacles)
+      if (ob.distance(x[p.position_x], x[p.position_z]) - p.obstacle_margin < -1e-7) return false;
+  }
+  return true;
 }
 
 }  // namespace
@@ -641,14 +697,55 @@ OcpResult optimizeTrajectory(const OcpProblem& p, const OcpOptions& o, const Tra
   int N = static_cast<int>(std::ceil(duration / p.sample_time - 1e-6));
   if (N * p.sample_time > p.max_duration + 1e-9) N = static_cast<int>(std::floor(p.max_duration / p.sample_time + 1e-9));
   N = std::max(N, 1);
-  log << "== phase 2: fixed grid, " << N << " intervals of " << p.sample_time << " s\n";
-  PhaseResult ph2 = solvePhase(p, o, N, false, p.sample_time, p.substeps, guess, duration, p.freeTime(), log);
-  res.iterations += ph2.iterations;
+  int b = std::max(1, o.block);
+  if (b > 1 && N % b != 0) {
+    const int up = (N / b + 1) * b, down = (N / b) * b;
+    if (up * p.sample_time <= p.max_duration + 1e-9)
+      N = up;
+    else if (down >= b && down * p.sample_time >= p.min_duration - 1e-9)
+      N = down;
+    else
+      b = 1;
+  }
+  if (b > 1 && N / b < 2) b = 1;
+  PhaseResult ph2;
+  bool fine = true;  // the T_s grid is still to be solved
+  if (b > 1) {
+    // Intervals of b samples on tightened state bounds, expanded to T_s.
+    OcpProblem pb = p;
+    for (Index i = 0; i < pb.state_bounds.dim(); ++i) {
+      const double lo = p.state_bounds.lower[i], up = p.state_bounds.upper[i];
+      if (!std::isfinite(lo) || !std::isfinite(up)) continue;
+      const double d = o.block_state_margin * (up - lo);
+      pb.state_bounds.lower[i] = lo + d;
+      pb.state_bounds.upper[i] = up - d;
+    }
+    log << "== phase 2: fixed grid, " << N / b << " intervals of " << b << " x " << p.sample_time << " s\n";
+    ph2 = solvePhase(pb, o, N / b, false, b * p.sample_time, b * p.substeps, guess, duration, p.freeTime(), log);
+    res.iterations += ph2.iterations;
+    if (!ph2.trajectory.x.empty()) ph2.trajectory = expandBlocks(p, ph2.trajectory, b);
+    const bool inside = !ph2.trajectory.x.empty() && insideBounds(p, ph2.trajectory);
+    if (isUsable(ph2.status) && inside) {
+      fine = false;
+      res.message = "phase 2 (" + std::to_string(N / b) + " intervals of " + std::to_string(b) + " T_s, " +
+                    std::to_string(N) + " samples): ";
+    } else {
+      log << "== phase 2 on blocks: " << toString(ph2.status)
+          << (inside || ph2.trajectory.x.empty() ? "" : ", an intermediate sample leaves the bounds")
+          << "; the T_s grid from its expansion\n";
+      if (!ph2.trajectory.x.empty()) guess = ph2.trajectory;
+    }
+  }
+  if (fine) {
+    log << "== phase 2: fixed grid, " << N << " intervals of " << p.sample_time << " s\n";
+    ph2 = solvePhase(p, o, N, false, p.sample_time, p.substeps, guess, duration, p.freeTime(), log);
+    res.iterations += ph2.iterations;
+    res.message = "phase 2 (T_s grid, " + std::to_string(N) + " intervals): ";
+  }
   res.status = ph2.status;
   res.trajectory = ph2.trajectory;
   res.cost = ph2.objective;
-  res.message = "phase 2 (T_s grid, " + std::to_string(N) + " intervals): " + toString(ph2.status) + " (" +
-                ph2.ipopt_status + ")";
+  res.message += toString(ph2.status) + " (" + ph2.ipopt_status + ")";
   if (!res.trajectory.x.empty()) {
     res.max_dynamics_residual = dynamicsResidual(*p.model, res.trajectory, p.substeps);
     for (const auto& x : res.trajectory.x)

@@ -54,6 +54,20 @@ struct OnlinePlannerOptions {
   /// stretched by the ratio of the distances to fly, within the duration bounds), then, if it
   /// fails before the deadline, the free-final-time solve.
   bool fixed_duration_warm = true;
+  /// Samples per shooting interval of every replan's T_s-grid phase (OcpOptions::block,
+  /// decision 110): the NLP has N/block intervals, its solution expanded to T_s and re-checked.
+  int block = 4;
+  /// Ipopt settings of the fixed-duration warm phase (decision 110): its start is the flown tail,
+  /// near the solution, so the barrier starts small and close to the bounds; the optimality
+  /// tolerance is loose because only feasibility certifies (constr_viol_tol stays 1e-10 and
+  /// checkReference re-verifies the spliced reference). The free-time and cold solves keep the
+  /// mission's settings.
+  double warm_tolerance = 1e-4;
+  double warm_mu_init = 1e-4;
+  double warm_bound_push = 1e-6;
+  /// Ipopt constr_viol_tol of the warm phase (absolute, the largest shooting defect): 100 times
+  /// below checkReference's 1e-6 on the reference map.
+  double warm_constraint_tolerance = 1e-8;
   int max_retries = 3;            ///< new splices after a refusal for a passed k_s
   int optimizer_iterations = 200; ///< Ipopt iterations per phase
   /// Nice increment of the planner thread (Linux; 0: unchanged): the loop thread wins the CPU.

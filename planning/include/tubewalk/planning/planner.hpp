@@ -106,6 +106,12 @@ struct ReplanBudget {
   double max_duration = 0.0;     ///< s; 0: the mission's max duration
   /// Wall-clock deadline of the Ipopt solve (OcpOptions::wall_deadline); unset: none.
   std::optional<std::chrono::steady_clock::time_point> wall_deadline;
+  /// Ipopt settings of the replan (OcpOptions, decision 110); 0: the mission's optimizer settings.
+  int block = 0;            ///< samples per shooting interval of the T_s-grid phase
+  double tolerance = 0.0;   ///< Ipopt tol
+  double mu_init = 0.0;     ///< Ipopt mu_init
+  double bound_push = 0.0;  ///< Ipopt bound_push / bound_frac
+  double constraint_tolerance = 0.0;  ///< Ipopt constr_viol_tol (≤ 1e-6: checkReference's)
 };
 
 /// Online replanning: at the first sample boundary k_s ≥ t_replan / T_s of `current`, plan from

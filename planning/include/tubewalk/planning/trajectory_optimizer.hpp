@@ -10,8 +10,8 @@
 /// cost + w_T T_f), then (2) the fixed grid at T_s with N = ⌈T_f*/T_s⌉ warm-started from (1).
 /// A fixed duration runs phase (2) only. First derivatives are exact (forward AutoDiff through
 /// the RK4 map). The Hessian of the Lagrangian is exact for cost and obstacles; its dynamics part
-/// Σ λ_i ∇²f_i is the forward difference of the exact AutoDiff gradient Jᵀλ per interval
-/// (error O(ε), ε = 1e-7 (1 + |z_j|)); limited-memory BFGS is selectable.
+/// Σ λ_i ∇²f_i is the second forward difference of the scalar λᵀf per interval in double
+/// (error O(ε), ε = 1e-4 (1 + |z_j|), decision 110); limited-memory BFGS is selectable.
 /// Ipopt's output is captured into OcpResult::log, never printed. Solves are serialised (Ipopt
 /// 3.11 is not thread-safe).
 #include <chrono>
@@ -64,6 +64,19 @@ struct OcpOptions {
   int print_level = 5;              ///< level of the captured log (0 = nothing, 5 = iterations)
   bool exact_hessian = true;        ///< false: Ipopt's limited-memory quasi-Newton
   std::string linear_solver = "mumps";
+  /// Samples per shooting interval of the T_s-grid phase (online replanning, decision 110): with
+  /// b > 1 the grid has N/b intervals of b·T_s, the input held over an interval and its map the
+  /// T_s map applied b times (RK4 with b·substeps sub-steps of T_s/substeps), so that the
+  /// solution expanded to T_s (the intermediate samples by the T_s map from each node) satisfies
+  /// the reference map up to Ipopt's defects. The bounded states are tightened by
+  /// `block_state_margin` of their width on the nodes; if an intermediate sample still leaves the
+  /// state bounds or an obstacle margin, the T_s grid is solved from the expanded trajectory.
+  /// N is rounded up (within the duration bounds, else down) to a multiple of b; 1 when neither is
+  /// possible.
+  int block = 1;
+  double block_state_margin = 0.01;
+  double mu_init = 0.1;             ///< Ipopt mu_init (its default 0.1)
+  double bound_push = 1e-2;         ///< Ipopt bound_push and bound_frac (default 1e-2)
   /// Wall-clock deadline over all phases (online replanning, issue 18): Ipopt stops at the first
   /// iteration after it (status kTimeout), also while waiting for the Ipopt mutex. Unset: none.
   std::optional<std::chrono::steady_clock::time_point> wall_deadline;
