@@ -7,6 +7,8 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cmath>
+#include <utility>
 #include <fstream>
 #include <sstream>
 #include <cstdio>
@@ -178,6 +180,51 @@ TEST(OnlineReplanning, GoalChangesAreAdoptedAtTheirSpliceAndAnInvalidGoalKeepsTh
     std::printf("event at %.2f s to (%.2f, %.2f): %s, attempts %d, k_s %ld, answered at %ld, delay %.2f s, solve %.3f s\n",
                 r.event.at, r.event.x, r.event.z, r.adopted ? "adopted" : "not adopted", r.attempts, r.splice_sample,
                 r.answer_sample, r.delay_seconds, r.solve_seconds.empty() ? 0.0 : r.solve_seconds[0]);
+}
+
+TEST(OnlineReplanning, WarmReplansOnBlocksPassAnIndependentCheckAndHoldTheFlownPrefix) {
+  // The online planner's replan (decision 110: shooting intervals of 4 samples, the warm phase's
+  // Ipopt settings) gives a spliced reference that checkReference accepts on its own (called
+  // here, not only inside the planner), whose samples up to k_s are the flown ones bit for bit,
+  // whose new segment holds its input over every block of 4 samples and ends at the new goal.
+  const planning::Mission m = planning::loadMission(kMissions + "crazyflie_forward.yaml");
+  core::DesignArtifact d = lqrArtifact(1);
+  d.problem_hash = m.problem.hash;
+  d.problem_file = m.problem_file;
+  const planning::PlanResult plan = planning::planMission(m, &d);
+  ASSERT_EQ(plan.status, planning::PlanStatus::kOk) << plan.message;
+  const std::vector<int> certified = planning::certifiedCells(m, &d);
+  core::ReferenceExchange ex(6, 2, 4000);
+  for (const int block : {4, 1}) {
+    planning::OnlinePlannerOptions po;
+    po.deadline = 60.0;  // never reached: the outcome must not depend on the machine's load
+    po.min_duration = 2.0;
+    po.block = block;
+    const planning::OnlinePlanner planner(m, d, plan.reference, ex, {}, po);
+    for (const auto& [at, gx] : std::vector<std::pair<double, double>>{{2.0, 0.6}, {6.0, 0.5}, {10.0, 0.85}}) {
+      const int ks = static_cast<int>(std::lround(at / d.sample_time));
+      const planning::PlanResult r = planner.solve(plan.reference, ks, gx, 0.0);
+      ASSERT_EQ(r.status, planning::PlanStatus::kOk) << r.message;
+      const planning::ReferenceCheck ck = planning::checkReference(m, certified, r.reference);
+      EXPECT_TRUE(ck.ok) << ck.message;
+      EXPECT_LE(ck.max_dynamics_residual, 1e-6);
+      const core::Reference& ref = r.reference;
+      for (int k = 0; k <= ks; ++k) {
+        ASSERT_EQ(ref.x[k], plan.reference.x[k]) << k;
+        ASSERT_EQ(ref.u[k], plan.reference.u[k]) << k;
+      }
+      EXPECT_NEAR(ref.x.back()[m.position_x], gx, 1e-6);
+      if (block == 4) {
+        EXPECT_NE(r.message.find("intervals of 4 T_s"), std::string::npos) << r.message;
+        EXPECT_EQ((ref.size() - 1 - ks) % 4, 0);
+        for (int k = ks; k + 1 < ref.size(); ++k) EXPECT_EQ(ref.u[k], ref.u[ks + 4 * ((k - ks) / 4)]) << k;
+      } else {
+        EXPECT_NE(r.message.find("T_s grid"), std::string::npos) << r.message;
+      }
+      std::printf("block %d: replan at %.0f s to %.2f m: %d Ipopt iterations, %d samples, residual %.2e\n", block, at,
+                  gx, r.ocp.iterations, ref.size(), ck.max_dynamics_residual);
+    }
+  }
 }
 
 std::string forwardText() {

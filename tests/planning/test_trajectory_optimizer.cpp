@@ -123,8 +123,9 @@ TEST(TrajectoryOptimizer, FixedDurationAndSplicedStartInput) {
 }
 
 TEST(TrajectoryOptimizer, LimitedMemoryHessianReachesTheSameOptimum) {
-  // The finite-difference-of-exact-gradient Hessian and Ipopt's L-BFGS must find the same local
-  // optimum of a short fixed-time hop (100 intervals).
+  // The second-difference Hessian of λᵀf (decision 110) and Ipopt's L-BFGS must find the same
+  // local optimum of a short fixed-time hop (100 intervals); the Newton iteration needs far fewer
+  // iterations (a wrong Hessian would not: Ipopt's iteration count is its measure).
   OcpProblem p = forwardProblem();
   p.x_goal[0] = 0.2;
   p.min_duration = p.max_duration = 4.0;
@@ -143,6 +144,74 @@ TEST(TrajectoryOptimizer, LimitedMemoryHessianReachesTheSameOptimum) {
     dx = std::max(dx, (a.trajectory.x[k] - b.trajectory.x[k]).lpNorm<Eigen::Infinity>());
   EXPECT_LE(dx, 1e-3);
   EXPECT_LT(a.iterations, b.iterations);
+  EXPECT_LE(a.iterations, 25) << a.log;
+  std::printf("exact Hessian: %d iterations, L-BFGS %d\n", a.iterations, b.iterations);
+}
+
+TEST(TrajectoryOptimizer, ShootingOnBlocksOfSamplesIsAReferenceAtTs) {
+  // Intervals of 4 samples (decision 110): the solution, expanded to T_s, satisfies the T_s RK4
+  // map at every sample (independent re-integration), holds its input over every block, keeps the
+  // state bounds at the intermediate samples, and its cost is near the T_s-grid optimum.
+  OcpProblem p = forwardProblem();
+  p.min_duration = p.max_duration = 12.0;
+  VectorXd u0(2);
+  u0 << p.u_goal[0] + 0.001, 0.01;
+  p.u_start = u0;
+  OcpOptions fine;
+  OcpOptions blocks = fine;
+  blocks.block = 4;
+  const OcpResult a = optimizeTrajectory(p, fine);
+  const OcpResult b = optimizeTrajectory(p, blocks);
+  ASSERT_TRUE(isUsable(a.status)) << a.message;
+  ASSERT_TRUE(isUsable(b.status)) << b.message;
+  EXPECT_NE(b.message.find("75 intervals of 4 T_s, 300 samples"), std::string::npos) << b.message;
+  const Trajectory& tr = b.trajectory;
+  ASSERT_EQ(tr.intervals(), 300);
+  EXPECT_NEAR(tr.step, p.sample_time, 1e-15);
+  EXPECT_LE(independentResidual(p, tr), 1e-6);
+  EXPECT_NEAR(independentResidual(p, tr), b.max_dynamics_residual, 1e-12);
+  EXPECT_LE((tr.u.front() - u0).lpNorm<Eigen::Infinity>(), 1e-12);
+  EXPECT_LE((tr.x.back() - p.x_goal).lpNorm<Eigen::Infinity>(), 1e-6);
+  EXPECT_LE((tr.u.back() - p.u_goal).lpNorm<Eigen::Infinity>(), 1e-12);
+  for (int k = 0; k < tr.intervals(); ++k) {
+    EXPECT_EQ(tr.u[k], tr.u[4 * (k / 4)]) << k;
+    EXPECT_TRUE(p.input_bounds.contains(tr.u[k], 1e-9)) << k;
+    EXPECT_TRUE(p.state_bounds.contains(tr.x[k], 1e-7)) << k;
+  }
+  // The cost is evaluated on the nodes (weight 4 T_s each), so it is close to, not equal to, the
+  // T_s-grid one.
+  EXPECT_NEAR(b.cost, a.cost, 0.1 * std::abs(a.cost));
+  std::printf("blocks of 4: iterations %d (T_s grid %d), cost %.6g (T_s grid %.6g), residual %.2e\n", b.iterations,
+              a.iterations, b.cost, a.cost, b.max_dynamics_residual);
+}
+
+TEST(TrajectoryOptimizer, BlocksThatLeaveTheBoundsBetweenNodesFallBackToTheTsGrid) {
+  // Blocks of 25 samples (1 s of held input) without a margin on the nodes: the intermediate
+  // samples of the expansion leave the velocity bound, so the T_s grid is solved from the
+  // expansion; the result is a T_s-grid solution inside the bounds at every sample.
+  OcpProblem p = forwardProblem();
+  p.min_duration = p.max_duration = 12.0;
+  OcpOptions o;
+  o.block = 25;
+  o.block_state_margin = 0.0;
+  const OcpResult r = optimizeTrajectory(p, o);
+  ASSERT_TRUE(isUsable(r.status)) << r.message;
+  EXPECT_NE(r.log.find("an intermediate sample leaves the bounds"), std::string::npos) << r.log.substr(0, 2000);
+  EXPECT_NE(r.message.find("T_s grid, 300 intervals"), std::string::npos) << r.message;
+  ASSERT_EQ(r.trajectory.intervals(), 300);
+  EXPECT_LE(independentResidual(p, r.trajectory), 1e-6);
+  for (const auto& x : r.trajectory.x) EXPECT_TRUE(p.state_bounds.contains(x, 1e-7));
+}
+
+TEST(TrajectoryOptimizer, BlocksThatDoNotDivideAFixedDurationUseTheTsGrid) {
+  OcpProblem p = forwardProblem();
+  p.min_duration = p.max_duration = 12.0;  // 300 samples: not a multiple of 7
+  OcpOptions o;
+  o.block = 7;
+  const OcpResult r = optimizeTrajectory(p, o);
+  ASSERT_TRUE(isUsable(r.status)) << r.message;
+  EXPECT_NE(r.message.find("T_s grid, 300 intervals"), std::string::npos) << r.message;
+  EXPECT_LE(independentResidual(p, r.trajectory), 1e-6);
 }
 
 TEST(TrajectoryOptimizer, ReportsIterationBudget) {
