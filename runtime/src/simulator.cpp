@@ -163,6 +163,7 @@ SimulationLog simulateOnline(TubeMpc& controller, Plant& plant, core::ReferenceE
   const auto reserve = [cap](auto& v) { v.reserve(cap); };
   reserve(log.t), reserve(log.x), reserve(log.x_ref), reserve(log.u), reserve(log.u_ref), reserve(log.disturbance);
   reserve(log.node), reserve(log.status), reserve(log.qp_status), reserve(log.iterations), reserve(log.solve_seconds);
+  reserve(log.x_nominal), reserve(log.u_nominal);
 
   VectorXd x = o.initial_state.size() == n ? o.initial_state : s.xRef(o.first_sample);
   if (o.initial_offset.size() == n) x += o.initial_offset;
@@ -189,7 +190,8 @@ SimulationLog simulateOnline(TubeMpc& controller, Plant& plant, core::ReferenceE
     st.max_pickup_seconds = std::max(st.max_pickup_seconds, std::chrono::duration<double>(t1 - t0).count());
     st.max_step_seconds = std::max(st.max_step_seconds, std::chrono::duration<double>(t2 - t0).count());
     if (t2 > slot + period) ++st.missed_deadlines;
-    appendSample(log, s, k, x, u_applied, d, r);
+    appendSample(log, s, k, x, u_applied, d, r);  // after the deadline check: the log is not the loop's work
+    appendNominal(log, controller, r);
     x = x_next;
   }
   exchange.close();

@@ -176,6 +176,21 @@ TEST(OnlineReplanning, GoalChangesAreAdoptedAtTheirSpliceAndAnInvalidGoalKeepsTh
   EXPECT_TRUE(f.records[2].adopted) << f.records[2].message;
   EXPECT_LE(referenceMapResidual(m, f.log), 1e-6);
   EXPECT_NEAR(f.log.x_ref.back()[0], 0.8, 1e-6);
+  // The online loop's rows carry x̄₀, ū₀ of the QP like the offline loop's (the CSV columns).
+  ASSERT_EQ(f.log.x_nominal.size(), f.log.t.size());
+  ASSERT_EQ(f.log.u_nominal.size(), f.log.t.size());
+  int usable = 0;
+  for (int k = 0; k < f.log.size(); ++k) {
+    if (f.log.status[k] != runtime::StepStatus::kOptimal) continue;
+    ++usable;
+    EXPECT_TRUE(f.log.x_nominal[k].allFinite() && f.log.u_nominal[k].allFinite()) << k;
+    EXPECT_EQ(f.log.x_nominal[k].size(), 6);
+    EXPECT_EQ(f.log.u_nominal[k].size(), 2);
+  }
+  EXPECT_GT(usable, 0);
+  const std::string csv = runtime::toCsv(f.log);
+  EXPECT_NE(csv.substr(0, csv.find('\n')).find(",xbar0_x,xbar0_z,xbar0_theta,xbar0_v_f,xbar0_v_u,xbar0_iz,ubar0_T,ubar0_omega"),
+            std::string::npos);
   for (const auto& r : f.records)
     std::printf("event at %.2f s to (%.2f, %.2f): %s, attempts %d, k_s %ld, answered at %ld, delay %.2f s, solve %.3f s\n",
                 r.event.at, r.event.x, r.event.z, r.adopted ? "adopted" : "not adopted", r.attempts, r.splice_sample,
