@@ -3,13 +3,15 @@
 // checkReference) plus core::fillTrack (the hand-over's Jacobians), warm-started (from the flown
 // tail bent to the new goal) or cold (as the mission plans: a straight line, or OMPL first for the
 // obstacle mission), over a fixed list of goal changes. Counters: median and p99 of the wall time
-// over the cases (ms). Target (issue 18): median <= 100 ms for the forward mission's goal changes
-// on one core. Run: build/bench/tubewalk_bench_replanning (docs/performance.md).
+// over the cases (ms), and of the thread's CPU time (cpu_*: one core's work, what the target means
+// on a shared machine). Target (issue 18): median <= 100 ms for the forward mission's goal changes
+// on one core. Run: build/bin/tubewalk_bench_replanning (docs/performance.md).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <string>
 #include <vector>
 
@@ -54,6 +56,13 @@ struct Case {
   double at, x;
 };
 
+/// CPU seconds of the calling thread (the replan runs on it: one core's work, whatever the load).
+double threadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
 double quantile(std::vector<double> v, double q) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
@@ -78,7 +87,7 @@ void replanBench(benchmark::State& state, const std::string& file, const std::ve
   const tw::core::DesignMap map(d);
   tw::core::ReferenceTrack track;
   track.allocate(static_cast<int>(d.state_names.size()), static_cast<int>(d.input_names.size()), 6000);
-  std::vector<double> ms;
+  std::vector<double> ms, cpu_ms;
   double iterations = 0.0;
   int failed = 0;
   std::size_t i = 0;
@@ -86,11 +95,13 @@ void replanBench(benchmark::State& state, const std::string& file, const std::ve
     const Case& c = cases[i++ % cases.size()];
     const int ks = static_cast<int>(std::ceil(c.at / d.sample_time - 1e-9));
     const auto t0 = std::chrono::steady_clock::now();
+    const double c0 = threadCpuSeconds();
     const auto r = planner.solve(plan.reference, ks, c.x, 0.0);
     bool ok = r.status == tw::planning::PlanStatus::kOk;
     iterations += r.ocp.iterations;
     if (ok) ok = tw::core::fillTrack(map, d, r.reference, track).empty();
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    cpu_ms.push_back(1e3 * (threadCpuSeconds() - c0));
     state.SetIterationTime(s);
     ms.push_back(1e3 * s);
     failed += ok ? 0 : 1;
@@ -99,6 +110,8 @@ void replanBench(benchmark::State& state, const std::string& file, const std::ve
   state.counters["median_ms"] = quantile(ms, 0.5);
   state.counters["p99_ms"] = quantile(ms, 0.99);
   state.counters["max_ms"] = quantile(ms, 1.0);
+  state.counters["cpu_median_ms"] = quantile(cpu_ms, 0.5);
+  state.counters["cpu_p99_ms"] = quantile(cpu_ms, 0.99);
   state.counters["failed"] = failed;
   state.counters["ipopt_iterations"] = ms.empty() ? 0.0 : iterations / static_cast<double>(ms.size());
   state.counters["cases"] = static_cast<double>(ms.size());

@@ -302,7 +302,10 @@ FlightStats fly(const PreparedMission& p, const core::DesignArtifact& design, co
   if (online) {
     if (!s.weightSchedule().empty())
       throw InputError("goal_changes", std::to_string(p.mission.goal_events.size()) + " events",
-                       "replanning in flight needs the design's stage weights (no stage_weights schedule)", p.mission.file);
+                       "replanning in flight needs the design's stage weights (no stage_weights schedule): the schedule's "
+                       "weights are computed per sample of the first reference, an adopted one has other samples "
+                       "(docs/decisions.md 111)",
+                       p.mission.file);
     // Longest spliced reference: a splice after the last event (plus retries' latency) and a
     // segment of the longest duration.
     const double longest = p.mission.goal_events.back().at + 60.0 +

@@ -10,8 +10,9 @@
 ///      late arrival the measured latency of that attempt × 1.5 plus the margin);
 ///   2. replanAtSample from x_ref(k_s), u_ref(k_s) of the flown reference to the new hover goal,
 ///      Ipopt warm-started (option) from the previous solution for the same event, else from the
-///      flown tail after k_s bent to the new goal, first with a fixed duration (one phase on the
-///      T_s grid), then with free final time; Ipopt stops at the wall deadline (anytime: the
+///      flown tail after k_s bent to the new goal, first with a fixed duration (one phase on
+///      shooting intervals of `block` samples, expanded to T_s, with the warm Ipopt settings;
+///      decision 110), then with free final time; Ipopt stops at the wall deadline (anytime: the
 ///      best valid reference by the deadline is the new one when it converged and passed
 ///      checkReference, otherwise the flown one, which the loop keeps);
 ///   3. checkReference on the whole spliced reference (inside replanAtSample), core::fillTrack
