@@ -24,8 +24,10 @@ constexpr int kNh = TW_NH;
 constexpr int kNc0 = TW_NZ_CAP;
 constexpr int kNcf = TW_XF_ROWS_CAP;
 
-using Qp = tubewalk::runtime::StageQp<float, kNx, kNu, kNh, kNc0, kNcf>;
-using Solver = tubewalk::runtime::QpSolver<float, kNx, kNu, kNh, kNc0, kNcf>;
+// External rows (docs/decisions.md 107): the QP reads Z_x and X_f from the exported const tables
+// (flash on the chip) in place; neither the problem nor the solver holds a copy.
+using Qp = tubewalk::runtime::StageQp<float, kNx, kNu, kNh, kNc0, kNcf, true>;
+using Solver = tubewalk::runtime::QpSolver<float, kNx, kNu, kNh, kNc0, kNcf, true>;
 using VecX = Eigen::Matrix<float, kNx, 1>;
 using VecU = Eigen::Matrix<float, kNu, 1>;
 using MapXX = Eigen::Map<const Eigen::Matrix<float, kNx, kNx, Eigen::RowMajor>>;
@@ -125,13 +127,13 @@ void fillQp(uint32_t k) {
   if (r1 > r0) {
     qp.terminal = TerminalKind::kPolytope;
     qp.n_terminal = r1 - r0;
-    for (int r = 0; r < r1 - r0; ++r) {
-      for (int c = 0; c < kNx; ++c) qp.Hf(r, c) = tw_xf_H[r0 + r][c];
-      qp.hf[r] = tw_xf_h[r0 + r];
-    }
+    qp.Hf = &tw_xf_H[r0][0];
+    qp.hf = &tw_xf_h[r0];
   } else {
     qp.terminal = TerminalKind::kNone;
     qp.n_terminal = 0;
+    qp.Hf = nullptr;
+    qp.hf = nullptr;
   }
 #elif TW_TERMINAL == TW_TERMINAL_SOFT
   qp.terminal = TerminalKind::kSoftEquality;
@@ -211,10 +213,9 @@ extern "C" int tw_init(void) {
 #if TW_TUBE_START_POLYTOPE
   s.qp.start = StartKind::kPolytope;  // Δx − x̄_0 ∈ Z_x  ⇔  (−H_Z)(x̄_0 − Δx) ≤ h_Z
   s.qp.n_start = TW_NZ;
-  for (int r = 0; r < TW_NZ; ++r) {
-    for (int c = 0; c < kNx; ++c) s.qp.H0(r, c) = -tw_z_H[r][c];
-    s.qp.h0[r] = tw_z_h[r];
-  }
+  s.qp.H0 = &tw_z_H[0][0];
+  s.qp.h0 = tw_z_h;
+  s.qp.start_sign = -1.0f;
 #else
   s.qp.start = StartKind::kFixed;
 #endif

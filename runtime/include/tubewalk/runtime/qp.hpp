@@ -86,20 +86,25 @@ constexpr int plusOne(int n) { return n == Eigen::Dynamic ? Eigen::Dynamic : n +
 /// The QP of one step. Create once with `resize(dims)` (allocates on the dynamic path), then
 /// overwrite the fields every step: nothing here allocates after resize.
 /// Template: Scalar (float/double), NX = n, NU = m, NH = N_H, NC0/NCF = row capacities of the
-/// start/terminal polytopes; any of them may be Eigen::Dynamic.
-template <class Scalar_, int NX, int NU, int NH, int NC0 = 40, int NCF = 64>
+/// start/terminal polytopes; any of them may be Eigen::Dynamic. ExternalRows (docs/decisions.md
+/// 107): H0, h0, Hf, hf are not stored here but point to caller-owned constant rows (row-major
+/// n_start × n, resp. n_terminal × n, e.g. the exported tables in flash, runtime/onboard); the
+/// start rows are read as start_sign · H0 (±1: the onboard step passes Z_x's rows and −1). The
+/// pointed-to rows must stay valid and unchanged during QpSolver::solve.
+template <class Scalar_, int NX, int NU, int NH, int NC0 = 40, int NCF = 64, bool ExternalRows = false>
 struct StageQp {
   using Scalar = Scalar_;
   static constexpr int kNx = NX, kNu = NU, kNh = NH, kNc0 = NC0, kNcf = NCF;
+  static constexpr bool kExternalRows = ExternalRows;
   using VecX = Eigen::Matrix<Scalar, NX, 1>;
   using VecU = Eigen::Matrix<Scalar, NU, 1>;
   using MatXX = Eigen::Matrix<Scalar, NX, NX>;
   using MatXU = Eigen::Matrix<Scalar, NX, NU>;
   using MatUU = Eigen::Matrix<Scalar, NU, NU>;
-  using MatC0 = Eigen::Matrix<Scalar, NC0, NX>;
-  using VecC0 = Eigen::Matrix<Scalar, NC0, 1>;
-  using MatCf = Eigen::Matrix<Scalar, NCF, NX>;
-  using VecCf = Eigen::Matrix<Scalar, NCF, 1>;
+  using MatC0 = std::conditional_t<ExternalRows, const Scalar*, Eigen::Matrix<Scalar, NC0, NX>>;
+  using VecC0 = std::conditional_t<ExternalRows, const Scalar*, Eigen::Matrix<Scalar, NC0, 1>>;
+  using MatCf = std::conditional_t<ExternalRows, const Scalar*, Eigen::Matrix<Scalar, NCF, NX>>;
+  using VecCf = std::conditional_t<ExternalRows, const Scalar*, Eigen::Matrix<Scalar, NCF, 1>>;
   template <class T>
   using Stages = detail::StageArray<T, NH>;                     ///< N entries
   template <class T>
@@ -126,6 +131,7 @@ struct StageQp {
   MatC0 H0;           ///< tube-start polytope rows (first n_start used), capacity×n
   VecC0 h0;           ///< right-hand side, capacity
   VecX e0;            ///< centre of the tube start (measured error), n
+  Scalar start_sign = Scalar(1);  ///< ExternalRows only: the start rows are start_sign · H0 (±1)
 
   TerminalKind terminal = TerminalKind::kNone;
   int n_terminal = 0;  ///< rows of Hf in use
@@ -219,8 +225,8 @@ void resizeStages(Arr& a, int count) {
 }
 }  // namespace detail
 
-template <class S, int NX, int NU, int NH, int NC0, int NCF>
-void StageQp<S, NX, NU, NH, NC0, NCF>::resize(const QpDims& d) {
+template <class S, int NX, int NU, int NH, int NC0, int NCF, bool EXT>
+void StageQp<S, NX, NU, NH, NC0, NCF, EXT>::resize(const QpDims& d) {
   dims = d;
   const int n = d.nx, m = d.nu, N = d.horizon;
   detail::resizeStages(A, N);
@@ -255,7 +261,11 @@ void StageQp<S, NX, NU, NH, NC0, NCF>::resize(const QpDims& d) {
   start = StartKind::kPolytope;
   x0_fixed.setZero(n);
   n_start = 0;
-  if constexpr (NC0 == Eigen::Dynamic) {
+  start_sign = S(1);
+  if constexpr (EXT) {
+    H0 = nullptr;
+    h0 = nullptr;
+  } else if constexpr (NC0 == Eigen::Dynamic) {
     H0.setZero(d.start_capacity, n);
     h0.setZero(d.start_capacity);
   } else {
@@ -265,7 +275,10 @@ void StageQp<S, NX, NU, NH, NC0, NCF>::resize(const QpDims& d) {
   e0.setZero(n);
   terminal = TerminalKind::kNone;
   n_terminal = 0;
-  if constexpr (NCF == Eigen::Dynamic) {
+  if constexpr (EXT) {
+    Hf = nullptr;
+    hf = nullptr;
+  } else if constexpr (NCF == Eigen::Dynamic) {
     Hf.setZero(d.terminal_capacity, n);
     hf.setZero(d.terminal_capacity);
   } else {

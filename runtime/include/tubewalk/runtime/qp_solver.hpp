@@ -125,11 +125,13 @@ void smallBackwardSolveT(const M& l, const G& gt, K& k) noexcept {
 
 /// Solver for StageQp<Scalar, NX, NU, NH, NC0, NCF>. Model/data split: setup() sizes the
 /// workspace (may allocate), solve() only writes into it.
-template <class Scalar_, int NX, int NU, int NH, int NC0 = 40, int NCF = 64>
+/// ExternalRows: the problem's polytope rows are caller-owned constant tables (StageQp, decision
+/// 107); the solver never copies them (it reads every row from the problem in every pass).
+template <class Scalar_, int NX, int NU, int NH, int NC0 = 40, int NCF = 64, bool ExternalRows = false>
 class QpSolver {
  public:
   using Scalar = Scalar_;
-  using Problem = StageQp<Scalar, NX, NU, NH, NC0, NCF>;
+  using Problem = StageQp<Scalar, NX, NU, NH, NC0, NCF, ExternalRows>;
   using Solution = StageQpSolution<Scalar, NX, NU, NH, NC0, NCF>;
 
   QpSolver() = default;
@@ -177,8 +179,6 @@ class QpSolver {
   using MatXU = Eigen::Matrix<Scalar, NX, NU>;
   using MatUX = Eigen::Matrix<Scalar, NU, NX>;
   using MatUU = Eigen::Matrix<Scalar, NU, NU>;
-  using MatXC0 = Eigen::Matrix<Scalar, NX, NC0>;
-  using MatXCf = Eigen::Matrix<Scalar, NX, NCF>;
   using VecM = Eigen::Matrix<Scalar, kM, 1>;
   using VecZx = Eigen::Matrix<Scalar, kZx, 1>;
   using VecZu = Eigen::Matrix<Scalar, kZu, 1>;
@@ -197,6 +197,49 @@ class QpSolver {
   auto xs(V& v, int i) const { return v.template segment<NX>(Index{i} * dims_.nx, dims_.nx); }
   template <class V>
   auto us(V& v, int i) const { return v.template segment<NU>(Index{i} * dims_.nu, dims_.nu); }
+  // Polytope rows of the problem as n-vectors (the start row without its sign s0_) and their
+  // right-hand sides: read in place, from the problem's matrices or its external tables.
+  auto startRow(const Problem& qp, int r) const noexcept {
+    if constexpr (ExternalRows)
+      return Eigen::Map<const VecX>(qp.H0 + Index{r} * dims_.nx, dims_.nx);
+    else
+      return qp.H0.row(r).transpose();
+  }
+  auto termRow(const Problem& qp, int r) const noexcept {
+    if constexpr (ExternalRows)
+      return Eigen::Map<const VecX>(qp.Hf + Index{r} * dims_.nx, dims_.nx);
+    else
+      return qp.Hf.row(r).transpose();
+  }
+  static Scalar startRhs(const Problem& qp, int r) noexcept {
+    if constexpr (ExternalRows) return qp.h0[r]; else return qp.h0(r);
+  }
+  static Scalar termRhs(const Problem& qp, int r) noexcept {
+    if constexpr (ExternalRows) return qp.hf[r]; else return qp.hf(r);
+  }
+  /// Sum and largest magnitude of the first `rows` rows of a polytope matrix (finiteness check,
+  /// float stationarity scale).
+  template <class M>
+  void rowsSumMax(const M& H, int rows, Scalar& sum, Scalar& amax) const noexcept {
+    sum = amax = Scalar(0);
+    if (rows <= 0) return;
+    if constexpr (ExternalRows) {
+      const Eigen::Map<const Eigen::Matrix<Scalar, Eigen::Dynamic, 1>> flat(H, Index{rows} * dims_.nx);
+      sum = flat.sum();
+      amax = flat.cwiseAbs().maxCoeff();
+    } else {
+      sum = H.topRows(rows).sum();
+      amax = H.topRows(rows).cwiseAbs().maxCoeff();
+    }
+  }
+  template <class V>
+  Scalar rhsSum(const V& h, int rows) const noexcept {
+    if (rows <= 0) return Scalar(0);
+    if constexpr (ExternalRows)
+      return Eigen::Map<const Eigen::Matrix<Scalar, Eigen::Dynamic, 1>>(h, rows).sum();
+    else
+      return h.head(rows).sum();
+  }
 
   [[nodiscard]] bool loadProblem(const Problem& qp) noexcept;
   void initialPoint(const Problem& qp, WarmStart warm) noexcept;
@@ -222,9 +265,9 @@ class QpSolver {
   /// Screening phase: solve with only the x_0 constraints (exact Riccati value function + a dense
   /// n-variable QP), accept if every other constraint holds and the KKT test passes.
   [[nodiscard]] bool screen(const Problem& qp) noexcept;
-  [[nodiscard]] bool denseStartQp() noexcept;
+  [[nodiscard]] bool denseStartQp(const Problem& qp) noexcept;
   [[nodiscard]] bool activeSetStartQp(Index mc, bool use_hint) noexcept;
-  [[nodiscard]] Scalar slackDirection() noexcept;
+  [[nodiscard]] Scalar slackDirection(const Problem& qp) noexcept;
   [[nodiscard]] bool infeasibilityCertificate(const Problem& qp) noexcept;
   [[nodiscard]] double objective(const Problem& qp) noexcept;
   void storeSolution() noexcept;
@@ -246,15 +289,14 @@ class QpSolver {
   VecZu U_, dU_, gJU_, gU_, WU_;
   VecZn Nu_, NuP_, rp_;
   VecX T_, dT_, htt_, hxt_, gt_, statT_;
-  VecM S_, L_, R_, dS_, dL_, Pi_, W_, Y_, Mask_, InvMask_, B0_, Sig_, V_;
+  VecM S_, L_, R_, dS_, dL_, W_, Y_, Mask_, InvMask_, B0_, V_;
   // Polish: active-row indicator and a copy of the interior-point iterate.
   VecM Act_, Lb_, Sb_;
   VecZx Xb_;
   VecZu Ub_;
   VecZn Nub_;
   VecX Tb_;
-  MatXC0 H0T_;
-  MatXCf HfT_;
+  Scalar s0_ = 1;  ///< sign of the start rows (StageQp::start_sign on external rows, else 1)
 
   // Riccati factorisation.
   Nodes<MatXX> Pm_;
@@ -295,8 +337,8 @@ class QpSolver {
 // Implementation
 // =============================================================================================
 
-template <class S, int NX, int NU, int NH, int NC0, int NCF>
-void QpSolver<S, NX, NU, NH, NC0, NCF>::setup(const QpDims& d, const QpSettings& settings) {
+template <class S, int NX, int NU, int NH, int NC0, int NCF, bool EXT>
+void QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::setup(const QpDims& d, const QpSettings& settings) {
 // Freestanding builds (-fno-exceptions, no heap: firmware/, docs/decisions.md 86) cannot throw or
 // build message strings; a violated setup rule there is a programming error and traps.
 #if defined(__cpp_exceptions)
@@ -332,14 +374,8 @@ void QpSolver<S, NX, NU, NH, NC0, NCF>::setup(const QpDims& d, const QpSettings&
   for (VecZn* v : {&Nu_, &NuP_, &rp_, &Nub_}) v->setZero(n * N);
   for (VecX* v : {&T_, &dT_, &htt_, &hxt_, &gt_, &statT_, &tx_, &gx_, &dx0_, &Tb_}) v->setZero(n);
   gu_.setZero(m);
-  for (VecM* v : {&S_, &L_, &R_, &dS_, &dL_, &Pi_, &W_, &Y_, &Mask_, &InvMask_, &B0_, &Sig_, &V_, &Act_, &Lb_, &Sb_})
+  for (VecM* v : {&S_, &L_, &R_, &dS_, &dL_, &W_, &Y_, &Mask_, &InvMask_, &B0_, &V_, &Act_, &Lb_, &Sb_})
     v->setZero(mcap);
-  Sig_.segment(0, nx_all_).setOnes();
-  Sig_.segment(nx_all_, nx_all_).setConstant(S(-1));
-  Sig_.segment(2 * nx_all_, nu_all_).setOnes();
-  Sig_.segment(2 * nx_all_ + nu_all_, nu_all_).setConstant(S(-1));
-  H0T_.setZero(n, dims_.start_capacity);
-  HfT_.setZero(n, dims_.terminal_capacity);
   detail::resizeStages(Pm_, static_cast<int>(N + 1));
   detail::resizeStages(pv_, static_cast<int>(N + 1));
   detail::resizeStages(K_, static_cast<int>(N));
@@ -376,8 +412,8 @@ void QpSolver<S, NX, NU, NH, NC0, NCF>::setup(const QpDims& d, const QpSettings&
   info_ = QpInfo{};
 }
 
-template <class S, int NX, int NU, int NH, int NC0, int NCF>
-bool QpSolver<S, NX, NU, NH, NC0, NCF>::loadProblem(const Problem& qp) noexcept {
+template <class S, int NX, int NU, int NH, int NC0, int NCF, bool EXT>
+bool QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::loadProblem(const Problem& qp) noexcept {
   const QpDims& d = qp.dims;
   if (d.nx != dims_.nx || d.nu != dims_.nu || d.horizon != dims_.horizon) return false;
   const int n = dims_.nx, m = dims_.nu, N = dims_.horizon;
@@ -390,7 +426,15 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::loadProblem(const Problem& qp) noexcept 
   if (qp.terminal != TerminalKind::kNone && qp.terminal != TerminalKind::kPolytope && !soft_) return false;
   // Sizes of the containers (dynamic path: the caller may have resized them differently).
   if (static_cast<int>(qp.A.size()) != N || static_cast<int>(qp.xlo.size()) != N + 1) return false;
-  if (qp.H0.rows() < n_c0_ || qp.h0.size() < n_c0_ || qp.Hf.rows() < n_cf_ || qp.hf.size() < n_cf_) return false;
+  if constexpr (EXT) {
+    if ((n_c0_ > 0 && (qp.H0 == nullptr || qp.h0 == nullptr)) || (n_cf_ > 0 && (qp.Hf == nullptr || qp.hf == nullptr)))
+      return false;
+    if (!(qp.start_sign == S(1) || qp.start_sign == S(-1))) return false;
+    s0_ = qp.start_sign;
+  } else {
+    if (qp.H0.rows() < n_c0_ || qp.h0.size() < n_c0_ || qp.Hf.rows() < n_cf_ || qp.hf.size() < n_cf_) return false;
+    s0_ = S(1);
+  }
   off_c0_ = m_fixed_;
   off_cf_ = m_fixed_ + n_c0_;
   m_used_ = off_cf_ + n_cf_;
@@ -402,8 +446,11 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::loadProblem(const Problem& qp) noexcept 
     acc += qp.A[i].sum() + qp.B[i].sum() + qp.c[i].sum() + qp.L[i].sum() + qp.R[i].sum() + qp.q[i].sum() + qp.r[i].sum();
   }
   if (fixed_start_) acc += qp.x0_fixed.sum();
-  if (n_c0_ > 0) acc += qp.H0.topRows(n_c0_).sum() + qp.h0.head(n_c0_).sum() + qp.e0.sum();
-  if (n_cf_ > 0) acc += qp.Hf.topRows(n_cf_).sum() + qp.hf.head(n_cf_).sum();
+  S sum0, max0, sumf, maxf;
+  rowsSumMax(qp.H0, n_c0_, sum0, max0);
+  rowsSumMax(qp.Hf, n_cf_, sumf, maxf);
+  if (n_c0_ > 0) acc += sum0 + rhsSum(qp.h0, n_c0_) + qp.e0.sum();
+  if (n_cf_ > 0) acc += sumf + rhsSum(qp.hf, n_cf_);
   if (soft_) {
     acc += qp.zl.sum() + qp.zq.sum();
     if ((qp.zl.array() < S(0)).any() || (qp.zq.array() < S(0)).any()) return false;
@@ -413,8 +460,8 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::loadProblem(const Problem& qp) noexcept 
     double ab = 1, hm = 1;
     for (int i = 0; i < N; ++i)
       ab = std::max({ab, static_cast<double>(qp.A[i].cwiseAbs().maxCoeff()), static_cast<double>(qp.B[i].cwiseAbs().maxCoeff())});
-    if (n_c0_ > 0) hm = std::max(hm, static_cast<double>(qp.H0.topRows(n_c0_).cwiseAbs().maxCoeff()));
-    if (n_cf_ > 0) hm = std::max(hm, static_cast<double>(qp.Hf.topRows(n_cf_).cwiseAbs().maxCoeff()));
+    if (n_c0_ > 0) hm = std::max(hm, static_cast<double>(max0));
+    if (n_cf_ > 0) hm = std::max(hm, static_cast<double>(maxf));
     abmax_ = ab;
     hmax_ = hm;
   }
@@ -451,12 +498,10 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::loadProblem(const Problem& qp) noexcept 
   Mask_.segment(m_box_, 2 * n).setConstant(soft_ ? S(1) : S(0));
   B0_.segment(m_box_, 2 * n).setZero();
   for (int r = 0; r < n_c0_; ++r) {
-    H0T_.col(r) = qp.H0.row(r).transpose();
-    B0_(off_c0_ + r) = qp.h0(r) + H0T_.col(r).dot(qp.e0);
+    B0_(off_c0_ + r) = startRhs(qp, r) + s0_ * startRow(qp, r).dot(qp.e0);
   }
   for (int r = 0; r < n_cf_; ++r) {
-    HfT_.col(r) = qp.Hf.row(r).transpose();
-    B0_(off_cf_ + r) = qp.hf(r);
+    B0_(off_cf_ + r) = termRhs(qp, r);
   }
   Mask_.segment(m_fixed_, n_c0_ + n_cf_).setOnes();
   m_active_ = Mask_.head(m_used_).sum();
@@ -464,9 +509,8 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::loadProblem(const Problem& qp) noexcept 
   return true;
 }
 
-template <class S, int NX, int NU, int NH, int NC0, int NCF>
-void QpSolver<S, NX, NU, NH, NC0, NCF>::computeConstraintValues(const Problem& qp, VecM& V) noexcept {
-  (void)qp;
+template <class S, int NX, int NU, int NH, int NC0, int NCF, bool EXT>
+void QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::computeConstraintValues(const Problem& qp, VecM& V) noexcept {
   const Index n = dims_.nx;
   V.segment(0, nx_all_) = X_ + B0_.segment(0, nx_all_);
   V.segment(nx_all_, nx_all_) = B0_.segment(nx_all_, nx_all_) - X_;
@@ -476,12 +520,12 @@ void QpSolver<S, NX, NU, NH, NC0, NCF>::computeConstraintValues(const Problem& q
   V.template segment<NX>(m_box_, n) = T_ - xN;
   V.template segment<NX>(m_box_ + n, n) = T_ + xN;
   const auto x0 = X_.template segment<NX>(0, n);
-  for (int r = 0; r < n_c0_; ++r) V(off_c0_ + r) = B0_(off_c0_ + r) - H0T_.col(r).dot(x0);
-  for (int r = 0; r < n_cf_; ++r) V(off_cf_ + r) = B0_(off_cf_ + r) - HfT_.col(r).dot(xN);
+  for (int r = 0; r < n_c0_; ++r) V(off_c0_ + r) = B0_(off_c0_ + r) - s0_ * startRow(qp, r).dot(x0);
+  for (int r = 0; r < n_cf_; ++r) V(off_cf_ + r) = B0_(off_cf_ + r) - termRow(qp, r).dot(xN);
 }
 
-template <class S, int NX, int NU, int NH, int NC0, int NCF>
-void QpSolver<S, NX, NU, NH, NC0, NCF>::initialPoint(const Problem& qp, WarmStart warm) noexcept {
+template <class S, int NX, int NU, int NH, int NC0, int NCF, bool EXT>
+void QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::initialPoint(const Problem& qp, WarmStart warm) noexcept {
   const int n = dims_.nx, m = dims_.nu, N = dims_.horizon;
   const Index mu = m_used_;
   const bool use_warm = warm != WarmStart::kCold && have_solution_;
@@ -525,8 +569,8 @@ void QpSolver<S, NX, NU, NH, NC0, NCF>::initialPoint(const Problem& qp, WarmStar
   Lm = Mm * Lm.max(floor_l);
 }
 
-template <class S, int NX, int NU, int NH, int NC0, int NCF>
-bool QpSolver<S, NX, NU, NH, NC0, NCF>::residuals(const Problem& qp) noexcept {
+template <class S, int NX, int NU, int NH, int NC0, int NCF, bool EXT>
+bool QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::residuals(const Problem& qp) noexcept {
   const int n = dims_.nx, N = dims_.horizon;
   const Index mu = m_used_;
   // Cost gradient and dynamics residual.
@@ -557,8 +601,8 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::residuals(const Problem& qp) noexcept {
     xs(statX_, i).noalias() -= qp.A[i].transpose() * xs(Nu_, i);
     us(statU_, i).noalias() -= qp.B[i].transpose() * xs(Nu_, i);
   }
-  for (int r = 0; r < n_c0_; ++r) xs(statX_, 0) += L_(off_c0_ + r) * H0T_.col(r);
-  for (int r = 0; r < n_cf_; ++r) xs(statX_, N) += L_(off_cf_ + r) * HfT_.col(r);
+  for (int r = 0; r < n_c0_; ++r) xs(statX_, 0) += (s0_ * L_(off_c0_ + r)) * startRow(qp, r);
+  for (int r = 0; r < n_cf_; ++r) xs(statX_, N) += L_(off_cf_ + r) * termRow(qp, r);
   if (soft_) {
     xs(statX_, N) += L_.template segment<NX>(m_box_, n) - L_.template segment<NX>(m_box_ + n, n);
     statT_ = qp.zl - L_.template segment<NX>(m_box_, n) - L_.template segment<NX>(m_box_ + n, n);
@@ -585,8 +629,8 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::residuals(const Problem& qp) noexcept {
   return std::isfinite(st + pr + cm);
 }
 
-template <class S, int NX, int NU, int NH, int NC0, int NCF>
-bool QpSolver<S, NX, NU, NH, NC0, NCF>::factorize(const Problem& qp, Weights weights) noexcept {
+template <class S, int NX, int NU, int NH, int NC0, int NCF, bool EXT>
+bool QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::factorize(const Problem& qp, Weights weights) noexcept {
   const int n = dims_.nx, N = dims_.horizon;
   const Index mu = m_used_;
   if (weights == Weights::kBarrier)
@@ -621,7 +665,7 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::factorize(const Problem& qp, Weights wei
   }
   for (int r = 0; rows && r < n_cf_; ++r) {
     const S w = W_(off_cf_ + r);
-    const auto h = HfT_.col(r);
+    const auto h = termRow(qp, r);
     for (int j = 0; j < n; ++j) PN.col(j) += (w * h(j)) * h;
   }
   for (int i = N - 1; i >= 0; --i) {
@@ -642,7 +686,7 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::factorize(const Problem& qp, Weights wei
     if (i == 0 && rows) {
       for (int r = 0; r < n_c0_; ++r) {
         const S w = W_(off_c0_ + r);
-        const auto h = H0T_.col(r);
+        const auto h = startRow(qp, r);
         for (int j = 0; j < n; ++j) Pi.col(j) += (w * h(j)) * h;
       }
     }
@@ -671,15 +715,15 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::factorize(const Problem& qp, Weights wei
   return true;
 }
 
-template <class S, int NX, int NU, int NH, int NC0, int NCF>
-void QpSolver<S, NX, NU, NH, NC0, NCF>::backwardSweep(const Problem& qp) noexcept {
+template <class S, int NX, int NU, int NH, int NC0, int NCF, bool EXT>
+void QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::backwardSweep(const Problem& qp) noexcept {
   // Step LQ: Hessian from factorize(), gradient r_d − Σ ∇v_jᵀ Yt_j with Yt = η/s − W r − λ (set
   // by the caller); the dynamics right-hand side is −r_p. Output dX, dU, dT and dν (in NuP_).
   const int n = dims_.nx, N = dims_.horizon;
   gX_ = statX_ - Y_.segment(0, nx_all_) + Y_.segment(nx_all_, nx_all_);
   gU_ = statU_ - Y_.segment(2 * nx_all_, nu_all_) + Y_.segment(2 * nx_all_ + nu_all_, nu_all_);
-  for (int r = 0; r < n_c0_; ++r) xs(gX_, 0) += Y_(off_c0_ + r) * H0T_.col(r);
-  for (int r = 0; r < n_cf_; ++r) xs(gX_, N) += Y_(off_cf_ + r) * HfT_.col(r);
+  for (int r = 0; r < n_c0_; ++r) xs(gX_, 0) += (s0_ * Y_(off_c0_ + r)) * startRow(qp, r);
+  for (int r = 0; r < n_cf_; ++r) xs(gX_, N) += Y_(off_cf_ + r) * termRow(qp, r);
   if (soft_) {
     const auto y1 = Y_.template segment<NX>(m_box_, n);
     const auto y2 = Y_.template segment<NX>(m_box_ + n, n);
@@ -700,8 +744,8 @@ void QpSolver<S, NX, NU, NH, NC0, NCF>::backwardSweep(const Problem& qp) noexcep
   }
 }
 
-template <class S, int NX, int NU, int NH, int NC0, int NCF>
-void QpSolver<S, NX, NU, NH, NC0, NCF>::forwardSweep(const Problem& qp, const VecX* x0) noexcept {
+template <class S, int NX, int NU, int NH, int NC0, int NCF, bool EXT>
+void QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::forwardSweep(const Problem& qp, const VecX* x0) noexcept {
   const int N = dims_.horizon;
   if (x0 != nullptr) {
     xs(dX_, 0) = *x0;
@@ -727,8 +771,8 @@ void QpSolver<S, NX, NU, NH, NC0, NCF>::forwardSweep(const Problem& qp, const Ve
   if (soft_) dT_ = -(gt_ + hxt_.cwiseProduct(xs(dX_, N))).cwiseQuotient(htt_);
 }
 
-template <class S, int NX, int NU, int NH, int NC0, int NCF>
-S QpSolver<S, NX, NU, NH, NC0, NCF>::slackDirection() noexcept {
+template <class S, int NX, int NU, int NH, int NC0, int NCF, bool EXT>
+S QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::slackDirection(const Problem& qp) noexcept {
   // dS = R + Mask ∇v dz, dL = Yt − W Mask ∇v dz (Yt = η/S − W R − L); returns the largest α ≤ 1
   // with S + α dS ≥ 0 and L + α dL ≥ 0.
   const int n = dims_.nx, N = dims_.horizon;
@@ -746,8 +790,8 @@ S QpSolver<S, NX, NU, NH, NC0, NCF>::slackDirection() noexcept {
     V_.template segment<NX>(m_box_ + n, n).setZero();
   }
   const auto dx0 = xs(dX_, 0);
-  for (int q = 0; q < n_c0_; ++q) V_(off_c0_ + q) = -H0T_.col(q).dot(dx0);
-  for (int q = 0; q < n_cf_; ++q) V_(off_cf_ + q) = -HfT_.col(q).dot(dxN);
+  for (int q = 0; q < n_c0_; ++q) V_(off_c0_ + q) = -(s0_ * startRow(qp, q).dot(dx0));
+  for (int q = 0; q < n_cf_; ++q) V_(off_cf_ + q) = -termRow(qp, q).dot(dxN);
   auto a = V_.head(mu).array();
   a *= Mask_.head(mu).array();
   dS_.head(mu).array() = R_.head(mu).array() + a;
@@ -760,8 +804,8 @@ S QpSolver<S, NX, NU, NH, NC0, NCF>::slackDirection() noexcept {
 }
 
 
-template <class S, int NX, int NU, int NH, int NC0, int NCF>
-bool QpSolver<S, NX, NU, NH, NC0, NCF>::infeasibilityCertificate(const Problem& qp) noexcept {
+template <class S, int NX, int NU, int NH, int NC0, int NCF, bool EXT>
+bool QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::infeasibilityCertificate(const Problem& qp) noexcept {
   // Farkas: y = (λ ≥ 0, ν) with −Σ λ_j ∇v_j + Eᵀν = 0 and Σ λ_j B0_j + Σ ν_iᵀ c_i < 0 proves that
   // no (x, u, t) satisfies v ≥ 0 and the dynamics. Test the normalised current multipliers.
   const int n = dims_.nx, N = dims_.horizon;
@@ -782,8 +826,8 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::infeasibilityCertificate(const Problem& 
     dty += xs(Nu_, 0).dot(tx_);
     xs(gX_, 0).setZero();
   }
-  for (int r = 0; r < n_c0_; ++r) xs(gX_, 0) += L_(off_c0_ + r) * H0T_.col(r);
-  for (int r = 0; r < n_cf_; ++r) xs(gX_, N) += L_(off_cf_ + r) * HfT_.col(r);
+  for (int r = 0; r < n_c0_; ++r) xs(gX_, 0) += (s0_ * L_(off_c0_ + r)) * startRow(qp, r);
+  for (int r = 0; r < n_cf_; ++r) xs(gX_, N) += L_(off_cf_ + r) * termRow(qp, r);
   S tres = 0;
   if (soft_) {
     xs(gX_, N) += L_.template segment<NX>(m_box_, n) - L_.template segment<NX>(m_box_ + n, n);
@@ -796,8 +840,8 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::infeasibilityCertificate(const Problem& 
   return dty < S(0) && res * zmax * nvar < -dty * S(0.5);
 }
 
-template <class S, int NX, int NU, int NH, int NC0, int NCF>
-double QpSolver<S, NX, NU, NH, NC0, NCF>::objective(const Problem& qp) noexcept {
+template <class S, int NX, int NU, int NH, int NC0, int NCF, bool EXT>
+double QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::objective(const Problem& qp) noexcept {
   const int N = dims_.horizon;
   double J = 0.0;
   for (int i = 0; i < N; ++i) {
@@ -814,8 +858,8 @@ double QpSolver<S, NX, NU, NH, NC0, NCF>::objective(const Problem& qp) noexcept 
   return J;
 }
 
-template <class S, int NX, int NU, int NH, int NC0, int NCF>
-void QpSolver<S, NX, NU, NH, NC0, NCF>::storeSolution() noexcept {
+template <class S, int NX, int NU, int NH, int NC0, int NCF, bool EXT>
+void QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::storeSolution() noexcept {
   const int n = dims_.nx, m = dims_.nu, N = dims_.horizon;
   for (int i = 0; i <= N; ++i) {
     sol_.x[i] = xs(X_, i);
@@ -838,8 +882,8 @@ void QpSolver<S, NX, NU, NH, NC0, NCF>::storeSolution() noexcept {
   have_solution_ = true;
 }
 
-template <class S, int NX, int NU, int NH, int NC0, int NCF>
-bool QpSolver<S, NX, NU, NH, NC0, NCF>::activeSetStartQp(Index mc, bool use_hint) noexcept {
+template <class S, int NX, int NU, int NH, int NC0, int NCF, bool EXT>
+bool QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::activeSetStartQp(Index mc, bool use_hint) noexcept {
   // Dense active set on min ½xᵀHx + gᵀx, b − Aᵀx ≥ 0 (H = L Lᵀ factored in llt0_): the working
   // set W (≤ n rows) is changed one row at a time, dropping the most negative multiplier or adding
   // the most violated row. With W: λ_W = (Â_WᵀÂ_W)⁻¹(a_Wᵀx_u − b_W), Â = L⁻¹A, x = x_u − H⁻¹A_Wλ_W.
@@ -923,14 +967,14 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::activeSetStartQp(Index mc, bool use_hint
   return false;
 }
 
-template <class S, int NX, int NU, int NH, int NC0, int NCF>
-bool QpSolver<S, NX, NU, NH, NC0, NCF>::denseStartQp() noexcept {
+template <class S, int NX, int NU, int NH, int NC0, int NCF, bool EXT>
+bool QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::denseStartQp(const Problem& qp) noexcept {
   // min ½ xᵀ H x + gᵀ x  s.t. b_r − a_rᵀ x ≥ 0 (start polytope rows and finite x_0 bounds), with
   // H = Pm_[0], g = pv_[0] from the barrier-free Riccati sweep. Dense Mehrotra predictor-corrector.
   const int n = dims_.nx;
   Index mc = 0;
   for (int r = 0; r < n_c0_; ++r, ++mc) {
-    AsT_.col(mc) = H0T_.col(r);
+    AsT_.col(mc) = s0_ * startRow(qp, r);
     bs_(mc) = B0_(off_c0_ + r);
     smap_(mc) = off_c0_ + r;
   }
@@ -1023,8 +1067,8 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::denseStartQp() noexcept {
   return false;
 }
 
-template <class S, int NX, int NU, int NH, int NC0, int NCF>
-bool QpSolver<S, NX, NU, NH, NC0, NCF>::screen(const Problem& qp) noexcept {
+template <class S, int NX, int NU, int NH, int NC0, int NCF, bool EXT>
+bool QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::screen(const Problem& qp) noexcept {
   const Index mu = m_used_;
   // Iterate z = 0, ν = 0, λ = 0: the residuals are the linear costs and −c.
   const bool fixed = fixed_start_;
@@ -1060,7 +1104,7 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::screen(const Problem& qp) noexcept {
     forwardSweep(qp, nullptr);
   } else {
     xs(X_, 0) = x0_hint_;
-    if (!denseStartQp()) return false;
+    if (!denseStartQp(qp)) return false;
     xs(X_, 0).setZero();
     forwardSweep(qp, &x0s_);
   }
@@ -1079,8 +1123,8 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::screen(const Problem& qp) noexcept {
   return res_stat_ <= tol * stat_scale_ && res_prim_ <= tol && res_comp_ <= tol;
 }
 
-template <class S, int NX, int NU, int NH, int NC0, int NCF>
-bool QpSolver<S, NX, NU, NH, NC0, NCF>::polish(const Problem& qp) noexcept {
+template <class S, int NX, int NU, int NH, int NC0, int NCF, bool EXT>
+bool QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::polish(const Problem& qp) noexcept {
   const int N = dims_.horizon;
   const Index mu = m_used_;
   if (mu == 0 || !(m_active_ > S(0))) return false;
@@ -1144,7 +1188,7 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::polish(const Problem& qp) noexcept {
       // Y = −ρ v on the active rows, −λ = 0 on the others: the step then gives λ⁺ = λ − ρ v(z⁺).
       Y_.head(mu).array() = -rho * Act_.head(mu).array() * V_.head(mu).array();
       solveDirection(qp);
-      (void)slackDirection();  // dL = Y − W ∇vᵀdz (the step length is not used)
+      (void)slackDirection(qp);  // dL = Y − W ∇vᵀdz (the step length is not used)
       X_ += dX_;
       U_ += dU_;
       Nu_ += NuP_;
@@ -1179,8 +1223,8 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::polish(const Problem& qp) noexcept {
   return true;
 }
 
-template <class S, int NX, int NU, int NH, int NC0, int NCF>
-SolveStatus QpSolver<S, NX, NU, NH, NC0, NCF>::solve(const Problem& qp, WarmStart warm) noexcept {
+template <class S, int NX, int NU, int NH, int NC0, int NCF, bool EXT>
+SolveStatus QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::solve(const Problem& qp, WarmStart warm) noexcept {
   info_ = QpInfo{};
   if (dims_.horizon < 1 || !loadProblem(qp)) {
     info_.status = SolveStatus::kInvalidInput;
@@ -1271,7 +1315,7 @@ SolveStatus QpSolver<S, NX, NU, NH, NC0, NCF>::solve(const Problem& qp, WarmStar
     // Predictor (affine scaling): η = 0.
     ya = -wa * ra - la;
     solveDirection(qp);
-    S alpha = slackDirection();
+    S alpha = slackDirection(qp);
     if (m_active_ > S(0)) {
       const auto dsa = dS_.head(mu).array();
       const auto dla = dL_.head(mu).array();
@@ -1284,7 +1328,7 @@ SolveStatus QpSolver<S, NX, NU, NH, NC0, NCF>::solve(const Problem& qp, WarmStar
       // Corrector: η = σμ − ΔS_aff ΔL_aff.
       ya = (Mask_.head(mu).array() * smu - dsa * dla) / sa - wa * ra - la;
       solveDirection(qp);
-      alpha = std::min(S(1), tau * slackDirection());
+      alpha = std::min(S(1), tau * slackDirection(qp));
     }
     const S shrink = S(1) - alpha;
     X_ += alpha * dX_;
