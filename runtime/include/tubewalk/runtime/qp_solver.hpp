@@ -266,7 +266,7 @@ class QpSolver {
   /// n-variable QP), accept if every other constraint holds and the KKT test passes.
   [[nodiscard]] bool screen(const Problem& qp) noexcept;
   [[nodiscard]] bool denseStartQp(const Problem& qp) noexcept;
-  [[nodiscard]] bool activeSetStartQp(Index mc, bool use_hint) noexcept;
+  [[nodiscard]] bool activeSetStartQp(const Problem& qp, Index mc, bool use_hint) noexcept;
   [[nodiscard]] Scalar slackDirection(const Problem& qp) noexcept;
   [[nodiscard]] bool infeasibilityCertificate(const Problem& qp) noexcept;
   [[nodiscard]] double objective(const Problem& qp) noexcept;
@@ -289,9 +289,16 @@ class QpSolver {
   VecZu U_, dU_, gJU_, gU_, WU_;
   VecZn Nu_, NuP_, rp_;
   VecX T_, dT_, htt_, hxt_, gt_, statT_;
-  VecM S_, L_, R_, dS_, dL_, W_, Y_, Mask_, InvMask_, B0_, V_;
+  VecM S_, L_, R_, dS_, dL_, W_, Y_, B0_, V_;
+  // 0/1 per inequality row as bytes (decision 107): Mask_ = the row is in use, Act_ = the polish's
+  // active set; mask()/act() give them as Scalar arrays, 1 − mask() is the former InvMask.
+  using VecMb = Eigen::Matrix<std::uint8_t, kM, 1>;
+  VecMb Mask_, Act_;
+  auto mask() const noexcept { return Mask_.head(m_used_).template cast<Scalar>().array(); }
+  auto invMask() const noexcept { return Scalar(1) - Mask_.head(m_used_).template cast<Scalar>().array(); }
+  auto act() const noexcept { return Act_.head(m_used_).template cast<Scalar>().array(); }
   // Polish: active-row indicator and a copy of the interior-point iterate.
-  VecM Act_, Lb_, Sb_;
+  VecM Lb_;  // S_ is kept in dS_ (the polish changes S_ only in its last step, decision 107)
   VecZx Xb_;
   VecZu Ub_;
   VecZn Nub_;
@@ -313,10 +320,37 @@ class QpSolver {
   VecZx statX_;
   VecZu statU_;
   static constexpr int kCs = (NX != Eigen::Dynamic && NC0 != Eigen::Dynamic) ? NC0 + 2 * NX : Eigen::Dynamic;
-  using MatXCs = Eigen::Matrix<Scalar, NX, kCs>;
-  using VecCs = Eigen::Matrix<Scalar, kCs, 1>;
-  MatXCs AsT_;
-  VecCs bs_, ss_, ls_, rs_, ws_, ys_, dss_, dls_, ads_;
+  // Dense start QP (screening) on the rows smap_(r) of the full row space (start rows, finite x_0
+  // bounds): row r is b_r − a_rᵀx ≥ 0 with b_r = B0_(smap_(r)) and a_r read from the problem
+  // (asCol/asDot); its vectors live in interior-point row vectors that are dead while it runs
+  // (decision 107): λ in dS_ (read by screen() at its end), the temporaries in dL_, Lb_, W_, Y_,
+  // R_, V_ and S_ (every one is rewritten before its next use by the interior point or the polish).
+  Index cs_ = 0;
+  auto csv(VecM& v) noexcept { return v.template segment<kCs>(0, cs_); }
+  auto ls() noexcept { return csv(dS_); }
+  auto ss() noexcept { return csv(dL_); }
+  auto rs() noexcept { return csv(Lb_); }
+  auto ws() noexcept { return csv(W_); }
+  auto ys() noexcept { return csv(Y_); }
+  auto dss() noexcept { return csv(R_); }
+  auto dls() noexcept { return csv(V_); }
+  auto ads() noexcept { return csv(S_); }
+  [[nodiscard]] Scalar bs(Index r) const noexcept { return B0_(smap_(r)); }
+  /// a_r of the dense start QP (a start row times s0_, or ∓e_k for the bounds of x_0).
+  [[nodiscard]] VecX asCol(const Problem& qp, Index r) const noexcept {
+    const Index row = smap_(r);
+    if (row >= off_c0_) return s0_ * startRow(qp, static_cast<int>(row - off_c0_));
+    VecX a = VecX::Zero(dims_.nx);
+    if (row >= nx_all_) a(row - nx_all_) = Scalar(1); else a(row) = Scalar(-1);
+    return a;
+  }
+  /// a_rᵀv (exactly the dot product with the stored row of the former copy).
+  template <class V>
+  [[nodiscard]] Scalar asDot(const Problem& qp, Index r, const V& v) const noexcept {
+    const Index row = smap_(r);
+    if (row >= off_c0_) return s0_ * startRow(qp, static_cast<int>(row - off_c0_)).dot(v);
+    return row >= nx_all_ ? v(row - nx_all_) : -v(row);
+  }
   Eigen::Matrix<Index, kCs, 1> smap_;
   VecX x0s_, dxs_, rds_, xu_, lamw_;
   VecX x0_hint_;  ///< screening: x_0 before the sweep (sized at setup)
@@ -374,8 +408,9 @@ void QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::setup(const QpDims& d, const QpSett
   for (VecZn* v : {&Nu_, &NuP_, &rp_, &Nub_}) v->setZero(n * N);
   for (VecX* v : {&T_, &dT_, &htt_, &hxt_, &gt_, &statT_, &tx_, &gx_, &dx0_, &Tb_}) v->setZero(n);
   gu_.setZero(m);
-  for (VecM* v : {&S_, &L_, &R_, &dS_, &dL_, &W_, &Y_, &Mask_, &InvMask_, &B0_, &V_, &Act_, &Lb_, &Sb_})
-    v->setZero(mcap);
+  for (VecM* v : {&S_, &L_, &R_, &dS_, &dL_, &W_, &Y_, &B0_, &V_, &Lb_}) v->setZero(mcap);
+  Mask_.setZero(mcap);
+  Act_.setZero(mcap);
   detail::resizeStages(Pm_, static_cast<int>(N + 1));
   detail::resizeStages(pv_, static_cast<int>(N + 1));
   detail::resizeStages(K_, static_cast<int>(N));
@@ -395,8 +430,7 @@ void QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::setup(const QpDims& d, const QpSett
   GhT_.setZero(n, m);
   Re_.setZero(m, m);
   const Index cs = dims_.start_capacity + 2 * n;
-  AsT_.setZero(n, cs);
-  for (VecCs* v : {&bs_, &ss_, &ls_, &rs_, &ws_, &ys_, &dss_, &dls_, &ads_}) v->setZero(cs);
+  cs_ = cs;
   smap_.setZero(cs);
   x0s_.setZero(n);
   x0_hint_.setZero(n);
@@ -476,10 +510,10 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::loadProblem(const Problem& qp) noex
       if (!(a <= b) || a == inf || b == -inf) return false;  // also catches NaN
       const Index rl = Index{i} * n + k, ru = nx_all_ + rl;
       const bool use = !(fixed_start_ && i == 0);
-      Mask_(rl) = (use && a > -inf) ? S(1) : S(0);
-      Mask_(ru) = (use && b < inf) ? S(1) : S(0);
-      B0_(rl) = Mask_(rl) > S(0) ? -a : S(0);
-      B0_(ru) = Mask_(ru) > S(0) ? b : S(0);
+      Mask_(rl) = (use && a > -inf) ? 1 : 0;
+      Mask_(ru) = (use && b < inf) ? 1 : 0;
+      B0_(rl) = Mask_(rl) != 0 ? -a : S(0);
+      B0_(ru) = Mask_(ru) != 0 ? b : S(0);
     }
   }
   for (int i = 0; i < N; ++i) {
@@ -489,13 +523,13 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::loadProblem(const Problem& qp) noex
       const S a = lo(k), b = hi(k);
       if (!(a <= b) || a == inf || b == -inf) return false;
       const Index rl = 2 * nx_all_ + Index{i} * m + k, ru = rl + nu_all_;
-      Mask_(rl) = a > -inf ? S(1) : S(0);
-      Mask_(ru) = b < inf ? S(1) : S(0);
-      B0_(rl) = Mask_(rl) > S(0) ? -a : S(0);
-      B0_(ru) = Mask_(ru) > S(0) ? b : S(0);
+      Mask_(rl) = a > -inf ? 1 : 0;
+      Mask_(ru) = b < inf ? 1 : 0;
+      B0_(rl) = Mask_(rl) != 0 ? -a : S(0);
+      B0_(ru) = Mask_(ru) != 0 ? b : S(0);
     }
   }
-  Mask_.segment(m_box_, 2 * n).setConstant(soft_ ? S(1) : S(0));
+  Mask_.segment(m_box_, 2 * n).setConstant(soft_ ? 1 : 0);
   B0_.segment(m_box_, 2 * n).setZero();
   for (int r = 0; r < n_c0_; ++r) {
     B0_(off_c0_ + r) = startRhs(qp, r) + s0_ * startRow(qp, r).dot(qp.e0);
@@ -504,8 +538,7 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::loadProblem(const Problem& qp) noex
     B0_(off_cf_ + r) = termRhs(qp, r);
   }
   Mask_.segment(m_fixed_, n_c0_ + n_cf_).setOnes();
-  m_active_ = Mask_.head(m_used_).sum();
-  InvMask_.head(m_used_) = (S(1) - Mask_.head(m_used_).array()).matrix();
+  m_active_ = mask().sum();
   return true;
 }
 
@@ -564,7 +597,7 @@ void QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::initialPoint(const Problem& qp, War
   const S floor_l = use_warm ? S(settings_.warm_margin) : S(1);
   auto Sm = S_.head(mu).array();
   auto Lm = L_.head(mu).array();
-  auto Mm = Mask_.head(mu).array();
+  const auto Mm = mask();
   Sm = Mm * V_.head(mu).array().max(floor_s) + (S(1) - Mm);
   Lm = Mm * Lm.max(floor_l);
 }
@@ -592,7 +625,7 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::residuals(const Problem& qp) noexce
   }
   // Inequality residuals.
   computeConstraintValues(qp, V_);
-  R_.head(mu) = (V_.head(mu) - S_.head(mu)).cwiseProduct(Mask_.head(mu));
+  R_.head(mu) = ((V_.head(mu) - S_.head(mu)).array() * mask()).matrix();
   // Stationarity: ∇J − Σ λ ∇v + Eᵀν.
   statX_ = gJX_ - L_.segment(0, nx_all_) + L_.segment(nx_all_, nx_all_);
   statU_ = gJU_ - L_.segment(2 * nx_all_, nu_all_) + L_.segment(2 * nx_all_ + nu_all_, nu_all_);
@@ -793,13 +826,13 @@ S QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::slackDirection(const Problem& qp) noex
   for (int q = 0; q < n_c0_; ++q) V_(off_c0_ + q) = -(s0_ * startRow(qp, q).dot(dx0));
   for (int q = 0; q < n_cf_; ++q) V_(off_cf_ + q) = -termRow(qp, q).dot(dxN);
   auto a = V_.head(mu).array();
-  a *= Mask_.head(mu).array();
+  a *= mask();
   dS_.head(mu).array() = R_.head(mu).array() + a;
   dL_.head(mu).array() = Y_.head(mu).array() - W_.head(mu).array() * a;
   // α = 1 / max(1, max_j −dS_j/S_j, max_j −dL_j/L_j); masked rows have dS = dL = L = 0, so the
   // dual ratio uses L + (1 − Mask) as denominator (no branch, vectorised reductions).
   const S rs = (-dS_.head(mu).array() / S_.head(mu).array()).maxCoeff();
-  const S rl = (-dL_.head(mu).array() / (L_.head(mu).array() + InvMask_.head(mu).array())).maxCoeff();
+  const S rl = (-dL_.head(mu).array() / (L_.head(mu).array() + invMask())).maxCoeff();
   return S(1) / std::max({S(1), rs, rl});
 }
 
@@ -883,7 +916,7 @@ void QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::storeSolution() noexcept {
 }
 
 template <class S, int NX, int NU, int NH, int NC0, int NCF, bool EXT>
-bool QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::activeSetStartQp(Index mc, bool use_hint) noexcept {
+bool QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::activeSetStartQp(const Problem& qp, Index mc, bool use_hint) noexcept {
   // Dense active set on min ½xᵀHx + gᵀx, b − Aᵀx ≥ 0 (H = L Lᵀ factored in llt0_): the working
   // set W (≤ n rows) is changed one row at a time, dropping the most negative multiplier or adding
   // the most violated row. With W: λ_W = (Â_WᵀÂ_W)⁻¹(a_Wᵀx_u − b_W), Â = L⁻¹A, x = x_u − H⁻¹A_Wλ_W.
@@ -900,7 +933,7 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::activeSetStartQp(Index mc, bool use
       else lam = sol_.lam_xlo[0](row);
       if (lam > S(0) && lam > S(1e3) * std::numeric_limits<S>::epsilon()) {
         wset_[k] = r;
-        AhT_.col(k) = AsT_.col(r);
+        AhT_.col(k) = asCol(qp, r);
         auto c = AhT_.col(k);
         detail::smallForward(llt0_, c);
         ++k;
@@ -917,7 +950,7 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::activeSetStartQp(Index mc, bool use
       auto Sk = schur_.topLeftCorner(k, k);
       for (int i = 0; i < k; ++i) {
         for (int j = 0; j <= i; ++j) Sk(i, j) = AhT_.col(i).dot(AhT_.col(j));
-        lamw_(i) = AsT_.col(wset_[i]).dot(xu_) - bs_(wset_[i]);
+        lamw_(i) = asDot(qp, wset_[i], xu_) - bs(wset_[i]);
       }
       if (!detail::smallCholesky(Sk)) return false;
       auto lk = lamw_.head(k);
@@ -941,8 +974,7 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::activeSetStartQp(Index mc, bool use
     Index jv = -1;
     S vmin = -feas;
     for (Index r = 0; r < mc; ++r) {
-      const S v = bs_(r) - AsT_.col(r).dot(x0s_);
-      ss_(r) = v;
+      const S v = bs(r) - asDot(qp, r, x0s_);
       if (v < vmin) {
         bool in = false;
         for (int i = 0; i < k; ++i) in = in || wset_[i] == r;
@@ -953,13 +985,14 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::activeSetStartQp(Index mc, bool use
       }
     }
     if (jv < 0) {
-      ls_.head(mc).setZero();
-      for (int i = 0; i < k; ++i) ls_(wset_[i]) = lamw_(i);
+      auto lv = ls();
+      lv.head(mc).setZero();
+      for (int i = 0; i < k; ++i) lv(wset_[i]) = lamw_(i);
       return true;
     }
     if (k == n) return false;
     wset_[k] = jv;
-    AhT_.col(k) = AsT_.col(jv);
+    AhT_.col(k) = asCol(qp, jv);
     auto c = AhT_.col(k);
     detail::smallForward(llt0_, c);
     ++k;
@@ -974,22 +1007,14 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::denseStartQp(const Problem& qp) noe
   const int n = dims_.nx;
   Index mc = 0;
   for (int r = 0; r < n_c0_; ++r, ++mc) {
-    AsT_.col(mc) = s0_ * startRow(qp, r);
-    bs_(mc) = B0_(off_c0_ + r);
     smap_(mc) = off_c0_ + r;
   }
   for (int k = 0; k < n; ++k) {
-    if (Mask_(k) > S(0)) {  // x_k − lo ≥ 0: a = −e_k
-      AsT_.col(mc).setZero();
-      AsT_(k, mc) = S(-1);
-      bs_(mc) = B0_(k);
+    if (Mask_(k) != 0) {  // x_k − lo ≥ 0: a = −e_k
       smap_(mc) = k;
       ++mc;
     }
-    if (Mask_(nx_all_ + k) > S(0)) {  // hi − x_k ≥ 0: a = e_k
-      AsT_.col(mc).setZero();
-      AsT_(k, mc) = S(1);
-      bs_(mc) = B0_(nx_all_ + k);
+    if (Mask_(nx_all_ + k) != 0) {  // hi − x_k ≥ 0: a = e_k
       smap_(mc) = nx_all_ + k;
       ++mc;
     }
@@ -1005,18 +1030,18 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::denseStartQp(const Problem& qp) noe
     x0s_ = xu_;
     return true;
   }
-  if (activeSetStartQp(mc, warm_hint_)) return true;
-  if (warm_hint_ && activeSetStartQp(mc, false)) return true;
+  if (activeSetStartQp(qp, mc, warm_hint_)) return true;
+  if (warm_hint_ && activeSetStartQp(qp, mc, false)) return true;
   if (n_c0_ > 0) x0s_ = xs(X_, 0); else x0s_.setZero();  // X_ holds e0 / the warm x_0
-  auto sv = ss_.head(mc);
-  auto lv = ls_.head(mc);
-  auto rv = rs_.head(mc);
-  auto wv = ws_.head(mc);
-  auto yv = ys_.head(mc);
-  auto dsv = dss_.head(mc);
-  auto dlv = dls_.head(mc);
-  auto adx = ads_.head(mc);
-  for (Index r = 0; r < mc; ++r) rv(r) = bs_(r) - AsT_.col(r).dot(x0s_);
+  auto sv = ss().head(mc);
+  auto lv = ls().head(mc);
+  auto rv = rs().head(mc);
+  auto wv = ws().head(mc);
+  auto yv = ys().head(mc);
+  auto dsv = dss().head(mc);
+  auto dlv = dls().head(mc);
+  auto adx = ads().head(mc);
+  for (Index r = 0; r < mc; ++r) rv(r) = bs(r) - asDot(qp, r, x0s_);
   sv = rv.cwiseMax(S(1));
   lv.setOnes();
   const S tol = static_cast<S>(settings_.tolerance);
@@ -1026,8 +1051,8 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::denseStartQp(const Problem& qp) noe
     rds_.noalias() = H * x0s_;
     rds_ += g;
     for (Index r = 0; r < mc; ++r) {
-      rds_ += lv(r) * AsT_.col(r);
-      rv(r) = bs_(r) - AsT_.col(r).dot(x0s_) - sv(r);
+      rds_ += lv(r) * asCol(qp, r);
+      rv(r) = bs(r) - asDot(qp, r, x0s_) - sv(r);
     }
     const S gap = sv.dot(lv);
     if (rds_.cwiseAbs().maxCoeff() <= tol && rv.cwiseAbs().maxCoeff() <= tol && gap <= tol) return true;
@@ -1035,7 +1060,7 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::denseStartQp(const Problem& qp) noe
     wv = lv.cwiseQuotient(sv);
     llt0_ = H;
     for (Index r = 0; r < mc; ++r) {
-      const auto a = AsT_.col(r);
+      const VecX a = asCol(qp, r);
       for (int j = 0; j < n; ++j) llt0_.col(j) += (wv(r) * a(j)) * a;
     }
     if (!detail::smallCholesky(llt0_)) return false;
@@ -1050,9 +1075,9 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::denseStartQp(const Problem& qp) noe
         yv = ((S(smu) - dsv.array() * dlv.array()) / sv.array()).matrix() - wv.cwiseProduct(rv) - lv;
       }
       dxs_ = -rds_;
-      for (Index r = 0; r < mc; ++r) dxs_ -= yv(r) * AsT_.col(r);
+      for (Index r = 0; r < mc; ++r) dxs_ -= yv(r) * asCol(qp, r);
       detail::smallCholeskySolve(llt0_, dxs_);
-      for (Index r = 0; r < mc; ++r) adx(r) = AsT_.col(r).dot(dxs_);
+      for (Index r = 0; r < mc; ++r) adx(r) = asDot(qp, r, dxs_);
       dsv = rv - adx;
       dlv = yv + wv.cwiseProduct(adx);
       const S ratio_s = (-dsv.array() / sv.array()).maxCoeff();
@@ -1114,10 +1139,10 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::screen(const Problem& qp) noexcept 
   Nu_ = NuP_;
   computeConstraintValues(qp, V_);
   const S feas = -static_cast<S>(settings_.tolerance);
-  if ((V_.head(mu).array() * Mask_.head(mu).array() < feas).any()) return false;
-  S_.head(mu).array() = Mask_.head(mu).array() * V_.head(mu).array() + InvMask_.head(mu).array();
+  if ((V_.head(mu).array() * mask() < feas).any()) return false;
+  S_.head(mu).array() = mask() * V_.head(mu).array() + invMask();
   if (!fixed)
-    for (Index r = 0; r < mc_; ++r) L_(smap_(r)) = ls_(r);
+    for (Index r = 0; r < mc_; ++r) L_(smap_(r)) = dS_(r);  // ls()
   if (!residuals(qp)) return false;
   const double tol = settings_.tolerance;
   return res_stat_ <= tol * stat_scale_ && res_prim_ <= tol && res_comp_ <= tol;
@@ -1142,11 +1167,12 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::polish(const Problem& qp) noexcept 
     one(Nu_, Nub_);
     one(T_, Tb_);
     one(L_, Lb_);
-    one(S_, Sb_);
   };
   transfer(true);
+  bool s_kept_in_ds = false;  // the last step overwrites S_ after keeping it in dS_ (no longer needed then)
   auto restore = [&]() noexcept {
     transfer(false);
+    if (s_kept_in_ds) S_.head(mu) = dS_.head(mu);
     reg_ = S(0);
     (void)residuals(qp);
     return false;
@@ -1167,14 +1193,14 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::polish(const Problem& qp) noexcept 
   const auto row_tol = (S(64) * eps * (S(1) + B0_.head(mu).array().abs()));
   // Initial active set: λ_j > s_j (strictly complementary rows split cleanly; a weakly active row
   // may go either way, and both give nearly the same point). Inactive rows get λ = 0.
-  Act_.head(mu).array() = (L_.head(mu).array() > S_.head(mu).array()).template cast<S>() * Mask_.head(mu).array();
+  for (Index j = 0; j < mu; ++j) Act_(j) = (Mask_(j) != 0 && L_(j) > S_(j)) ? 1 : 0;
   // Primal-dual active-set rounds: solve on the set, then move the active rows with λ < 0 out
   // and the inactive rows with v < 0 in; stop when the set repeats.
   constexpr int kRounds = 4;  // 3 suffice on the 14 000 measured float solves (2 do not)
   bool settled = false;
   for (int round = 0; round < kRounds && !settled; ++round) {
-    L_.head(mu).array() *= Act_.head(mu).array();
-    W_.head(mu) = rho * Act_.head(mu);
+    L_.head(mu).array() *= act();
+    W_.head(mu).array() = rho * act();
     reg_ = dreg;
     const bool ok = factorize(qp, Weights::kGiven);
     reg_ = S(0);
@@ -1182,11 +1208,11 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::polish(const Problem& qp) noexcept 
     for (int sweep = 0; sweep < settings_.polish_sweeps; ++sweep) {
       if (!residuals(qp)) return restore();
       if (sweep > 0) {
-        const S vact = (Act_.head(mu).array() * V_.head(mu).array().abs() - row_tol).maxCoeff();
+        const S vact = (act() * V_.head(mu).array().abs() - row_tol).maxCoeff();
         if (vact <= S(0) && res_stat_ <= 2.0 * static_cast<double>(eps) * stat_scale_) break;
       }
       // Y = −ρ v on the active rows, −λ = 0 on the others: the step then gives λ⁺ = λ − ρ v(z⁺).
-      Y_.head(mu).array() = -rho * Act_.head(mu).array() * V_.head(mu).array();
+      Y_.head(mu).array() = -rho * act() * V_.head(mu).array();
       solveDirection(qp);
       (void)slackDirection(qp);  // dL = Y − W ∇vᵀdz (the step length is not used)
       X_ += dX_;
@@ -1199,12 +1225,12 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::polish(const Problem& qp) noexcept 
     computeConstraintValues(qp, V_);
     settled = true;
     for (Index j = 0; j < mu; ++j) {
-      if (!(Mask_(j) > S(0))) continue;
+      if (Mask_(j) == 0) continue;
       // Out: an active row whose multiplier turned negative. In: an inactive row violated beyond
       // the rounding level.
-      const bool act = Act_(j) > S(0);
-      if (act ? L_(j) < S(0) : V_(j) < -row_tol(j)) {
-        Act_(j) = act ? S(0) : S(1);
+      const bool active = Act_(j) != 0;
+      if (active ? L_(j) < S(0) : V_(j) < -row_tol(j)) {
+        Act_(j) = active ? 0 : 1;
         settled = false;
       }
     }
@@ -1216,7 +1242,9 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::polish(const Problem& qp) noexcept 
   if (!(static_cast<double>(lmin) >= -tol)) return restore();
   L_.head(mu) = L_.head(mu).cwiseMax(S(0));
   computeConstraintValues(qp, V_);
-  S_.head(mu).array() = Mask_.head(mu).array() * V_.head(mu).array().max(S(0)) + InvMask_.head(mu).array();
+  dS_.head(mu) = S_.head(mu);
+  s_kept_in_ds = true;
+  S_.head(mu).array() = mask() * V_.head(mu).array().max(S(0)) + invMask();
   if (!residuals(qp)) return restore();
   if (!(res_stat_ <= tol * stat_scale_ && res_prim_ <= tol && res_comp_ <= tol)) return restore();
   mu_ = m_active_ > S(0) ? static_cast<S>(res_comp_) / m_active_ : S(0);
@@ -1326,7 +1354,7 @@ SolveStatus QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::solve(const Problem& qp, War
       const S mu_floor = S(0.1) * static_cast<S>(tol) / m_active_;
       const S smu = std::max(mu_floor, std::min(S(1), std::max(sigma_floor, ratio * ratio * ratio)) * mu_);
       // Corrector: η = σμ − ΔS_aff ΔL_aff.
-      ya = (Mask_.head(mu).array() * smu - dsa * dla) / sa - wa * ra - la;
+      ya = (mask() * smu - dsa * dla) / sa - wa * ra - la;
       solveDirection(qp);
       alpha = std::min(S(1), tau * slackDirection(qp));
     }
