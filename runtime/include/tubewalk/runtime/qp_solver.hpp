@@ -336,14 +336,19 @@ class QpSolver {
   auto dls() noexcept { return csv(V_); }
   auto ads() noexcept { return csv(S_); }
   [[nodiscard]] Scalar bs(Index r) const noexcept { return B0_(smap_(r)); }
-  /// a_r of the dense start QP (a start row times s0_, or ∓e_k for the bounds of x_0).
-  [[nodiscard]] VecX asCol(const Problem& qp, Index r) const noexcept {
+  /// a_r of the dense start QP (a start row times s0_, or ∓e_k for the bounds of x_0), in acol_
+  /// (sized at setup: no allocation on the dynamic path); valid until the next call.
+  const VecX& asCol(const Problem& qp, Index r) noexcept {
     const Index row = smap_(r);
-    if (row >= off_c0_) return s0_ * startRow(qp, static_cast<int>(row - off_c0_));
-    VecX a = VecX::Zero(dims_.nx);
-    if (row >= nx_all_) a(row - nx_all_) = Scalar(1); else a(row) = Scalar(-1);
-    return a;
+    if (row >= off_c0_) {
+      acol_ = s0_ * startRow(qp, static_cast<int>(row - off_c0_));
+    } else {
+      acol_.setZero();
+      if (row >= nx_all_) acol_(row - nx_all_) = Scalar(1); else acol_(row) = Scalar(-1);
+    }
+    return acol_;
   }
+  VecX acol_;
   /// a_rᵀv (exactly the dot product with the stored row of the former copy).
   template <class V>
   [[nodiscard]] Scalar asDot(const Problem& qp, Index r, const V& v) const noexcept {
@@ -432,6 +437,7 @@ void QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::setup(const QpDims& d, const QpSett
   const Index cs = dims_.start_capacity + 2 * n;
   cs_ = cs;
   smap_.setZero(cs);
+  acol_.setZero(n);
   x0s_.setZero(n);
   x0_hint_.setZero(n);
   xu_.setZero(n);
@@ -1060,7 +1066,7 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::denseStartQp(const Problem& qp) noe
     wv = lv.cwiseQuotient(sv);
     llt0_ = H;
     for (Index r = 0; r < mc; ++r) {
-      const VecX a = asCol(qp, r);
+      const VecX& a = asCol(qp, r);
       for (int j = 0; j < n; ++j) llt0_.col(j) += (wv(r) * a(j)) * a;
     }
     if (!detail::smallCholesky(llt0_)) return false;
