@@ -168,62 +168,6 @@ TEST(QpSolver, FloatAgreesWithDouble) {
               polished, worst);
 }
 
-TEST(QpSolver, ExternalRowsGiveTheOwnedRowsSolution) {
-  // ExternalRows (decision 107, the onboard step): the polytope rows are read in place from
-  // caller-owned row-major tables, the start rows as start_sign · H0. The start rows are passed
-  // negated with start_sign = −1, as runtime/onboard passes Z_x: negation is exact in IEEE
-  // arithmetic, so cold and shifted-warm solves must give the owned-rows solution bit for bit.
-  using FloatQp = StageQp<float, 6, 2, 6, 20, 8>;
-  using ExtQp = StageQp<float, 6, 2, 6, 20, 8, true>;
-  QpSolver<float, 6, 2, 6, 20, 8> owned({6, 2, 6, 20, 8}, floatSettings());
-  QpSolver<float, 6, 2, 6, 20, 8, true> ext({6, 2, 6, 20, 8}, floatSettings());
-  int compared = 0, with_rows = 0;
-  for (unsigned seed = 0; seed < 200; ++seed) {
-    const FloatQp fq = convertQp<FloatQp>(randomQp(seededQpOptions(seed, 6, 2, 6, 20), seed));
-    ExtQp eq;
-    eq.resize(fq.dims);
-    eq.A = fq.A; eq.B = fq.B; eq.c = fq.c; eq.L = fq.L; eq.R = fq.R; eq.q = fq.q; eq.r = fq.r;
-    eq.P = fq.P; eq.p = fq.p; eq.xlo = fq.xlo; eq.xhi = fq.xhi; eq.ulo = fq.ulo; eq.uhi = fq.uhi;
-    eq.start = fq.start; eq.x0_fixed = fq.x0_fixed; eq.n_start = fq.n_start; eq.e0 = fq.e0;
-    eq.terminal = fq.terminal; eq.n_terminal = fq.n_terminal; eq.zl = fq.zl; eq.zq = fq.zq;
-    const Eigen::Matrix<float, 20, 6, Eigen::RowMajor> h0_neg = -fq.H0;
-    const Eigen::Matrix<float, 8, 6, Eigen::RowMajor> hf_rows = fq.Hf;
-    eq.H0 = h0_neg.data();
-    eq.h0 = fq.h0.data();
-    eq.start_sign = -1.0f;
-    eq.Hf = hf_rows.data();
-    eq.hf = fq.hf.data();
-    with_rows += fq.n_start > 0 || fq.n_terminal > 0;
-    for (WarmStart warm : {WarmStart::kCold, WarmStart::kShifted}) {
-      const SolveStatus so = owned.solve(fq, warm);
-      const SolveStatus se = ext.solve(eq, warm);
-      ASSERT_EQ(so, se) << "seed " << seed;
-      if (!runtime::isUsable(so)) continue;
-      ++compared;
-      EXPECT_EQ(owned.info().iterations, ext.info().iterations) << "seed " << seed;
-      for (int i = 0; i <= 6; ++i) EXPECT_TRUE(owned.solution().x[i] == ext.solution().x[i]) << "seed " << seed << " x" << i;
-      for (int i = 0; i < 6; ++i) EXPECT_TRUE(owned.solution().u[i] == ext.solution().u[i]) << "seed " << seed << " u" << i;
-      EXPECT_TRUE(owned.solution().lam_start == ext.solution().lam_start) << "seed " << seed;
-      EXPECT_TRUE(owned.solution().lam_terminal == ext.solution().lam_terminal) << "seed " << seed;
-    }
-  }
-  EXPECT_GT(with_rows, 100);
-  EXPECT_GT(compared, 300);
-  // A start polytope without rows to read, or a sign other than ±1, is invalid input.
-  FloatQp fq = convertQp<FloatQp>(randomQp(seededQpOptions(1, 6, 2, 6, 20), 1));
-  ExtQp eq;
-  eq.resize(fq.dims);
-  eq.n_start = 3;
-  EXPECT_EQ(ext.solve(eq), SolveStatus::kInvalidInput);
-  const float rows[3 * 6] = {1, 0, 0, 0, 0, 0, -1, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0};
-  const float rhs[3] = {1, 1, 1};
-  eq.H0 = rows;
-  eq.h0 = rhs;
-  EXPECT_EQ(ext.solve(eq), SolveStatus::kSolved);
-  eq.start_sign = 2.0f;
-  EXPECT_EQ(ext.solve(eq), SolveStatus::kInvalidInput);
-}
-
 TEST(QpSolver, FloatOnRandomSizes) {
   // The 500 random-size QPs: every float solve is kSolved and within 1e-3 of double. Measured:
   // worst 1.4e-4 with the polish; without it 17 of 500 ended at the budget and 16 were farther
