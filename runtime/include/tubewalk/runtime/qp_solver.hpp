@@ -125,11 +125,13 @@ void smallBackwardSolveT(const M& l, const G& gt, K& k) noexcept {
 
 /// Solver for StageQp<Scalar, NX, NU, NH, NC0, NCF>. Model/data split: setup() sizes the
 /// workspace (may allocate), solve() only writes into it.
-template <class Scalar_, int NX, int NU, int NH, int NC0 = 40, int NCF = 64>
+/// ExternalRows: the problem's polytope rows are caller-owned constant tables (StageQp, decision
+/// 107); the solver never copies them (it reads every row from the problem in every pass).
+template <class Scalar_, int NX, int NU, int NH, int NC0 = 40, int NCF = 64, bool ExternalRows = false>
 class QpSolver {
  public:
   using Scalar = Scalar_;
-  using Problem = StageQp<Scalar, NX, NU, NH, NC0, NCF>;
+  using Problem = StageQp<Scalar, NX, NU, NH, NC0, NCF, ExternalRows>;
   using Solution = StageQpSolution<Scalar, NX, NU, NH, NC0, NCF>;
 
   QpSolver() = default;
@@ -177,8 +179,6 @@ class QpSolver {
   using MatXU = Eigen::Matrix<Scalar, NX, NU>;
   using MatUX = Eigen::Matrix<Scalar, NU, NX>;
   using MatUU = Eigen::Matrix<Scalar, NU, NU>;
-  using MatXC0 = Eigen::Matrix<Scalar, NX, NC0>;
-  using MatXCf = Eigen::Matrix<Scalar, NX, NCF>;
   using VecM = Eigen::Matrix<Scalar, kM, 1>;
   using VecZx = Eigen::Matrix<Scalar, kZx, 1>;
   using VecZu = Eigen::Matrix<Scalar, kZu, 1>;
@@ -197,6 +197,49 @@ class QpSolver {
   auto xs(V& v, int i) const { return v.template segment<NX>(Index{i} * dims_.nx, dims_.nx); }
   template <class V>
   auto us(V& v, int i) const { return v.template segment<NU>(Index{i} * dims_.nu, dims_.nu); }
+  // Polytope rows of the problem as n-vectors (the start row without its sign s0_) and their
+  // right-hand sides: read in place, from the problem's matrices or its external tables.
+  auto startRow(const Problem& qp, int r) const noexcept {
+    if constexpr (ExternalRows)
+      return Eigen::Map<const VecX>(qp.H0 + Index{r} * dims_.nx, dims_.nx);
+    else
+      return qp.H0.row(r).transpose();
+  }
+  auto termRow(const Problem& qp, int r) const noexcept {
+    if constexpr (ExternalRows)
+      return Eigen::Map<const VecX>(qp.Hf + Index{r} * dims_.nx, dims_.nx);
+    else
+      return qp.Hf.row(r).transpose();
+  }
+  static Scalar startRhs(const Problem& qp, int r) noexcept {
+    if constexpr (ExternalRows) return qp.h0[r]; else return qp.h0(r);
+  }
+  static Scalar termRhs(const Problem& qp, int r) noexcept {
+    if constexpr (ExternalRows) return qp.hf[r]; else return qp.hf(r);
+  }
+  /// Sum and largest magnitude of the first `rows` rows of a polytope matrix (finiteness check,
+  /// float stationarity scale).
+  template <class M>
+  void rowsSumMax(const M& H, int rows, Scalar& sum, Scalar& amax) const noexcept {
+    sum = amax = Scalar(0);
+    if (rows <= 0) return;
+    if constexpr (ExternalRows) {
+      const Eigen::Map<const Eigen::Matrix<Scalar, Eigen::Dynamic, 1>> flat(H, Index{rows} * dims_.nx);
+      sum = flat.sum();
+      amax = flat.cwiseAbs().maxCoeff();
+    } else {
+      sum = H.topRows(rows).sum();
+      amax = H.topRows(rows).cwiseAbs().maxCoeff();
+    }
+  }
+  template <class V>
+  Scalar rhsSum(const V& h, int rows) const noexcept {
+    if (rows <= 0) return Scalar(0);
+    if constexpr (ExternalRows)
+      return Eigen::Map<const Eigen::Matrix<Scalar, Eigen::Dynamic, 1>>(h, rows).sum();
+    else
+      return h.head(rows).sum();
+  }
 
   [[nodiscard]] bool loadProblem(const Problem& qp) noexcept;
   void initialPoint(const Problem& qp, WarmStart warm) noexcept;
@@ -222,9 +265,9 @@ class QpSolver {
   /// Screening phase: solve with only the x_0 constraints (exact Riccati value function + a dense
   /// n-variable QP), accept if every other constraint holds and the KKT test passes.
   [[nodiscard]] bool screen(const Problem& qp) noexcept;
-  [[nodiscard]] bool denseStartQp() noexcept;
-  [[nodiscard]] bool activeSetStartQp(Index mc, bool use_hint) noexcept;
-  [[nodiscard]] Scalar slackDirection() noexcept;
+  [[nodiscard]] bool denseStartQp(const Problem& qp) noexcept;
+  [[nodiscard]] bool activeSetStartQp(const Problem& qp, Index mc, bool use_hint) noexcept;
+  [[nodiscard]] Scalar slackDirection(const Problem& qp) noexcept;
   [[nodiscard]] bool infeasibilityCertificate(const Problem& qp) noexcept;
   [[nodiscard]] double objective(const Problem& qp) noexcept;
   void storeSolution() noexcept;
@@ -246,15 +289,21 @@ class QpSolver {
   VecZu U_, dU_, gJU_, gU_, WU_;
   VecZn Nu_, NuP_, rp_;
   VecX T_, dT_, htt_, hxt_, gt_, statT_;
-  VecM S_, L_, R_, dS_, dL_, Pi_, W_, Y_, Mask_, InvMask_, B0_, Sig_, V_;
+  VecM S_, L_, R_, dS_, dL_, W_, Y_, B0_, V_;
+  // 0/1 per inequality row as bytes (decision 107): Mask_ = the row is in use, Act_ = the polish's
+  // active set; mask()/act() give them as Scalar arrays, 1 − mask() is the former InvMask.
+  using VecMb = Eigen::Matrix<std::uint8_t, kM, 1>;
+  VecMb Mask_, Act_;
+  auto mask() const noexcept { return Mask_.head(m_used_).template cast<Scalar>().array(); }
+  auto invMask() const noexcept { return Scalar(1) - Mask_.head(m_used_).template cast<Scalar>().array(); }
+  auto act() const noexcept { return Act_.head(m_used_).template cast<Scalar>().array(); }
   // Polish: active-row indicator and a copy of the interior-point iterate.
-  VecM Act_, Lb_, Sb_;
+  VecM Lb_;  // S_ is kept in dS_ (the polish changes S_ only in its last step, decision 107)
   VecZx Xb_;
   VecZu Ub_;
   VecZn Nub_;
   VecX Tb_;
-  MatXC0 H0T_;
-  MatXCf HfT_;
+  Scalar s0_ = 1;  ///< sign of the start rows (StageQp::start_sign on external rows, else 1)
 
   // Riccati factorisation.
   Nodes<MatXX> Pm_;
@@ -271,10 +320,42 @@ class QpSolver {
   VecZx statX_;
   VecZu statU_;
   static constexpr int kCs = (NX != Eigen::Dynamic && NC0 != Eigen::Dynamic) ? NC0 + 2 * NX : Eigen::Dynamic;
-  using MatXCs = Eigen::Matrix<Scalar, NX, kCs>;
-  using VecCs = Eigen::Matrix<Scalar, kCs, 1>;
-  MatXCs AsT_;
-  VecCs bs_, ss_, ls_, rs_, ws_, ys_, dss_, dls_, ads_;
+  // Dense start QP (screening) on the rows smap_(r) of the full row space (start rows, finite x_0
+  // bounds): row r is b_r − a_rᵀx ≥ 0 with b_r = B0_(smap_(r)) and a_r read from the problem
+  // (asCol/asDot); its vectors live in interior-point row vectors that are dead while it runs
+  // (decision 107): λ in dS_ (read by screen() at its end), the temporaries in dL_, Lb_, W_, Y_,
+  // R_, V_ and S_ (every one is rewritten before its next use by the interior point or the polish).
+  Index cs_ = 0;
+  auto csv(VecM& v) noexcept { return v.template segment<kCs>(0, cs_); }
+  auto ls() noexcept { return csv(dS_); }
+  auto ss() noexcept { return csv(dL_); }
+  auto rs() noexcept { return csv(Lb_); }
+  auto ws() noexcept { return csv(W_); }
+  auto ys() noexcept { return csv(Y_); }
+  auto dss() noexcept { return csv(R_); }
+  auto dls() noexcept { return csv(V_); }
+  auto ads() noexcept { return csv(S_); }
+  [[nodiscard]] Scalar bs(Index r) const noexcept { return B0_(smap_(r)); }
+  /// a_r of the dense start QP (a start row times s0_, or ∓e_k for the bounds of x_0), in acol_
+  /// (sized at setup: no allocation on the dynamic path); valid until the next call.
+  const VecX& asCol(const Problem& qp, Index r) noexcept {
+    const Index row = smap_(r);
+    if (row >= off_c0_) {
+      acol_ = s0_ * startRow(qp, static_cast<int>(row - off_c0_));
+    } else {
+      acol_.setZero();
+      if (row >= nx_all_) acol_(row - nx_all_) = Scalar(1); else acol_(row) = Scalar(-1);
+    }
+    return acol_;
+  }
+  VecX acol_;
+  /// a_rᵀv (exactly the dot product with the stored row of the former copy).
+  template <class V>
+  [[nodiscard]] Scalar asDot(const Problem& qp, Index r, const V& v) const noexcept {
+    const Index row = smap_(r);
+    if (row >= off_c0_) return s0_ * startRow(qp, static_cast<int>(row - off_c0_)).dot(v);
+    return row >= nx_all_ ? v(row - nx_all_) : -v(row);
+  }
   Eigen::Matrix<Index, kCs, 1> smap_;
   VecX x0s_, dxs_, rds_, xu_, lamw_;
   VecX x0_hint_;  ///< screening: x_0 before the sweep (sized at setup)
@@ -295,8 +376,8 @@ class QpSolver {
 // Implementation
 // =============================================================================================
 
-template <class S, int NX, int NU, int NH, int NC0, int NCF>
-void QpSolver<S, NX, NU, NH, NC0, NCF>::setup(const QpDims& d, const QpSettings& settings) {
+template <class S, int NX, int NU, int NH, int NC0, int NCF, bool EXT>
+void QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::setup(const QpDims& d, const QpSettings& settings) {
 // Freestanding builds (-fno-exceptions, no heap: firmware/, docs/decisions.md 86) cannot throw or
 // build message strings; a violated setup rule there is a programming error and traps.
 #if defined(__cpp_exceptions)
@@ -332,14 +413,9 @@ void QpSolver<S, NX, NU, NH, NC0, NCF>::setup(const QpDims& d, const QpSettings&
   for (VecZn* v : {&Nu_, &NuP_, &rp_, &Nub_}) v->setZero(n * N);
   for (VecX* v : {&T_, &dT_, &htt_, &hxt_, &gt_, &statT_, &tx_, &gx_, &dx0_, &Tb_}) v->setZero(n);
   gu_.setZero(m);
-  for (VecM* v : {&S_, &L_, &R_, &dS_, &dL_, &Pi_, &W_, &Y_, &Mask_, &InvMask_, &B0_, &Sig_, &V_, &Act_, &Lb_, &Sb_})
-    v->setZero(mcap);
-  Sig_.segment(0, nx_all_).setOnes();
-  Sig_.segment(nx_all_, nx_all_).setConstant(S(-1));
-  Sig_.segment(2 * nx_all_, nu_all_).setOnes();
-  Sig_.segment(2 * nx_all_ + nu_all_, nu_all_).setConstant(S(-1));
-  H0T_.setZero(n, dims_.start_capacity);
-  HfT_.setZero(n, dims_.terminal_capacity);
+  for (VecM* v : {&S_, &L_, &R_, &dS_, &dL_, &W_, &Y_, &B0_, &V_, &Lb_}) v->setZero(mcap);
+  Mask_.setZero(mcap);
+  Act_.setZero(mcap);
   detail::resizeStages(Pm_, static_cast<int>(N + 1));
   detail::resizeStages(pv_, static_cast<int>(N + 1));
   detail::resizeStages(K_, static_cast<int>(N));
@@ -359,9 +435,9 @@ void QpSolver<S, NX, NU, NH, NC0, NCF>::setup(const QpDims& d, const QpSettings&
   GhT_.setZero(n, m);
   Re_.setZero(m, m);
   const Index cs = dims_.start_capacity + 2 * n;
-  AsT_.setZero(n, cs);
-  for (VecCs* v : {&bs_, &ss_, &ls_, &rs_, &ws_, &ys_, &dss_, &dls_, &ads_}) v->setZero(cs);
+  cs_ = cs;
   smap_.setZero(cs);
+  acol_.setZero(n);
   x0s_.setZero(n);
   x0_hint_.setZero(n);
   xu_.setZero(n);
@@ -376,8 +452,8 @@ void QpSolver<S, NX, NU, NH, NC0, NCF>::setup(const QpDims& d, const QpSettings&
   info_ = QpInfo{};
 }
 
-template <class S, int NX, int NU, int NH, int NC0, int NCF>
-bool QpSolver<S, NX, NU, NH, NC0, NCF>::loadProblem(const Problem& qp) noexcept {
+template <class S, int NX, int NU, int NH, int NC0, int NCF, bool EXT>
+bool QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::loadProblem(const Problem& qp) noexcept {
   const QpDims& d = qp.dims;
   if (d.nx != dims_.nx || d.nu != dims_.nu || d.horizon != dims_.horizon) return false;
   const int n = dims_.nx, m = dims_.nu, N = dims_.horizon;
@@ -390,7 +466,15 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::loadProblem(const Problem& qp) noexcept 
   if (qp.terminal != TerminalKind::kNone && qp.terminal != TerminalKind::kPolytope && !soft_) return false;
   // Sizes of the containers (dynamic path: the caller may have resized them differently).
   if (static_cast<int>(qp.A.size()) != N || static_cast<int>(qp.xlo.size()) != N + 1) return false;
-  if (qp.H0.rows() < n_c0_ || qp.h0.size() < n_c0_ || qp.Hf.rows() < n_cf_ || qp.hf.size() < n_cf_) return false;
+  if constexpr (EXT) {
+    if ((n_c0_ > 0 && (qp.H0 == nullptr || qp.h0 == nullptr)) || (n_cf_ > 0 && (qp.Hf == nullptr || qp.hf == nullptr)))
+      return false;
+    if (!(qp.start_sign == S(1) || qp.start_sign == S(-1))) return false;
+    s0_ = qp.start_sign;
+  } else {
+    if (qp.H0.rows() < n_c0_ || qp.h0.size() < n_c0_ || qp.Hf.rows() < n_cf_ || qp.hf.size() < n_cf_) return false;
+    s0_ = S(1);
+  }
   off_c0_ = m_fixed_;
   off_cf_ = m_fixed_ + n_c0_;
   m_used_ = off_cf_ + n_cf_;
@@ -402,8 +486,11 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::loadProblem(const Problem& qp) noexcept 
     acc += qp.A[i].sum() + qp.B[i].sum() + qp.c[i].sum() + qp.L[i].sum() + qp.R[i].sum() + qp.q[i].sum() + qp.r[i].sum();
   }
   if (fixed_start_) acc += qp.x0_fixed.sum();
-  if (n_c0_ > 0) acc += qp.H0.topRows(n_c0_).sum() + qp.h0.head(n_c0_).sum() + qp.e0.sum();
-  if (n_cf_ > 0) acc += qp.Hf.topRows(n_cf_).sum() + qp.hf.head(n_cf_).sum();
+  S sum0, max0, sumf, maxf;
+  rowsSumMax(qp.H0, n_c0_, sum0, max0);
+  rowsSumMax(qp.Hf, n_cf_, sumf, maxf);
+  if (n_c0_ > 0) acc += sum0 + rhsSum(qp.h0, n_c0_) + qp.e0.sum();
+  if (n_cf_ > 0) acc += sumf + rhsSum(qp.hf, n_cf_);
   if (soft_) {
     acc += qp.zl.sum() + qp.zq.sum();
     if ((qp.zl.array() < S(0)).any() || (qp.zq.array() < S(0)).any()) return false;
@@ -413,8 +500,8 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::loadProblem(const Problem& qp) noexcept 
     double ab = 1, hm = 1;
     for (int i = 0; i < N; ++i)
       ab = std::max({ab, static_cast<double>(qp.A[i].cwiseAbs().maxCoeff()), static_cast<double>(qp.B[i].cwiseAbs().maxCoeff())});
-    if (n_c0_ > 0) hm = std::max(hm, static_cast<double>(qp.H0.topRows(n_c0_).cwiseAbs().maxCoeff()));
-    if (n_cf_ > 0) hm = std::max(hm, static_cast<double>(qp.Hf.topRows(n_cf_).cwiseAbs().maxCoeff()));
+    if (n_c0_ > 0) hm = std::max(hm, static_cast<double>(max0));
+    if (n_cf_ > 0) hm = std::max(hm, static_cast<double>(maxf));
     abmax_ = ab;
     hmax_ = hm;
   }
@@ -429,10 +516,10 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::loadProblem(const Problem& qp) noexcept 
       if (!(a <= b) || a == inf || b == -inf) return false;  // also catches NaN
       const Index rl = Index{i} * n + k, ru = nx_all_ + rl;
       const bool use = !(fixed_start_ && i == 0);
-      Mask_(rl) = (use && a > -inf) ? S(1) : S(0);
-      Mask_(ru) = (use && b < inf) ? S(1) : S(0);
-      B0_(rl) = Mask_(rl) > S(0) ? -a : S(0);
-      B0_(ru) = Mask_(ru) > S(0) ? b : S(0);
+      Mask_(rl) = (use && a > -inf) ? 1 : 0;
+      Mask_(ru) = (use && b < inf) ? 1 : 0;
+      B0_(rl) = Mask_(rl) != 0 ? -a : S(0);
+      B0_(ru) = Mask_(ru) != 0 ? b : S(0);
     }
   }
   for (int i = 0; i < N; ++i) {
@@ -442,31 +529,27 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::loadProblem(const Problem& qp) noexcept 
       const S a = lo(k), b = hi(k);
       if (!(a <= b) || a == inf || b == -inf) return false;
       const Index rl = 2 * nx_all_ + Index{i} * m + k, ru = rl + nu_all_;
-      Mask_(rl) = a > -inf ? S(1) : S(0);
-      Mask_(ru) = b < inf ? S(1) : S(0);
-      B0_(rl) = Mask_(rl) > S(0) ? -a : S(0);
-      B0_(ru) = Mask_(ru) > S(0) ? b : S(0);
+      Mask_(rl) = a > -inf ? 1 : 0;
+      Mask_(ru) = b < inf ? 1 : 0;
+      B0_(rl) = Mask_(rl) != 0 ? -a : S(0);
+      B0_(ru) = Mask_(ru) != 0 ? b : S(0);
     }
   }
-  Mask_.segment(m_box_, 2 * n).setConstant(soft_ ? S(1) : S(0));
+  Mask_.segment(m_box_, 2 * n).setConstant(soft_ ? 1 : 0);
   B0_.segment(m_box_, 2 * n).setZero();
   for (int r = 0; r < n_c0_; ++r) {
-    H0T_.col(r) = qp.H0.row(r).transpose();
-    B0_(off_c0_ + r) = qp.h0(r) + H0T_.col(r).dot(qp.e0);
+    B0_(off_c0_ + r) = startRhs(qp, r) + s0_ * startRow(qp, r).dot(qp.e0);
   }
   for (int r = 0; r < n_cf_; ++r) {
-    HfT_.col(r) = qp.Hf.row(r).transpose();
-    B0_(off_cf_ + r) = qp.hf(r);
+    B0_(off_cf_ + r) = termRhs(qp, r);
   }
   Mask_.segment(m_fixed_, n_c0_ + n_cf_).setOnes();
-  m_active_ = Mask_.head(m_used_).sum();
-  InvMask_.head(m_used_) = (S(1) - Mask_.head(m_used_).array()).matrix();
+  m_active_ = mask().sum();
   return true;
 }
 
-template <class S, int NX, int NU, int NH, int NC0, int NCF>
-void QpSolver<S, NX, NU, NH, NC0, NCF>::computeConstraintValues(const Problem& qp, VecM& V) noexcept {
-  (void)qp;
+template <class S, int NX, int NU, int NH, int NC0, int NCF, bool EXT>
+void QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::computeConstraintValues(const Problem& qp, VecM& V) noexcept {
   const Index n = dims_.nx;
   V.segment(0, nx_all_) = X_ + B0_.segment(0, nx_all_);
   V.segment(nx_all_, nx_all_) = B0_.segment(nx_all_, nx_all_) - X_;
@@ -476,12 +559,12 @@ void QpSolver<S, NX, NU, NH, NC0, NCF>::computeConstraintValues(const Problem& q
   V.template segment<NX>(m_box_, n) = T_ - xN;
   V.template segment<NX>(m_box_ + n, n) = T_ + xN;
   const auto x0 = X_.template segment<NX>(0, n);
-  for (int r = 0; r < n_c0_; ++r) V(off_c0_ + r) = B0_(off_c0_ + r) - H0T_.col(r).dot(x0);
-  for (int r = 0; r < n_cf_; ++r) V(off_cf_ + r) = B0_(off_cf_ + r) - HfT_.col(r).dot(xN);
+  for (int r = 0; r < n_c0_; ++r) V(off_c0_ + r) = B0_(off_c0_ + r) - s0_ * startRow(qp, r).dot(x0);
+  for (int r = 0; r < n_cf_; ++r) V(off_cf_ + r) = B0_(off_cf_ + r) - termRow(qp, r).dot(xN);
 }
 
-template <class S, int NX, int NU, int NH, int NC0, int NCF>
-void QpSolver<S, NX, NU, NH, NC0, NCF>::initialPoint(const Problem& qp, WarmStart warm) noexcept {
+template <class S, int NX, int NU, int NH, int NC0, int NCF, bool EXT>
+void QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::initialPoint(const Problem& qp, WarmStart warm) noexcept {
   const int n = dims_.nx, m = dims_.nu, N = dims_.horizon;
   const Index mu = m_used_;
   const bool use_warm = warm != WarmStart::kCold && have_solution_;
@@ -520,13 +603,13 @@ void QpSolver<S, NX, NU, NH, NC0, NCF>::initialPoint(const Problem& qp, WarmStar
   const S floor_l = use_warm ? S(settings_.warm_margin) : S(1);
   auto Sm = S_.head(mu).array();
   auto Lm = L_.head(mu).array();
-  auto Mm = Mask_.head(mu).array();
+  const auto Mm = mask();
   Sm = Mm * V_.head(mu).array().max(floor_s) + (S(1) - Mm);
   Lm = Mm * Lm.max(floor_l);
 }
 
-template <class S, int NX, int NU, int NH, int NC0, int NCF>
-bool QpSolver<S, NX, NU, NH, NC0, NCF>::residuals(const Problem& qp) noexcept {
+template <class S, int NX, int NU, int NH, int NC0, int NCF, bool EXT>
+bool QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::residuals(const Problem& qp) noexcept {
   const int n = dims_.nx, N = dims_.horizon;
   const Index mu = m_used_;
   // Cost gradient and dynamics residual.
@@ -548,7 +631,7 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::residuals(const Problem& qp) noexcept {
   }
   // Inequality residuals.
   computeConstraintValues(qp, V_);
-  R_.head(mu) = (V_.head(mu) - S_.head(mu)).cwiseProduct(Mask_.head(mu));
+  R_.head(mu) = ((V_.head(mu) - S_.head(mu)).array() * mask()).matrix();
   // Stationarity: ∇J − Σ λ ∇v + Eᵀν.
   statX_ = gJX_ - L_.segment(0, nx_all_) + L_.segment(nx_all_, nx_all_);
   statU_ = gJU_ - L_.segment(2 * nx_all_, nu_all_) + L_.segment(2 * nx_all_ + nu_all_, nu_all_);
@@ -557,8 +640,8 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::residuals(const Problem& qp) noexcept {
     xs(statX_, i).noalias() -= qp.A[i].transpose() * xs(Nu_, i);
     us(statU_, i).noalias() -= qp.B[i].transpose() * xs(Nu_, i);
   }
-  for (int r = 0; r < n_c0_; ++r) xs(statX_, 0) += L_(off_c0_ + r) * H0T_.col(r);
-  for (int r = 0; r < n_cf_; ++r) xs(statX_, N) += L_(off_cf_ + r) * HfT_.col(r);
+  for (int r = 0; r < n_c0_; ++r) xs(statX_, 0) += (s0_ * L_(off_c0_ + r)) * startRow(qp, r);
+  for (int r = 0; r < n_cf_; ++r) xs(statX_, N) += L_(off_cf_ + r) * termRow(qp, r);
   if (soft_) {
     xs(statX_, N) += L_.template segment<NX>(m_box_, n) - L_.template segment<NX>(m_box_ + n, n);
     statT_ = qp.zl - L_.template segment<NX>(m_box_, n) - L_.template segment<NX>(m_box_ + n, n);
@@ -585,8 +668,8 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::residuals(const Problem& qp) noexcept {
   return std::isfinite(st + pr + cm);
 }
 
-template <class S, int NX, int NU, int NH, int NC0, int NCF>
-bool QpSolver<S, NX, NU, NH, NC0, NCF>::factorize(const Problem& qp, Weights weights) noexcept {
+template <class S, int NX, int NU, int NH, int NC0, int NCF, bool EXT>
+bool QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::factorize(const Problem& qp, Weights weights) noexcept {
   const int n = dims_.nx, N = dims_.horizon;
   const Index mu = m_used_;
   if (weights == Weights::kBarrier)
@@ -621,7 +704,7 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::factorize(const Problem& qp, Weights wei
   }
   for (int r = 0; rows && r < n_cf_; ++r) {
     const S w = W_(off_cf_ + r);
-    const auto h = HfT_.col(r);
+    const auto h = termRow(qp, r);
     for (int j = 0; j < n; ++j) PN.col(j) += (w * h(j)) * h;
   }
   for (int i = N - 1; i >= 0; --i) {
@@ -642,7 +725,7 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::factorize(const Problem& qp, Weights wei
     if (i == 0 && rows) {
       for (int r = 0; r < n_c0_; ++r) {
         const S w = W_(off_c0_ + r);
-        const auto h = H0T_.col(r);
+        const auto h = startRow(qp, r);
         for (int j = 0; j < n; ++j) Pi.col(j) += (w * h(j)) * h;
       }
     }
@@ -671,15 +754,15 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::factorize(const Problem& qp, Weights wei
   return true;
 }
 
-template <class S, int NX, int NU, int NH, int NC0, int NCF>
-void QpSolver<S, NX, NU, NH, NC0, NCF>::backwardSweep(const Problem& qp) noexcept {
+template <class S, int NX, int NU, int NH, int NC0, int NCF, bool EXT>
+void QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::backwardSweep(const Problem& qp) noexcept {
   // Step LQ: Hessian from factorize(), gradient r_d − Σ ∇v_jᵀ Yt_j with Yt = η/s − W r − λ (set
   // by the caller); the dynamics right-hand side is −r_p. Output dX, dU, dT and dν (in NuP_).
   const int n = dims_.nx, N = dims_.horizon;
   gX_ = statX_ - Y_.segment(0, nx_all_) + Y_.segment(nx_all_, nx_all_);
   gU_ = statU_ - Y_.segment(2 * nx_all_, nu_all_) + Y_.segment(2 * nx_all_ + nu_all_, nu_all_);
-  for (int r = 0; r < n_c0_; ++r) xs(gX_, 0) += Y_(off_c0_ + r) * H0T_.col(r);
-  for (int r = 0; r < n_cf_; ++r) xs(gX_, N) += Y_(off_cf_ + r) * HfT_.col(r);
+  for (int r = 0; r < n_c0_; ++r) xs(gX_, 0) += (s0_ * Y_(off_c0_ + r)) * startRow(qp, r);
+  for (int r = 0; r < n_cf_; ++r) xs(gX_, N) += Y_(off_cf_ + r) * termRow(qp, r);
   if (soft_) {
     const auto y1 = Y_.template segment<NX>(m_box_, n);
     const auto y2 = Y_.template segment<NX>(m_box_ + n, n);
@@ -700,8 +783,8 @@ void QpSolver<S, NX, NU, NH, NC0, NCF>::backwardSweep(const Problem& qp) noexcep
   }
 }
 
-template <class S, int NX, int NU, int NH, int NC0, int NCF>
-void QpSolver<S, NX, NU, NH, NC0, NCF>::forwardSweep(const Problem& qp, const VecX* x0) noexcept {
+template <class S, int NX, int NU, int NH, int NC0, int NCF, bool EXT>
+void QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::forwardSweep(const Problem& qp, const VecX* x0) noexcept {
   const int N = dims_.horizon;
   if (x0 != nullptr) {
     xs(dX_, 0) = *x0;
@@ -727,8 +810,8 @@ void QpSolver<S, NX, NU, NH, NC0, NCF>::forwardSweep(const Problem& qp, const Ve
   if (soft_) dT_ = -(gt_ + hxt_.cwiseProduct(xs(dX_, N))).cwiseQuotient(htt_);
 }
 
-template <class S, int NX, int NU, int NH, int NC0, int NCF>
-S QpSolver<S, NX, NU, NH, NC0, NCF>::slackDirection() noexcept {
+template <class S, int NX, int NU, int NH, int NC0, int NCF, bool EXT>
+S QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::slackDirection(const Problem& qp) noexcept {
   // dS = R + Mask ∇v dz, dL = Yt − W Mask ∇v dz (Yt = η/S − W R − L); returns the largest α ≤ 1
   // with S + α dS ≥ 0 and L + α dL ≥ 0.
   const int n = dims_.nx, N = dims_.horizon;
@@ -746,22 +829,22 @@ S QpSolver<S, NX, NU, NH, NC0, NCF>::slackDirection() noexcept {
     V_.template segment<NX>(m_box_ + n, n).setZero();
   }
   const auto dx0 = xs(dX_, 0);
-  for (int q = 0; q < n_c0_; ++q) V_(off_c0_ + q) = -H0T_.col(q).dot(dx0);
-  for (int q = 0; q < n_cf_; ++q) V_(off_cf_ + q) = -HfT_.col(q).dot(dxN);
+  for (int q = 0; q < n_c0_; ++q) V_(off_c0_ + q) = -(s0_ * startRow(qp, q).dot(dx0));
+  for (int q = 0; q < n_cf_; ++q) V_(off_cf_ + q) = -termRow(qp, q).dot(dxN);
   auto a = V_.head(mu).array();
-  a *= Mask_.head(mu).array();
+  a *= mask();
   dS_.head(mu).array() = R_.head(mu).array() + a;
   dL_.head(mu).array() = Y_.head(mu).array() - W_.head(mu).array() * a;
   // α = 1 / max(1, max_j −dS_j/S_j, max_j −dL_j/L_j); masked rows have dS = dL = L = 0, so the
   // dual ratio uses L + (1 − Mask) as denominator (no branch, vectorised reductions).
   const S rs = (-dS_.head(mu).array() / S_.head(mu).array()).maxCoeff();
-  const S rl = (-dL_.head(mu).array() / (L_.head(mu).array() + InvMask_.head(mu).array())).maxCoeff();
+  const S rl = (-dL_.head(mu).array() / (L_.head(mu).array() + invMask())).maxCoeff();
   return S(1) / std::max({S(1), rs, rl});
 }
 
 
-template <class S, int NX, int NU, int NH, int NC0, int NCF>
-bool QpSolver<S, NX, NU, NH, NC0, NCF>::infeasibilityCertificate(const Problem& qp) noexcept {
+template <class S, int NX, int NU, int NH, int NC0, int NCF, bool EXT>
+bool QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::infeasibilityCertificate(const Problem& qp) noexcept {
   // Farkas: y = (λ ≥ 0, ν) with −Σ λ_j ∇v_j + Eᵀν = 0 and Σ λ_j B0_j + Σ ν_iᵀ c_i < 0 proves that
   // no (x, u, t) satisfies v ≥ 0 and the dynamics. Test the normalised current multipliers.
   const int n = dims_.nx, N = dims_.horizon;
@@ -782,8 +865,8 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::infeasibilityCertificate(const Problem& 
     dty += xs(Nu_, 0).dot(tx_);
     xs(gX_, 0).setZero();
   }
-  for (int r = 0; r < n_c0_; ++r) xs(gX_, 0) += L_(off_c0_ + r) * H0T_.col(r);
-  for (int r = 0; r < n_cf_; ++r) xs(gX_, N) += L_(off_cf_ + r) * HfT_.col(r);
+  for (int r = 0; r < n_c0_; ++r) xs(gX_, 0) += (s0_ * L_(off_c0_ + r)) * startRow(qp, r);
+  for (int r = 0; r < n_cf_; ++r) xs(gX_, N) += L_(off_cf_ + r) * termRow(qp, r);
   S tres = 0;
   if (soft_) {
     xs(gX_, N) += L_.template segment<NX>(m_box_, n) - L_.template segment<NX>(m_box_ + n, n);
@@ -796,8 +879,8 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::infeasibilityCertificate(const Problem& 
   return dty < S(0) && res * zmax * nvar < -dty * S(0.5);
 }
 
-template <class S, int NX, int NU, int NH, int NC0, int NCF>
-double QpSolver<S, NX, NU, NH, NC0, NCF>::objective(const Problem& qp) noexcept {
+template <class S, int NX, int NU, int NH, int NC0, int NCF, bool EXT>
+double QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::objective(const Problem& qp) noexcept {
   const int N = dims_.horizon;
   double J = 0.0;
   for (int i = 0; i < N; ++i) {
@@ -814,8 +897,8 @@ double QpSolver<S, NX, NU, NH, NC0, NCF>::objective(const Problem& qp) noexcept 
   return J;
 }
 
-template <class S, int NX, int NU, int NH, int NC0, int NCF>
-void QpSolver<S, NX, NU, NH, NC0, NCF>::storeSolution() noexcept {
+template <class S, int NX, int NU, int NH, int NC0, int NCF, bool EXT>
+void QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::storeSolution() noexcept {
   const int n = dims_.nx, m = dims_.nu, N = dims_.horizon;
   for (int i = 0; i <= N; ++i) {
     sol_.x[i] = xs(X_, i);
@@ -838,8 +921,8 @@ void QpSolver<S, NX, NU, NH, NC0, NCF>::storeSolution() noexcept {
   have_solution_ = true;
 }
 
-template <class S, int NX, int NU, int NH, int NC0, int NCF>
-bool QpSolver<S, NX, NU, NH, NC0, NCF>::activeSetStartQp(Index mc, bool use_hint) noexcept {
+template <class S, int NX, int NU, int NH, int NC0, int NCF, bool EXT>
+bool QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::activeSetStartQp(const Problem& qp, Index mc, bool use_hint) noexcept {
   // Dense active set on min ½xᵀHx + gᵀx, b − Aᵀx ≥ 0 (H = L Lᵀ factored in llt0_): the working
   // set W (≤ n rows) is changed one row at a time, dropping the most negative multiplier or adding
   // the most violated row. With W: λ_W = (Â_WᵀÂ_W)⁻¹(a_Wᵀx_u − b_W), Â = L⁻¹A, x = x_u − H⁻¹A_Wλ_W.
@@ -856,7 +939,7 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::activeSetStartQp(Index mc, bool use_hint
       else lam = sol_.lam_xlo[0](row);
       if (lam > S(0) && lam > S(1e3) * std::numeric_limits<S>::epsilon()) {
         wset_[k] = r;
-        AhT_.col(k) = AsT_.col(r);
+        AhT_.col(k) = asCol(qp, r);
         auto c = AhT_.col(k);
         detail::smallForward(llt0_, c);
         ++k;
@@ -873,7 +956,7 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::activeSetStartQp(Index mc, bool use_hint
       auto Sk = schur_.topLeftCorner(k, k);
       for (int i = 0; i < k; ++i) {
         for (int j = 0; j <= i; ++j) Sk(i, j) = AhT_.col(i).dot(AhT_.col(j));
-        lamw_(i) = AsT_.col(wset_[i]).dot(xu_) - bs_(wset_[i]);
+        lamw_(i) = asDot(qp, wset_[i], xu_) - bs(wset_[i]);
       }
       if (!detail::smallCholesky(Sk)) return false;
       auto lk = lamw_.head(k);
@@ -897,8 +980,7 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::activeSetStartQp(Index mc, bool use_hint
     Index jv = -1;
     S vmin = -feas;
     for (Index r = 0; r < mc; ++r) {
-      const S v = bs_(r) - AsT_.col(r).dot(x0s_);
-      ss_(r) = v;
+      const S v = bs(r) - asDot(qp, r, x0s_);
       if (v < vmin) {
         bool in = false;
         for (int i = 0; i < k; ++i) in = in || wset_[i] == r;
@@ -909,13 +991,14 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::activeSetStartQp(Index mc, bool use_hint
       }
     }
     if (jv < 0) {
-      ls_.head(mc).setZero();
-      for (int i = 0; i < k; ++i) ls_(wset_[i]) = lamw_(i);
+      auto lv = ls();
+      lv.head(mc).setZero();
+      for (int i = 0; i < k; ++i) lv(wset_[i]) = lamw_(i);
       return true;
     }
     if (k == n) return false;
     wset_[k] = jv;
-    AhT_.col(k) = AsT_.col(jv);
+    AhT_.col(k) = asCol(qp, jv);
     auto c = AhT_.col(k);
     detail::smallForward(llt0_, c);
     ++k;
@@ -923,29 +1006,21 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::activeSetStartQp(Index mc, bool use_hint
   return false;
 }
 
-template <class S, int NX, int NU, int NH, int NC0, int NCF>
-bool QpSolver<S, NX, NU, NH, NC0, NCF>::denseStartQp() noexcept {
+template <class S, int NX, int NU, int NH, int NC0, int NCF, bool EXT>
+bool QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::denseStartQp(const Problem& qp) noexcept {
   // min ½ xᵀ H x + gᵀ x  s.t. b_r − a_rᵀ x ≥ 0 (start polytope rows and finite x_0 bounds), with
   // H = Pm_[0], g = pv_[0] from the barrier-free Riccati sweep. Dense Mehrotra predictor-corrector.
   const int n = dims_.nx;
   Index mc = 0;
   for (int r = 0; r < n_c0_; ++r, ++mc) {
-    AsT_.col(mc) = H0T_.col(r);
-    bs_(mc) = B0_(off_c0_ + r);
     smap_(mc) = off_c0_ + r;
   }
   for (int k = 0; k < n; ++k) {
-    if (Mask_(k) > S(0)) {  // x_k − lo ≥ 0: a = −e_k
-      AsT_.col(mc).setZero();
-      AsT_(k, mc) = S(-1);
-      bs_(mc) = B0_(k);
+    if (Mask_(k) != 0) {  // x_k − lo ≥ 0: a = −e_k
       smap_(mc) = k;
       ++mc;
     }
-    if (Mask_(nx_all_ + k) > S(0)) {  // hi − x_k ≥ 0: a = e_k
-      AsT_.col(mc).setZero();
-      AsT_(k, mc) = S(1);
-      bs_(mc) = B0_(nx_all_ + k);
+    if (Mask_(nx_all_ + k) != 0) {  // hi − x_k ≥ 0: a = e_k
       smap_(mc) = nx_all_ + k;
       ++mc;
     }
@@ -961,18 +1036,18 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::denseStartQp() noexcept {
     x0s_ = xu_;
     return true;
   }
-  if (activeSetStartQp(mc, warm_hint_)) return true;
-  if (warm_hint_ && activeSetStartQp(mc, false)) return true;
+  if (activeSetStartQp(qp, mc, warm_hint_)) return true;
+  if (warm_hint_ && activeSetStartQp(qp, mc, false)) return true;
   if (n_c0_ > 0) x0s_ = xs(X_, 0); else x0s_.setZero();  // X_ holds e0 / the warm x_0
-  auto sv = ss_.head(mc);
-  auto lv = ls_.head(mc);
-  auto rv = rs_.head(mc);
-  auto wv = ws_.head(mc);
-  auto yv = ys_.head(mc);
-  auto dsv = dss_.head(mc);
-  auto dlv = dls_.head(mc);
-  auto adx = ads_.head(mc);
-  for (Index r = 0; r < mc; ++r) rv(r) = bs_(r) - AsT_.col(r).dot(x0s_);
+  auto sv = ss().head(mc);
+  auto lv = ls().head(mc);
+  auto rv = rs().head(mc);
+  auto wv = ws().head(mc);
+  auto yv = ys().head(mc);
+  auto dsv = dss().head(mc);
+  auto dlv = dls().head(mc);
+  auto adx = ads().head(mc);
+  for (Index r = 0; r < mc; ++r) rv(r) = bs(r) - asDot(qp, r, x0s_);
   sv = rv.cwiseMax(S(1));
   lv.setOnes();
   const S tol = static_cast<S>(settings_.tolerance);
@@ -982,8 +1057,8 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::denseStartQp() noexcept {
     rds_.noalias() = H * x0s_;
     rds_ += g;
     for (Index r = 0; r < mc; ++r) {
-      rds_ += lv(r) * AsT_.col(r);
-      rv(r) = bs_(r) - AsT_.col(r).dot(x0s_) - sv(r);
+      rds_ += lv(r) * asCol(qp, r);
+      rv(r) = bs(r) - asDot(qp, r, x0s_) - sv(r);
     }
     const S gap = sv.dot(lv);
     if (rds_.cwiseAbs().maxCoeff() <= tol && rv.cwiseAbs().maxCoeff() <= tol && gap <= tol) return true;
@@ -991,7 +1066,7 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::denseStartQp() noexcept {
     wv = lv.cwiseQuotient(sv);
     llt0_ = H;
     for (Index r = 0; r < mc; ++r) {
-      const auto a = AsT_.col(r);
+      const VecX& a = asCol(qp, r);
       for (int j = 0; j < n; ++j) llt0_.col(j) += (wv(r) * a(j)) * a;
     }
     if (!detail::smallCholesky(llt0_)) return false;
@@ -1006,9 +1081,9 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::denseStartQp() noexcept {
         yv = ((S(smu) - dsv.array() * dlv.array()) / sv.array()).matrix() - wv.cwiseProduct(rv) - lv;
       }
       dxs_ = -rds_;
-      for (Index r = 0; r < mc; ++r) dxs_ -= yv(r) * AsT_.col(r);
+      for (Index r = 0; r < mc; ++r) dxs_ -= yv(r) * asCol(qp, r);
       detail::smallCholeskySolve(llt0_, dxs_);
-      for (Index r = 0; r < mc; ++r) adx(r) = AsT_.col(r).dot(dxs_);
+      for (Index r = 0; r < mc; ++r) adx(r) = asDot(qp, r, dxs_);
       dsv = rv - adx;
       dlv = yv + wv.cwiseProduct(adx);
       const S ratio_s = (-dsv.array() / sv.array()).maxCoeff();
@@ -1023,8 +1098,8 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::denseStartQp() noexcept {
   return false;
 }
 
-template <class S, int NX, int NU, int NH, int NC0, int NCF>
-bool QpSolver<S, NX, NU, NH, NC0, NCF>::screen(const Problem& qp) noexcept {
+template <class S, int NX, int NU, int NH, int NC0, int NCF, bool EXT>
+bool QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::screen(const Problem& qp) noexcept {
   const Index mu = m_used_;
   // Iterate z = 0, ν = 0, λ = 0: the residuals are the linear costs and −c.
   const bool fixed = fixed_start_;
@@ -1060,7 +1135,7 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::screen(const Problem& qp) noexcept {
     forwardSweep(qp, nullptr);
   } else {
     xs(X_, 0) = x0_hint_;
-    if (!denseStartQp()) return false;
+    if (!denseStartQp(qp)) return false;
     xs(X_, 0).setZero();
     forwardSweep(qp, &x0s_);
   }
@@ -1070,17 +1145,17 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::screen(const Problem& qp) noexcept {
   Nu_ = NuP_;
   computeConstraintValues(qp, V_);
   const S feas = -static_cast<S>(settings_.tolerance);
-  if ((V_.head(mu).array() * Mask_.head(mu).array() < feas).any()) return false;
-  S_.head(mu).array() = Mask_.head(mu).array() * V_.head(mu).array() + InvMask_.head(mu).array();
+  if ((V_.head(mu).array() * mask() < feas).any()) return false;
+  S_.head(mu).array() = mask() * V_.head(mu).array() + invMask();
   if (!fixed)
-    for (Index r = 0; r < mc_; ++r) L_(smap_(r)) = ls_(r);
+    for (Index r = 0; r < mc_; ++r) L_(smap_(r)) = dS_(r);  // ls()
   if (!residuals(qp)) return false;
   const double tol = settings_.tolerance;
   return res_stat_ <= tol * stat_scale_ && res_prim_ <= tol && res_comp_ <= tol;
 }
 
-template <class S, int NX, int NU, int NH, int NC0, int NCF>
-bool QpSolver<S, NX, NU, NH, NC0, NCF>::polish(const Problem& qp) noexcept {
+template <class S, int NX, int NU, int NH, int NC0, int NCF, bool EXT>
+bool QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::polish(const Problem& qp) noexcept {
   const int N = dims_.horizon;
   const Index mu = m_used_;
   if (mu == 0 || !(m_active_ > S(0))) return false;
@@ -1098,11 +1173,12 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::polish(const Problem& qp) noexcept {
     one(Nu_, Nub_);
     one(T_, Tb_);
     one(L_, Lb_);
-    one(S_, Sb_);
   };
   transfer(true);
+  bool s_kept_in_ds = false;  // the last step overwrites S_ after keeping it in dS_ (no longer needed then)
   auto restore = [&]() noexcept {
     transfer(false);
+    if (s_kept_in_ds) S_.head(mu) = dS_.head(mu);
     reg_ = S(0);
     (void)residuals(qp);
     return false;
@@ -1123,14 +1199,14 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::polish(const Problem& qp) noexcept {
   const auto row_tol = (S(64) * eps * (S(1) + B0_.head(mu).array().abs()));
   // Initial active set: λ_j > s_j (strictly complementary rows split cleanly; a weakly active row
   // may go either way, and both give nearly the same point). Inactive rows get λ = 0.
-  Act_.head(mu).array() = (L_.head(mu).array() > S_.head(mu).array()).template cast<S>() * Mask_.head(mu).array();
+  for (Index j = 0; j < mu; ++j) Act_(j) = (Mask_(j) != 0 && L_(j) > S_(j)) ? 1 : 0;
   // Primal-dual active-set rounds: solve on the set, then move the active rows with λ < 0 out
   // and the inactive rows with v < 0 in; stop when the set repeats.
   constexpr int kRounds = 4;  // 3 suffice on the 14 000 measured float solves (2 do not)
   bool settled = false;
   for (int round = 0; round < kRounds && !settled; ++round) {
-    L_.head(mu).array() *= Act_.head(mu).array();
-    W_.head(mu) = rho * Act_.head(mu);
+    L_.head(mu).array() *= act();
+    W_.head(mu).array() = rho * act();
     reg_ = dreg;
     const bool ok = factorize(qp, Weights::kGiven);
     reg_ = S(0);
@@ -1138,13 +1214,13 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::polish(const Problem& qp) noexcept {
     for (int sweep = 0; sweep < settings_.polish_sweeps; ++sweep) {
       if (!residuals(qp)) return restore();
       if (sweep > 0) {
-        const S vact = (Act_.head(mu).array() * V_.head(mu).array().abs() - row_tol).maxCoeff();
+        const S vact = (act() * V_.head(mu).array().abs() - row_tol).maxCoeff();
         if (vact <= S(0) && res_stat_ <= 2.0 * static_cast<double>(eps) * stat_scale_) break;
       }
       // Y = −ρ v on the active rows, −λ = 0 on the others: the step then gives λ⁺ = λ − ρ v(z⁺).
-      Y_.head(mu).array() = -rho * Act_.head(mu).array() * V_.head(mu).array();
+      Y_.head(mu).array() = -rho * act() * V_.head(mu).array();
       solveDirection(qp);
-      (void)slackDirection();  // dL = Y − W ∇vᵀdz (the step length is not used)
+      (void)slackDirection(qp);  // dL = Y − W ∇vᵀdz (the step length is not used)
       X_ += dX_;
       U_ += dU_;
       Nu_ += NuP_;
@@ -1155,12 +1231,12 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::polish(const Problem& qp) noexcept {
     computeConstraintValues(qp, V_);
     settled = true;
     for (Index j = 0; j < mu; ++j) {
-      if (!(Mask_(j) > S(0))) continue;
+      if (Mask_(j) == 0) continue;
       // Out: an active row whose multiplier turned negative. In: an inactive row violated beyond
       // the rounding level.
-      const bool act = Act_(j) > S(0);
-      if (act ? L_(j) < S(0) : V_(j) < -row_tol(j)) {
-        Act_(j) = act ? S(0) : S(1);
+      const bool active = Act_(j) != 0;
+      if (active ? L_(j) < S(0) : V_(j) < -row_tol(j)) {
+        Act_(j) = active ? 0 : 1;
         settled = false;
       }
     }
@@ -1172,15 +1248,17 @@ bool QpSolver<S, NX, NU, NH, NC0, NCF>::polish(const Problem& qp) noexcept {
   if (!(static_cast<double>(lmin) >= -tol)) return restore();
   L_.head(mu) = L_.head(mu).cwiseMax(S(0));
   computeConstraintValues(qp, V_);
-  S_.head(mu).array() = Mask_.head(mu).array() * V_.head(mu).array().max(S(0)) + InvMask_.head(mu).array();
+  dS_.head(mu) = S_.head(mu);
+  s_kept_in_ds = true;
+  S_.head(mu).array() = mask() * V_.head(mu).array().max(S(0)) + invMask();
   if (!residuals(qp)) return restore();
   if (!(res_stat_ <= tol * stat_scale_ && res_prim_ <= tol && res_comp_ <= tol)) return restore();
   mu_ = m_active_ > S(0) ? static_cast<S>(res_comp_) / m_active_ : S(0);
   return true;
 }
 
-template <class S, int NX, int NU, int NH, int NC0, int NCF>
-SolveStatus QpSolver<S, NX, NU, NH, NC0, NCF>::solve(const Problem& qp, WarmStart warm) noexcept {
+template <class S, int NX, int NU, int NH, int NC0, int NCF, bool EXT>
+SolveStatus QpSolver<S, NX, NU, NH, NC0, NCF, EXT>::solve(const Problem& qp, WarmStart warm) noexcept {
   info_ = QpInfo{};
   if (dims_.horizon < 1 || !loadProblem(qp)) {
     info_.status = SolveStatus::kInvalidInput;
@@ -1271,7 +1349,7 @@ SolveStatus QpSolver<S, NX, NU, NH, NC0, NCF>::solve(const Problem& qp, WarmStar
     // Predictor (affine scaling): η = 0.
     ya = -wa * ra - la;
     solveDirection(qp);
-    S alpha = slackDirection();
+    S alpha = slackDirection(qp);
     if (m_active_ > S(0)) {
       const auto dsa = dS_.head(mu).array();
       const auto dla = dL_.head(mu).array();
@@ -1282,9 +1360,9 @@ SolveStatus QpSolver<S, NX, NU, NH, NC0, NCF>::solve(const Problem& qp, WarmStar
       const S mu_floor = S(0.1) * static_cast<S>(tol) / m_active_;
       const S smu = std::max(mu_floor, std::min(S(1), std::max(sigma_floor, ratio * ratio * ratio)) * mu_);
       // Corrector: η = σμ − ΔS_aff ΔL_aff.
-      ya = (Mask_.head(mu).array() * smu - dsa * dla) / sa - wa * ra - la;
+      ya = (mask() * smu - dsa * dla) / sa - wa * ra - la;
       solveDirection(qp);
-      alpha = std::min(S(1), tau * slackDirection());
+      alpha = std::min(S(1), tau * slackDirection(qp));
     }
     const S shrink = S(1) - alpha;
     X_ += alpha * dX_;
