@@ -168,6 +168,93 @@ TEST(QpSolver, FloatAgreesWithDouble) {
               polished, worst);
 }
 
+TEST(QpSolver, ExternalRowsGiveTheOwnedRowsSolution) {
+  // ExternalRows (decision 107, the onboard step): the polytope rows are read in place from
+  // caller-owned row-major tables, the start rows as start_sign · H0, passed negated with
+  // start_sign = −1 as runtime/onboard passes Z_x. The arithmetic is the same up to the order of
+  // the dot products (an x86 -O3 build vectorises strided and contiguous rows differently), so
+  // the double external path must reach the owned path's solution to the solver's tolerance on
+  // the same QPs, and the float external path (the chip's) the double one to the polish's 1e-3.
+  using ExtQp = StageQp<double, 6, 2, 6, 20, 8, true>;
+  using ExtFloatQp = StageQp<float, 6, 2, 6, 20, 8, true>;
+  DroneSolver owned({6, 2, 6, 20, 8}, tightQpSettings());
+  QpSolver<double, 6, 2, 6, 20, 8, true> ext({6, 2, 6, 20, 8}, tightQpSettings());
+  QpSolver<float, 6, 2, 6, 20, 8, true> extf({6, 2, 6, 20, 8}, floatSettings());
+  int compared = 0, with_rows = 0, status_differs = 0;
+  double worst = 0.0, worst_float = 0.0;
+  auto fill = [](auto& eq, const auto& q) {
+    eq.resize(q.dims);
+    eq.A = q.A; eq.B = q.B; eq.c = q.c; eq.L = q.L; eq.R = q.R; eq.q = q.q; eq.r = q.r;
+    eq.P = q.P; eq.p = q.p; eq.xlo = q.xlo; eq.xhi = q.xhi; eq.ulo = q.ulo; eq.uhi = q.uhi;
+    eq.start = q.start; eq.x0_fixed = q.x0_fixed; eq.n_start = q.n_start; eq.e0 = q.e0;
+    eq.terminal = q.terminal; eq.n_terminal = q.n_terminal; eq.zl = q.zl; eq.zq = q.zq;
+  };
+  for (unsigned seed = 0; seed < 200; ++seed) {
+    const DroneQp q = convertQp<DroneQp>(randomQp(seededQpOptions(seed, 6, 2, 6, 20), seed));
+    const Eigen::Matrix<double, 20, 6, Eigen::RowMajor> h0_neg = -q.H0;
+    const Eigen::Matrix<double, 8, 6, Eigen::RowMajor> hf_rows = q.Hf;
+    ExtQp eq;
+    fill(eq, q);
+    eq.H0 = h0_neg.data();
+    eq.h0 = q.h0.data();
+    eq.start_sign = -1.0;
+    eq.Hf = hf_rows.data();
+    eq.hf = q.hf.data();
+    using FloatQp = StageQp<float, 6, 2, 6, 20, 8>;
+    const FloatQp fq = convertQp<FloatQp>(randomQp(seededQpOptions(seed, 6, 2, 6, 20), seed));
+    const Eigen::Matrix<float, 20, 6, Eigen::RowMajor> fh0_neg = -fq.H0;
+    const Eigen::Matrix<float, 8, 6, Eigen::RowMajor> fhf_rows = fq.Hf;
+    ExtFloatQp efq;
+    fill(efq, fq);
+    efq.H0 = fh0_neg.data();
+    efq.h0 = fq.h0.data();
+    efq.start_sign = -1.0f;
+    efq.Hf = fhf_rows.data();
+    efq.hf = fq.hf.data();
+    with_rows += q.n_start > 0 || q.n_terminal > 0;
+    for (WarmStart warm : {WarmStart::kCold, WarmStart::kShifted}) {
+      const SolveStatus so = owned.solve(q, warm);
+      const SolveStatus se = ext.solve(eq, warm);
+      status_differs += so != se;
+      if (!runtime::isUsable(so) || !runtime::isUsable(se)) continue;
+      ++compared;
+      for (int i = 0; i <= 6; ++i)
+        worst = std::max(worst, (owned.solution().x[i] - ext.solution().x[i]).cwiseAbs().maxCoeff() /
+                                    (1.0 + owned.solution().x[i].cwiseAbs().maxCoeff()));
+      for (int i = 0; i < 6; ++i)
+        worst = std::max(worst, (owned.solution().u[i] - ext.solution().u[i]).cwiseAbs().maxCoeff() /
+                                    (1.0 + owned.solution().u[i].cwiseAbs().maxCoeff()));
+      if (warm == WarmStart::kCold && runtime::isUsable(extf.solve(efq, warm)))
+        for (int i = 0; i < 6; ++i)
+          worst_float = std::max(worst_float, (owned.solution().u[i] - extf.solution().u[i].cast<double>()).cwiseAbs().maxCoeff() /
+                                                  (1.0 + owned.solution().u[i].cwiseAbs().maxCoeff()));
+    }
+  }
+  std::printf("external rows: %d compared, worst relative difference %.2e (double), %.2e (float vs double)\n",
+              compared, worst, worst_float);
+  EXPECT_GT(with_rows, 100);
+  EXPECT_GT(compared, 300);
+  EXPECT_LE(status_differs, 2);
+  EXPECT_LE(worst, 1e-6);
+  EXPECT_LE(worst_float, kFloatAgreement);
+  // A start polytope without rows to read, or a sign other than ±1, is invalid input.
+  ExtFloatQp bad;
+  {
+    using FloatQp = StageQp<float, 6, 2, 6, 20, 8>;
+    const FloatQp fq = convertQp<FloatQp>(randomQp(seededQpOptions(1, 6, 2, 6, 20), 1));
+    bad.resize(fq.dims);
+  }
+  bad.n_start = 3;
+  EXPECT_EQ(extf.solve(bad), SolveStatus::kInvalidInput);
+  const float rows[3 * 6] = {1, 0, 0, 0, 0, 0, -1, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0};
+  const float rhs[3] = {1, 1, 1};
+  bad.H0 = rows;
+  bad.h0 = rhs;
+  EXPECT_EQ(extf.solve(bad), SolveStatus::kSolved);
+  bad.start_sign = 2.0f;
+  EXPECT_EQ(extf.solve(bad), SolveStatus::kInvalidInput);
+}
+
 TEST(QpSolver, FloatOnRandomSizes) {
   // The 500 random-size QPs: every float solve is kSolved and within 1e-3 of double. Measured:
   // worst 1.4e-4 with the polish; without it 17 of 500 ended at the budget and 16 were farther
