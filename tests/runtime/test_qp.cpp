@@ -189,28 +189,27 @@ TEST(QpSolver, ExternalRowsGiveTheOwnedRowsSolution) {
     eq.start = q.start; eq.x0_fixed = q.x0_fixed; eq.n_start = q.n_start; eq.e0 = q.e0;
     eq.terminal = q.terminal; eq.n_terminal = q.n_terminal; eq.zl = q.zl; eq.zq = q.zq;
   };
+  // The external rows as the onboard step passes them: −H0 and Hf row-major, start_sign −1.
+  auto attach = [&fill](auto& eq, const auto& q, const auto& h0_neg, const auto& hf_rows) {
+    fill(eq, q);
+    eq.H0 = h0_neg.data();
+    eq.h0 = q.h0.data();
+    eq.start_sign = -1;
+    eq.Hf = hf_rows.data();
+    eq.hf = q.hf.data();
+  };
   for (unsigned seed = 0; seed < 200; ++seed) {
     const DroneQp q = convertQp<DroneQp>(randomQp(seededQpOptions(seed, 6, 2, 6, 20), seed));
     const Eigen::Matrix<double, 20, 6, Eigen::RowMajor> h0_neg = -q.H0;
     const Eigen::Matrix<double, 8, 6, Eigen::RowMajor> hf_rows = q.Hf;
     ExtQp eq;
-    fill(eq, q);
-    eq.H0 = h0_neg.data();
-    eq.h0 = q.h0.data();
-    eq.start_sign = -1.0;
-    eq.Hf = hf_rows.data();
-    eq.hf = q.hf.data();
+    attach(eq, q, h0_neg, hf_rows);
     using FloatQp = StageQp<float, 6, 2, 6, 20, 8>;
     const FloatQp fq = convertQp<FloatQp>(randomQp(seededQpOptions(seed, 6, 2, 6, 20), seed));
     const Eigen::Matrix<float, 20, 6, Eigen::RowMajor> fh0_neg = -fq.H0;
     const Eigen::Matrix<float, 8, 6, Eigen::RowMajor> fhf_rows = fq.Hf;
     ExtFloatQp efq;
-    fill(efq, fq);
-    efq.H0 = fh0_neg.data();
-    efq.h0 = fq.h0.data();
-    efq.start_sign = -1.0f;
-    efq.Hf = fhf_rows.data();
-    efq.hf = fq.hf.data();
+    attach(efq, fq, fh0_neg, fhf_rows);
     with_rows += q.n_start > 0 || q.n_terminal > 0;
     for (WarmStart warm : {WarmStart::kCold, WarmStart::kShifted}) {
       const SolveStatus so = owned.solve(q, warm);
