@@ -67,12 +67,27 @@ Flight fly(const planning::Mission& m, const core::DesignArtifact& d, const core
   return f;
 }
 
+/// The forward mission planned offline against a one-node LQR design: the flown reference of the
+/// tests below.
+struct PlannedForward {
+  planning::Mission m;
+  core::DesignArtifact d;
+  planning::PlanResult plan;
+};
+
+PlannedForward planForward() {
+  PlannedForward f{planning::loadMission(kMissions + "crazyflie_forward.yaml"), lqrArtifact(1), {}};
+  f.d.problem_hash = f.m.problem.hash;
+  f.d.problem_file = f.m.problem_file;
+  f.plan = planning::planMission(f.m, &f.d);
+  return f;
+}
+
 TEST(OnlineReplanning, SlowPlannerIsAdoptedLateAndContinuouslyWhileTheLoopKeepsGoing) {
-  const planning::Mission m = planning::loadMission(kMissions + "crazyflie_forward.yaml");
-  core::DesignArtifact d = lqrArtifact(1);
-  d.problem_hash = m.problem.hash;
-  d.problem_file = m.problem_file;
-  const planning::PlanResult plan = planning::planMission(m, &d);
+  PlannedForward pf = planForward();
+  const planning::Mission& m = pf.m;
+  core::DesignArtifact& d = pf.d;
+  const planning::PlanResult& plan = pf.plan;
   ASSERT_EQ(plan.status, planning::PlanStatus::kOk) << plan.message;
 
   planning::OnlinePlannerOptions po;
@@ -156,11 +171,10 @@ TEST(OnlineReplanning, SlowPlannerIsAdoptedLateAndContinuouslyWhileTheLoopKeepsG
 }
 
 TEST(OnlineReplanning, GoalChangesAreAdoptedAtTheirSpliceAndAnInvalidGoalKeepsTheFlownReference) {
-  const planning::Mission m = planning::loadMission(kMissions + "crazyflie_forward.yaml");
-  core::DesignArtifact d = lqrArtifact(1);
-  d.problem_hash = m.problem.hash;
-  d.problem_file = m.problem_file;
-  const planning::PlanResult plan = planning::planMission(m, &d);
+  PlannedForward pf = planForward();
+  const planning::Mission& m = pf.m;
+  core::DesignArtifact& d = pf.d;
+  const planning::PlanResult& plan = pf.plan;
   ASSERT_EQ(plan.status, planning::PlanStatus::kOk) << plan.message;
   planning::OnlinePlannerOptions po;
   po.deadline = 60.0;      // never reached: adoption must not depend on the machine's load
@@ -202,11 +216,10 @@ TEST(OnlineReplanning, WarmReplansOnBlocksPassAnIndependentCheckAndHoldTheFlownP
   // Ipopt settings) gives a spliced reference that checkReference accepts on its own (called
   // here, not only inside the planner), whose samples up to k_s are the flown ones bit for bit,
   // whose new segment holds its input over every block of 4 samples and ends at the new goal.
-  const planning::Mission m = planning::loadMission(kMissions + "crazyflie_forward.yaml");
-  core::DesignArtifact d = lqrArtifact(1);
-  d.problem_hash = m.problem.hash;
-  d.problem_file = m.problem_file;
-  const planning::PlanResult plan = planning::planMission(m, &d);
+  PlannedForward pf = planForward();
+  const planning::Mission& m = pf.m;
+  core::DesignArtifact& d = pf.d;
+  const planning::PlanResult& plan = pf.plan;
   ASSERT_EQ(plan.status, planning::PlanStatus::kOk) << plan.message;
   const std::vector<int> certified = planning::certifiedCells(m, &d);
   core::ReferenceExchange ex(6, 2, 4000);
