@@ -78,12 +78,14 @@ tubewalk_example_test(qp_dump_forward 0 --grep "QP solved" --file ${_out}/forwar
 set_tests_properties(example.qp_dump_forward PROPERTIES FIXTURES_REQUIRED "forward_design;forward_ref")
 
 # The three-node tube problem and its forward flight (docs/results.md): LMI and tube sets proved
-# on nodes {63, 0, 1} of a 64-cell ring, X_f(i) = alpha Z_x (the maximal sets outgrow their row cap,
-# docs/decisions.md 48); the flight walks 0 1 0 63 0 with 0 violations and 0 tube exits. The design
+# on nodes {63, 0, 1} of a 64-cell ring with every part of W proved (no SAMPLED part), X_f(i) =
+# alpha Z_x (the maximal sets empty out, docs/decisions.md 48, 108); the flight walks 0 1 0 63 0
+# with 0 violations and 0 tube exits. The design
 # takes ~35 s (label slow); the mission reuses it.
 tubewalk_example_test(problem_forward_3nodes_graph 0 --grep "nodes: 3" -- ${_tw} graph ${_ex}/problems/crazyflie_forward_3nodes.yaml)
 tubewalk_example_test(problem_forward_3nodes_design 0 --grep "LMI and tube sets proved" --grep "RPI proved"
                       --grep "X_f\\(63\\): [0-9]+ rows \\([0-9.]+ Z_x\\), invariant yes"
+                      --grep "^certified: true" --grep "W part \\[PROVED\\] discretisation-error change" --grep-not "SAMPLED"
                       --file ${_out}/forward_3nodes_design.json --
                       ${_tw} design ${_ex}/problems/crazyflie_forward_3nodes.yaml -o ${_out}/forward_3nodes_design.json)
 set_tests_properties(example.problem_forward_3nodes_design PROPERTIES FIXTURES_SETUP forward_3nodes_design

@@ -154,7 +154,14 @@ MoasResult graphMoas(const std::vector<core::HPolytope>& constraints,
   const Index n = constraints.front().dim();
   std::vector<GrowingPolytope> X;
   // Not converged: the sets as far as they grew (not invariant; empty where emptiness was found).
+  long long lps = 0;  // work of the growth: LPs against the growing sets (candidates and re-tests)
+  auto count = [&]() {
+    out.lps = lps;
+    out.warm_lps = 0;
+    for (const auto& x : X) out.warm_lps += x.warmSolves();
+  };
   auto fail = [&](const std::string& msg) {
+    count();
     out.converged = false;
     out.message = msg;
     for (std::size_t i = 0; i < N; ++i)
@@ -184,6 +191,9 @@ MoasResult graphMoas(const std::vector<core::HPolytope>& constraints,
     rows_at_prune[i] = X[i].rows();
   }
   out.converged = true;
+  auto lpBudget = [&]() {
+    return "LP budget of " + std::to_string(opt.max_lps) + " reached in round " + std::to_string(out.rounds);
+  };
   struct Candidate {
     VectorXd f;
     double g;
@@ -223,6 +233,11 @@ MoasResult graphMoas(const std::vector<core::HPolytope>& constraints,
             }
             f /= nrm;
             const double g = g0 / nrm;
+            if (++lps > opt.max_lps) return fail(lpBudget());
+            if (lps % 20000 == 0)
+              core::reportProgress("tube sets: terminal-set round " + std::to_string(out.rounds) + ", node index " +
+                                   std::to_string(i) + ": " + std::to_string(lps) + " LPs, " +
+                                   std::to_string(X[i].rows()) + " rows, " + std::to_string(cand.size()) + " cuts so far");
             const double v = X[i].maximize(f);
             if (v == -kInf) return fail("terminal set of node index " + std::to_string(i) + " became empty");
             const double depth = std::isnan(v) ? kInf : v - g;
@@ -234,12 +249,26 @@ MoasResult graphMoas(const std::vector<core::HPolytope>& constraints,
       for (const Candidate& c : cand) {
         double v = kInf;
         if (added_any) {
+          if (++lps > opt.max_lps) return fail(lpBudget());
+          if (lps % 20000 == 0)
+            core::reportProgress("tube sets: terminal-set round " + std::to_string(out.rounds) + ", node index " +
+                                 std::to_string(i) + ": " + std::to_string(lps) + " LPs, " + std::to_string(X[i].rows()) +
+                                 " rows");
           v = X[i].maximize(c.f);
           if (v == -kInf) return fail("terminal set of node index " + std::to_string(i) + " became empty");
         }
         if (!added_any || std::isnan(v) || v > c.g + opt.redundancy_tol) {
           next[i].push_back(X[i].addRow(c.f, c.g));
           added_any = true;
+          // The cap is checked while a round adds rows, not only after it: a round of a fast-growing
+          // family can add thousands of rows (each an LP against all rows before it).
+          if (X[i].rows() > 2 * opt.row_cap) {
+            if (!pruneInPlace(X[i], opt.redundancy_tol))
+              return fail("terminal set of node index " + std::to_string(i) + " became empty");
+            if (X[i].rows() > opt.row_cap)
+              return fail("row cap " + std::to_string(opt.row_cap) + " reached at node index " + std::to_string(i) +
+                          " (round " + std::to_string(out.rounds) + ")");
+          }
         }
       }
       // Prune when the set has grown by half since the last prune (rows cut by the new ones go).
@@ -259,6 +288,7 @@ MoasResult graphMoas(const std::vector<core::HPolytope>& constraints,
     }
     fresh = std::move(next);
   }
+  count();
   for (std::size_t i = 0; i < N; ++i) out.sets[i] = removeRedundantRows(X[i].polytope(), lp, opt.redundancy_tol);
   out.worst_violation = graphInvarianceViolation(out.sets, closed_loops, successors, lp);
   out.invariant = out.worst_violation <= 1e-8;

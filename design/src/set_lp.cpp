@@ -2,11 +2,13 @@
 
 #include <glpk.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
 #include "tubewalk/core/assert.hpp"
 #include "tubewalk/core/budget.hpp"
+#include "vertex_lp.hpp"
 
 namespace tubewalk::design {
 namespace {
@@ -28,7 +30,7 @@ GrowingPolytope::~GrowingPolytope() {
 
 GrowingPolytope::GrowingPolytope(GrowingPolytope&& o) noexcept
     : n_(o.n_), scale_(o.scale_), active_(o.active_), solves_(o.solves_), prob_(o.prob_), f_(std::move(o.f_)),
-      g_(std::move(o.g_)), alive_(std::move(o.alive_)) {
+      g_(std::move(o.g_)), alive_(std::move(o.alive_)), basis_(std::move(o.basis_)), warm_solves_(o.warm_solves_) {
   o.prob_ = nullptr;
 }
 
@@ -43,6 +45,9 @@ GrowingPolytope& GrowingPolytope::operator=(GrowingPolytope&& o) noexcept {
     f_ = std::move(o.f_);
     g_ = std::move(o.g_);
     alive_ = std::move(o.alive_);
+    dense_valid_ = false;
+    basis_ = std::move(o.basis_);
+    warm_solves_ = o.warm_solves_;
     o.prob_ = nullptr;
   }
   return *this;
@@ -67,6 +72,7 @@ int GrowingPolytope::addRow(const VectorXd& f, double g) {
   g_.push_back(g);
   alive_.push_back(true);
   ++active_;
+  dense_valid_ = false;  // appended: the basis handles stay valid
   return static_cast<int>(f_.size()) - 1;
 }
 
@@ -80,6 +86,8 @@ void GrowingPolytope::setRow(int k, const VectorXd& f, double g) {
   loadRow(k + 1, f, g);
   f_[q] = f;
   g_[q] = g;
+  dense_valid_ = false;
+  basis_.clear();
 }
 
 double GrowingPolytope::solve(const VectorXd& c, VectorXd* x) {
@@ -91,6 +99,9 @@ double GrowingPolytope::solve(const VectorXd& c, VectorXd* x) {
   glp_init_smcp(&parm);
   parm.msg_lev = GLP_MSG_OFF;
   parm.presolve = GLP_OFF;
+  // GLPK has no iteration limit by default; on the thin, degenerate sets of a multi-node growth one
+  // call was seen to run for minutes (decision 108). A limit makes it an LP error (NaN) instead.
+  parm.it_lim = 2000 + 20 * static_cast<int>(active_);
   ++solves_;
   int rc = glp_simplex(prob_, &parm);
   if (rc != 0) {  // bad or singular basis: standard basis, then an advanced basis with dual simplex
@@ -126,7 +137,58 @@ double GrowingPolytope::solve(const VectorXd& c, VectorXd* x) {
   return v;
 }
 
-double GrowingPolytope::maximize(const VectorXd& c, VectorXd* x) { return solve(c, x); }
+double GrowingPolytope::maximize(const VectorXd& c, VectorXd* x) {
+  TUBEWALK_DEMAND(c.size() == n_, "GrowingPolytope::maximize: size");
+  // Warm path: primal simplex steps from the last optimal vertex (the rows are fixed between most
+  // queries, only c changes); any failure of the steps goes to GLPK, whose vertex basis is kept.
+  if (static_cast<Index>(basis_.size()) == n_ && active_ >= n_) {
+    if (!dense_valid_) {
+      A_.resize(active_, n_);
+      b_.resize(active_);
+      dense_handle_.clear();
+      Index r = 0;
+      for (std::size_t q = 0; q < f_.size(); ++q)
+        if (alive_[q]) {
+          A_.row(r) = f_[q].transpose();
+          b_[r] = g_[q];
+          dense_handle_.push_back(static_cast<int>(q));
+          ++r;
+        }
+      dense_valid_ = true;
+    }
+    std::vector<int> rows;
+    rows.reserve(basis_.size());
+    for (int h : basis_) {
+      const auto it = std::lower_bound(dense_handle_.begin(), dense_handle_.end(), h);
+      if (it == dense_handle_.end() || *it != h) break;
+      rows.push_back(static_cast<int>(it - dense_handle_.begin()));
+    }
+    if (static_cast<Index>(rows.size()) == n_) {
+      core::checkBudget("an LP of the tube sets");
+      VectorXd xs, lambda;
+      const double ptol = 1e-10 * scale_;
+      if (detail::primalSimplex(A_, b_, c, rows, ptol, 1e-12 * (1.0 + c.lpNorm<Eigen::Infinity>()), 50, xs, lambda)) {
+        ++solves_;
+        ++warm_solves_;
+        for (std::size_t i = 0; i < rows.size(); ++i) basis_[i] = dense_handle_[static_cast<std::size_t>(rows[i])];
+        if (x != nullptr) *x = xs;
+        return c.dot(xs);
+      }
+    }
+  }
+  const double v = solve(c, x);
+  basis_.clear();
+  if (std::isfinite(v)) {  // keep GLPK's basis when it is a vertex of the set (every column basic)
+    bool vertex = true;
+    for (int j = 1; j <= static_cast<int>(n_) && vertex; ++j) vertex = glp_get_col_stat(prob_, j) == GLP_BS;
+    if (vertex) {
+      for (int k = 0; k < handles(); ++k)
+        if (alive_[static_cast<std::size_t>(k)] && glp_get_row_stat(prob_, k + 1) != GLP_BS) basis_.push_back(k);
+      if (static_cast<Index>(basis_.size()) != n_) basis_.clear();
+    }
+  }
+  return v;
+}
 
 double GrowingPolytope::maximizeRelaxed(int k, double relax) {
   TUBEWALK_DEMAND(k >= 0 && k < handles() && alive_[static_cast<std::size_t>(k)], "GrowingPolytope: row handle");
@@ -144,6 +206,8 @@ void GrowingPolytope::drop(int k) {
   glp_set_row_bnds(prob_, k + 1, GLP_FR, 0.0, 0.0);
   alive_[q] = false;
   --active_;
+  dense_valid_ = false;
+  basis_.clear();
 }
 
 std::vector<int> GrowingPolytope::activeRows() const {
@@ -163,6 +227,7 @@ GrowingPolytope GrowingPolytope::compacted(std::vector<int>* new_handle) const {
       if (new_handle != nullptr) (*new_handle)[q] = h;
     }
   out.solves_ = solves_;
+  out.warm_solves_ = warm_solves_;
   return out;
 }
 

@@ -75,6 +75,18 @@ class GrowingPolytope {
   std::vector<VectorXd> f_;
   std::vector<double> g_;
   std::vector<bool> alive_;
+  // Warm path of maximize() (decision 108): the active rows as a dense matrix (rebuilt after a
+  // change) and the handles of the last optimal vertex basis, for primal simplex steps from it.
+  bool dense_valid_ = false;
+  MatrixXd A_;
+  VectorXd b_;
+  std::vector<int> dense_handle_;   ///< dense row -> handle
+  std::vector<int> basis_;          ///< handles of the last optimal vertex basis (n of them) or empty
+  long warm_solves_ = 0;
+
+ public:
+  /// LPs of maximize() answered by the warm primal simplex steps (the rest went to GLPK).
+  [[nodiscard]] long warmSolves() const { return warm_solves_; }
 };
 
 }  // namespace tubewalk::design

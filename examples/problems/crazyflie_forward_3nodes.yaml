@@ -1,15 +1,18 @@
-# A certified multi-node tube problem (docs/results.md, "A three-node graph with certified tube
-# sets"): the tube problem of the paper's mission (crazyflie_forward_tube.yaml) on a finer ring, so
-# that the forward flight walks over three nodes instead of staying in one.
+# A certified multi-node tube problem with every part of W proved (docs/results.md, "A three-node
+# graph with certified tube sets"): the tube problem of the paper's mission
+# (crazyflie_forward_tube.yaml) on a finer ring, so that the forward flight walks over three nodes
+# instead of staying in one.
 #  - 64 pitch cells of 0.098 rad (5.6 deg) and the nodes {63, 0, 1}: |theta| < 0.147 rad. The
 #    rate bound makes the graph complete (one sample moves theta by up to 0.12 rad > one cell),
 #    so every node may follow every node and the tube Z_x is common to the three nodes;
-#  - with 32 cells and nodes {31, 0, 1} the outer cells' polytopes reach |theta| = 0.34 rad and the
-#    common tube does not fit (|dtheta| 0.066 > 0.05); with 64 cells it fits: dX- keeps theta
-#    +-0.0016 rad and v_u +-0.0031 m/s for the nominal trajectory (thin, but it contains 0);
-#  - the maximal admissible terminal sets of the three nodes' loops outgrow any row cap (rows
-#    double every round on these thin constraints), so X_f(i) is the certified tube scaled to fit
-#    the constraints (0.015 Z_x), invariant for every vertex loop of every node (decision 48);
+#  - plant-consistent polytopes (design.plant_correction, decision 106) and the proved bound of
+#    the discretisation-error change (sets.discretization_error: proved): no part of W is sampled;
+#  - |v_u| error 0.25 and v_u Jacobian range +-0.32 (as the one-node tube problem's 0.25), and
+#    four template powers (template_powers: 4): with three the tube's theta half-width is 0.05001
+#    against the bound 0.05 (session 6); with four it fits (Z_x theta 0.0459);
+#  - the maximal admissible terminal sets of the three nodes' loops empty out in their second
+#    round, so X_f(i) is the certified tube scaled to fit the constraints (0.0898 Z_x), invariant
+#    for every vertex loop of every node (decisions 48, 108);
 #  - everything else as in crazyflie_forward_tube.yaml (bounds, D, input_error, weights).
 name: crazyflie_forward_3nodes
 model:
@@ -25,18 +28,18 @@ partition:
   use: [63, 0, 1]
   edges: {rate_bound: 3.0}
 bounds:
-  state_error: {x: 0.3, z: 0.2, theta: 0.05, v_f: 0.2, v_u: 0.2, iz: 0.2}
+  state_error: {x: 0.3, z: 0.2, theta: 0.05, v_f: 0.2, v_u: 0.25, iz: 0.2}
   input_limits: {T: [0.0, 0.6], omega: [-3.0, 3.0]}
   input_error: {T: 0.05, omega: 0.6}
   disturbance: {x: 1.0e-4, z: 1.0e-4, theta: 1.0e-4, v_f: 1.0e-4, v_u: 1.0e-4, iz: 0}
-  jacobian_ranges: {v_f: [-0.3, 0.3], v_u: [-0.3, 0.3]}
+  jacobian_ranges: {v_f: [-0.3, 0.3], v_u: [-0.32, 0.32]}
 weights:
   L: [40, 40, 1, 10, 10, 20]
   R: [89.88850370226833, 0.1]
+design:
+  plant_correction: true
 sets:
-  template_powers: 3
-  # The proved bound of the Euler-vs-RK4 change (design/src/discretization_error.cpp) does not fit
-  # this problem's tube yet (decision 55): the sampled one is kept, reported as SAMPLED in W.
-  discretization_error: sampled
+  template_powers: 4
+  discretization_error: proved
 mpc:
   horizon: 6

@@ -320,6 +320,7 @@ FlightStats fly(const PreparedMission& p, const core::DesignArtifact& design, co
   }
   st.max_abs_error = VectorXd::Zero(n);
   st.max_abs_rpi_error = VectorXd::Zero(n);
+  st.max_abs_nominal_start = VectorXd::Zero(n);
   st.solve_us.reserve(static_cast<std::size_t>(steps));
   if (log != nullptr) {
     *log = runtime::SimulationLog{};
@@ -358,7 +359,10 @@ FlightStats fly(const PreparedMission& p, const core::DesignArtifact& design, co
     if (r.saturated) ++st.input_violations;
     const bool usable = r.status == runtime::StepStatus::kOptimal || r.status == runtime::StepStatus::kSuboptimal;
     if (usable) {
-      e = dx - mpc.solution().x[0];
+      const auto& xbar0 = mpc.solution().x[0];
+      st.max_abs_nominal_start = st.max_abs_nominal_start.cwiseMax(xbar0.cwiseAbs());
+      if (xbar0.lpNorm<Eigen::Infinity>() > 1e-9) ++st.nominal_moved;
+      e = dx - xbar0;
       st.max_abs_rpi_error = st.max_abs_rpi_error.cwiseMax(e.cwiseAbs());
       if (Z.rows() > 0 && ((Z.H * e - Z.h).array() > 1e-7).any()) ++st.tube_exits;
     }
@@ -928,6 +932,33 @@ int runMissionCommand(const MissionCommandOptions& o, std::ostream& out, std::os
   sj["plan"] = {{"samples", p.reference.size()},
                 {"duration", p.reference.t.back() - p.reference.t.front()},
                 {"seconds", p.plan_seconds}};
+  {  // The walk as (node, consecutive samples) segments, the longest dwell per node, the peak
+     // speed in the workspace plane and D: what the flight demanded of the design.
+    json walk = json::array();
+    json dwell = json::object();
+    const auto& nd = p.reference.node;
+    for (std::size_t k = 0; k < nd.size();) {
+      std::size_t e = k;
+      while (e < nd.size() && nd[e] == nd[k]) ++e;
+      const int len = static_cast<int>(e - k);
+      walk.push_back({{"node", nd[k]}, {"samples", len}});
+      const std::string key = std::to_string(nd[k]);
+      dwell[key] = std::max(dwell.contains(key) ? dwell[key].get<int>() : 0, len);
+      k = e;
+    }
+    sj["walk"] = walk;
+    sj["dwell_max_per_node"] = dwell;
+    const int px = p.mission.position_x, pz = p.mission.position_z;
+    double peak = 0.0;
+    for (std::size_t k = 1; k < p.reference.x.size(); ++k) {
+      const double dt = p.reference.t[k] - p.reference.t[k - 1];
+      if (dt > 0.0) peak = std::max(peak, std::hypot(p.reference.x[k][px] - p.reference.x[k - 1][px],
+                                                     p.reference.x[k][pz] - p.reference.x[k - 1][pz]) / dt);
+    }
+    sj["peak_speed"] = peak;
+    const core::Box& D = p.mission.problem.bounds.disturbance;
+    if (D.dim() == static_cast<Index>(names.size())) sj["disturbance_half_width"] = namedVector(names, 0.5 * D.width());
+  }
   sj["samples"] = st.samples;
   sj["max_abs_error"] = namedVector(names, st.max_abs_error);
   sj["final_abs_error"] = namedVector(names, st.final_error.cwiseAbs());
@@ -946,6 +977,8 @@ int runMissionCommand(const MissionCommandOptions& o, std::ostream& out, std::os
               {"fallback", st.fallback},
               {"invalid_measurement", st.invalid},
               {"iterations_max", st.iterations_max},
+              {"nominal_start_moved_samples", st.nominal_moved},
+              {"max_abs_nominal_start", namedVector(names, st.max_abs_nominal_start)},
               {"solve_us_median", median(st.solve_us)},
               {"solve_us_max", st.solve_us.empty() ? 0.0 : *std::max_element(st.solve_us.begin(), st.solve_us.end())}};
   if (!schedule.empty()) {
@@ -979,8 +1012,13 @@ int runMissionCommand(const MissionCommandOptions& o, std::ostream& out, std::os
      << " s; walk:";
   {
     int last = -1;
-    for (int nd : p.reference.node)
-      if (nd != last) md << " " << (last = nd);
+    int run = 0;
+    for (std::size_t k = 0; k <= p.reference.node.size(); ++k) {
+      const int nd = k < p.reference.node.size() ? p.reference.node[k] : -1;
+      if (k > 0 && nd != last) md << " " << last << " (" << run << (run == 1 ? " sample)" : " samples)");
+      run = nd == last ? run + 1 : 1;
+      last = nd;
+    }
   }
   md << "\n\n## Tracking\n\n";
   md << markdownRow({"state", "max abs error", "final abs error", certified ? "guaranteed bound ΔX" : "constraint ΔX (not guaranteed)", "RPI half-width Z_x",
@@ -1083,6 +1121,7 @@ MonteCarloStats monteCarlo(const PreparedMission& p, const core::DesignArtifact&
   const Index n = static_cast<Index>(design.state_names.size());
   s.max_abs_error = VectorXd::Zero(n);
   s.mean_max_abs_error = VectorXd::Zero(n);
+  s.max_abs_nominal_start = VectorXd::Zero(n);
   const VectorXd bound = stateErrorBound(p);
   std::vector<double> solve;
   for (const auto& f : all) {
@@ -1100,6 +1139,9 @@ MonteCarloStats monteCarlo(const PreparedMission& p, const core::DesignArtifact&
     s.mean_max_abs_error += f.max_abs_error / std::max(1, runs);
     s.mean_cost += f.cost / std::max(1, runs);
     s.iterations_max = std::max(s.iterations_max, f.iterations_max);
+    s.nominal_moved += f.nominal_moved;
+    s.runs_with_nominal_moved += f.nominal_moved > 0;
+    if (f.max_abs_nominal_start.size() == n) s.max_abs_nominal_start = s.max_abs_nominal_start.cwiseMax(f.max_abs_nominal_start);
     if (bound.size() == n) {
       const double ratio = (f.final_error.cwiseAbs().array() / bound.array()).maxCoeff();
       s.max_final_error_ratio = std::max(s.max_final_error_ratio, ratio);
@@ -1196,12 +1238,15 @@ int runMonteCarloCommand(const MonteCarloOptions& o, std::ostream& out, std::ost
   md << "\nTotal samples " << s.samples << ", unusable QPs " << s.unusable << ", QP iterations max " << s.iterations_max
      << ", median solve " << fmt(s.solve_us_median, "%.1f") << " µs, converged runs " << s.converged << "/" << s.runs
      << ", mean closed-loop cost " << fmt(s.mean_cost) << ".\n\n";
-  md << markdownRow({"state", "max abs error (all runs)", "mean of per-run max", "bound ΔX"})
-     << markdownRow({"---", "---", "---", "---"});
+  md << "The QP acting: x̄*₀ ≠ 0 (the nominal start moved off the measured error) in " << s.nominal_moved
+     << " samples of " << s.runs_with_nominal_moved << " runs.\n\n";
+  md << markdownRow({"state", "max abs error (all runs)", "mean of per-run max", "bound ΔX", "max abs x̄*₀"})
+     << markdownRow({"---", "---", "---", "---", "---"});
   for (std::size_t i = 0; i < names.size(); ++i) {
     const Index ii = static_cast<Index>(i);
     md << markdownRow({names[i], fmt(s.max_abs_error[ii]), fmt(s.mean_max_abs_error[ii]),
-                       bound.size() > ii ? fmt(bound[ii]) : "-"});
+                       bound.size() > ii ? fmt(bound[ii]) : "-",
+                       s.max_abs_nominal_start.size() > ii ? fmt(s.max_abs_nominal_start[ii]) : "-"});
   }
   md << "\n![errors](montecarlo.png)\n";
   writeText(dir + "/montecarlo.md", md.str());
@@ -1217,7 +1262,11 @@ int runMonteCarloCommand(const MonteCarloOptions& o, std::ostream& out, std::ost
   j["converged"] = s.converged;
   j["max_abs_error"] = namedVector(names, s.max_abs_error);
   j["tube_bound"] = namedVector(names, bound);
-  j["qp"] = {{"iterations_max", s.iterations_max}, {"solve_us_median", s.solve_us_median}};
+  j["qp"] = {{"iterations_max", s.iterations_max},
+             {"solve_us_median", s.solve_us_median},
+             {"nominal_start_moved_samples", s.nominal_moved},
+             {"nominal_start_moved_runs", s.runs_with_nominal_moved},
+             {"max_abs_nominal_start", namedVector(names, s.max_abs_nominal_start)}};
   j["flight_seconds"] = flight_seconds;
   if (s.online) {
     const auto mx = [](const std::vector<double>& v) { return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end()); };
@@ -1266,6 +1315,8 @@ int runMonteCarloCommand(const MonteCarloOptions& o, std::ostream& out, std::ost
   out << "  fallback uses " << s.fallback << ", unusable QPs " << s.unusable << "\n";
   out << "  converged " << s.converged << "/" << s.runs << ", QP iterations max " << s.iterations_max << ", median solve "
       << fmt(s.solve_us_median, "%.1f") << " us\n";
+  out << "  QP acting (nominal start x̄0 != 0): " << s.nominal_moved << " samples in " << s.runs_with_nominal_moved
+      << " runs, max |x̄0|∞ " << fmt(s.max_abs_nominal_start.size() ? s.max_abs_nominal_start.maxCoeff() : 0.0) << "\n";
   if (s.online) {
     const auto mx = [](const std::vector<double>& v) { return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end()); };
     out << "  replanning: " << s.goal_events << " goal events, " << s.adopted << " adopted, " << s.not_adopted

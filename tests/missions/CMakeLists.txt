@@ -71,12 +71,12 @@ tubewalk_mission_test(study_horizon_no_sets 0 --grep "Without tube sets" --grep 
 
 # The three-node forward flight on the design of example.problem_forward_3nodes_design (fixture
 # forward_3nodes_design, examples/CMakeLists.txt): walk 0 1 0 63 0, 0 violations, 0 tube exits.
-tubewalk_mission_test(mission_crazyflie_forward_3nodes_certified 0 --grep "certified no \\(weakest link: W: discretisation-error change"
+tubewalk_mission_test(mission_crazyflie_forward_3nodes_certified 0 --grep "certified yes"
                       --grep "violations 0 state / 0 input, tube exits 0" --grep "QP usable ([0-9]+)/\\1,"
                       --file ${_out}/forward_3nodes/report.md --
                       ${_tw} mission ${_ex}/missions/crazyflie_forward_3nodes.yaml --design ${_out}/forward_3nodes_design.json
                       --out ${_out}/forward_3nodes --no-plots)
-tubewalk_mission_test(mission_crazyflie_forward_3nodes_walk 0 --grep "walk: 0 1 0 63 0" --
+tubewalk_mission_test(mission_crazyflie_forward_3nodes_walk 0 --grep "walk: 0 \\([0-9]+ samples?\\) 1 \\([0-9]+ samples?\\) 0 \\([0-9]+ samples?\\) 63 \\([0-9]+ samples?\\) 0 " --
                       grep "walk:" ${_out}/forward_3nodes/report.md)
 set_tests_properties(missions.mission_crazyflie_forward_3nodes_certified PROPERTIES
                      FIXTURES_REQUIRED forward_3nodes_design FIXTURES_SETUP forward_3nodes_flight)

@@ -2,6 +2,7 @@
 // products, the graph variant against random walks.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
 #include "sets_test_util.hpp"
@@ -45,6 +46,9 @@ TEST(SetsMoas, RowGrowingEqualsBruteForceDepth12) {
   ASSERT_TRUE(r.converged) << r.message;
   ASSERT_TRUE(r.invariant) << r.message;
   ASSERT_LE(r.rounds, 13) << "determinedness index above the brute-force depth";
+  // Most LPs of the growth come from the warm primal simplex (decision 108); the brute-force
+  // comparison below checks the values they gave.
+  EXPECT_GT(r.warm_lps, r.lps / 2) << r.warm_lps << " of " << r.lps;
   // Brute force: rows F Φ_w for every word w of length ≤ 12.
   std::vector<Eigen::MatrixXd> level = {Eigen::Matrix2d::Identity()};
   std::vector<Eigen::MatrixXd> rowsH = {l.C.H};
@@ -120,6 +124,45 @@ TEST(SetsMoas, RowCapIsReportedNotCertified) {
   const design::MoasResult r = design::graphMoas({l.C}, {{l.Phi1, l.Phi2}}, {{0}}, opt, lp);
   EXPECT_FALSE(r.converged);
   EXPECT_NE(r.message.find("row cap"), std::string::npos);
+}
+
+TEST(SetsMoas, LpBudgetEndsTheGrowthAndItsWorkIsCounted) {
+  design::GlpkLpSolver lp;
+  const TwoVertexLdi l = makeLdi();
+  design::MoasOptions opt;
+  opt.redundancy_tol = 1e-11;
+  // The unbounded run converges (RowGrowingEqualsBruteForceDepth12); the same growth with a budget
+  // of 10 LPs must stop with the budget's message, not converge and not run on.
+  opt.max_lps = 10;
+  const design::MoasResult r = design::graphMoas({l.C}, {{l.Phi1, l.Phi2}}, {{0}}, opt, lp);
+  EXPECT_FALSE(r.converged);
+  EXPECT_NE(r.message.find("LP budget of 10"), std::string::npos) << r.message;
+  opt.max_lps = 1'000'000;
+  const design::MoasResult full = design::graphMoas({l.C}, {{l.Phi1, l.Phi2}}, {{0}}, opt, lp);
+  EXPECT_TRUE(full.converged) << full.message;
+}
+
+TEST(SetsMoas, RowCapStopsARoundThatAddsManyRows) {
+  // Sixteen rotations by different angles in one node: the first round alone proposes 16 preimages
+  // of each of the 8 rows of the octagon, far beyond a cap of 12; the growth must stop in that
+  // round with the cap's message.
+  design::GlpkLpSolver lp;
+  std::vector<Eigen::MatrixXd> loops;
+  for (int k = 0; k < 16; ++k) {
+    const double a = 0.05 + 0.37 * k;
+    Eigen::MatrixXd R(2, 2);
+    R << std::cos(a), -std::sin(a), std::sin(a), std::cos(a);
+    loops.push_back(0.999 * R);
+  }
+  Eigen::MatrixXd H(8, 2);
+  Eigen::VectorXd h = Eigen::VectorXd::Ones(8);
+  for (int r = 0; r < 8; ++r) H.row(r) << std::cos(r * M_PI / 4.0), std::sin(r * M_PI / 4.0);
+  design::MoasOptions opt;
+  opt.row_cap = 12;
+  const design::MoasResult r = design::graphMoas({core::HPolytope(H, h)}, {loops}, {{0}}, opt, lp);
+  EXPECT_FALSE(r.converged);
+  EXPECT_EQ(r.rounds, 1);
+  EXPECT_NE(r.message.find("row cap 12 reached at node index 0"), std::string::npos) << r.message;
 }
 
 using test::makeTwoNodeTube;

@@ -30,13 +30,14 @@ struct Case {
   design::NodeTubeReport rep;
 };
 
-/// Node 0 of examples/problems/<file>: its Jacobian polytope and its W parts (no LMI needed).
-Case wParts(const std::string& file, bool corrected = false) {
+/// Node `node` (index) of examples/problems/<file>: its Jacobian polytope and its W parts (no LMI
+/// needed).
+Case wParts(const std::string& file, bool corrected = false, std::size_t node = 0) {
   Case c;
   c.prob = graph::loadProblem(std::string(TUBEWALK_SOURCE_DIR) + "/examples/problems/" + file);
   c.map = std::make_shared<core::DiscreteModel>(c.prob.model, c.prob.discretization);
   c.plant = std::make_shared<core::DiscreteModel>(design::makePlantFor(c.prob));
-  const graph::Node& gn = c.prob.graph.nodes().front();
+  const graph::Node& gn = c.prob.graph.nodes().at(node);
   auto e = design::encloseJacobians(*c.map, gn.region, gn.input_region, gn.x_center, gn.u_center,
                                     design::enclosureOptionsFor(c.prob));
   if (corrected) {  // as designProblem does with design.plant_correction (decision 106)
@@ -203,6 +204,19 @@ TEST(SetsWParts, EveryPartIsProvedAndBoundsTheRk4PlantOneStepErrorWithPlantCorre
   const Index vf = 3;
   EXPECT_LT(c.rep.w_parts[1].box.upper[vf], 0.2 * plain.rep.w_parts[1].box.upper[vf]);
   expectSound(c, 12, 0.01);
+}
+
+TEST(SetsWParts, EveryPartIsProvedAndBoundsTheRk4PlantOneStepErrorOnEveryNodeOfTheThreeNodeProblem) {
+  // The shipped three-node problem (crazyflie_forward_3nodes.yaml: plant correction, proved
+  // discretisation part): each node's parts against 20 000 true one-step errors of the RK4 plant.
+  for (std::size_t k = 0; k < 3; ++k) {
+    const Case c = wParts("crazyflie_forward_3nodes.yaml", true, k);
+    SCOPED_TRACE("node " + std::to_string(c.in.nodes.front().ldi.id));
+    ASSERT_TRUE(c.prob.design.plant_correction);
+    ASSERT_EQ(c.prob.sets.discretization_error, "proved");
+    ASSERT_GT(c.in.nodes.front().ldi.correction.size(), 0);
+    expectSound(c, 21 + static_cast<unsigned>(k), 0.01);
+  }
 }
 
 TEST(SetsWParts, SameMapHasExactlyZeroDiscretisationPart) {

@@ -329,6 +329,9 @@ struct MoasOptions {
   int row_cap = 400;
   double redundancy_tol = 1e-9;  ///< a row is redundant if max over the set ≤ its bound + tol
   int max_rounds = 1000;
+  /// LPs the growth may solve (candidate depths and re-tests, the prunes not counted) before it
+  /// gives up with "LP budget … reached"; the callers then fall back (decision 108).
+  long long max_lps = 2'000'000;
 };
 
 /// Result of the graph MOAS: one set per node.
@@ -338,6 +341,8 @@ struct MoasResult {
   bool invariant = false;             ///< final LP check
   double worst_violation = 0.0;       ///< max over i, j, v, rows of h_{X(i)}(Φᵀ f_j) − g_j
   int rounds = 0;
+  long long lps = 0;       ///< LPs of the growth (counted against MoasOptions::max_lps)
+  long long warm_lps = 0;  ///< of all LPs on the growing sets, those the warm primal simplex answered
   std::string message;
 };
 

@@ -69,6 +69,10 @@ struct FlightStats {
   int tube_exits = 0;       ///< samples with Δx − x̄*_0 ∉ Z_x (tolerance 1e-7), usable QPs only
   int optimal = 0, suboptimal = 0, fallback = 0, invalid = 0;
   int iterations_max = 0;
+  /// The QP acting: samples whose nominal start x̄*_0 ≠ 0 (|x̄*_0|∞ > 1e-9, usable QPs) and
+  /// max |x̄*_0| per state. Both stay 0 when every error lies in Z_x (the auxiliary law alone).
+  int nominal_moved = 0;
+  VectorXd max_abs_nominal_start;
   double cost = 0.0;        ///< Σ Δxᵀ L_σ Δx + Δuᵀ R_σ Δu over the flight
   std::vector<double> solve_us;
   // Online replanning (missions with goal changes, issue 18): the loop ran in wall time
@@ -146,6 +150,9 @@ struct MonteCarloStats {
   double mean_cost = 0.0, max_final_error_ratio = 0.0;
   int converged = 0;        ///< runs whose final |Δx_i| ≤ 5 % of ΔX_i for all i
   int iterations_max = 0;
+  long nominal_moved = 0;          ///< samples with x̄*_0 ≠ 0, all runs
+  int runs_with_nominal_moved = 0;
+  VectorXd max_abs_nominal_start;  ///< per state, over all runs
   double solve_us_median = 0.0;
   // Online replanning (missions with goal changes).
   bool online = false;
