@@ -1,11 +1,18 @@
 #!/usr/bin/env bash
-# The main job: the paper's CrazyFlie one-metre forward flight.
-#  1. the partition graph of the tube problem (32 pitch cells, the central cell as the node),
-#  2. the mission: LMI (9) design and tube sets (RPI Z_x, tightened constraints, X_f), Ipopt plan,
-#     closed-loop flight on the RK4 plant, report and plots in out/crazyflie_forward/
-#     (summary.json: the certification chain with its weakest link, 0 violations, errors inside the
-#     tube, every QP usable).
+# The main job: the most demanding certified mission, the paper's one-metre forward flight on the
+# three-node graph {63, 0, 1} of a 64-cell pitch ring (examples/missions/crazyflie_forward_3nodes.yaml):
+#  1. the partition graph of its problem,
+#  2. the mission: LMI (9) design and tube sets with every part of W proved (RPI Z_x, tightened
+#     constraints, X_f), Ipopt plan, closed-loop flight on the RK4 plant, report and plots in
+#     out/crazyflie_forward_3nodes/ (summary.json: the certification chain with its weakest link,
+#     the walk and the dwell per node, 0 violations, errors inside the tube, every QP usable),
+#  3. a 1000-run Monte-Carlo of the same mission on that design (random admissible initial errors
+#     in Z_x ⊕ X_f, disturbances uniform in D and switching between its vertices) in
+#     out/crazyflie_forward_3nodes_mc/ (montecarlo.json: violations, tube exits, fallbacks, and the
+#     QP acting: the samples whose nominal start x̄0 left 0, QP iterations max).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-build/bin/tubewalk graph examples/problems/crazyflie_forward_tube.yaml
-build/bin/tubewalk mission examples/missions/crazyflie_forward.yaml --out out/crazyflie_forward
+build/bin/tubewalk graph examples/problems/crazyflie_forward_3nodes.yaml
+build/bin/tubewalk mission examples/missions/crazyflie_forward_3nodes.yaml --out out/crazyflie_forward_3nodes
+build/bin/tubewalk montecarlo examples/missions/crazyflie_forward_3nodes.yaml --runs 1000 --seed 1 \
+  --design out/crazyflie_forward_3nodes/design.json --out out/crazyflie_forward_3nodes_mc

@@ -7,13 +7,16 @@
 #    so every node may follow every node and the tube Z_x is common to the three nodes;
 #  - plant-consistent polytopes (design.plant_correction, decision 106) and the proved bound of
 #    the discretisation-error change (sets.discretization_error: proved): no part of W is sampled;
+#  - v_f Jacobian range +-0.7 m/s: with the error bound 0.2 the reference may fly |v_f| <= 0.5 m/s
+#    (the issue's flight speed; the mission reaches a peak of 0.50 m/s);
 #  - |v_u| error 0.25 and v_u Jacobian range +-0.32 (as the one-node tube problem's 0.25), and
 #    four template powers (template_powers: 4): with three the tube's theta half-width is 0.05001
 #    against the bound 0.05 (session 6); with four it fits (Z_x theta 0.0459);
 #  - the maximal admissible terminal sets of the three nodes' loops empty out in their second
-#    round, so X_f(i) is the certified tube scaled to fit the constraints (0.0898 Z_x), invariant
+#    round or reach their row cap, so X_f(i) is the certified tube scaled to fit the constraints, invariant
 #    for every vertex loop of every node (decisions 48, 108);
-#  - everything else as in crazyflie_forward_tube.yaml (bounds, D, input_error, weights).
+#  - everything else as in crazyflie_forward_tube.yaml (bounds, D = 1e-4 per sample, input_error,
+#    weights). With D = 1e-3 the tube does not fit (docs/results.md, session 7).
 name: crazyflie_forward_3nodes
 model:
   name: crazyflie_longitudinal
@@ -32,7 +35,7 @@ bounds:
   input_limits: {T: [0.0, 0.6], omega: [-3.0, 3.0]}
   input_error: {T: 0.05, omega: 0.6}
   disturbance: {x: 1.0e-4, z: 1.0e-4, theta: 1.0e-4, v_f: 1.0e-4, v_u: 1.0e-4, iz: 0}
-  jacobian_ranges: {v_f: [-0.3, 0.3], v_u: [-0.32, 0.32]}
+  jacobian_ranges: {v_f: [-0.7, 0.7], v_u: [-0.32, 0.32]}
 weights:
   L: [40, 40, 1, 10, 10, 20]
   R: [89.88850370226833, 0.1]

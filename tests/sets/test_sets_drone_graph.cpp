@@ -10,6 +10,8 @@
 
 #include "drone_tube_support.hpp"
 #include "tubewalk/core/angles.hpp"
+#include "tubewalk/core/jacobian_correction.hpp"
+#include "tubewalk/design/plant_correction.hpp"
 
 using namespace tubewalk;
 
@@ -81,8 +83,7 @@ TEST(SetsDroneGraph, ThreeNodeTubeSetsAreCertifiedByLpAndHoldForTheNonlinearLoop
   }
 
   // 3. Monte-Carlo of the nonlinear loop, every node: random references in the node's cell (the
-  // reference region: |v| ≤ jacobian range − ΔX = 0.1 m/s, u_ref within ΔU of hover as the
-  // mission's), nominal states in ΔX₋, nominal inputs in ΔU₋,i, tube errors in Z_x, disturbances in
+  // reference region: |v| ≤ jacobian range − ΔX, u_ref within ΔU of hover as the mission's), nominal states in ΔX₋, nominal inputs in ΔU₋,i, tube errors in Z_x, disturbances in
   // D; the true error of the RK4 plant minus the QP's linear prediction must land in Z_x.
   // And e ∈ X_f(i) under u = u_ref − K_i e on the nonlinear design map must land in every X_f(j),
   // up to the second-order terms of the map.
@@ -95,6 +96,8 @@ TEST(SetsDroneGraph, ThreeNodeTubeSetsAreCertifiedByLpAndHoldForTheNonlinearLoop
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> uni(0.0, 1.0);
   auto in_ = [&](double lo, double hi) { return lo + uni(rng) * (hi - lo); };
+  // Reference velocities: the reference region (jacobian_ranges ⊖ ΔX) of node 0 (the same for all).
+  const core::Box R = design::referenceRegion(in.nodes.front().region, in.state_error);
   double worst_tube = -1e300, worst_terminal = -1e300;
   int outside = 0;
   for (int s = 0; s < 12000; ++s) {
@@ -109,8 +112,8 @@ TEST(SetsDroneGraph, ThreeNodeTubeSetsAreCertifiedByLpAndHoldForTheNonlinearLoop
     xr[0] = in_(-1, 1);
     xr[1] = in_(-0.5, 0.5);
     xr[2] = in_(cell.lower[0], cell.upper[0]);
-    xr[3] = in_(-0.1, 0.1);
-    xr[4] = in_(-0.1, 0.1);
+    xr[3] = in_(R.lower[3], R.upper[3]);
+    xr[4] = in_(R.lower[4], R.upper[4]);
     xr[5] = in_(-0.2, 0.2);
     ur << uc[0] + in_(-0.02, 0.02), in_(-0.6, 0.6);
     for (Index k = 0; k < 6; ++k) xb[k] = in_(Xtb.lower[k], Xtb.upper[k]);
@@ -118,6 +121,8 @@ TEST(SetsDroneGraph, ThreeNodeTubeSetsAreCertifiedByLpAndHoldForTheNonlinearLoop
     for (Index k = 0; k < 6; ++k) d[k] = in_(D.lower[k], D.upper[k]);
     MatrixXd A, B;
     map.jacobians(xr, ur, A, B);
+    const MatrixXd& C = nd.ldi.correction;  // the QP's prediction (decision 106)
+    if (C.size() > 0) core::applyJacobianCorrection(*map.continuous().affineJacobian(), C, xr, ur, A, B);
     // Tube: the true error's deviation from the nominal prediction.
     const VectorXd e = zs.draw();
     const VectorXd xr_next = plant.step(xr, ur);
@@ -126,9 +131,11 @@ TEST(SetsDroneGraph, ThreeNodeTubeSetsAreCertifiedByLpAndHoldForTheNonlinearLoop
     const double v = violation(Z, dx - (A * xb + B * ub));
     worst_tube = std::max(worst_tube, v);
     if (v > 1e-12) ++outside;
-    // Terminal: nominal state in X_f(i) under the auxiliary law on the nonlinear design map.
+    // Terminal: nominal state in X_f(i) under the auxiliary law on the nonlinear map the polytope
+    // describes (the plant with a plant correction, else the design map).
+    const core::DiscreteModel& fmap = C.size() > 0 ? plant : map;
     const VectorXd ef = fs.draw();
-    VectorXd ep = map.step(xr + ef, ur - K * ef) - map.step(xr, ur);
+    VectorXd ep = fmap.step(xr + ef, ur - K * ef) - fmap.step(xr, ur);
     ep[2] = core::wrapAngle(ep[2]);
     for (int j : nd.successors)
       for (std::size_t q = 0; q < N; ++q)
