@@ -406,7 +406,7 @@ DesignResult designProblem(const graph::Problem& problem, const DesignRunOptions
   if (problem.design.tube_aware) {
     TubeGainResult tg = designTubeAwareLmi(problem, res.ldi, res.lmi_nodes, res.lmi_options, *backend);
     res.tube_gains_summary = tg.summary;
-    res.gains = tg.found ? "tube-aware (contraction " + fmt(tg.contraction) + ")" : "LMI (9) (tube-aware: none certified)";
+    res.gains = tg.found ? "tube-aware (contraction " + fmt(tg.contraction) + ")" : "LMI (9) (tube-aware: none certified with a smaller tube)";
     log("tube-aware gains:\n" + tg.summary);
     d = std::move(tg.design);
   } else {

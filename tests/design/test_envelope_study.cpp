@@ -8,11 +8,13 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "tubewalk/core/error.hpp"
 #include "tubewalk/design/design.hpp"
 #include "tubewalk/design/envelope_study.hpp"
+#include "tubewalk/design/sdp.hpp"
 #include "tubewalk/graph/problem.hpp"
 
 namespace tubewalk::design {
@@ -63,6 +65,35 @@ bool certifiesDirectly(double d) {
   const graph::Problem p = graph::parseProblem(tinyProblem(d), "tiny direct");
   // artifact.certified(): the certification report (DesignResult::certified() is the LMI only).
   return designProblem(p).artifact.certified();
+}
+
+TEST(EnvelopeStudy, TubeAwareGainsAreChosenByTheirTubeBoundAndNeverBeatenByLmi9) {
+  // Decision 130: of the certified contractions and the gains of (9) alone, the smallest nominal
+  // minimal-RPI bound over ΔX wins; the option can therefore never give a larger bound than (9).
+  const graph::Problem p = graph::parseProblem(tinyProblem(kBaseD), "tiny direct");
+  const DesignResult dr = designProblem(p);
+  ASSERT_TRUE(dr.certified());
+  auto backend = makeCsdpBackend();
+  const TubeGainResult tg = designTubeAwareLmi(p, dr.ldi, dr.lmi_nodes, dr.lmi_options, *backend);
+  ASSERT_TRUE(std::isfinite(tg.lmi9_tube_ratio)) << tg.summary;
+  EXPECT_GT(tg.lmi9_tube_ratio, 0.0);
+  ASSERT_FALSE(tg.tried.empty());
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& t : tg.tried)
+    if (t.certified) best = std::min(best, t.tube_ratio);
+  EXPECT_TRUE(tg.design.certified()) << tg.summary;
+  if (tg.found) {
+    // The chosen contraction is the certified one with the smallest bound, below (9)'s.
+    EXPECT_LT(best, tg.lmi9_tube_ratio) << tg.summary;
+    for (const auto& t : tg.tried) {
+      if (t.contraction == tg.contraction) {
+        EXPECT_EQ(t.tube_ratio, best) << tg.summary;
+      }
+    }
+  } else {
+    EXPECT_GE(best, tg.lmi9_tube_ratio) << tg.summary;
+  }
+  EXPECT_NE(tg.summary.find("LMI (9) alone: certificate holds"), std::string::npos) << tg.summary;
 }
 
 TEST(EnvelopeStudy, ReaderErrorsNameFileLineFieldValueAndRule) {

@@ -56,10 +56,14 @@ struct TubeGainResult {
     bool certified = false;
     double scale = 0.0;      ///< s (E_k,ii ≤ s ΔX_i²)
     double trace_p = 0.0;    ///< Σ tr P_k
+    /// Selection proxy (decision 130): max over nodes and states of the finite-sum minimal-RPI
+    /// box of the node's nominal loop under its W, over ΔX (> 1: no tube of these gains fits).
+    double tube_ratio = 0.0;
   };
   LmiDesign design;
   bool found = false;
   double contraction = 0.0;
+  double lmi9_tube_ratio = 0.0;  ///< the proxy for the gains of LMI (9) alone
   std::vector<Try> tried;
   std::string summary;       ///< one line per contraction
 };
@@ -94,7 +98,8 @@ struct DesignResult {
   std::string sets_summary;          ///< summarizeTubeSets() text when attempted
   std::string tube_gains_summary;    ///< designTubeAwareLmi() lines when design.tube_aware
   /// Which gains the design uses: "LMI (9)", "tube-aware (contraction λ)" or, when
-  /// design.tube_aware found no certified contraction, "LMI (9) (tube-aware: none certified)".
+  /// design.tube_aware found no certified contraction with a smaller nominal tube bound than (9)
+  /// alone (decision 130), "LMI (9) (tube-aware: none certified with a smaller tube)".
   std::string gains = "LMI (9)";
   /// TubeSetResult::rpi_lower_bound when the sets ran (max over coordinates of the minimal-RPI
   /// support / ΔX bound; > 1: no tube fits); NaN when they did not run.

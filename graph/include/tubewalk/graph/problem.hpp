@@ -45,14 +45,14 @@ struct DesignOptions {
   int max_iterations = 100;        ///< SDP iteration limit
   double time_limit = 0.0;         ///< s, wall-clock budget of the LMI phase with its diagnosis (0: none)
   /// Tube-aware gains (design::TubeLmiOptions): add the invariant-ellipsoid condition under each
-  /// node's W to (9), for every contraction in `tube_contractions`, keep the certified solve with
-  /// the smallest ellipsoid scale s.
+  /// node's W to (9), for every contraction in `tube_contractions`; of the certified solves and
+  /// the gains of (9) alone keep the smallest nominal minimal-RPI bound over ΔX (decision 130).
   bool tube_aware = false;
   /// Plant-consistent polytopes (decision 106): add a fitted correction toward the plant's map
   /// (RK4, 10 sub-steps) to the parametric Euler Jacobians; W keeps only the fit's proved remainder.
   bool plant_correction = false;
   double tube_weight = 1.0;        ///< objective weight of s next to Σ tr Z (scaled coordinates)
-  std::vector<double> tube_contractions{0.6, 0.8, 0.9, 0.95};
+  std::vector<double> tube_contractions{0.9, 0.95, 0.97, 0.98, 0.99};
 };
 
 /// Section `sets`.
