@@ -34,10 +34,38 @@ tubewalk_example_test(problem_16cells_graph 0 --grep "8 nodes" -- ${_tw} graph $
 tubewalk_example_test(problem_16cells_design 0 --grep "certificate: holds" --file ${_out}/16cells_design.json --
                       ${_tw} design ${_ex}/problems/crazyflie_16cells.yaml --no-sets -o ${_out}/16cells_design.json)
 
-# A YAML model on the whole ring (examples/models/unicycle.yaml): 8 heading nodes, LMI (9) certified.
+# A YAML model on the whole ring (examples/models/unicycle.yaml, the slip unicycle): 8 heading
+# nodes, LMI (9) and tube sets proved with every part of W proved (no sampled link); the loop
+# mission reuses the design, drives the walk 0 1 ... 7 0 (every visit >= 5 samples) with 0
+# violations and 0 tube exits, and a 20-run Monte-Carlo of it (the 1000-run one: docs/results.md).
+# The design takes ~30 s on one core (label slow).
 tubewalk_example_test(problem_unicycle_ring_graph 0 --grep "nodes: 8" -- ${_tw} graph ${_ex}/problems/unicycle_ring.yaml)
-tubewalk_example_test(problem_unicycle_ring_design 0 --grep "certificate: holds" --file ${_out}/unicycle_ring_design.json --
-                      ${_tw} design ${_ex}/problems/unicycle_ring.yaml --no-sets -o ${_out}/unicycle_ring_design.json)
+tubewalk_example_test(problem_unicycle_ring_design 0 --grep "LMI and tube sets proved. certified: true" --grep "RPI proved"
+                      --grep "W: discretisation-error change +proved +ok" --grep-not "sampled +ok"
+                      --file ${_out}/unicycle_ring_design.json --
+                      ${_tw} design ${_ex}/problems/unicycle_ring.yaml -o ${_out}/unicycle_ring_design.json)
+tubewalk_example_test(mission_unicycle_loop 0
+                      --grep "certified yes, [0-9]+ samples, violations 0 state / 0 input, tube exits 0"
+                      --grep "walk: 0 1 2 3 4 5 6 7 0 \\(8 nodes, shortest visit ([5-9]|[1-9][0-9]+) samples\\)"
+                      --file ${_out}/unicycle_loop/summary.json --file ${_out}/unicycle_loop/cells.png --
+                      ${_tw} mission ${_ex}/missions/unicycle_loop.yaml --design ${_out}/unicycle_ring_design.json
+                      --out ${_out}/unicycle_loop)
+tubewalk_example_test(montecarlo_unicycle_loop 0 --grep "20 runs" --grep "state constraint violations 0 \\(runs 0\\)"
+                      --grep "input constraint violations 0 \\(runs 0\\)" --grep "tube exits 0 \\(runs 0\\)"
+                      --grep "fallback uses 0, unusable QPs 0" --file ${_out}/unicycle_loop_mc/montecarlo.json --
+                      ${_tw} montecarlo ${_ex}/missions/unicycle_loop.yaml --runs 20 --seed 7
+                      --design ${_out}/unicycle_ring_design.json --out ${_out}/unicycle_loop_mc --quiet)
+set_tests_properties(example.problem_unicycle_ring_design PROPERTIES FIXTURES_SETUP unicycle_ring_design
+                     LABELS "examples;slow")
+set_tests_properties(example.mission_unicycle_loop example.montecarlo_unicycle_loop PROPERTIES
+                     FIXTURES_REQUIRED unicycle_ring_design LABELS "examples;slow")
+# The pendulum swings between the equilibria -0.7 and +0.7 rad through 5 cells of a 16-cell ring
+# (examples/problems/pendulum_swing.yaml): designed, planned and flown in a few seconds.
+tubewalk_example_test(mission_pendulum_swing 0
+                      --grep "certified yes, [0-9]+ samples, violations 0 state / 0 input, tube exits 0"
+                      --grep "walk: 14 15 0 1 2 "
+                      --file ${_out}/pendulum_swing/summary.json --
+                      ${_tw} mission ${_ex}/missions/pendulum_swing.yaml --out ${_out}/pendulum_swing)
 
 # Missions.
 tubewalk_example_test(mission_forward_plan 0 --file ${_out}/forward_ref.csv --

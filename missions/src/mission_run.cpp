@@ -4,6 +4,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -13,9 +14,11 @@
 #include <iomanip>
 #include <iostream>
 #include <limits>
+#include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <random>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -55,6 +58,47 @@ void writeText(const std::string& path, const std::string& text) {
   std::ofstream out(path);
   if (!out) throw InputError("", path, "cannot be written", path);
   out << text;
+}
+
+/// The reference's walk as runs of one node: (node, first sample, samples), in order.
+struct WalkRun {
+  int node = 0;
+  int first = 0;
+  int samples = 0;
+};
+std::vector<WalkRun> walkRuns(const std::vector<int>& walk) {
+  std::vector<WalkRun> runs;
+  for (std::size_t k = 0; k < walk.size(); ++k) {
+    if (runs.empty() || runs.back().node != walk[k]) runs.push_back({walk[k], static_cast<int>(k), 0});
+    ++runs.back().samples;
+  }
+  return runs;
+}
+
+/// summary.json's `walk` (runs) and `dwell` (per node: samples, visits, shortest and longest visit).
+void walkJson(const std::vector<int>& walk, json& sj) {
+  const auto runs = walkRuns(walk);
+  json jr = json::array();
+  std::map<int, std::array<int, 4>> dwell;  // samples, visits, shortest, longest
+  for (const auto& r : runs) {
+    jr.push_back({{"node", r.node}, {"first_sample", r.first}, {"samples", r.samples}});
+    const auto it = dwell.try_emplace(r.node, std::array<int, 4>{0, 0, r.samples, r.samples}).first;
+    auto& d = it->second;
+    d[0] += r.samples;
+    d[1] += 1;
+    d[2] = std::min(d[2], r.samples);
+    d[3] = std::max(d[3], r.samples);
+  }
+  json jd = json::object();
+  int shortest = runs.empty() ? 0 : runs.front().samples;
+  for (const auto& [node, d] : dwell) {
+    jd[std::to_string(node)] = {{"samples", d[0]}, {"visits", d[1]}, {"shortest_visit", d[2]}, {"longest_visit", d[3]}};
+    shortest = std::min(shortest, d[2]);
+  }
+  sj["walk"] = jr;
+  sj["dwell"] = jd;
+  sj["nodes_visited"] = dwell.size();
+  sj["shortest_visit"] = shortest;
 }
 
 json namedVector(const std::vector<std::string>& names, const VectorXd& v) {
@@ -610,6 +654,24 @@ void plotAll(PlotContext& c, const FlightStats& st, const runtime::SimulationLog
   std::vector<int> ids(log.node.begin(), log.node.end());
   std::sort(ids.begin(), ids.end());
   ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+  {  // cells.png: the workspace path with every sample coloured by its node (cell of the walk)
+    std::ostringstream s;
+    s << terminal(1000, 900) << "set output 'cells.png'\n";
+    s << "set title " << gpLabel(std::string("flown path coloured by node (cell of the walk), reference dashed") +
+                                 (certified ? "" : " - not certified"))
+      << "\nset size ratio -1\nset key outside right title 'node'\n";
+    s << "set xlabel " << gpLabel(axisLabel(sname(px), sunit(px))) << "\nset ylabel "
+      << gpLabel(axisLabel(sname(pz), sunit(pz))) << "\n";
+    s << "plot " << L << " every ::1 using " << col_xref(px) << ":" << col_xref(pz)
+      << " with lines dt 2 lw 1 lc rgb 'black' title 'reference'";
+    static const char* const kColours[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b",
+                                           "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
+    for (std::size_t i = 0; i < ids.size(); ++i)
+      s << ", " << L << " every ::1 using ($" << col_node << "==" << ids[i] << " ? $" << col_x(px) << " : 1/0):"
+        << col_x(pz) << " with points pt 7 ps 0.7 lc rgb '" << kColours[i % 10] << "' title '" << ids[i] << "'";
+    s << "\n";
+    run("cells.png", s.str());
+  }
   const auto walkPanel = [&](std::ostringstream& s) {
     s << "set title 'walk: node {/Symbol s}(k) of the scheduler'\nset xlabel 't [s]'\n" << trange << "set ylabel 'node'\nset ytics (";
     for (std::size_t i = 0; i < ids.size(); ++i)
@@ -929,6 +991,7 @@ int runMissionCommand(const MissionCommandOptions& o, std::ostream& out, std::os
                 {"duration", p.reference.t.back() - p.reference.t.front()},
                 {"seconds", p.plan_seconds}};
   sj["samples"] = st.samples;
+  walkJson(p.reference.node, sj);  // the walk the loop schedules (held at its last node beyond the end)
   sj["max_abs_error"] = namedVector(names, st.max_abs_error);
   sj["final_abs_error"] = namedVector(names, st.final_error.cwiseAbs());
   sj["tube_bound"] = namedVector(names, bound);
@@ -982,6 +1045,16 @@ int runMissionCommand(const MissionCommandOptions& o, std::ostream& out, std::os
     for (int nd : p.reference.node)
       if (nd != last) md << " " << (last = nd);
   }
+  {
+    const auto runs = walkRuns(p.reference.node);
+    std::set<int> nodes;
+    int shortest = runs.empty() ? 0 : runs.front().samples;
+    for (const auto& r : runs) {
+      nodes.insert(r.node);
+      shortest = std::min(shortest, r.samples);
+    }
+    md << " (" << nodes.size() << " nodes, " << runs.size() << " visits, the shortest " << shortest << " samples)";
+  }
   md << "\n\n## Tracking\n\n";
   md << markdownRow({"state", "max abs error", "final abs error", certified ? "guaranteed bound ΔX" : "constraint ΔX (not guaranteed)", "RPI half-width Z_x",
                      "max abs tube error", "inside"});
@@ -1001,13 +1074,13 @@ int runMissionCommand(const MissionCommandOptions& o, std::ostream& out, std::os
      << fmt(median(st.solve_us), "%.1f") << " µs\n";
   md << "- closed-loop cost Σ ΔxᵀLΔx + ΔuᵀRΔu: " << fmt(st.cost) << "\n\n";
   if (!schedule.empty()) md << weightPhasesMarkdown(p, schedule);
-  md << "## Plots\n\n![trajectory](trajectory.png)\n\n![states](states.png)\n\n![inputs](inputs.png)\n\n![tube](tube.png)\n";
+  md << "## Plots\n\n![trajectory](trajectory.png)\n\n![cells](cells.png)\n\n![states](states.png)\n\n![inputs](inputs.png)\n\n![tube](tube.png)\n";
   if (!schedule.empty()) md << "\n![weights](weights.png)\n";
 
   std::vector<std::string> plot_errors;
   if (o.plots) {
     stage = 5;
-    progress("plots: trajectory.png, states.png, inputs.png, tube.png");
+    progress("plots: trajectory.png, cells.png, states.png, inputs.png, tube.png");
     PlotContext pc{&p, dir, log_csv, {}};
     plotAll(pc, st, log, certified);
     if (!schedule.empty()) plotWeights(pc, schedule, dir + "/weights.csv");
@@ -1024,6 +1097,18 @@ int runMissionCommand(const MissionCommandOptions& o, std::ostream& out, std::os
         << ", " << st.samples << " samples, violations " << st.state_violations << " state / "
         << st.input_violations << " input, tube exits " << st.tube_exits << ", QP usable " << usable << "/" << st.samples
         << ", iterations max " << st.iterations_max << ", median " << fmt(median(st.solve_us), "%.1f") << " us\n";
+    {
+      const auto runs = walkRuns(p.reference.node);
+      std::set<int> nodes;
+      int shortest = runs.empty() ? 0 : runs.front().samples;
+      out << "  walk:";
+      for (const auto& r : runs) {
+        out << " " << r.node;
+        nodes.insert(r.node);
+        shortest = std::min(shortest, r.samples);
+      }
+      out << " (" << nodes.size() << " nodes, shortest visit " << shortest << " samples)\n";
+    }
     out << "  state      max|err|   bound\n";
     for (std::size_t i = 0; i < names.size(); ++i)
       out << "  " << std::left << std::setw(10) << names[i] << " " << std::setw(10)
@@ -1048,7 +1133,7 @@ int runMissionCommand(const MissionCommandOptions& o, std::ostream& out, std::os
     }
     out << "outputs in " << o.out_dir << ": design.json reference.csv log.csv report.md summary.json"
         << (schedule.empty() ? "" : " weights.csv")
-        << (o.plots ? " trajectory.png states.png inputs.png tube.png" : "")
+        << (o.plots ? " trajectory.png cells.png states.png inputs.png tube.png" : "")
         << (o.plots && !schedule.empty() ? " weights.png" : "") << "\n";
   }
   return 0;

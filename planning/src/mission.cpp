@@ -193,7 +193,7 @@ Mission parseMission(const std::string& text, const std::string& source, const s
   const Field root(doc, "", 1, &source);
   root.keys({"name", "problem", "workspace", "start", "goal", "goal_free", "floor", "obstacles", "obstacle_margin", "duration",
              "state_bounds", "input_bounds", "weights", "planner", "optimizer", "cells", "disturbance", "substeps", "stage_weights",
-             "goal_changes", "moving_goal", "replan"});
+             "goal_changes", "moving_goal", "replan", "waypoints"});
   Mission m;
   m.file = source;
   m.name = root["name"].present() ? root["name"].str() : std::filesystem::path(source).stem().string();
@@ -444,6 +444,28 @@ Mission parseMission(const std::string& text, const std::string& source, const s
       factors(f["state"], names, w.state_factor);
       factors(f["input"], inames, w.input_factor);
       m.stage_weights.phases.push_back(std::move(w));
+    }
+  }
+  // Waypoints of the planned reference: positions (the workspace states) at fractions of the duration.
+  if (root["waypoints"].present()) {
+    const Field wp = root["waypoints"];
+    const std::string& xn = names[static_cast<std::size_t>(m.position_x)];
+    const std::string& zn = names[static_cast<std::size_t>(m.position_z)];
+    if (!wp.node.IsSequence() || wp.node.size() == 0)
+      wp.fail("must be a non-empty list of {at: fraction, " + xn + ": .., " + zn + ": .., tolerance: ..}");
+    for (std::size_t i = 0; i < wp.node.size(); ++i) {
+      const Field e = wp.at(i);
+      e.keys({"at", xn, zn, "tolerance"});
+      Waypoint w;
+      w.at = e["at"].real();
+      const double previous = m.waypoints.empty() ? 0.0 : m.waypoints.back().at;
+      if (!(w.at > previous && w.at < 1.0))
+        e["at"].fail("must lie in (0, 1) (a fraction of the duration) and increase along the list");
+      w.x = e[xn].real();
+      w.z = e[zn].real();
+      w.tolerance = e["tolerance"].real(w.tolerance);
+      if (!(w.tolerance >= 0.0)) e["tolerance"].fail("must be >= 0 (the half-width of the box around the position)");
+      m.waypoints.push_back(w);
     }
   }
   // Goal changes in flight (issue 18): hover goals by position (the position states' names).

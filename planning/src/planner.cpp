@@ -117,6 +117,7 @@ OcpProblem ocpProblem(const Mission& m, const std::vector<int>& certified, const
   op.position_z = m.position_z;
   op.obstacles = m.obstacles;
   op.obstacle_margin = m.obstacle_margin;
+  op.waypoints = m.waypoints;
   op.state_weight = m.state_weight;
   op.input_weight = m.input_weight;
   op.time_weight = m.time_weight;
@@ -585,6 +586,7 @@ PlanResult replanAtSample(const Mission& m, const core::DesignArtifact* design, 
   const core::Reference& current = *cur;
   Mission m2 = m;
   m2.start = current.x[static_cast<std::size_t>(ks)];
+  m2.waypoints.clear();  // fractions of the first plan's duration: not of a continuation
   VectorXd goal = m.goal;
   goal[m.position_x] = goal_x;
   goal[m.position_z] = goal_z;

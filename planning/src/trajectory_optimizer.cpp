@@ -30,6 +30,11 @@ constexpr double kIpoptInf = 2e19;
 
 double finiteOr(double v, double inf) { return std::isfinite(v) ? v : inf; }
 
+/// The grid node of a waypoint at fraction `at` of N intervals: the nearest interior node.
+int waypointSample(double at, int N) {
+  return std::clamp(static_cast<int>(std::lround(at * N)), 1, std::max(1, N - 1));
+}
+
 /// Classical RK4 over `substeps` equal sub-steps of length h / substeps, input held. The same
 /// arithmetic as core::DiscreteModel (rk4), with h allowed to be a decision variable.
 template <class S>
@@ -104,6 +109,14 @@ class ShootingNlp final : public Ipopt::TNLP {
         double up = finiteOr(p_.state_bounds.upper[i], kIpoptInf);
         if (k == 0) lo = up = p_.x_start[i];
         if (k == N_ && !goalFree(i)) lo = up = p_.x_goal[i];
+        if (k > 0 && k < N_ && (i == p_.position_x || i == p_.position_z)) {
+          for (const auto& w : p_.waypoints) {
+            if (waypointSample(w.at, N_) != k) continue;
+            const double c = i == p_.position_x ? w.x : w.z;
+            lo = std::max(lo, c - w.tolerance);
+            up = std::min(up, c + w.tolerance);
+          }
+        }
         x_l[ix(k) + i] = lo;
         x_u[ix(k) + i] = up;
       }
@@ -545,11 +558,28 @@ Trajectory straightLine(const OcpProblem& p, double duration, double step) {
   Trajectory tr;
   const int N = std::max(1, static_cast<int>(std::lround(duration / step)));
   tr.step = duration / N;
+  // Knots in normalised time: the start, each waypoint's position, the goal.
+  std::vector<double> ts{0.0};
+  std::vector<Eigen::Vector2d> ps{{p.x_start[p.position_x], p.x_start[p.position_z]}};
+  for (const auto& w : p.waypoints) {
+    ts.push_back(w.at);
+    ps.emplace_back(w.x, w.z);
+  }
+  ts.push_back(1.0);
+  ps.emplace_back(p.x_goal[p.position_x], p.x_goal[p.position_z]);
   for (int k = 0; k <= N; ++k) {
     const double s = static_cast<double>(k) / N;
     VectorXd x = (1.0 - s) * p.x_start + s * p.x_goal;
     for (int i = 0; i < x.size(); ++i)
       if (!p.goal_free.empty() && p.goal_free[static_cast<std::size_t>(i)]) x[i] = p.x_start[i];
+    if (!p.waypoints.empty()) {
+      std::size_t j = 0;
+      while (j + 2 < ts.size() && s > ts[j + 1]) ++j;
+      const double a = ts[j + 1] > ts[j] ? std::clamp((s - ts[j]) / (ts[j + 1] - ts[j]), 0.0, 1.0) : 1.0;
+      const Eigen::Vector2d q = (1.0 - a) * ps[j] + a * ps[j + 1];
+      x[p.position_x] = q.x();
+      x[p.position_z] = q.y();
+    }
     tr.x.push_back(x);
     tr.u.push_back(p.u_goal);
   }
@@ -647,6 +677,13 @@ void OcpProblem::validate() const {
   need(min_duration >= sample_time && max_duration >= min_duration && std::isfinite(max_duration), "duration",
        std::to_string(min_duration) + ".." + std::to_string(max_duration), "must satisfy T_s <= min <= max < inf");
   need(obstacle_margin >= 0.0, "obstacle_margin", std::to_string(obstacle_margin), "must be >= 0");
+  double previous = 0.0;
+  for (const auto& w : waypoints) {
+    need(w.at > previous && w.at < 1.0, "waypoints.at", std::to_string(w.at), "must increase within (0, 1)");
+    need(std::isfinite(w.x) && std::isfinite(w.z) && w.tolerance >= 0.0 && std::isfinite(w.tolerance), "waypoints",
+         std::to_string(w.x) + "," + std::to_string(w.z), "must be finite with tolerance >= 0");
+    previous = w.at;
+  }
   for (const auto& o : obstacles) {
     const bool ok = o.shape == Obstacle::Shape::kCircle ? o.radius > 0.0 : (o.hx > 0.0 && o.hz > 0.0);
     need(ok, "obstacles." + o.name, "", "sizes must be > 0");

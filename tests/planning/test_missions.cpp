@@ -430,3 +430,67 @@ TEST(ReferenceBounds, EmptyJacobianRangeIsAnErrorWithTubeSetsOnly) {
 
 }  // namespace
 }  // namespace tubewalk::planning
+
+namespace tubewalk::planning {
+namespace {
+
+// Waypoints (mission `waypoints`): the ring mission's reference passes each of its seven
+// positions at its sample and so drives the loop through the 8 heading nodes; the same mission
+// without them turns on the spot (x, y stay at the start), so the waypoints are what makes the loop.
+TEST(Waypoints, RingMissionDrivesTheLoopThroughEveryHeadingNode) {
+  const Mission m = loadMission(kMissions + "unicycle_loop.yaml");
+  ASSERT_EQ(m.waypoints.size(), 7u);
+  const PlanResult r = planMission(m);
+  ASSERT_EQ(r.status, PlanStatus::kOk) << r.message;
+  const core::Reference& ref = r.reference;
+  const int N = ref.size() - 1;
+  for (const auto& w : m.waypoints) {
+    const int k = static_cast<int>(std::lround(w.at * N));
+    EXPECT_LE(std::abs(ref.x[k][m.position_x] - w.x), w.tolerance + 1e-6) << "waypoint at " << w.at;
+    EXPECT_LE(std::abs(ref.x[k][m.position_z] - w.z), w.tolerance + 1e-6) << "waypoint at " << w.at;
+  }
+  // Runs of one node: 0 1 2 3 4 5 6 7 0, each at least 5 samples.
+  std::vector<std::pair<int, int>> runs;
+  for (int nd : ref.node) {
+    if (runs.empty() || runs.back().first != nd) runs.emplace_back(nd, 0);
+    ++runs.back().second;
+  }
+  ASSERT_EQ(runs.size(), 9u);
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    EXPECT_EQ(runs[i].first, static_cast<int>(i % 8));
+    EXPECT_GE(runs[i].second, 5) << "node " << runs[i].first;
+  }
+  EXPECT_TRUE(r.check.ok) << r.check.message;
+  EXPECT_LE(reintegrationResidual(m, ref), 1e-6);
+
+  Mission spot = m;
+  spot.waypoints.clear();
+  const PlanResult s = planMission(spot);
+  ASSERT_EQ(s.status, PlanStatus::kOk) << s.message;
+  double reach = 0.0;
+  for (const auto& x : s.reference.x) reach = std::max(reach, std::hypot(x[m.position_x], x[m.position_z]));
+  EXPECT_LT(reach, 0.05) << "without waypoints the reference turns on the spot";
+}
+
+TEST(Waypoints, BadWaypointsNameTheFieldAndRule) {
+  const std::string head =
+      "problem: ../problems/unicycle_ring.yaml\nworkspace: [x, y]\ngoal: {psi: 1.0}\nduration: {min: 5}\n";
+  auto fails = [&](const std::string& wp, const std::string& field, const std::string& rule) {
+    try {
+      (void)parseMission(head + wp, "t.yaml", kMissions);
+      ADD_FAILURE() << "no error for " << wp;
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.field(), field) << e.what();
+      EXPECT_EQ(e.line(), 7) << e.what();
+      EXPECT_NE(std::string(e.what()).find(rule), std::string::npos) << e.what();
+    }
+  };
+  fails("waypoints:\n  - {at: 0.5, x: 1, y: 0}\n  - {at: 0.4, x: 1, y: 1}\n", "waypoints[1].at", "increase");
+  fails("waypoints:\n  - {at: 0.5, x: 1, y: 0}\n  - {at: 1.0, x: 1, y: 1}\n", "waypoints[1].at", "(0, 1)");
+  fails("waypoints:\n  - {at: 0.5, x: 1, y: 0}\n  - {at: 0.7, x: 1, z: 1}\n", "waypoints[1].z", "unknown key");
+  fails("waypoints:\n  - {at: 0.5, x: 1, y: 0}\n  - {at: 0.7, x: 1, y: 1, tolerance: -1}\n", "waypoints[1].tolerance",
+        ">= 0");
+}
+
+}  // namespace
+}  // namespace tubewalk::planning

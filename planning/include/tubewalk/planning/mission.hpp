@@ -72,6 +72,7 @@ struct Mission {
   double floor = -std::numeric_limits<double>::infinity();  ///< z ≥ floor
   std::vector<Obstacle> obstacles;
   double obstacle_margin = 0.0;
+  std::vector<Waypoint> waypoints;  ///< positions the first plan passes (not the online replans)
   double min_duration = 1.0, max_duration = 1.0;
   core::Box state_bounds;           ///< n, of the reference (±inf where not given)
   core::Box input_bounds;           ///< m, absolute (default: the problem's input limits)

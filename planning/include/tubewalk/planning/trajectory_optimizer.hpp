@@ -28,6 +28,15 @@
 
 namespace tubewalk::planning {
 
+/// A position the reference passes (mission `waypoints`): at the sample nearest to the fraction
+/// `at` of the duration, the two position states lie within ±tolerance of (x, z) (variable bounds
+/// of the multiple-shooting NLP; the free final time moves the sample with the duration).
+struct Waypoint {
+  double at = 0.5;          ///< fraction of the duration, in (0, 1)
+  double x = 0.0, z = 0.0;  ///< position_x, position_z values
+  double tolerance = 0.02;  ///< half-width of the box around (x, z), ≥ 0
+};
+
 struct OcpProblem {
   std::shared_ptr<const core::ContinuousModel> model;
   double sample_time = 0.04;       ///< T_s (s)
@@ -43,6 +52,7 @@ struct OcpProblem {
   int position_z = 1;              ///< state index of the altitude
   std::vector<Obstacle> obstacles;
   double obstacle_margin = 0.0;    ///< clearance (m)
+  std::vector<Waypoint> waypoints; ///< in increasing `at`
   VectorXd state_weight;           ///< diag Q (n), ≥ 0
   VectorXd input_weight;           ///< diag R (m), ≥ 0
   double time_weight = 1.0;        ///< w_T (1/s), free final time only
@@ -109,7 +119,8 @@ struct OcpResult {
 
 /// Solves the problem. `warm_start` (any step and length: resampled in normalised time) seeds
 /// phase 1 (or phase 2 for a fixed duration); without it the start is the straight line from
-/// start to goal at the steady input. Never throws for numerical failures (status instead);
+/// start to goal at the steady input (through the waypoints, piecewise linear in time). Never
+/// throws for numerical failures (status instead);
 /// throws InputError when the problem does not validate.
 [[nodiscard]] OcpResult optimizeTrajectory(const OcpProblem& problem, const OcpOptions& options,
                                            const Trajectory* warm_start = nullptr);
