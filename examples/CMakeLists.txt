@@ -57,6 +57,14 @@ tubewalk_example_test(montecarlo_unicycle_loop 0 --grep "20 runs" --grep "state 
                       --design ${_out}/unicycle_ring_design.json --out ${_out}/unicycle_loop_mc --quiet)
 set_tests_properties(example.problem_unicycle_ring_design PROPERTIES FIXTURES_SETUP unicycle_ring_design
                      LABELS "examples;slow")
+# summary.json of the loop: certified, the walk's 8 nodes, no violations, no tube exits, no fallback.
+tubewalk_example_test(mission_unicycle_loop_summary 0 --grep "\"certified\": true" --grep "\"nodes_visited\": 8,"
+                      --grep "\"state_constraint_violations\": 0," --grep "\"input_constraint_violations\": 0,"
+                      --grep "\"tube_exits\": 0," --grep "\"fallback\": 0," --grep "\"dwell\": [{]" --
+                      cat ${_out}/unicycle_loop/summary.json)
+set_tests_properties(example.mission_unicycle_loop PROPERTIES FIXTURES_SETUP unicycle_loop_flight)
+set_tests_properties(example.mission_unicycle_loop_summary PROPERTIES FIXTURES_REQUIRED unicycle_loop_flight
+                     LABELS "examples;slow")
 set_tests_properties(example.mission_unicycle_loop example.montecarlo_unicycle_loop PROPERTIES
                      FIXTURES_REQUIRED unicycle_ring_design LABELS "examples;slow")
 # The pendulum swings between the equilibria -0.7 and +0.7 rad through 5 cells of a 16-cell ring
