@@ -13,6 +13,7 @@
 #include <string>
 
 #include "cli_parse.hpp"
+#include "tubewalk/core/input_file.hpp"
 #include "commands.hpp"
 #include "tubewalk/core/design_artifact.hpp"
 #include "tubewalk/core/error.hpp"
@@ -92,18 +93,13 @@ void runSimulate(const SimulateOptions& o, CommandContext& ctx) {
     if (o.mission.empty()) throw InputError("--mission", "", "is required with --replan-at");
     double gx = 0.0, gz = 0.0;
     {
+      // The number syntax of every reader (core::parseDecimal: no hex, inf or nan, no spaces).
       const auto comma = o.new_goal.find(',');
-      try {
-        if (comma == std::string::npos) throw std::invalid_argument("no comma");
-        std::size_t u1 = 0, u2 = 0;
-        const std::string a = o.new_goal.substr(0, comma), b = o.new_goal.substr(comma + 1);
-        gx = std::stod(a, &u1);
-        gz = std::stod(b, &u2);
-        if (u1 != a.size() || u2 != b.size() || !std::isfinite(gx) || !std::isfinite(gz))
-          throw std::invalid_argument("trailing");
-      } catch (const std::exception&) {
-        throw InputError("--new-goal", o.new_goal, "must be X,Z (two finite numbers, metres)");
-      }
+      const std::string rule = "must be X,Z (two finite decimal numbers, metres)";
+      if (comma == std::string::npos) throw InputError("--new-goal", o.new_goal, rule);
+      const std::string a = o.new_goal.substr(0, comma), b = o.new_goal.substr(comma + 1);
+      if (core::parseDecimal(a, gx) || core::parseDecimal(b, gz) || !std::isfinite(gx) || !std::isfinite(gz))
+        throw InputError("--new-goal", o.new_goal, rule);
     }
     const planning::Mission mission = planning::loadMission(o.mission);
     if (mission.problem.hash != pr.hash)

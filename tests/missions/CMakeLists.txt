@@ -81,6 +81,12 @@ tubewalk_mission_test(mission_crazyflie_forward_3nodes_walk 0 --grep "walk: 0 \\
 set_tests_properties(missions.mission_crazyflie_forward_3nodes_certified PROPERTIES
                      FIXTURES_REQUIRED forward_3nodes_design FIXTURES_SETUP forward_3nodes_flight)
 set_tests_properties(missions.mission_crazyflie_forward_3nodes_walk PROPERTIES FIXTURES_REQUIRED forward_3nodes_flight)
+# simulate --new-goal reads numbers as every reader does (core::parseDecimal): hex is refused.
+tubewalk_mission_test(simulate_new_goal_hex_refused 2 --grep "--new-goal: 0x1,0: must be X,Z \\(two finite decimal numbers"
+                      -- ${_tw} simulate ${_ex}/problems/crazyflie_forward_3nodes.yaml --design ${_out}/forward_3nodes_design.json
+                      --reference ${_out}/forward_3nodes/reference.csv -o ${_out}/new_goal_hex.csv --replan-at 0.5
+                      --new-goal 0x1,0 --mission ${_ex}/missions/crazyflie_forward_3nodes.yaml)
+set_tests_properties(missions.simulate_new_goal_hex_refused PROPERTIES FIXTURES_REQUIRED forward_3nodes_flight)
 tubewalk_mission_test(montecarlo_forward_3nodes 0 --grep "state constraint violations 0" --grep "input constraint violations 0"
                       --grep "tube exits 0" --grep "unusable QPs 0" --file ${_out}/mc_3nodes/montecarlo.json --
                       ${_tw} montecarlo ${_ex}/missions/crazyflie_forward_3nodes.yaml --runs 8
