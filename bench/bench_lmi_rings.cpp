@@ -3,11 +3,14 @@
 // "Certifiable" = the cell alone with its self-loop certifies (a pre-pass, not timed). The timed
 // part is designLmi (SDP + double-precision certificate) of the whole graph on those cells,
 // with the decomposition into connected components (default) and, for comparison, as one SDP.
-//   build/bench/tubewalk_bench_lmi_rings --benchmark_filter='Ring/(8|16|32|64)/1'
+//   build/bin/tubewalk_bench_lmi_rings --benchmark_filter='BM_Ring/cells:(8|16|32|64)/decompose:1/path:0'
+// path: 0 auto (CSDP for small SDPs, the sparse-Schur method of sdp_sparse.hpp for big ones),
+// 1 CSDP for every SDP, 2 the sparse method for every SDP.
 // Counters: nodes, components, lmi_blocks, sum_succ_vertices = Σ_k |N⁺(k)|·vertices(k),
 // variables (of the largest SDP solved), sdp_iterations, certified, worst_margin.
 #include <benchmark/benchmark.h>
 
+#include <cstdio>
 #include <map>
 #include <string>
 #include <vector>
@@ -79,11 +82,15 @@ void BM_Ring(benchmark::State& state) {
   const design::DesignResult& r = ringOnCertifiableCells(cells);
   design::LmiOptions o = r.lmi_options;
   o.decompose = decompose;
+  // path: 0 auto (default), 1 the backend (CSDP) for every SDP, 2 the sparse method for every SDP.
+  o.path = state.range(2) == 1 ? design::LmiSolverPath::kBackend
+           : state.range(2) == 2 ? design::LmiSolverPath::kSparse
+                                 : design::LmiSolverPath::kAuto;
   auto backend = design::makeCsdpBackend();
   design::LmiDesign d;
   for (auto _ : state) {
     d = design::designLmi(r.lmi_nodes, o, *backend);
-    benchmark::DoNotOptimize(d.lmi.objective);
+    benchmark::ClobberMemory();
   }
   long long work = 0;
   for (const auto& nd : r.lmi_nodes)
@@ -96,18 +103,34 @@ void BM_Ring(benchmark::State& state) {
   state.counters["sdp_iterations"] = d.lmi.iterations;
   state.counters["certified"] = d.certified() ? 1 : 0;
   state.counters["worst_margin"] = d.certificate.worst.worst_margin;
+  {
+    char buf[200];
+    double trp = 0.0;
+    for (const auto& P : d.lmi.P) trp += P.trace();
+    std::snprintf(buf, sizeof buf, "objective %.6g (tr P phys %.6g), %s", d.lmi.objective, trp, d.lmi.solver.c_str());
+    state.SetLabel(buf);  // Σ tr P_k (scaled coordinates) and the solvers used
+  }
+  state.counters["sparse"] = d.lmi.solver.find("sparse-ipm") != std::string::npos ? 1 : 0;
 }
 BENCHMARK(BM_Ring)
-    ->ArgNames({"cells", "decompose"})
-    ->Args({8, 1})
-    ->Args({16, 1})
-    ->Args({32, 1})
-    ->Args({64, 1})
-    ->Args({8, 0})
-    ->Args({16, 0})
-    ->Args({32, 0})
+    ->ArgNames({"cells", "decompose", "path"})
+    ->Args({8, 1, 0})
+    ->Args({16, 1, 0})
+    ->Args({32, 1, 0})
+    ->Args({64, 1, 0})
+    ->Args({8, 1, 1})
+    ->Args({16, 1, 1})
+    ->Args({32, 1, 1})
+    ->Args({8, 1, 2})
+    ->Args({16, 1, 2})
+    ->Args({32, 1, 2})
+    ->Args({64, 1, 2})
+    ->Args({8, 0, 1})
+    ->Args({8, 0, 2})
+    ->Args({16, 0, 1})
     ->Unit(benchmark::kSecond)
     ->UseRealTime()
+    ->MeasureProcessCPUTime()
     ->Iterations(1);
 
 }  // namespace

@@ -8,6 +8,7 @@ tubewalk_add_module(design
     src/lmi.cpp
     src/lmi_tube.cpp
     src/sdp.cpp
+    src/sdp_sparse.cpp
     src/study.cpp
     src/envelope_study.cpp
     src/lp_glpk.cpp

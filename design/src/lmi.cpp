@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <exception>
 #include <limits>
 #include <map>
@@ -11,7 +12,9 @@
 #include <sstream>
 #include <thread>
 
+#include "tubewalk/core/budget.hpp"
 #include "tubewalk/core/error.hpp"
+#include "tubewalk/design/certificate.hpp"
 
 namespace tubewalk::design {
 namespace {
@@ -76,23 +79,39 @@ void LmiOptions::validate(int n, int m) const {
   sdp.validate();
 }
 
-SdpProblem buildLmiSdp(const std::vector<LmiNode>& nodes, const LmiOptions& o, LmiSize* size_out) {
+namespace {
+
+/// Validated data shared by the two builders: sizes, node positions, scales, weight roots.
+struct Prepared {
+  int n = 0, m = 0;
+  std::map<int, int> pos;
+  VectorXd tx, tu;
+  std::vector<MatrixXd> Lh, Rh;
+};
+
+Prepared prepare(const std::vector<LmiNode>& nodes, const LmiOptions& o) {
   if (nodes.empty()) throw InputError("graph.nodes", "0 nodes", "the LMI needs at least one node");
   if (nodes.front().vertices.empty())
     throw InputError("nodes[" + std::to_string(nodes.front().id) + "].vertices", "0", "must have at least one vertex");
-  const int n = static_cast<int>(nodes.front().vertices.front().A.rows());
-  const int m = static_cast<int>(nodes.front().vertices.front().B.cols());
+  Prepared pr;
+  const int n = pr.n = static_cast<int>(nodes.front().vertices.front().A.rows());
+  const int m = pr.m = static_cast<int>(nodes.front().vertices.front().B.cols());
   o.validate(n, m);
-  std::map<int, int> pos;
+  std::map<int, int>& pos = pr.pos;
   for (std::size_t k = 0; k < nodes.size(); ++k) {
     if (!pos.emplace(nodes[k].id, static_cast<int>(k)).second)
       throw InputError("nodes", std::to_string(nodes[k].id), "node ids must be unique");
   }
-  const VectorXd tx = o.state_scale.size() ? o.state_scale : VectorXd::Ones(n);
-  const VectorXd tu = o.input_scale.size() ? o.input_scale : VectorXd::Ones(m);
+  pr.tx = o.state_scale.size() ? o.state_scale : VectorXd::Ones(n);
+  pr.tu = o.input_scale.size() ? o.input_scale : VectorXd::Ones(m);
+  const VectorXd& tx = pr.tx;
+  const VectorXd& tu = pr.tu;
 
   // Scaled weights and their square roots.
-  std::vector<MatrixXd> Lh(nodes.size()), Rh(nodes.size());
+  std::vector<MatrixXd>& Lh = pr.Lh;
+  std::vector<MatrixXd>& Rh = pr.Rh;
+  Lh.resize(nodes.size());
+  Rh.resize(nodes.size());
   for (std::size_t k = 0; k < nodes.size(); ++k) {
     const auto& nd = nodes[k];
     const std::string f = "nodes[" + std::to_string(nd.id) + "]";
@@ -114,6 +133,19 @@ SdpProblem buildLmiSdp(const std::vector<LmiNode>& nodes, const LmiOptions& o, L
       throw InputError(f + ".L/R", "not PSD", "stage weights must be symmetric positive semidefinite");
     }
   }
+  return pr;
+}
+
+}  // namespace
+
+SdpProblem buildLmiSdp(const std::vector<LmiNode>& nodes, const LmiOptions& o, LmiSize* size_out) {
+  const Prepared pr = prepare(nodes, o);
+  const int n = pr.n, m = pr.m;
+  const std::map<int, int>& pos = pr.pos;
+  const VectorXd& tx = pr.tx;
+  const VectorXd& tu = pr.tu;
+  const std::vector<MatrixXd>& Lh = pr.Lh;
+  const std::vector<MatrixXd>& Rh = pr.Rh;
 
   SdpProblem p;
   const int ns = n * (n + 1) / 2;
@@ -225,6 +257,98 @@ SdpProblem buildLmiSdp(const std::vector<LmiNode>& nodes, const LmiOptions& o, L
   return p;
 }
 
+StructuredSdp buildLmiStructured(const std::vector<LmiNode>& nodes, const LmiOptions& o, LmiSize* size_out,
+                                 double sv) {
+  if (!(sv > 0.0 && std::isfinite(sv))) throw std::invalid_argument("buildLmiStructured: variable scale must be > 0");
+  const double rs = std::sqrt(sv);
+  if (o.common_q || o.objective != LmiObjective::kTrace)
+    throw std::invalid_argument("buildLmiStructured: node-wise Q_k and the trace objective only");
+  const Prepared pr = prepare(nodes, o);
+  const int n = pr.n, m = pr.m;
+  const int ns = n * (n + 1) / 2;
+  const int per_node = n * n + m * n + 2 * ns;  // G, Y, Q, Z as in buildLmiSdp
+  StructuredSdp p;
+  const int nv = per_node * static_cast<int>(nodes.size());
+  p.c = VectorXd::Zero(nv);
+  for (std::size_t k = 0; k <= nodes.size(); ++k) p.group_start.push_back(per_node * static_cast<int>(k));
+  auto G = [&](int k, int r, int c) { return per_node * k + r * n + c; };
+  auto Y = [&](int k, int r, int c) { return per_node * k + n * n + r * n + c; };
+  auto Q = [&](int k, int a, int c) { return per_node * k + n * n + m * n + sym(n, a, c); };
+  auto Z = [&](int k, int a, int c) { return per_node * k + n * n + m * n + ns + sym(n, a, c); };
+  for (int k = 0; k < static_cast<int>(nodes.size()); ++k)
+    for (int a = 0; a < n; ++a) p.c[Z(k, a, a)] = 1.0;
+  using Term = StructuredSdp::Term;
+  const int s = 3 * n + m;
+  int lmi_blocks = 0;
+  for (int k = 0; k < static_cast<int>(nodes.size()); ++k) {
+    const auto& nd = nodes[static_cast<std::size_t>(k)];
+    for (int jid : nd.successors) {
+      const int j = pr.pos.at(jid);
+      for (const auto& vert : nd.vertices) {
+        const MatrixXd As = pr.tx.cwiseInverse().asDiagonal() * vert.A * pr.tx.asDiagonal();
+        const MatrixXd Bs = pr.tx.cwiseInverse().asDiagonal() * vert.B * pr.tu.asDiagonal();
+        StructuredSdp::Block b;
+        // Basis: e_0 … e_{2n−1}; u_q = [e_q; As e_q; L^½ e_q; 0] (G's left factors);
+        // w_r = [0; −Bs e_r; 0; R^½ e_r] (Y's). G(q, l) → sym(u_q e_lᵀ), Y(r, l) → sym(w_r e_lᵀ).
+        // Scaled (variable_scale sv): the block D F D with D = diag(√sv I_2n, I_{n+m}) in the
+        // variables G' = sv G, Y' = sv Y, Q' = sv Q (a congruence: the same feasible set).
+        b.basis = MatrixXd::Zero(s, 3 * n + m);
+        for (int i = 0; i < 2 * n; ++i) b.basis(i, i) = rs;
+        for (int q = 0; q < n; ++q) {
+          b.basis(q, 2 * n + q) = rs;
+          b.basis.block(n, 2 * n + q, n, 1) = rs * As.col(q);
+          b.basis.block(2 * n, 2 * n + q, n, 1) = pr.Lh[static_cast<std::size_t>(k)].col(q);
+        }
+        for (int r = 0; r < m; ++r) {
+          b.basis.block(n, 3 * n + r, n, 1) = -rs * Bs.col(r);
+          b.basis.block(3 * n, 3 * n + r, m, 1) = pr.Rh[static_cast<std::size_t>(k)].col(r);
+        }
+        b.constant = MatrixXd::Zero(s, s);
+        for (int i = 0; i < 2 * n; ++i) b.constant(i, i) = -o.epsilon * sv;
+        for (int i = 2 * n; i < s; ++i) b.constant(i, i) = o.gamma - o.epsilon;
+        const double is = 1.0 / sv;
+        for (int q = 0; q < n; ++q)
+          for (int l = 0; l < n; ++l) b.terms.push_back(Term{G(k, q, l), 2 * n + q, l, is});
+        for (int r = 0; r < m; ++r)
+          for (int l = 0; l < n; ++l) b.terms.push_back(Term{Y(k, r, l), 3 * n + r, l, is});
+        for (int a = 0; a < n; ++a)
+          for (int c = a; c < n; ++c) b.terms.push_back(Term{Q(k, a, c), a, c, (a == c ? -0.5 : -1.0) * is});
+        for (int a = 0; a < n; ++a)
+          for (int c = a; c < n; ++c) b.terms.push_back(Term{Q(j, a, c), n + a, n + c, (a == c ? 0.5 : 1.0) * is});
+        p.blocks.push_back(std::move(b));
+        ++lmi_blocks;
+      }
+    }
+  }
+  for (int k = 0; k < static_cast<int>(nodes.size()); ++k) {
+    StructuredSdp::Block bq;  // Q_k ⪰ εI (scaled: Q' ⪰ sv ε I)
+    bq.basis = MatrixXd::Identity(n, n);
+    bq.constant = -o.epsilon * sv * MatrixXd::Identity(n, n);
+    for (int a = 0; a < n; ++a)
+      for (int c = a; c < n; ++c) bq.terms.push_back(Term{Q(k, a, c), a, c, a == c ? 0.5 : 1.0});
+    p.blocks.push_back(std::move(bq));
+    StructuredSdp::Block bs;  // [Z_k I; I Q_k] ⪰ 0 (scaled: [Z' I; I Q'] with Z' = Z / sv)
+    bs.basis = MatrixXd::Identity(2 * n, 2 * n);
+    bs.constant = MatrixXd::Zero(2 * n, 2 * n);
+    for (int a = 0; a < n; ++a) bs.constant(a, n + a) = bs.constant(n + a, a) = 1.0;
+    for (int a = 0; a < n; ++a)
+      for (int c = a; c < n; ++c) {
+        bs.terms.push_back(Term{Z(k, a, c), a, c, a == c ? 0.5 : 1.0});
+        bs.terms.push_back(Term{Q(k, a, c), n + a, n + c, a == c ? 0.5 : 1.0});
+      }
+    p.blocks.push_back(std::move(bs));
+  }
+  if (size_out) {
+    size_out->nodes = static_cast<int>(nodes.size());
+    size_out->lmi_blocks = lmi_blocks;
+    size_out->blocks = static_cast<int>(p.blocks.size());
+    size_out->variables = nv;
+    size_out->dimension = 0;
+    for (const auto& b : p.blocks) size_out->dimension += b.basis.rows();
+  }
+  return p;
+}
+
 std::vector<std::vector<std::size_t>> lmiComponents(const std::vector<LmiNode>& nodes) {
   std::map<int, std::size_t> pos;
   for (std::size_t k = 0; k < nodes.size(); ++k) pos.emplace(nodes[k].id, k);
@@ -269,6 +393,15 @@ int severity(SdpStatus s) {
 
 LmiSolution solveLmiJoint(const std::vector<LmiNode>& nodes, const LmiOptions& o, SdpBackend& backend);
 
+/// Whether an SDP of `count` nodes goes to the sparse method (LmiSolverPath).
+bool usesSparse(const LmiOptions& o, int n, int m, std::size_t count) {
+  if (o.common_q || o.objective != LmiObjective::kTrace) return false;
+  if (o.path == LmiSolverPath::kSparse) return true;
+  if (o.path != LmiSolverPath::kAuto) return false;
+  const long long per_node = static_cast<long long>(n) * n + static_cast<long long>(m) * n + static_cast<long long>(n) * (n + 1);
+  return per_node * static_cast<long long>(count) > static_cast<long long>(o.sparse_min_variables);
+}
+
 }  // namespace
 
 LmiSolution solveLmi(const std::vector<LmiNode>& nodes, const LmiOptions& o, SdpBackend& backend) {
@@ -280,28 +413,41 @@ LmiSolution solveLmi(const std::vector<LmiNode>& nodes, const LmiOptions& o, Sdp
   if (o.decompose && !o.common_q && o.objective == LmiObjective::kTrace && !nodes.empty()) {
     const auto comps = lmiComponents(nodes);
     if (comps.size() > 1) {
-      (void)buildLmiSdp(nodes, o, nullptr);  // validates the whole input (throws InputError)
+      (void)prepare(nodes, o);  // validates the whole input (throws InputError)
       const auto t0 = std::chrono::steady_clock::now();
       std::vector<LmiSolution> part(comps.size());
-      auto solveOne = [&](std::size_t c) {
+      auto solveOne = [&](std::size_t c, LmiSolverPath path) {
         std::vector<LmiNode> sub;
         for (std::size_t k : comps[c]) sub.push_back(nodes[k]);
         LmiOptions oc = o;
+        oc.path = path;
         oc.sdp.label = (o.sdp.label.empty() ? std::string("LMI") : o.sdp.label) + " component " +
                        std::to_string(c + 1) + "/" + std::to_string(comps.size());
         part[c] = solveLmiJoint(sub, oc, backend);
       };
-      if (backend.threadSafe()) {
-        // Plain threads (the process's default 8 MB stack) for a backend that allows it.
+      // Components on the sparse method (thread-safe) run concurrently, and all of them when the
+      // backend is thread-safe; the rest one after another. A sparse component of the automatic
+      // path that returns no point with F(y) ⪰ 0 is solved again by the backend afterwards.
+      const int n = static_cast<int>(nodes.front().vertices.front().A.rows());
+      const int m = static_cast<int>(nodes.front().vertices.front().B.cols());
+      std::vector<bool> sparse(comps.size());
+      std::vector<std::size_t> concurrent, serial;
+      for (std::size_t c = 0; c < comps.size(); ++c) {
+        sparse[c] = usesSparse(o, n, m, comps[c].size());
+        (backend.threadSafe() || sparse[c] ? concurrent : serial).push_back(c);
+      }
+      {
+        // Plain threads (the process's default 8 MB stack).
         const std::size_t width = std::max<std::size_t>(1, std::thread::hardware_concurrency());
         std::atomic<std::size_t> next{0};
         std::vector<std::thread> pool;
         std::vector<std::exception_ptr> errors(comps.size());
-        for (std::size_t t = 0; t < std::min(width, comps.size()); ++t)
+        for (std::size_t t = 0; t < std::min(width, concurrent.size()); ++t)
           pool.emplace_back([&] {
-            for (std::size_t c = next++; c < comps.size(); c = next++) {
+            for (std::size_t i = next++; i < concurrent.size(); i = next++) {
+              const std::size_t c = concurrent[i];
               try {
-                solveOne(c);
+                solveOne(c, sparse[c] ? LmiSolverPath::kSparse : o.path);
               } catch (...) {
                 errors[c] = std::current_exception();
               }
@@ -310,9 +456,16 @@ LmiSolution solveLmi(const std::vector<LmiNode>& nodes, const LmiOptions& o, Sdp
         for (auto& th : pool) th.join();
         for (const auto& e : errors)
           if (e) std::rethrow_exception(e);
-      } else {
-        for (std::size_t c = 0; c < comps.size(); ++c) solveOne(c);
       }
+      for (std::size_t c : concurrent)
+        if (sparse[c] && o.path == LmiSolverPath::kAuto && !core::budgetExpired() &&
+            !(part[c].solved_point && part[c].min_block_eigenvalue >= 0.0)) {
+          const std::string note = " (after " + part[c].solver_status + ", min block eigenvalue " +
+                                   num(part[c].min_block_eigenvalue) + ")";
+          solveOne(c, LmiSolverPath::kBackend);
+          part[c].solver_status += note;
+        }
+      for (std::size_t c : serial) solveOne(c, o.path);
       LmiSolution out;
       out.solver = backend.name();
       out.status = SdpStatus::kOptimal;
@@ -342,6 +495,9 @@ LmiSolution solveLmi(const std::vector<LmiNode>& nodes, const LmiOptions& o, Sdp
         }
       }
       out.size.nodes = static_cast<int>(nodes.size());
+      out.solver.clear();
+      for (const auto& s : part)
+        if (out.solver.find(s.solver) == std::string::npos) out.solver += (out.solver.empty() ? "" : " + ") + s.solver;
       if (same_status) {
         out.solver_status = part[0].solver_status;
       } else {
@@ -351,8 +507,6 @@ LmiSolution solveLmi(const std::vector<LmiNode>& nodes, const LmiOptions& o, Sdp
       }
       for (const auto& nd : nodes) out.ids.push_back(nd.id);
       if (!out.solved_point) {
-        const int n = static_cast<int>(nodes.front().vertices.front().A.rows());
-        const int m = static_cast<int>(nodes.front().vertices.front().B.cols());
         for (std::size_t k = 0; k < nodes.size(); ++k) {
           out.K[k] = MatrixXd::Constant(m, n, std::numeric_limits<double>::quiet_NaN());
           out.P[k] = MatrixXd::Constant(n, n, std::numeric_limits<double>::quiet_NaN());
@@ -369,16 +523,69 @@ namespace {
 
 LmiSolution solveLmiJoint(const std::vector<LmiNode>& nodes, const LmiOptions& o, SdpBackend& backend) {
   LmiSolution out;
-  const SdpProblem prob = buildLmiSdp(nodes, o, &out.size);
   const int n = static_cast<int>(nodes.front().vertices.front().A.rows());
   const int m = static_cast<int>(nodes.front().vertices.front().B.cols());
   const VectorXd tx = o.state_scale.size() ? o.state_scale : VectorXd::Ones(n);
   const VectorXd tu = o.input_scale.size() ? o.input_scale : VectorXd::Ones(m);
 
-  const SdpSolution s = backend.solve(prob, o.sdp);
+  // Solver path (decision 125): the sparse-Schur method for big SDPs of the separable form.
+  bool sparse = usesSparse(o, n, m, nodes.size());
+  SdpProblem prob;
+  StructuredSdp sprob;
+  SdpSolution s;
+  double lmin = std::numeric_limits<double>::infinity();  // min block eigenvalue of F(y)
+  bool have_lmin = false;
+  std::string note;
+  if (sparse) {
+    // Balance the blocks: variable scale = geometric mean of the eigenvalues of node 0's LQR
+    // penalty at its first vertex (scaled coordinates), 1 when that has none.
+    double sv = 1.0;
+    {
+      const Prepared pr = prepare(nodes, o);
+      const auto& v0 = nodes.front().vertices.front();
+      const MatrixXd As = pr.tx.cwiseInverse().asDiagonal() * v0.A * pr.tx.asDiagonal();
+      const MatrixXd Bs = pr.tx.cwiseInverse().asDiagonal() * v0.B * pr.tu.asDiagonal();
+      MatrixXd Pd, Kd;
+      const MatrixXd Ls = pr.Lh.front() * pr.Lh.front() + 1e-9 * MatrixXd::Identity(n, n);
+      const MatrixXd Rs = pr.Rh.front() * pr.Rh.front();
+      if (solveDare(As, Bs, Ls, Rs, Pd, Kd)) {
+        const Eigen::SelfAdjointEigenSolver<MatrixXd> es(0.5 * (Pd + Pd.transpose()), Eigen::EigenvaluesOnly);
+        if (es.eigenvalues().minCoeff() > 0.0) sv = std::exp(es.eigenvalues().array().log().mean());
+      }
+      if (!(sv > 1e-8 && sv < 1e8)) sv = 1.0;
+    }
+    {
+      const StructuredSdp scaled = buildLmiStructured(nodes, o, nullptr, sv);
+      s = solveStructuredSdp(scaled, o.sdp);
+    }
+    const int ns = n * (n + 1) / 2, gyq = n * n + m * n + ns, per_node = gyq + ns;
+    for (Index i = 0; i < s.y.size(); ++i) s.y[i] = (i % per_node < gyq) ? s.y[i] / sv : s.y[i] * sv;
+    s.primal_objective *= sv;
+    s.dual_objective *= sv;
+    sprob = buildLmiStructured(nodes, o, &out.size);
+    out.solver = "sparse-ipm";
+    if (s.status != SdpStatus::kInvalid && s.y.size() == sprob.variableCount()) {
+      for (int b = 0; b < static_cast<int>(sprob.blocks.size()); ++b) {
+        const Eigen::SelfAdjointEigenSolver<MatrixXd> es(sprob.evaluateBlock(b, s.y), Eigen::EigenvaluesOnly);
+        lmin = std::min(lmin, es.eigenvalues().minCoeff());
+      }
+      have_lmin = true;
+    }
+    if (o.path == LmiSolverPath::kAuto && !(have_lmin && lmin >= 0.0) && !core::budgetExpired()) {
+      note = " (after " + s.solver_status + ", min block eigenvalue " + num(lmin) + ")";
+      sparse = false;
+      have_lmin = false;
+      lmin = std::numeric_limits<double>::infinity();
+    }
+  }
+  if (!sparse) {
+    prob = buildLmiSdp(nodes, o, &out.size);
+    s = backend.solve(prob, o.sdp);
+    out.solver = backend.name();
+  }
+  const int variable_count = sparse ? sprob.variableCount() : prob.variableCount();
   out.status = s.status;
-  out.solver = backend.name();
-  out.solver_status = s.solver_status;
+  out.solver_status = s.solver_status + note;
   out.iterations = s.iterations;
   out.seconds = s.seconds;
   out.objective = s.dual_objective;
@@ -395,7 +602,7 @@ LmiSolution solveLmiJoint(const std::vector<LmiNode>& nodes, const LmiOptions& o
     shared_q = next;
     next += ns + (trace ? ns : 0);
   }
-  out.solved_point = s.status != SdpStatus::kInvalid && s.status != SdpStatus::kUnbounded && s.y.size() == prob.variableCount();
+  out.solved_point = s.status != SdpStatus::kInvalid && s.status != SdpStatus::kUnbounded && s.y.size() == variable_count;
   for (const auto& nd : nodes) {
     const int g0 = next;
     const int y0 = g0 + n * n;
@@ -428,23 +635,24 @@ LmiSolution solveLmiJoint(const std::vector<LmiNode>& nodes, const LmiOptions& o
   if (out.solved_point) {
     if (trace && !o.common_q) out.objective = trace_p;
     else if (trace) out.objective = trace_p / static_cast<double>(nodes.size());  // one shared Q: Σ tr Z counts it once
-    // F(y) of every block in one pass over the entries (block by block would be quadratic in the size).
-    std::vector<MatrixXd> F(static_cast<std::size_t>(prob.blockCount()));
-    for (int b = 0; b < prob.blockCount(); ++b)
-      F[static_cast<std::size_t>(b)] = MatrixXd::Zero(prob.block_sizes[static_cast<std::size_t>(b)],
-                                                      prob.block_sizes[static_cast<std::size_t>(b)]);
-    auto add = [&F](const SdpEntry& e, double scale) {
-      MatrixXd& M = F[static_cast<std::size_t>(e.block)];
-      M(e.row, e.col) += scale * e.value;
-      if (e.row != e.col) M(e.col, e.row) += scale * e.value;
-    };
-    for (const auto& e : prob.constant) add(e, 1.0);
-    for (int i = 0; i < prob.variableCount(); ++i)
-      for (const auto& e : prob.coefficient[static_cast<std::size_t>(i)]) add(e, s.y[i]);
-    double lmin = std::numeric_limits<double>::infinity();
-    for (const MatrixXd& M : F) {
-      const Eigen::SelfAdjointEigenSolver<MatrixXd> es(M, Eigen::EigenvaluesOnly);
-      lmin = std::min(lmin, es.eigenvalues().minCoeff());
+    if (!have_lmin) {
+      // F(y) of every block in one pass over the entries (block by block would be quadratic in the size).
+      std::vector<MatrixXd> F(static_cast<std::size_t>(prob.blockCount()));
+      for (int b = 0; b < prob.blockCount(); ++b)
+        F[static_cast<std::size_t>(b)] = MatrixXd::Zero(prob.block_sizes[static_cast<std::size_t>(b)],
+                                                        prob.block_sizes[static_cast<std::size_t>(b)]);
+      auto add = [&F](const SdpEntry& e, double scale) {
+        MatrixXd& M = F[static_cast<std::size_t>(e.block)];
+        M(e.row, e.col) += scale * e.value;
+        if (e.row != e.col) M(e.col, e.row) += scale * e.value;
+      };
+      for (const auto& e : prob.constant) add(e, 1.0);
+      for (int i = 0; i < prob.variableCount(); ++i)
+        for (const auto& e : prob.coefficient[static_cast<std::size_t>(i)]) add(e, s.y[i]);
+      for (const MatrixXd& M : F) {
+        const Eigen::SelfAdjointEigenSolver<MatrixXd> es(M, Eigen::EigenvaluesOnly);
+        lmin = std::min(lmin, es.eigenvalues().minCoeff());
+      }
     }
     out.min_block_eigenvalue = lmin;
   }

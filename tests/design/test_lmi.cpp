@@ -294,5 +294,155 @@ TEST(Lmi, DisconnectedComponentsSolveSeparatelyWithTheJointOptimum) {
   EXPECT_TRUE(checkCertificate(nodes, a.K, a.P).worst.holds);
 }
 
+// Sparse path (decision 125). A 3-node chain with self-loops and several vertices per node (the
+// structure of a ring's arc): node k meets N⁺(k) and N⁻(k) only.
+std::vector<LmiNode> chainNodes() {
+  MatrixXd A1(2, 2), A2(2, 2), A3(2, 2), B(2, 1);
+  A1 << 1, 0.2, 0, 1;
+  A2 << 1, 0.2, -0.1, 1.05;
+  A3 << 1.02, 0.1, 0.05, 0.98;
+  B << 0.02, 0.2;
+  std::vector<LmiNode> nodes(3);
+  nodes[0] = singleNode(A1, B, MatrixXd::Identity(2, 2), MatrixXd::Identity(1, 1));
+  nodes[0].id = 5;
+  nodes[0].successors = {5, 6};
+  nodes[0].vertices.push_back({A2, B});
+  nodes[1] = singleNode(A2, B, 2.0 * MatrixXd::Identity(2, 2), MatrixXd::Identity(1, 1));
+  nodes[1].id = 6;
+  nodes[1].successors = {5, 6, 7};
+  nodes[1].vertices.push_back({A3, 1.1 * B});
+  nodes[2] = singleNode(A3, B, MatrixXd::Identity(2, 2), 3.0 * MatrixXd::Identity(1, 1));
+  nodes[2].id = 7;
+  nodes[2].successors = {6, 7};
+  return nodes;
+}
+
+// The structured form is the same SDP as the entry form: same blocks, same F(y) for any y.
+TEST(LmiSparse, StructuredFormEqualsTheEntryForm) {
+  const auto nodes = chainNodes();
+  LmiOptions o;
+  o.state_scale = (VectorXd(2) << 2.0, 0.5).finished();
+  o.input_scale = VectorXd::Constant(1, 3.0);
+  LmiSize a, b;
+  const SdpProblem p = buildLmiSdp(nodes, o, &a);
+  const StructuredSdp q = buildLmiStructured(nodes, o, &b);
+  ASSERT_EQ(static_cast<int>(q.blocks.size()), p.blockCount());
+  ASSERT_EQ(q.variableCount(), p.variableCount());
+  EXPECT_EQ(a.lmi_blocks, b.lmi_blocks);
+  EXPECT_EQ(a.dimension, b.dimension);
+  EXPECT_TRUE(test::matricesNear(MatrixXd(q.c), MatrixXd(p.c), 0.0, 0.0));
+  std::mt19937 rng(3);
+  std::normal_distribution<double> nd(0.0, 1.0);
+  VectorXd y(p.variableCount());
+  for (Index i = 0; i < y.size(); ++i) y[i] = nd(rng);
+  const SdpProblem r = q.toSdpProblem();
+  for (int k = 0; k < p.blockCount(); ++k) {
+    const MatrixXd Fp = p.evaluateBlock(k, y);
+    EXPECT_TRUE(test::matricesNear(q.evaluateBlock(k, y), Fp, 1e-12 * (1.0 + Fp.norm()), 0.0)) << "block " << k;
+    EXPECT_TRUE(test::matricesNear(r.evaluateBlock(k, y), Fp, 1e-12 * (1.0 + Fp.norm()), 0.0)) << "block " << k;
+  }
+  // The balanced form (variable scale sv): G, Y, Q times sv, Z over sv, every block a congruence
+  // D F D of the original (D = diag(√sv I_2n, I_{n+m}) for LMI (9), √sv I for Q ⪰ εI,
+  // diag(I/√sv, √sv I) for [Z I; I Q]).
+  const double sv = 300.0;
+  const StructuredSdp w = buildLmiStructured(nodes, o, nullptr, sv);
+  const int n = 2, m = 1, ns = 3, gyq = n * n + m * n + ns, per_node = gyq + ns;
+  VectorXd ys = y;
+  for (Index i = 0; i < ys.size(); ++i) ys[i] = (i % per_node < gyq) ? y[i] * sv : y[i] / sv;
+  for (int k = 0; k < p.blockCount(); ++k) {
+    const int size = p.block_sizes[static_cast<std::size_t>(k)];
+    VectorXd d = VectorXd::Ones(size);
+    if (k < a.lmi_blocks) {
+      d.head(2 * n).setConstant(std::sqrt(sv));
+    } else if (size == n) {
+      d.setConstant(std::sqrt(sv));
+    } else {
+      d.head(n).setConstant(1.0 / std::sqrt(sv));
+      d.tail(n).setConstant(std::sqrt(sv));
+    }
+    const MatrixXd Fs = d.asDiagonal() * p.evaluateBlock(k, y) * d.asDiagonal();
+    EXPECT_TRUE(test::matricesNear(w.evaluateBlock(k, ys), Fs, 1e-10 * (1.0 + Fs.norm()), 0.0)) << "scaled block " << k;
+  }
+}
+
+// The sparse method reaches the backend's optimum and its point certifies on the whole graph.
+TEST(LmiSparse, SparsePathCertifiesWithTheBackendOptimum) {
+  const auto nodes = chainNodes();
+  auto backend = makeCsdpBackend();
+  LmiOptions ob, os;
+  ob.path = LmiSolverPath::kBackend;
+  os.path = LmiSolverPath::kSparse;
+  const auto a = solveLmi(nodes, ob, *backend);
+  const auto b = solveLmi(nodes, os, *backend);
+  EXPECT_EQ(a.solver, "csdp");
+  EXPECT_EQ(b.solver, "sparse-ipm");
+  ASSERT_EQ(a.status, SdpStatus::kOptimal) << a.solver_status;
+  ASSERT_EQ(b.status, SdpStatus::kOptimal) << b.solver_status;
+  EXPECT_GE(b.min_block_eigenvalue, 0.0);
+  EXPECT_NEAR(b.objective, a.objective, 1e-5 * std::abs(a.objective));
+  for (std::size_t k = 0; k < nodes.size(); ++k)
+    EXPECT_TRUE(test::matricesNear(b.P[k], a.P[k], 1e-4 * a.P[k].norm(), 1e-3)) << "node " << nodes[k].id;
+  const auto cert = checkCertificate(nodes, b.K, b.P);
+  EXPECT_TRUE(cert.worst.holds) << cert.worst.worst_margin;
+  EXPECT_EQ(cert.checked, 12);
+  // Auto: this small SDP stays on the backend; with a threshold below its size it goes sparse.
+  EXPECT_EQ(solveLmi(nodes, LmiOptions{}, *backend).solver, "csdp");
+  LmiOptions oa;
+  oa.sparse_min_variables = 10;
+  const auto c = solveLmi(nodes, oa, *backend);
+  EXPECT_EQ(c.solver, "sparse-ipm");
+  EXPECT_TRUE(checkCertificate(nodes, c.K, c.P).worst.holds);
+}
+
+// The certificate, not the solver, decides: the sparse point fails the certificate of a graph with
+// a condition the LMI did not contain (an extra vertex, an extra edge), and an infeasible LMI on
+// the sparse path is not certified.
+TEST(LmiSparse, SparsePathIsUncertifiedWhenAConditionIsViolated) {
+  auto nodes = chainNodes();
+  auto backend = makeCsdpBackend();
+  LmiOptions os;
+  os.path = LmiSolverPath::kSparse;
+  const auto sol = solveLmi(nodes, os, *backend);
+  ASSERT_TRUE(checkCertificate(nodes, sol.K, sol.P).worst.holds);
+  auto more = nodes;
+  more[1].vertices.push_back({1.3 * more[1].vertices[0].A, more[1].vertices[0].B});
+  const auto bad = checkCertificate(more, sol.K, sol.P);
+  EXPECT_FALSE(bad.worst.holds);
+  EXPECT_LT(bad.worst.worst_margin, 0.0);
+  EXPECT_EQ(bad.worst.node, 6);
+  EXPECT_EQ(bad.worst.vertex, 2);
+  // Tampered gain.
+  auto K = sol.K;
+  K[2](0, 1) += 5.0;
+  EXPECT_FALSE(checkCertificate(nodes, K, sol.P).worst.holds);
+  // x⁺ = 2x without input authority: no P decreases.
+  MatrixXd A = 2.0 * MatrixXd::Identity(1, 1), B = MatrixXd::Zero(1, 1);
+  const std::vector<LmiNode> hopeless = {singleNode(A, B, MatrixXd::Identity(1, 1), MatrixXd::Identity(1, 1))};
+  const auto h = solveLmi(hopeless, os, *backend);
+  EXPECT_EQ(h.solver, "sparse-ipm");
+  EXPECT_NE(h.status, SdpStatus::kOptimal) << h.solver_status;
+  if (h.solved_point) {
+    EXPECT_FALSE(checkCertificate(hopeless, h.K, h.P).worst.holds);
+  }
+}
+
+// The sparse method on a small known problem: min y s.t. [y 1; 1 y] ⪰ 0 → y = 1.
+TEST(LmiSparse, SmallKnownProblem) {
+  StructuredSdp p;
+  StructuredSdp::Block b;
+  b.basis = MatrixXd::Identity(2, 2);
+  b.constant = (MatrixXd(2, 2) << 0, 1, 1, 0).finished();
+  b.terms = {{0, 0, 0, 0.5}, {0, 1, 1, 0.5}};
+  p.blocks.push_back(b);
+  p.c = VectorXd::Ones(1);
+  p.group_start = {0, 1};
+  const auto s = solveStructuredSdp(p, SdpOptions{});
+  ASSERT_EQ(s.status, SdpStatus::kOptimal) << s.solver_status;
+  EXPECT_NEAR(s.y[0], 1.0, 1e-6);
+  EXPECT_GT(s.iterations, 1);
+  p.group_start = {0, 2};
+  EXPECT_EQ(solveStructuredSdp(p, SdpOptions{}).status, SdpStatus::kInvalid);
+}
+
 }  // namespace
 }  // namespace tubewalk::design

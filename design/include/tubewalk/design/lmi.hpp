@@ -16,6 +16,7 @@
 #include "tubewalk/core/types.hpp"
 #include "tubewalk/design/ldi.hpp"
 #include "tubewalk/design/sdp.hpp"
+#include "tubewalk/design/sdp_sparse.hpp"
 
 namespace tubewalk::design {
 
@@ -29,6 +30,13 @@ struct LmiNode {
 };
 
 enum class LmiObjective { kTrace, kMinEigenvalue };
+
+/// Which solver takes an SDP of LMI (9) (decision 125). kAuto: the backend (CSDP) for SDPs of up to
+/// LmiOptions::sparse_min_variables variables, the sparse-Schur interior-point method of
+/// sdp_sparse.hpp above (falling back to the backend when it returns no point with F(y) ⪰ 0);
+/// kBackend: always the backend; kSparse: always the sparse method (node-wise Q_k and the trace
+/// objective; otherwise the backend). The certificate decides success on every path.
+enum class LmiSolverPath { kAuto, kBackend, kSparse };
 
 /// Tube-aware gains (issue 13), solveTubeGains: two convex stages.
 ///  1. Gains for small tubes: per node an ellipsoid ℰ_k = {e : eᵀ E_k⁻¹ e ≤ 1} with
@@ -60,6 +68,8 @@ struct LmiOptions {
   /// backend is thread-safe). Exact for node-wise Q_k with the trace objective (the SDP separates);
   /// ignored with common_q or the min-eigenvalue objective.
   bool decompose = true;
+  LmiSolverPath path = LmiSolverPath::kAuto;
+  int sparse_min_variables = 1000;  ///< kAuto: SDPs with more variables use the sparse method
   VectorXd state_scale;   ///< T_x diagonal (n, > 0); empty = identity
   VectorXd input_scale;   ///< T_u diagonal (m, > 0); empty = identity
   SdpOptions sdp;
@@ -108,6 +118,15 @@ struct LmiSolution {
 
 /// Builds the SDP (exposed for tests and benchmarks). Throws InputError on inconsistent data.
 [[nodiscard]] SdpProblem buildLmiSdp(const std::vector<LmiNode>& nodes, const LmiOptions& options, LmiSize* size = nullptr);
+
+/// The same SDP as buildLmiSdp (same variable layout and block order) in the low-rank form of
+/// sdp_sparse.hpp, one variable group per node. Node-wise Q_k and the trace objective only
+/// (std::invalid_argument otherwise); InputError on inconsistent data. variable_scale sv ≠ 1:
+/// the equivalent SDP in G' = sv G, Y' = sv Y, Q' = sv Q, Z' = Z / sv (each block taken by a
+/// congruence, so the feasible set is the same and the objective is Σ tr Z' = Σ tr Z / sv):
+/// with sv near the size of P the blocks are balanced (Q ~ P⁻¹ is tiny next to γ I otherwise).
+[[nodiscard]] StructuredSdp buildLmiStructured(const std::vector<LmiNode>& nodes, const LmiOptions& options,
+                                               LmiSize* size = nullptr, double variable_scale = 1.0);
 
 /// Solves LMI (9) and recovers K_k, P_k (per component when LmiOptions::decompose applies;
 /// iterations is then the largest count of a component, seconds the wall time). Never throws for an infeasible LMI: see status and the
