@@ -22,7 +22,7 @@ namespace {
 
 using namespace tubewalk;
 
-std::string ringYaml(int cells, const std::vector<int>& use) {
+std::string ringYaml(int cells, const std::vector<int>& use, int max_iterations = 0) {
   std::string y = R"(name: ring
 model:
   name: crazyflie_longitudinal
@@ -52,7 +52,9 @@ weights:
 design:
   sample_check: 0
   diagnose: false
-sets:
+)";
+  if (max_iterations > 0) y += "  max_iterations: " + std::to_string(max_iterations) + "\n";
+  y += R"(sets:
   compute: false
 )";
   return y;
@@ -64,16 +66,23 @@ const design::DesignResult& ringOnCertifiableCells(int cells) {
   auto it = cache.find(cells);
   if (it != cache.end()) return it->second;
   std::vector<int> ok;
+  int iterations = 0;
   for (int c = 0; c < cells; ++c) {
     const auto p = graph::parseProblem(ringYaml(cells, {c}), "ring" + std::to_string(cells) + "_cell" + std::to_string(c));
     design::DesignRunOptions o;
     o.compute_sets = false;
-    if (design::designProblem(p, o).certified()) ok.push_back(c);
+    const auto d = design::designProblem(p, o);
+    iterations = d.lmi_options.sdp.max_iterations;
+    if (d.certified()) ok.push_back(c);
   }
-  const auto p = graph::parseProblem(ringYaml(cells, ok), "ring" + std::to_string(cells));
+  // The whole graph's design only for its LMI data (nodes, options): one SDP iteration, then the
+  // problem's iteration limit back for the timed solve.
+  const auto p = graph::parseProblem(ringYaml(cells, ok, 1), "ring" + std::to_string(cells));
   design::DesignRunOptions o;
   o.compute_sets = false;
-  return cache.emplace(cells, design::designProblem(p, o)).first->second;
+  design::DesignResult r = design::designProblem(p, o);
+  r.lmi_options.sdp.max_iterations = iterations;
+  return cache.emplace(cells, std::move(r)).first->second;
 }
 
 void BM_Ring(benchmark::State& state) {
@@ -104,10 +113,11 @@ void BM_Ring(benchmark::State& state) {
   state.counters["certified"] = d.certified() ? 1 : 0;
   state.counters["worst_margin"] = d.certificate.worst.worst_margin;
   {
-    char buf[200];
+    char buf[600];
     double trp = 0.0;
     for (const auto& P : d.lmi.P) trp += P.trace();
-    std::snprintf(buf, sizeof buf, "objective %.6g (tr P phys %.6g), %s", d.lmi.objective, trp, d.lmi.solver.c_str());
+    std::snprintf(buf, sizeof buf, "objective %.6g (tr P phys %.6g), %s: %s", d.lmi.objective, trp, d.lmi.solver.c_str(),
+                  d.lmi.solver_status.c_str());
     state.SetLabel(buf);  // Σ tr P_k (scaled coordinates) and the solvers used
   }
   state.counters["sparse"] = d.lmi.solver.find("sparse-ipm") != std::string::npos ? 1 : 0;

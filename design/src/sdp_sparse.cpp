@@ -381,6 +381,12 @@ SdpSolution solveStructuredSdp(const StructuredSdp& prob, const SdpOptions& opti
   std::string reason = "maximum iterations";
   SdpStatus status = SdpStatus::kFailed;
   double pobj = 0.0, dobj = 0.0, relgap = 1.0, pinf = 1.0, dinf = 1.0;
+  // Best dual-feasible iterate (R_d ≈ 0, Z ≻ 0: F(y) ⪰ 0): returned when the run ends without
+  // convergence (a lost factorisation or the iteration limit after dual feasibility).
+  VectorXd best_y;
+  double best_dobj = std::numeric_limits<double>::infinity();
+  int best_it = -1;
+  int stalled = 0;
   auto last_report = t0;
   int it = 0;
   double alpha_p = 0.0, alpha_d = 0.0;
@@ -404,6 +410,11 @@ SdpSolution solveStructuredSdp(const StructuredSdp& prob, const SdpOptions& opti
     relgap = std::abs(dobj - pobj) / (1.0 + std::abs(dobj) + std::abs(pobj));
     pinf = (prob.c - AX).norm() / (1.0 + normC);
     dinf = std::sqrt(dres) / (1.0 + normF0);
+    if (dinf <= 1e-12 && std::isfinite(dobj) && dobj < best_dobj) {
+      best_dobj = dobj;
+      best_y = y;
+      best_it = it;
+    }
     if (!std::isfinite(relgap) || !std::isfinite(pinf) || !std::isfinite(dinf)) {
       reason = "NaN or Inf";
       status = SdpStatus::kFailed;
@@ -412,6 +423,14 @@ SdpSolution solveStructuredSdp(const StructuredSdp& prob, const SdpOptions& opti
     if (pinf <= options.tolerance && dinf <= options.tolerance && relgap <= options.tolerance) {
       reason = "solved";
       status = SdpStatus::kOptimal;
+      break;
+    }
+    // Dual feasible with a closed gap while the primal step has stalled (its residual is lost
+    // to cancellation near the boundary): the dual point is as good as it gets.
+    stalled = (dinf <= options.tolerance && relgap <= options.tolerance && it > 0 && alpha_p < 1e-3) ? stalled + 1 : 0;
+    if (stalled >= 3) {
+      reason = "dual converged, primal step stalled";
+      status = SdpStatus::kInaccurate;
       break;
     }
     if (it >= options.max_iterations) {
@@ -557,10 +576,15 @@ SdpSolution solveStructuredSdp(const StructuredSdp& prob, const SdpOptions& opti
   }
   sol.iterations = it;
   sol.y = y;
+  if (status != SdpStatus::kOptimal && best_it >= 0 && best_it != it) {
+    sol.y = best_y;
+    dobj = best_dobj;
+    reason += "; the best dual-feasible iterate (" + std::to_string(best_it) + ") returned";
+  }
   sol.primal_objective = pobj;
   sol.dual_objective = dobj;
   sol.status = status;
-  char buf[200];
+  char buf[400];
   std::snprintf(buf, sizeof buf, "sparse-ipm: %s (%d iterations, gap %.2g, primal infeasibility %.2g, dual infeasibility %.2g)",
                 reason.c_str(), it, relgap, pinf, dinf);
   sol.solver_status = buf;
