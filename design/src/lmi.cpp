@@ -459,7 +459,7 @@ LmiSolution solveLmi(const std::vector<LmiNode>& nodes, const LmiOptions& o, Sdp
       }
       for (std::size_t c : concurrent)
         if (sparse[c] && o.path == LmiSolverPath::kAuto && !core::budgetExpired() &&
-            !(part[c].solved_point && part[c].min_block_eigenvalue >= 0.0)) {
+            !(part[c].solved_point && part[c].min_block_eigenvalue >= -0.5 * o.epsilon)) {
           const std::string note = " (after " + part[c].solver_status + ", min block eigenvalue " +
                                    num(part[c].min_block_eigenvalue) + ")";
           solveOne(c, LmiSolverPath::kBackend);
@@ -571,7 +571,7 @@ LmiSolution solveLmiJoint(const std::vector<LmiNode>& nodes, const LmiOptions& o
       }
       have_lmin = true;
     }
-    if (o.path == LmiSolverPath::kAuto && !(have_lmin && lmin >= 0.0) && !core::budgetExpired()) {
+    if (o.path == LmiSolverPath::kAuto && !(have_lmin && lmin >= -0.5 * o.epsilon) && !core::budgetExpired()) {
       note = " (after " + s.solver_status + ", min block eigenvalue " + num(lmin) + ")";
       sparse = false;
       have_lmin = false;

@@ -33,7 +33,8 @@ enum class LmiObjective { kTrace, kMinEigenvalue };
 
 /// Which solver takes an SDP of LMI (9) (decision 125). kAuto: the backend (CSDP) for SDPs of up to
 /// LmiOptions::sparse_min_variables variables, the sparse-Schur interior-point method of
-/// sdp_sparse.hpp above (falling back to the backend when it returns no point with F(y) ⪰ 0);
+/// sdp_sparse.hpp above (falling back to the backend when its point has a block eigenvalue of
+/// F(y) below −ε/2, i.e. LMI (9) would hold with less than half its margin ε);
 /// kBackend: always the backend; kSparse: always the sparse method (node-wise Q_k and the trace
 /// objective; otherwise the backend). The certificate decides success on every path.
 enum class LmiSolverPath { kAuto, kBackend, kSparse };
