@@ -567,17 +567,6 @@ SdpSolution solveStructuredSdp(const StructuredSdp& prob, const SdpOptions& opti
     const double tau = std::min(0.995, 0.9 + 0.09 * std::min(apa, ada));
     alpha_p = std::min(1.0, tau * ap);
     alpha_d = std::min(1.0, tau * ad);
-    // Shorten a step whose end point is not numerically definite (the fraction to the boundary
-    // is computed from eigenvalues; a Cholesky factor there can still fail by roundoff).
-    auto definite = [&](bool primal, double a) {
-      for (std::size_t b = 0; b < nb; ++b) {
-        const MatrixXd T = primal ? MatrixXd(st[b].X + a * st[b].dX) : MatrixXd(st[b].Z + a * st[b].dZ);
-        if (Eigen::LLT<MatrixXd>(T).info() != Eigen::Success) return false;
-      }
-      return true;
-    };
-    for (int k = 0; k < 30 && alpha_p > 0.0 && !definite(true, alpha_p); ++k) alpha_p *= 0.8;
-    for (int k = 0; k < 30 && alpha_d > 0.0 && !definite(false, alpha_d); ++k) alpha_d *= 0.8;
     for (std::size_t b = 0; b < nb; ++b) {
       BlockState& S = st[b];
       S.X += alpha_p * S.dX;
