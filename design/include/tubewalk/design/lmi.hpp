@@ -66,8 +66,9 @@ struct LmiOptions {
   bool common_q = false;  ///< Q_k = Q for every k
   LmiObjective objective = LmiObjective::kTrace;
   /// Solve the weakly connected components of the graph as separate SDPs (in parallel when the
-  /// backend is thread-safe). Exact for node-wise Q_k with the trace objective (the SDP separates);
-  /// ignored with common_q or the min-eigenvalue objective.
+  /// backend is thread-safe, and those on the sparse method in any case). Exact for node-wise
+  /// Q_k with the trace objective (the SDP separates); ignored with common_q or the
+  /// min-eigenvalue objective.
   bool decompose = true;
   LmiSolverPath path = LmiSolverPath::kAuto;
   int sparse_min_variables = 1000;  ///< kAuto: SDPs with more variables use the sparse method
@@ -90,7 +91,7 @@ struct LmiSize {
 
 struct LmiSolution {
   SdpStatus status = SdpStatus::kFailed;
-  std::string solver;         ///< backend name
+  std::string solver;         ///< backend name or "sparse-ipm"; components on both: "csdp + sparse-ipm"
   std::string solver_status;
   int iterations = 0;
   double seconds = 0.0;
