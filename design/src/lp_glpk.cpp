@@ -146,6 +146,13 @@ struct GlpkLpSolver::BatchCache {
   }
 };
 
+// glp_init_env(): 0 created, 1 already there, 2/3 failed (no memory, no thread-local storage:
+// then GLPK's own first call fails as it would without the scope).
+GlpkThreadScope::GlpkThreadScope() noexcept : owner_(glp_init_env() == 0) {}
+GlpkThreadScope::~GlpkThreadScope() {
+  if (owner_) (void)glp_free_env();
+}
+
 GlpkLpSolver::GlpkLpSolver() = default;
 GlpkLpSolver::~GlpkLpSolver() = default;
 GlpkLpSolver::GlpkLpSolver(const GlpkLpSolver& other) : core::LpSolver(other), solves_(other.solves_), cached_(other.cached_) {}

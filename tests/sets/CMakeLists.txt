@@ -1,7 +1,7 @@
 tubewalk_add_test(tubewalk_sets_tests
   SOURCES test_sets_lp.cpp test_sets_rpi.cpp test_sets_moas.cpp test_sets_pipeline.cpp test_sets_mismatch.cpp
           test_sets_verify.cpp
-  LIBS tubewalk::design
+  LIBS tubewalk::design tubewalk_ext_glpk
   LABELS "sets;quick")
 
 # Forward drone problem (runs the LMI design first: ~5-20 s on a loaded machine).

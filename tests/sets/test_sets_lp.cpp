@@ -1,4 +1,5 @@
 // GLPK backend: support functions against exact box values, statuses, batching, threads.
+#include <glpk.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -64,12 +65,64 @@ TEST(SetsLp, BatchEqualsSingleSolvesAndThreadsAgree) {
     EXPECT_LE((A * s.x - b).maxCoeff(), 1e-9);
   }
   Eigen::VectorXd t1, t2;
-  std::thread a([&] { design::GlpkLpSolver l; t1 = l.maximizeBatch(C, A, b); });
-  std::thread c([&] { design::GlpkLpSolver l; t2 = l.maximizeBatch(C, A, b); });
+  // Each thread frees its GLPK environment at its end (LeakSanitizer reports it otherwise).
+  std::thread a([&] {
+    const design::GlpkThreadScope glpk;
+    design::GlpkLpSolver l;
+    t1 = l.maximizeBatch(C, A, b);
+  });
+  std::thread c([&] {
+    const design::GlpkThreadScope glpk;
+    design::GlpkLpSolver l;
+    t2 = l.maximizeBatch(C, A, b);
+  });
   a.join();
   c.join();
   EXPECT_TRUE(test::matricesNear(t1, batch, 1e-9));
   EXPECT_TRUE(test::matricesNear(t2, batch, 1e-9));
+}
+
+// GlpkThreadScope (decision 116) frees the environment it created and only that one:
+// glp_free_env() returns 1 when the thread has no environment, 0 when it freed one.
+TEST(SetsLp, ThreadScopeFreesOnlyTheEnvironmentItCreated) {
+  const Eigen::Vector2d c(1.0, 1.0);
+  const core::HPolytope P = core::HPolytope::fromBox(core::Box(Eigen::Vector2d(-1, -1), Eigen::Vector2d(1, 2)));
+  bool fresh_owner = false, nested_owner = true, solved = false;
+  int after_scope = -1;
+  std::thread fresh([&] {
+    {
+      const design::GlpkThreadScope outer;
+      fresh_owner = outer.owner();
+      {
+        const design::GlpkThreadScope nested;
+        nested_owner = nested.owner();
+      }
+      design::GlpkLpSolver lp;  // the nested scope's end left the outer environment alive
+      const core::LpResult r = P.support(c, lp);
+      solved = r.optimal() && std::abs(r.value - 3.0) < 1e-12;
+    }
+    after_scope = glp_free_env();
+  });
+  fresh.join();
+  EXPECT_TRUE(fresh_owner);
+  EXPECT_FALSE(nested_owner);
+  EXPECT_TRUE(solved);
+  EXPECT_EQ(after_scope, 1) << "the scope did not free the environment it created";
+
+  bool late_owner = true;
+  int after_late = -1;
+  std::thread used([&] {
+    design::GlpkLpSolver lp;
+    (void)P.support(c, lp);  // the thread's environment exists before the scope
+    {
+      const design::GlpkThreadScope late;
+      late_owner = late.owner();
+    }
+    after_late = glp_free_env();  // still there: freed here
+  });
+  used.join();
+  EXPECT_FALSE(late_owner);
+  EXPECT_EQ(after_late, 0) << "the scope freed an environment it did not create";
 }
 
 // The basis cache of maximizeBatch (decision 102): later calls with the same A and objectives but

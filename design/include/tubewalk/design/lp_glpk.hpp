@@ -2,13 +2,38 @@
 /// @file lp_glpk.hpp
 /// GLPK backend of core::LpSolver (simplex, terminal output off). One object per thread: an
 /// object holds no GLPK state between calls (maximizeBatch keeps a plain basis cache, see
-/// there), so distinct objects can be used from distinct threads at the same time.
+/// there), so distinct objects can be used from distinct threads at the same time. A thread
+/// that uses GLPK and ends before the process holds a GlpkThreadScope (below) around that work.
 #include <memory>
 #include <string>
 
 #include "tubewalk/core/lp.hpp"
 
 namespace tubewalk::design {
+
+/// GLPK keeps one environment per thread (created by the thread's first GLPK call: 176 B and a
+/// 10 KB buffer) and frees it only in glp_free_env(), so a thread that used GLPK and ends leaks
+/// it (LeakSanitizer reports it; decision 116). A GlpkThreadScope creates the calling thread's
+/// environment when the thread has none and then frees it on destruction: put one at the top of
+/// a thread you start (or of a parallel task body) that solves LPs. glp_free_env() frees every
+/// GLPK object created on the thread since, so none may outlive the scope; GlpkLpSolver holds
+/// none between calls and may. When the thread already had an environment (created before the
+/// scope, by other code of the thread), the scope leaves it alone (owner() is false), so nested
+/// scopes and a scope in a task on a worker thread that ran GLPK before are safe.
+class GlpkThreadScope {
+ public:
+  GlpkThreadScope() noexcept;
+  ~GlpkThreadScope();
+  GlpkThreadScope(const GlpkThreadScope&) = delete;
+  GlpkThreadScope& operator=(const GlpkThreadScope&) = delete;
+  GlpkThreadScope(GlpkThreadScope&&) = delete;
+  GlpkThreadScope& operator=(GlpkThreadScope&&) = delete;
+  /// True when this scope created the thread's environment (and frees it).
+  [[nodiscard]] bool owner() const { return owner_; }
+
+ private:
+  bool owner_ = false;
+};
 
 class GlpkLpSolver final : public core::LpSolver {
  public:
