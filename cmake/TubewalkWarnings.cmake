@@ -16,4 +16,13 @@ if(TUBEWALK_FUZZ)
 elseif(TUBEWALK_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  # Eigen 3.4 (Memory.h) takes glibc's malloc as 16-byte aligned unless __SANITIZE_ADDRESS__ is
+  # defined (gcc defines it under -fsanitize=address), and otherwise allocates by malloc + an
+  # offset. Debian's uninstrumented libompl allocates with plain malloc, and its exported Eigen
+  # templates (JacobiSVD::allocate, ~PartialPivLU, ...) bind to ours across the library boundary,
+  # so one side freed the other's blocks (decision 117). ASan's malloc is 16-byte aligned on
+  # x86_64 (test EigenAlignment.HeapBlocksAreAligned checks it), so both sides use plain malloc.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
+  endif()
 endif()
