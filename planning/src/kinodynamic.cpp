@@ -17,6 +17,7 @@
 #include <limits>
 #include <mutex>
 #include <sstream>
+#include <vector>
 
 #include "tubewalk/core/budget.hpp"
 #include "tubewalk/core/discretization.hpp"
@@ -27,6 +28,30 @@ namespace oc = ompl::control;
 
 namespace tubewalk::planning {
 namespace {
+
+/// OMPL 1.5's SST deletes its witnesses in freeMemory() without freeing the state and the control
+/// that each one allocated in Motion's constructor (Motion has no destructor of its own):
+/// LeakSanitizer reported one state and one control per witness of every plan (decision 117).
+/// This destructor frees them first; SST's destructor then deletes the witness objects as before.
+class Sst final : public oc::SST {
+ public:
+  using oc::SST::SST;
+  Sst(const Sst&) = delete;
+  Sst& operator=(const Sst&) = delete;
+  Sst(Sst&&) = delete;
+  Sst& operator=(Sst&&) = delete;
+  ~Sst() override {
+    if (!witnesses_) return;
+    std::vector<Motion*> witnesses;
+    witnesses_->list(witnesses);
+    for (Motion* w : witnesses) {
+      if (w->state_ != nullptr) si_->freeState(w->state_);
+      if (w->control_ != nullptr) siC_->freeControl(w->control_);
+      w->state_ = nullptr;
+      w->control_ = nullptr;
+    }
+  }
+};
 
 std::mutex& omplMutex() {
   static std::mutex m;
@@ -303,7 +328,7 @@ KinoResult planKinodynamic(const KinoProblem& p, const KinoOptions& o) {
   auto goal = std::make_shared<GoalBox>(si, p, gbox);
   ss.setGoal(goal);
   if (o.planner == KinoPlanner::kSst) {
-    auto planner = std::make_shared<oc::SST>(si);
+    auto planner = std::make_shared<Sst>(si);
     planner->setGoalBias(o.goal_bias);
     planner->setSelectionRadius(o.selection_radius);
     planner->setPruningRadius(o.pruning_radius);
