@@ -48,4 +48,9 @@ function(tubewalk_add_test name)
   string(REPLACE ";" "-" labels "${ARG_LABELS}")
   gtest_discover_tests(${name} PROPERTIES LABELS "${labels}"
                        DISCOVERY_TIMEOUT 60 WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  # CI's ASan stage (scripts/asan-ci.sh ci, ctest preset asan-ci) runs no slow suite, so it builds
+  # the target tubewalk_ci_build (the CLI and these executables) instead of all (decision 119).
+  if(NOT labels MATCHES "slow")
+    set_property(GLOBAL APPEND PROPERTY TUBEWALK_CI_TEST_TARGETS ${name})
+  endif()
 endfunction()

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The ASan+UBSan stage of CI (docs/decisions.md 95, 113), in build-asan/ (preset asan):
-#   scripts/asan-ci.sh        the CLI and every test executable built under ASan+UBSan, and every
-#                             suite but the labels fuzz (own clang tree, decision 77), slow (the long
+#   scripts/asan-ci.sh        the CLI and every test executable not labelled slow built under
+#                             ASan+UBSan (target tubewalk_ci_build, decision 119), and every suite
+#                             but the labels fuzz (own clang tree, decision 77), slow (the long
 #                             numerical suites, decision 113), firmware, cluster, packaging and
 #                             python (other toolchains, daemons or interpreters; not built by the
 #                             preset) — what bootstrap.sh test runs (ctest preset asan-ci)
@@ -24,7 +25,7 @@ fi
 targets=()  # all: the CLI and every test executable (the preset builds no bench, no Python module)
 preset=asan-ci
 case "$mode" in
-  ci) ;;
+  ci) targets=(--target tubewalk_ci_build) ;;
   unit) targets=(--target tubewalk_core_tests tubewalk_runtime_loop_tests); preset=asan-unit ;;
   full) preset=asan ;;
   *) echo "usage: scripts/asan-ci.sh [ci|unit|full]" >&2; exit 2 ;;

@@ -26,8 +26,9 @@ case "$what" in
   test)
     rc=0
     (cd build && ctest --output-on-failure -j"$jobs" --timeout 900) || rc=$?
-    # The core and runtime-loop unit suites again under ASan+UBSan (decision 105: the extended stage of
-    # decision 113 is `TUBEWALK_ASAN_MODE=ci` until its cost is measured on CI; TUBEWALK_ASAN=0 skips).
+    # The core and runtime-loop unit suites again under ASan+UBSan (decisions 105, 119: the extended
+    # stage of decision 113, `TUBEWALK_ASAN_MODE=ci`, measured too costly for CI's 30 minutes even
+    # with the -O1 -g1 build; TUBEWALK_ASAN=0 skips).
     bash scripts/asan-ci.sh "${TUBEWALK_ASAN_MODE:-unit}" || rc=1
     exit "$rc"
     ;;

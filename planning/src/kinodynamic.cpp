@@ -31,7 +31,7 @@ namespace {
 
 /// OMPL 1.5's SST deletes its witnesses in freeMemory() without freeing the state and the control
 /// that each one allocated in Motion's constructor (Motion has no destructor of its own):
-/// LeakSanitizer reported one state and one control per witness of every plan (decision 117).
+/// LeakSanitizer reported one state and one control per witness of every plan (decision 118).
 /// This destructor frees them first; SST's destructor then deletes the witness objects as before.
 class Sst final : public oc::SST {
  public:
