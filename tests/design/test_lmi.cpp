@@ -247,15 +247,24 @@ TEST(Lmi, BadOptionsGiveClearErrors) {
   EXPECT_THROW((void)solveLmi(bad, LmiOptions{}, *backend), InputError);
 }
 
+// Three 2-state loops and one input matrix shared by the decomposition and sparse-path tests.
+struct ThreeLoops {
+  MatrixXd A1, A2, A3, B;
+};
+ThreeLoops threeLoops() {
+  ThreeLoops t{MatrixXd(2, 2), MatrixXd(2, 2), MatrixXd(2, 2), MatrixXd(2, 1)};
+  t.A1 << 1, 0.2, 0, 1;
+  t.A2 << 1, 0.2, -0.1, 1.05;
+  t.A3 << 1.02, 0.1, 0.05, 0.98;
+  t.B << 0.02, 0.2;
+  return t;
+}
+
 // Decomposition (LmiOptions::decompose): a graph of two disconnected parts is solved as two SDPs
 // (in parallel); the objective and the terminal penalties equal those of the one joint SDP, and
 // the certificate holds on the whole graph.
 TEST(Lmi, DisconnectedComponentsSolveSeparatelyWithTheJointOptimum) {
-  MatrixXd A1(2, 2), A2(2, 2), A3(2, 2), B(2, 1);
-  A1 << 1, 0.2, 0, 1;
-  A2 << 1, 0.2, -0.1, 1.05;
-  A3 << 1.02, 0.1, 0.05, 0.98;
-  B << 0.02, 0.2;
+  const auto [A1, A2, A3, B] = threeLoops();
   std::vector<LmiNode> nodes(4);
   nodes[0] = singleNode(A1, B, MatrixXd::Identity(2, 2), MatrixXd::Identity(1, 1));
   nodes[0].id = 10;
@@ -297,11 +306,7 @@ TEST(Lmi, DisconnectedComponentsSolveSeparatelyWithTheJointOptimum) {
 // Sparse path (decision 125). A 3-node chain with self-loops and several vertices per node (the
 // structure of a ring's arc): node k meets N⁺(k) and N⁻(k) only.
 std::vector<LmiNode> chainNodes() {
-  MatrixXd A1(2, 2), A2(2, 2), A3(2, 2), B(2, 1);
-  A1 << 1, 0.2, 0, 1;
-  A2 << 1, 0.2, -0.1, 1.05;
-  A3 << 1.02, 0.1, 0.05, 0.98;
-  B << 0.02, 0.2;
+  const auto [A1, A2, A3, B] = threeLoops();
   std::vector<LmiNode> nodes(3);
   nodes[0] = singleNode(A1, B, MatrixXd::Identity(2, 2), MatrixXd::Identity(1, 1));
   nodes[0].id = 5;
