@@ -10,7 +10,7 @@ double decreaseMargin(const MatrixXd& A, const MatrixXd& B, const MatrixXd& K, c
                       const MatrixXd& L, const MatrixXd& R) {
   const MatrixXd Phi = A - B * K;
   MatrixXd M = Pk - Phi.transpose() * Pj * Phi - L - K.transpose() * R * K;
-  M = 0.5 * (M + M.transpose());
+  M = (0.5 * (M + M.transpose())).eval();  // eval: M is read transposed while it is written (Eigen aliasing)
   if (!M.allFinite()) return -std::numeric_limits<double>::infinity();
   Eigen::SelfAdjointEigenSolver<MatrixXd> es(M, Eigen::EigenvaluesOnly);
   return es.eigenvalues().minCoeff();

@@ -627,7 +627,7 @@ LmiSolution solveLmiJoint(const std::vector<LmiNode>& nodes, const LmiOptions& o
       for (int c = a; c < n; ++c) Q(a, c) = Q(c, a) = s.y[q0 + sym(n, a, c)];
     const MatrixXd Ks = G.transpose().fullPivLu().solve(Y.transpose()).transpose();  // Y G⁻¹
     MatrixXd Ps = Q.fullPivLu().solve(MatrixXd::Identity(n, n));
-    Ps = 0.5 * (Ps + Ps.transpose());
+    Ps = (0.5 * (Ps + Ps.transpose())).eval();  // eval: Ps is read transposed while it is written (Eigen aliasing)
     trace_p += Ps.trace();
     out.K.push_back(tu.asDiagonal() * Ks * tx.cwiseInverse().asDiagonal());
     out.P.push_back(tx.cwiseInverse().asDiagonal() * Ps * tx.cwiseInverse().asDiagonal());
