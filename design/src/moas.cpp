@@ -191,6 +191,15 @@ MoasResult graphMoas(const std::vector<core::HPolytope>& constraints,
     rows_at_prune[i] = X[i].rows();
   }
   out.converged = true;
+  // One more LP of the growth at node index i: false when the budget is spent; progress every 20 000.
+  auto countLp = [&](std::size_t i) {
+    if (++lps > opt.max_lps) return false;
+    if (lps % 20000 == 0)
+      core::reportProgress("tube sets: terminal-set round " + std::to_string(out.rounds) + ", node index " +
+                           std::to_string(i) + ": " + std::to_string(lps) + " LPs, " + std::to_string(X[i].rows()) +
+                           " rows");
+    return true;
+  };
   auto lpBudget = [&]() {
     return "LP budget of " + std::to_string(opt.max_lps) + " reached in round " + std::to_string(out.rounds);
   };
@@ -233,11 +242,7 @@ MoasResult graphMoas(const std::vector<core::HPolytope>& constraints,
             }
             f /= nrm;
             const double g = g0 / nrm;
-            if (++lps > opt.max_lps) return fail(lpBudget());
-            if (lps % 20000 == 0)
-              core::reportProgress("tube sets: terminal-set round " + std::to_string(out.rounds) + ", node index " +
-                                   std::to_string(i) + ": " + std::to_string(lps) + " LPs, " +
-                                   std::to_string(X[i].rows()) + " rows, " + std::to_string(cand.size()) + " cuts so far");
+            if (!countLp(i)) return fail(lpBudget());
             const double v = X[i].maximize(f);
             if (v == -kInf) return fail("terminal set of node index " + std::to_string(i) + " became empty");
             const double depth = std::isnan(v) ? kInf : v - g;
@@ -249,11 +254,7 @@ MoasResult graphMoas(const std::vector<core::HPolytope>& constraints,
       for (const Candidate& c : cand) {
         double v = kInf;
         if (added_any) {
-          if (++lps > opt.max_lps) return fail(lpBudget());
-          if (lps % 20000 == 0)
-            core::reportProgress("tube sets: terminal-set round " + std::to_string(out.rounds) + ", node index " +
-                                 std::to_string(i) + ": " + std::to_string(lps) + " LPs, " + std::to_string(X[i].rows()) +
-                                 " rows");
+          if (!countLp(i)) return fail(lpBudget());
           v = X[i].maximize(c.f);
           if (v == -kInf) return fail("terminal set of node index " + std::to_string(i) + " became empty");
         }

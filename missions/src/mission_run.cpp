@@ -75,6 +75,23 @@ std::vector<WalkRun> walkRuns(const std::vector<int>& walk) {
   return runs;
 }
 
+/// Nodes visited and the shortest visit of a walk's runs (0 for an empty walk).
+struct WalkCounts {
+  std::size_t nodes = 0;
+  int shortest = 0;
+};
+WalkCounts walkCounts(const std::vector<WalkRun>& runs) {
+  std::set<int> nodes;
+  WalkCounts c;
+  c.shortest = runs.empty() ? 0 : runs.front().samples;
+  for (const auto& r : runs) {
+    nodes.insert(r.node);
+    c.shortest = std::min(c.shortest, r.samples);
+  }
+  c.nodes = nodes.size();
+  return c;
+}
+
 /// summary.json's `walk` (runs) and `dwell` (per node: samples, visits, shortest and longest visit).
 void walkJson(const std::vector<int>& walk, json& sj) {
   const auto runs = walkRuns(walk);
@@ -1062,13 +1079,8 @@ int runMissionCommand(const MissionCommandOptions& o, std::ostream& out, std::os
   {
     const auto runs = walkRuns(p.reference.node);
     for (const auto& r : runs) md << " " << r.node << " (" << r.samples << (r.samples == 1 ? " sample)" : " samples)");
-    std::set<int> nodes;
-    int shortest = runs.empty() ? 0 : runs.front().samples;
-    for (const auto& r : runs) {
-      nodes.insert(r.node);
-      shortest = std::min(shortest, r.samples);
-    }
-    md << " (" << nodes.size() << " nodes, " << runs.size() << " visits, the shortest " << shortest << " samples)";
+    const WalkCounts wc = walkCounts(runs);
+    md << " (" << wc.nodes << " nodes, " << runs.size() << " visits, the shortest " << wc.shortest << " samples)";
   }
   md << "\n\n## Tracking\n\n";
   md << markdownRow({"state", "max abs error", "final abs error", certified ? "guaranteed bound ΔX" : "constraint ΔX (not guaranteed)", "RPI half-width Z_x",
@@ -1114,15 +1126,10 @@ int runMissionCommand(const MissionCommandOptions& o, std::ostream& out, std::os
         << ", iterations max " << st.iterations_max << ", median " << fmt(median(st.solve_us), "%.1f") << " us\n";
     {
       const auto runs = walkRuns(p.reference.node);
-      std::set<int> nodes;
-      int shortest = runs.empty() ? 0 : runs.front().samples;
       out << "  walk:";
-      for (const auto& r : runs) {
-        out << " " << r.node;
-        nodes.insert(r.node);
-        shortest = std::min(shortest, r.samples);
-      }
-      out << " (" << nodes.size() << " nodes, shortest visit " << shortest << " samples)\n";
+      for (const auto& r : runs) out << " " << r.node;
+      const WalkCounts wc = walkCounts(runs);
+      out << " (" << wc.nodes << " nodes, shortest visit " << wc.shortest << " samples)\n";
     }
     out << "  state      max|err|   bound\n";
     for (std::size_t i = 0; i < names.size(); ++i)
