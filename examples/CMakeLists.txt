@@ -26,7 +26,7 @@ tubewalk_example_test(problem_forward_design 3 --grep "LMI certified, tube sets 
 tubewalk_example_test(problem_forward_tube_graph 0 --grep "1 nodes" -- ${_tw} graph ${_ex}/problems/crazyflie_forward_tube.yaml)
 tubewalk_example_test(problem_forward_tube_design 0 --grep "LMI and tube sets proved. certified: true" --grep "RPI proved"
                       --grep "X_f\\(0\\): [0-9]+ rows.*invariant yes for every vertex loop"
-                      --grep "W: discretisation-error change +proved +ok.*remainder of the fitted plant correction"
+                      --grep "W: (discretisation-error change +proved +ok.*remainder of the fitted plant correction|linearisation remainder .second order. +proved +ok.*fit residual)"
                       --grep-not "sampled +ok" --file ${_out}/forward_design.json --
                       ${_tw} design ${_ex}/problems/crazyflie_forward_tube.yaml -o ${_out}/forward_design.json)
 # Custom 16-cell partition (unequal cells, fine around hover): 8 used cells, LMI (9) certified.
@@ -41,7 +41,7 @@ tubewalk_example_test(problem_16cells_design 0 --grep "certificate: holds" --fil
 # The design takes ~30 s on one core (label slow).
 tubewalk_example_test(problem_unicycle_ring_graph 0 --grep "nodes: 8" -- ${_tw} graph ${_ex}/problems/unicycle_ring.yaml)
 tubewalk_example_test(problem_unicycle_ring_design 0 --grep "LMI and tube sets proved. certified: true" --grep "RPI proved"
-                      --grep "W: discretisation-error change +proved +ok" --grep-not "sampled +ok"
+                      --grep "W: (discretisation-error change|linearisation remainder .second order.) +proved +ok" --grep-not "sampled +ok"
                       --file ${_out}/unicycle_ring_design.json --
                       ${_tw} design ${_ex}/problems/unicycle_ring.yaml -o ${_out}/unicycle_ring_design.json)
 tubewalk_example_test(mission_unicycle_loop 0
@@ -121,7 +121,7 @@ set_tests_properties(example.qp_dump_forward PROPERTIES FIXTURES_REQUIRED "forwa
 tubewalk_example_test(problem_forward_3nodes_graph 0 --grep "nodes: 3" -- ${_tw} graph ${_ex}/problems/crazyflie_forward_3nodes.yaml)
 tubewalk_example_test(problem_forward_3nodes_design 0 --grep "LMI and tube sets proved" --grep "RPI proved"
                       --grep "X_f\\(63\\): [0-9]+ rows \\([0-9.]+ Z_x\\), invariant yes"
-                      --grep "^certified: true" --grep "W part \\[PROVED\\] discretisation-error change" --grep-not "SAMPLED"
+                      --grep "^certified: true" --grep "W part \\[PROVED\\] (discretisation-error change|linearisation remainder)" --grep-not "SAMPLED"
                       --file ${_out}/forward_3nodes_design.json --
                       ${_tw} design ${_ex}/problems/crazyflie_forward_3nodes.yaml -o ${_out}/forward_3nodes_design.json)
 set_tests_properties(example.problem_forward_3nodes_design PROPERTIES FIXTURES_SETUP forward_3nodes_design

@@ -268,7 +268,7 @@ class Parser {
 // Scalar helpers that differ between the scalar types.
 template <class S>
 S minOf(const S& a, const S& b) {
-  if constexpr (std::is_same_v<S, Interval> || std::is_same_v<S, IntervalDual>) {
+  if constexpr (std::is_same_v<S, Interval> || std::is_same_v<S, IntervalDual> || std::is_same_v<S, IntervalHessian>) {
     return min(a, b);
   } else if constexpr (std::is_same_v<S, AutoDiff>) {
     return a.value() <= b.value() ? a : b;
@@ -278,7 +278,7 @@ S minOf(const S& a, const S& b) {
 }
 template <class S>
 S maxOf(const S& a, const S& b) {
-  if constexpr (std::is_same_v<S, Interval> || std::is_same_v<S, IntervalDual>) {
+  if constexpr (std::is_same_v<S, Interval> || std::is_same_v<S, IntervalDual> || std::is_same_v<S, IntervalHessian>) {
     return max(a, b);
   } else if constexpr (std::is_same_v<S, AutoDiff>) {
     return a.value() >= b.value() ? a : b;
@@ -288,7 +288,7 @@ S maxOf(const S& a, const S& b) {
 }
 template <class S>
 S powInt(const S& a, int k) {
-  if constexpr (std::is_same_v<S, Interval> || std::is_same_v<S, IntervalDual>) {
+  if constexpr (std::is_same_v<S, Interval> || std::is_same_v<S, IntervalDual> || std::is_same_v<S, IntervalHessian>) {
     return pow(a, k);
   } else {
     if (k == 0) return S(1.0);
@@ -366,5 +366,7 @@ template float Expression::evaluate<float>(const VectorX<float>&, const VectorX<
 template AutoDiff Expression::evaluate<AutoDiff>(const VectorX<AutoDiff>&, const VectorX<AutoDiff>&) const;
 template Interval Expression::evaluate<Interval>(const VectorX<Interval>&, const VectorX<Interval>&) const;
 template IntervalDual Expression::evaluate<IntervalDual>(const VectorX<IntervalDual>&, const VectorX<IntervalDual>&) const;
+template IntervalHessian Expression::evaluate<IntervalHessian>(const VectorX<IntervalHessian>&,
+                                                               const VectorX<IntervalHessian>&) const;
 
 }  // namespace tubewalk::core

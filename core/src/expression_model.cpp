@@ -185,6 +185,11 @@ void ExpressionModel::rhs(const VectorX<IntervalDual>& x, const VectorX<Interval
   evaluate(x, u, xdot);
 }
 
+void ExpressionModel::rhs(const VectorX<IntervalHessian>& x, const VectorX<IntervalHessian>& u,
+                          VectorX<IntervalHessian>& xdot) const {
+  evaluate(x, u, xdot);
+}
+
 std::optional<VectorXd> ExpressionModel::steadyStateInput(const VectorXd& x) const {
   const int n = stateDim(), m = inputDim();
   if (x.size() != n) return std::nullopt;

@@ -323,4 +323,151 @@ IntervalDual& IntervalDual::operator/=(const IntervalDual& o) { return *this = *
 
 bool operator==(const IntervalDual& a, const IntervalDual& b) { return a.v == b.v && a.d == b.d; }
 
+// ---------------------------------------------------------------------------------------------
+// IntervalHessian: second-order forward mode over intervals.
+namespace {
+std::size_t commonSize(const IntervalHessian& a, const IntervalHessian& b) {
+  if (!a.d.empty() && !b.d.empty() && a.d.size() != b.d.size())
+    throw std::invalid_argument("IntervalHessian: gradients of different sizes");
+  return std::max(a.d.size(), b.d.size());
+}
+Interval grad(const IntervalHessian& a, std::size_t i) { return a.d.empty() ? Interval(0.0) : a.d[i]; }
+const Interval kWhole(-kInf, kInf);
+
+/// f∘a from enclosures f0 = f(a.v), f1 = f'(a.v), f2 = f''(a.v) over a's value interval.
+IntervalHessian compose(const IntervalHessian& a, const Interval& f0, const Interval& f1, const Interval& f2) {
+  IntervalHessian r(f0);
+  const std::size_t q = a.d.size();
+  if (q == 0) return r;
+  r.d.resize(q);
+  r.h.resize(q * q);
+  for (std::size_t i = 0; i < q; ++i) r.d[i] = f1 * a.d[i];
+  for (std::size_t i = 0; i < q; ++i)
+    for (std::size_t j = i; j < q; ++j) {
+      const Interval v = f1 * a.h[i * q + j] + f2 * (a.d[i] * a.d[j]);
+      r.h[i * q + j] = v;
+      r.h[j * q + i] = v;
+    }
+  return r;
+}
+/// Value and gradient of `a`, every Hessian entry (−∞, ∞): no second derivative on the box.
+IntervalHessian withoutHessian(Interval v, std::vector<Interval> d) {
+  IntervalHessian r(v);
+  const std::size_t q = d.size();
+  r.d = std::move(d);
+  r.h.assign(q * q, kWhole);
+  return r;
+}
+}  // namespace
+
+IntervalHessian::IntervalHessian(Interval value, int size, int index)
+    : v(value), d(static_cast<std::size_t>(size), Interval(0.0)), h(static_cast<std::size_t>(size) * static_cast<std::size_t>(size), Interval(0.0)) {
+  d.at(static_cast<std::size_t>(index)) = Interval(1.0);
+}
+
+IntervalHessian operator+(const IntervalHessian& a, const IntervalHessian& b) {
+  IntervalHessian r(a.v + b.v);
+  const std::size_t q = commonSize(a, b);
+  if (q == 0) return r;
+  r.d.resize(q);
+  r.h.resize(q * q);
+  for (std::size_t i = 0; i < q; ++i) r.d[i] = grad(a, i) + grad(b, i);
+  for (std::size_t k = 0; k < q * q; ++k)
+    r.h[k] = (a.h.empty() ? Interval(0.0) : a.h[k]) + (b.h.empty() ? Interval(0.0) : b.h[k]);
+  return r;
+}
+IntervalHessian operator-(const IntervalHessian& a) {
+  IntervalHessian r(-a.v);
+  r.d.resize(a.d.size());
+  r.h.resize(a.h.size());
+  for (std::size_t i = 0; i < a.d.size(); ++i) r.d[i] = -a.d[i];
+  for (std::size_t k = 0; k < a.h.size(); ++k) r.h[k] = -a.h[k];
+  return r;
+}
+IntervalHessian operator-(const IntervalHessian& a, const IntervalHessian& b) { return a + (-b); }
+IntervalHessian operator*(const IntervalHessian& a, const IntervalHessian& b) {
+  IntervalHessian r(a.v * b.v);
+  const std::size_t q = commonSize(a, b);
+  if (q == 0) return r;
+  r.d.resize(q);
+  r.h.resize(q * q);
+  for (std::size_t i = 0; i < q; ++i) r.d[i] = grad(a, i) * b.v + a.v * grad(b, i);
+  // (ab)'' = a'' b + a b'' + a' b'ᵀ + b' a'ᵀ
+  for (std::size_t i = 0; i < q; ++i)
+    for (std::size_t j = i; j < q; ++j) {
+      const Interval v = a.hess(i, j) * b.v + a.v * b.hess(i, j) + (grad(a, i) * grad(b, j) + grad(a, j) * grad(b, i));
+      r.h[i * q + j] = v;
+      r.h[j * q + i] = v;
+    }
+  return r;
+}
+IntervalHessian operator/(const IntervalHessian& a, const IntervalHessian& b) {
+  // a · (1/b), with (1/x)' = −1/x², (1/x)'' = 2/x³.
+  const Interval inv = Interval(1.0) / b.v;
+  const Interval inv2 = sqr(inv);
+  return a * compose(b, inv, -inv2, Interval(2.0) * (inv2 * inv));
+}
+IntervalHessian sin(const IntervalHessian& a) {
+  const Interval s = sin(a.v);
+  return compose(a, s, cos(a.v), -s);
+}
+IntervalHessian cos(const IntervalHessian& a) {
+  const Interval c = cos(a.v);
+  return compose(a, c, -sin(a.v), -c);
+}
+IntervalHessian sqrt(const IntervalHessian& a) {
+  const Interval r = sqrt(a.v);
+  const Interval d1 = Interval(1.0) / (Interval(2.0) * r);
+  // (√x)'' = −1/(4 x √x) = −d1 / (2x)
+  return compose(a, r, d1, -(d1 / (Interval(2.0) * a.v)));
+}
+IntervalHessian tan(const IntervalHessian& a) {
+  const Interval t = tan(a.v);
+  const Interval d1 = Interval(1.0) + sqr(t);
+  return compose(a, t, d1, Interval(2.0) * (t * d1));
+}
+IntervalHessian exp(const IntervalHessian& a) {
+  const Interval e = exp(a.v);
+  return compose(a, e, e, e);
+}
+IntervalHessian log(const IntervalHessian& a) {
+  const Interval inv = Interval(1.0) / a.v;
+  return compose(a, log(a.v), inv, -sqr(inv));
+}
+IntervalHessian pow(const IntervalHessian& a, int k) {
+  if (k == 0) return IntervalHessian(Interval(1.0));
+  if (k == 1) return a;
+  const Interval d1 = Interval(static_cast<double>(k)) * pow(a.v, k - 1);
+  const Interval d2 = Interval(static_cast<double>(k) * static_cast<double>(k - 1)) * pow(a.v, k - 2);
+  return compose(a, pow(a.v, k), d1, d2);
+}
+IntervalHessian abs(const IntervalHessian& a) {
+  if (a.v.lo >= 0.0) return a;
+  if (a.v.hi <= 0.0) return -a;
+  std::vector<Interval> d(a.d.size());
+  for (std::size_t i = 0; i < a.d.size(); ++i) d[i] = Interval::hull(a.d[i], -a.d[i]);
+  return withoutHessian(abs(a.v), std::move(d));
+}
+namespace {
+IntervalHessian pick(const IntervalHessian& a, const IntervalHessian& b, bool a_certain, bool b_certain, Interval v) {
+  if (a_certain) return a;
+  if (b_certain) return b;
+  const std::size_t q = commonSize(a, b);
+  std::vector<Interval> d(q);
+  for (std::size_t i = 0; i < q; ++i) d[i] = Interval::hull(grad(a, i), grad(b, i));
+  return withoutHessian(v, std::move(d));
+}
+}  // namespace
+IntervalHessian min(const IntervalHessian& a, const IntervalHessian& b) {
+  return pick(a, b, a.v.hi < b.v.lo, b.v.hi < a.v.lo, min(a.v, b.v));
+}
+IntervalHessian max(const IntervalHessian& a, const IntervalHessian& b) {
+  return pick(a, b, a.v.lo > b.v.hi, b.v.lo > a.v.hi, max(a.v, b.v));
+}
+IntervalHessian& IntervalHessian::operator+=(const IntervalHessian& o) { return *this = *this + o; }
+IntervalHessian& IntervalHessian::operator-=(const IntervalHessian& o) { return *this = *this - o; }
+IntervalHessian& IntervalHessian::operator*=(const IntervalHessian& o) { return *this = *this * o; }
+IntervalHessian& IntervalHessian::operator/=(const IntervalHessian& o) { return *this = *this / o; }
+bool operator==(const IntervalHessian& a, const IntervalHessian& b) { return a.v == b.v && a.d == b.d && a.h == b.h; }
+
 }  // namespace tubewalk::core

@@ -32,6 +32,10 @@ void ContinuousModel::rhs(const VectorX<IntervalDual>& /*x*/, const VectorX<Inte
                           VectorX<IntervalDual>& /*xdot*/) const {
   throw std::logic_error("model " + name() + " has no interval evaluation");
 }
+void ContinuousModel::rhs(const VectorX<IntervalHessian>& /*x*/, const VectorX<IntervalHessian>& /*u*/,
+                          VectorX<IntervalHessian>& /*xdot*/) const {
+  throw std::logic_error("model " + name() + " has no interval evaluation");
+}
 std::optional<AffineJacobianParametrization> ContinuousModel::affineJacobian() const { return std::nullopt; }
 
 void ContinuousModel::jacobians(const VectorXd& x, const VectorXd& u, MatrixXd& A, MatrixXd& B) const {

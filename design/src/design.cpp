@@ -138,10 +138,11 @@ core::CertificationReport certificationReport(const DesignResult& r, const TubeS
     std::vector<std::string> names;
     std::vector<double> width;
     std::vector<std::string> method, detail;
+    // By name: nodes may bound their linearisation error by different decompositions (decision 140).
     for (const NodeTubeReport& n : ts->nodes)
-      for (std::size_t k = 0; k < n.w_parts.size(); ++k) {
-        const WPart& w = n.w_parts[k];
-        if (k >= names.size()) {
+      for (const WPart& w : n.w_parts) {
+        std::size_t k = static_cast<std::size_t>(std::find(names.begin(), names.end(), w.name) - names.begin());
+        if (k == names.size()) {
           names.push_back(w.name);
           width.push_back(0.0);
           method.push_back(toString(w.method));
@@ -152,7 +153,7 @@ core::CertificationReport certificationReport(const DesignResult& r, const TubeS
       }
     for (std::size_t k = 0; k < names.size(); ++k) {
       std::string d = detail[k] + " (largest width)";
-      if (method[k] == "proved" && names[k].rfind("W_mm", 0) == 0)
+      if (method[k] == "proved" && (names[k].rfind("W_mm", 0) == 0 || names[k].rfind("linearisation", 0) == 0))
         d += "; widened by " + fmt(ts->proof.w_inflation_rel) + " relative + " + fmt(ts->proof.w_inflation_abs) +
              " absolute in every proof";
       rep.links.push_back(link("W: " + names[k], method[k], true, width[k], d));

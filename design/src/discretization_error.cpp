@@ -201,4 +201,186 @@ core::Box provedDiscretizationErrorChange(const core::DiscreteModel& design_map,
   return out;
 }
 
+// ---------------------------------------------------------------------------------------------
+// Second-order bound of the linearisation remainder (decision 140).
+namespace {
+
+/// Entry bounds of ∂f over a box (n × (n + m)), forward mode in interval arithmetic.
+DeltaBounds mapJacobianBounds(const core::DiscreteModel& map, const VectorXd& lo, const VectorXd& hi) {
+  using core::Interval;
+  using core::IntervalDual;
+  const int n = map.stateDim(), m = map.inputDim(), q = n + m;
+  VectorX<IntervalDual> x(n), u(m), f(n);
+  for (int i = 0; i < n; ++i) x[i] = IntervalDual(Interval(lo[i], hi[i]), q, i);
+  for (int i = 0; i < m; ++i) u[i] = IntervalDual(Interval(lo[n + i], hi[n + i]), q, n + i);
+  map.step(x, u, f);
+  DeltaBounds b{MatrixXd::Zero(n, q), MatrixXd::Zero(n, q)};
+  for (int r = 0; r < n; ++r)
+    for (int c = 0; c < q; ++c) {
+      const Interval iv = f[r].d.empty() ? Interval(0.0) : f[r].d[static_cast<std::size_t>(c)];
+      b.lo(r, c) = iv.lo;
+      b.hi(r, c) = iv.hi;
+    }
+  return b;
+}
+
+/// Per row r, an interval enclosing ½ Δξᵀ ∂²f_r(ξ) Δξ for every ξ in [lo, hi] and Δξ in
+/// [dl, dh], from one second-order forward pass in interval arithmetic over the box: the diagonal
+/// terms with the tight square of Δξ_a, the off-diagonal ones as H_ab Δξ_a Δξ_b (a < b, counted
+/// twice), the sums widened for their rounding.
+void curvatureRows(const core::DiscreteModel& map, const VectorXd& lo, const VectorXd& hi, const VectorXd& dl,
+                   const VectorXd& dh, VectorXd& out_lo, VectorXd& out_hi) {
+  using core::Interval;
+  using core::IntervalHessian;
+  const int n = map.stateDim(), m = map.inputDim(), q = n + m;
+  VectorX<IntervalHessian> x(n), u(m), f(n);
+  for (int i = 0; i < n; ++i) x[i] = IntervalHessian(Interval(lo[i], hi[i]), q, i);
+  for (int i = 0; i < m; ++i) u[i] = IntervalHessian(Interval(lo[n + i], hi[n + i]), q, n + i);
+  map.step(x, u, f);
+  out_lo.resize(n);
+  out_hi.resize(n);
+  std::vector<Interval> dev(static_cast<std::size_t>(q));
+  for (int a = 0; a < q; ++a) dev[static_cast<std::size_t>(a)] = Interval(dl[a], dh[a]);
+  for (int r = 0; r < n; ++r) {
+    Interval acc(0.0);
+    double mag = 0.0;
+    for (int a = 0; a < q; ++a)
+      for (int b = a; b < q; ++b) {
+        const Interval h = f[r].hess(static_cast<std::size_t>(a), static_cast<std::size_t>(b));
+        const Interval t = a == b ? Interval(0.5) * h * sqr(dev[static_cast<std::size_t>(a)])
+                                  : h * (dev[static_cast<std::size_t>(a)] * dev[static_cast<std::size_t>(b)]);
+        acc = acc + t;
+        mag = std::max(mag, std::max(std::abs(t.lo), std::abs(t.hi)));
+      }
+    // Interval operations round outward already; the pad covers nothing but is kept symmetric
+    // with intervalRow so that the two halves of the bound are widened alike.
+    const double pad = kSumPad * mag * q * q + 1e-300;
+    out_lo[r] = acc.lo - pad;
+    out_hi[r] = acc.hi + pad;
+  }
+}
+
+}  // namespace
+
+core::Box provedLinearisationRemainder(const core::DiscreteModel& design_map, const core::DiscreteModel& plant,
+                                       const core::Box& ref_states, const core::Box& ref_inputs,
+                                       const core::Box& state_error, const core::Box& input_deviation,
+                                       const core::Box& input_limits, int max_boxes, LinearisationRemainderInfo* info,
+                                       const MatrixXd* correction) {
+  const Index n = design_map.stateDim(), m = design_map.inputDim(), q = n + m;
+  TUBEWALK_DEMAND(plant.stateDim() == n && plant.inputDim() == m, "provedLinearisationRemainder: map sizes");
+  TUBEWALK_DEMAND(ref_states.dim() == n && state_error.dim() == n, "provedLinearisationRemainder: state sizes");
+  TUBEWALK_DEMAND(ref_inputs.dim() == m && input_deviation.dim() == m && input_limits.dim() == m,
+                  "provedLinearisationRemainder: input sizes");
+  TUBEWALK_DEMAND(max_boxes >= 1, "provedLinearisationRemainder: max_boxes >= 1");
+  const bool corrected = correction != nullptr && correction->size() > 0;
+  // With the same map and no correction the prediction's Jacobian is the plant's: g = 0 exactly.
+  const bool exact_jacobian = !corrected && sameDiscreteMap(design_map, plant);
+  VectorXd lo(q), hi(q), dev_lo(q), dev_hi(q);
+  lo << ref_states.lower, ref_inputs.lower;
+  hi << ref_states.upper, ref_inputs.upper;
+  dev_lo << state_error.lower, input_deviation.lower;
+  dev_hi << state_error.upper, input_deviation.upper;
+  TUBEWALK_DEMAND((dev_lo.array() <= 0.0).all() && (dev_hi.array() >= 0.0).all(),
+                  "provedLinearisationRemainder: deviation boxes must contain 0");
+  // Segment box of a reference sub-box: the points ξ_ref + sΔξ, s ∈ [0, 1], inputs within U.
+  auto segmentBox = [&](const VectorXd& a, const VectorXd& b, VectorXd& pl, VectorXd& ph) {
+    pl = a + dev_lo;
+    ph = b + dev_hi;
+    for (Index c = n; c < q; ++c) {
+      pl[c] = std::max(pl[c], input_limits.lower[c - n]);
+      ph[c] = std::min(ph[c], input_limits.upper[c - n]);
+      if (pl[c] > ph[c]) pl[c] = ph[c] = std::clamp(0.5 * (a[c] + b[c]), input_limits.lower[c - n], input_limits.upper[c - n]);
+    }
+  };
+  // Split coordinates: those the plant's Jacobian depends on over the segment box (fixing one at
+  // its centre changes the enclosure), in pieces of a quarter of the deviation width.
+  VectorXd fl, fh;
+  segmentBox(lo, hi, fl, fh);
+  const DeltaBounds full = mapJacobianBounds(plant, fl, fh);
+  std::vector<int> pieces(static_cast<std::size_t>(q), 1);
+  for (Index c = 0; c < q; ++c) {
+    if (!(hi[c] > lo[c])) continue;
+    VectorXd a = lo, b = hi;
+    a[c] = b[c] = 0.5 * (lo[c] + hi[c]);
+    VectorXd sl, sh;
+    segmentBox(a, b, sl, sh);
+    const DeltaBounds fixed = mapJacobianBounds(plant, sl, sh);
+    if ((fixed.lo - full.lo).cwiseAbs().maxCoeff() <= 1e-15 && (fixed.hi - full.hi).cwiseAbs().maxCoeff() <= 1e-15) continue;
+    const double d = std::max(dev_hi[c] - dev_lo[c], 1e-12) / 4.0;
+    pieces[static_cast<std::size_t>(c)] = std::max(1, static_cast<int>(std::ceil((hi[c] - lo[c]) / d)));
+  }
+  auto total = [&]() {
+    double t = 1.0;
+    for (int p : pieces) t *= p;
+    return t;
+  };
+  while (total() > max_boxes) {
+    auto it = std::max_element(pieces.begin(), pieces.end());
+    *it = std::max(1, *it / 2);
+  }
+  const long count = static_cast<long>(total());
+  MatrixXd first_lo(n, count), first_hi(n, count), second_lo(n, count), second_hi(n, count);
+  detail::parallelFor(count, [&](long s) {
+    long r = s;
+    VectorXd a(q), b(q);
+    for (Index c = 0; c < q; ++c) {
+      const int p = pieces[static_cast<std::size_t>(c)];
+      const int k = static_cast<int>(r % p);
+      r /= p;
+      const double w = (hi[c] - lo[c]) / p;
+      a[c] = k == 0 ? lo[c] : lo[c] + k * w;
+      b[c] = k + 1 == p ? hi[c] : lo[c] + (k + 1) * w;
+    }
+    // First order: g(ξ_ref) Δξ with g = ∂f_plant − J_pred over the reference sub-box, J_pred the
+    // prediction's Jacobian (the design map's, plus the fitted correction Σ φ_j C_j).
+    MatrixXd glo = MatrixXd::Zero(n, q), ghi = MatrixXd::Zero(n, q);
+    if (!exact_jacobian) {
+      DeltaBounds g = deltaJacobianBounds(design_map, plant, a, b);
+      if (corrected) {
+        MatrixXd clo, chi;
+        correctionBounds(design_map, *correction, core::Box(a.head(n), b.head(n)), core::Box(a.tail(m), b.tail(m)), clo, chi);
+        g.lo -= chi;
+        g.hi -= clo;
+      }
+      glo = g.lo;
+      ghi = g.hi;
+    }
+    for (Index row = 0; row < n; ++row) {
+      double wl = 0.0, wh = 0.0;
+      intervalRow(glo, ghi, row, dev_lo, dev_hi, wl, wh);
+      first_lo(row, s) = wl;
+      first_hi(row, s) = wh;
+    }
+    // Second order: ∫₀¹ (1 − s) Δξᵀ ∂²f_plant(ξ_ref + sΔξ) Δξ ds ∈ ½ Δξᵀ [∂²f_plant(segment box)] Δξ.
+    VectorXd pl, ph, cl, ch;
+    segmentBox(a, b, pl, ph);
+    curvatureRows(plant, pl, ph, dev_lo, dev_hi, cl, ch);
+    second_lo.col(s) = cl;
+    second_hi.col(s) = ch;
+  });
+  core::Box out(VectorXd::Zero(n), VectorXd::Zero(n));
+  VectorXd f1lo = VectorXd::Zero(n), f1hi = VectorXd::Zero(n), s2lo = VectorXd::Zero(n), s2hi = VectorXd::Zero(n);
+  for (long s = 0; s < count; ++s)
+    for (Index row = 0; row < n; ++row) {
+      // Both halves hold at the same (ξ_ref, Δξ): their sum bounds w; widen it for its rounding.
+      const double l = first_lo(row, s) + second_lo(row, s), h = first_hi(row, s) + second_hi(row, s);
+      const double pad = kSumPad * (std::abs(l) + std::abs(h)) + 1e-300;
+      out.lower[row] = std::min(out.lower[row], l - pad);
+      out.upper[row] = std::max(out.upper[row], h + pad);
+      f1lo[row] = std::min(f1lo[row], first_lo(row, s));
+      f1hi[row] = std::max(f1hi[row], first_hi(row, s));
+      s2lo[row] = std::min(s2lo[row], second_lo(row, s));
+      s2hi[row] = std::max(s2hi[row], second_hi(row, s));
+    }
+  if (info != nullptr) {
+    info->boxes = count;
+    info->pieces = pieces;
+    info->first_order = core::Box(f1lo, f1hi);
+    info->second_order = core::Box(s2lo, s2hi);
+    info->finite = out.lower.allFinite() && out.upper.allFinite();
+  }
+  return out;
+}
+
 }  // namespace tubewalk::design

@@ -434,19 +434,60 @@ void computeNodeDisturbance(const TubeSetInput& in, std::size_t i, const graph::
   const core::Box Unom = in.input_error.dim() == m ? in.input_error : core::Box(VectorXd::Zero(m), VectorXd::Zero(m));
   const TubeNodeInput& nd = in.nodes[i];
   const bool corrected = nd.ldi.correction.size() > 0;
+  const core::Box zero(VectorXd::Zero(n), VectorXd::Zero(n));
   rep.id = nd.ldi.id;
   rep.disturbance_user = D;
   rep.model_mismatch_vertex = modelMismatchBox(nd.ldi, in.state_error, Unom);
   rep.model_mismatch = rep.model_mismatch_vertex;
-  rep.disturbance_sampled = core::Box(VectorXd::Zero(n), VectorXd::Zero(n));
+  rep.model_mismatch_local = core::Box();
+  rep.disturbance_sampled = zero;
+  rep.linearisation_remainder = core::Box();
+  rep.linearisation_score = rep.mean_value_score = 0.0;
   core::Box R = nd.reference_region.dim() == n ? nd.reference_region
                 : nd.region.dim() == n          ? referenceRegion(nd.region, in.state_error)
                                                 : core::Box();
   for (Index j = 0; j < R.dim(); ++j)  // unbounded: the map does not depend on it; the reference at 0
     if (!std::isfinite(R.lower[j]) || !std::isfinite(R.upper[j])) R.lower[j] = R.upper[j] = 0.0;
   const bool finiteR = R.dim() == n;
-  if (in.design_map != nullptr && finiteR) {
-    // ū ∈ U − u_ref for any u_ref ∈ U (the QP keeps u_ref + ū in U).
+  // The reference obeys the plant (planned with RK4). Inputs: u_ref and the applied input within
+  // ΔU_nom of the node's steady input (decision 30).
+  const bool have_plant = in.design_map != nullptr && in.plant != nullptr && finiteR;
+  core::Box Uref;
+  if (have_plant) {
+    const VectorXd uc = nd.u_ref_range.dim() == m ? nd.u_ref_range.center() : in.input_limits.center();
+    Uref = core::Box((uc + Unom.lower).cwiseMax(in.input_limits.lower), (uc + Unom.upper).cwiseMin(in.input_limits.upper));
+  }
+  // With a plant correction the proved remainder is always used: the sampled diagnostic measures
+  // the uncorrected change, which is not the quantity left in W.
+  const bool sampled =
+      !corrected && opt.discretization_error == "sampled" && have_plant && opt.disturbance_samples > 0;
+  auto widthsOf = [&](const core::Box& b) {
+    std::ostringstream w;
+    for (Index j = 0; j < b.dim(); ++j) w << (j ? " " : "") << stateName(in, j) << "=" << fmt(b.upper[j] - b.lower[j], 3);
+    return w.str();
+  };
+  auto score = [&](const core::Box& b) {  // size in ΔX units, Σ_j width_j / ΔX_j
+    double t = 0.0;
+    for (Index j = 0; j < n; ++j) {
+      const double dx = in.state_error.upper[j] - in.state_error.lower[j];
+      t += dx > 0.0 ? (b.upper[j] - b.lower[j]) / dx : 0.0;
+    }
+    return t;
+  };
+  // 1. The second-order remainder (decision 140): w = f_p(ξ+Δξ) − f_p(ξ) − J_pred(ξ)Δξ as a whole,
+  //    with the prediction's own Jacobian as the polytope member.
+  LinearisationRemainderInfo so_info;
+  const bool try_second = have_plant && !sampled && opt.w_bound != "mean_value";
+  if (try_second) {
+    rep.linearisation_remainder = provedLinearisationRemainder(*in.design_map, *in.plant, R, Uref, in.state_error, Unom,
+                                                               in.input_limits, 4000, &so_info,
+                                                               corrected ? &nd.ldi.correction : nullptr);
+    rep.linearisation_score = score(rep.linearisation_remainder);
+  }
+  const bool second_only = try_second && so_info.finite && opt.w_bound == "second_order";
+  // 2. The mean-value pair (decisions 55, 106): change of the discretisation error ⊕ W_mm, with the
+  //    mean corrected Jacobian of the segment as the member; skipped under w_bound: second_order.
+  if (in.design_map != nullptr && finiteR && !second_only) {
     // With an input error box the runtime keeps ū in ΔU_nom (tightened by K Z_x), as the vertex
     // bound above assumes; without one ū ∈ U − u_ref for any u_ref ∈ U.
     const core::Box Ubar = in.input_error.dim() == m
@@ -460,17 +501,9 @@ void computeNodeDisturbance(const TubeSetInput& in, std::size_t i, const graph::
     rep.model_mismatch = core::Box(rep.model_mismatch_vertex.lower.cwiseMax(rep.model_mismatch_local.lower),
                                    rep.model_mismatch_vertex.upper.cwiseMin(rep.model_mismatch_local.upper));
   }
-  rep.discretization_change = core::Box(VectorXd::Zero(n), VectorXd::Zero(n));
+  rep.discretization_change = zero;
   rep.discretization_detail = "no plant given: design map taken as the plant";
-  bool have_plant = false;
-  core::Box Uref;
-  if (in.design_map != nullptr && in.plant != nullptr && finiteR) {
-    // The reference obeys the plant (planned with RK4): what enters the error is the change of
-    // the discretisation error between the reference and the perturbed point. Inputs: u_ref
-    // and the applied input within ΔU_nom of the node's steady input (decision 30).
-    have_plant = true;
-    const VectorXd uc = nd.u_ref_range.dim() == m ? nd.u_ref_range.center() : in.input_limits.center();
-    Uref = core::Box((uc + Unom.lower).cwiseMax(in.input_limits.lower), (uc + Unom.upper).cwiseMin(in.input_limits.upper));
+  if (have_plant && !second_only) {
     DiscretizationErrorInfo info;
     rep.discretization_change = provedDiscretizationErrorChange(*in.design_map, *in.plant, R, Uref, in.state_error,
                                                                 Unom, in.input_limits, 4000, &info,
@@ -488,22 +521,35 @@ void computeNodeDisturbance(const TubeSetInput& in, std::size_t i, const graph::
     rep.disturbance_sampled =
         sampledDiscretizationErrorChange(*in.design_map, *in.plant, R, Uref, in.state_error, Unom, in.input_limits,
                                          opt.disturbance_samples, in.seed + static_cast<unsigned>(i), in.angle_states);
-  // With a plant correction the proved remainder is always used: the sampled diagnostic measures
-  // the uncorrected change, which is not the quantity left in W.
-  const bool sampled =
-      !corrected && opt.discretization_error == "sampled" && have_plant && opt.disturbance_samples > 0;
   rep.w_parts.clear();
   rep.w_parts.push_back({"D (plant/model mismatch, user box)", D, BoundMethod::kAssumed, "bounds.disturbance"});
-  if (sampled)
-    rep.w_parts.push_back({"discretisation-error change", rep.disturbance_sampled, BoundMethod::kSampled,
-                           std::to_string(opt.disturbance_samples) + " samples widened by 10 % (sets.discretization_error: sampled)"});
-  else
-    rep.w_parts.push_back({"discretisation-error change", rep.discretization_change, BoundMethod::kProved,
-                           rep.discretization_detail});
-  rep.w_parts.push_back({"W_mm (model mismatch of the prediction)", rep.model_mismatch, BoundMethod::kProved,
-                         rep.model_mismatch_local.dim() > 0
-                             ? "cell-vertex bound (exact over the polytope) ∩ interval local bound"
-                             : "cell-vertex bound (exact over the polytope)"});
+  const core::Box old_pair = rep.discretization_change + rep.model_mismatch;
+  if (!second_only) rep.mean_value_score = score(old_pair);
+  // 3. W = D ⊕ remainder when it is the one asked for or the smaller in ΔX units; the two boxes
+  //    bound different w for different members M and cannot be intersected.
+  if (try_second && so_info.finite && (second_only || rep.linearisation_score < rep.mean_value_score)) {
+    std::ostringstream d;
+    d << "f_plant(ξ+Δξ) − f_plant(ξ) − J_pred(ξ)Δξ: first order (fit residual at the reference) "
+      << widthsOf(so_info.first_order) << ", curvature (second-order interval forward mode) "
+      << widthsOf(so_info.second_order) << ", over " << so_info.boxes << " sub-boxes";
+    if (second_only)
+      d << " (sets.w_bound: second_order; mean-value pair not computed)";
+    else
+      d << "; instead of change ⊕ W_mm " << widthsOf(old_pair) << " (ΔX-scaled size " << fmt(rep.linearisation_score, 3)
+        << " vs " << fmt(rep.mean_value_score, 3) << ")";
+    rep.w_parts.push_back({"linearisation remainder (second order)", rep.linearisation_remainder, BoundMethod::kProved, d.str()});
+  } else {
+    if (sampled)
+      rep.w_parts.push_back({"discretisation-error change", rep.disturbance_sampled, BoundMethod::kSampled,
+                             std::to_string(opt.disturbance_samples) + " samples widened by 10 % (sets.discretization_error: sampled)"});
+    else
+      rep.w_parts.push_back({"discretisation-error change", rep.discretization_change, BoundMethod::kProved,
+                             rep.discretization_detail});
+    rep.w_parts.push_back({"W_mm (model mismatch of the prediction)", rep.model_mismatch, BoundMethod::kProved,
+                           rep.model_mismatch_local.dim() > 0
+                               ? "cell-vertex bound (exact over the polytope) ∩ interval local bound"
+                               : "cell-vertex bound (exact over the polytope)"});
+  }
   rep.effective = rep.w_parts.front().box;
   for (std::size_t k = 1; k < rep.w_parts.size(); ++k) rep.effective = rep.effective + rep.w_parts[k].box;
 }

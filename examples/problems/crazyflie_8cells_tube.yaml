@@ -13,7 +13,9 @@
 #  - sets.discretization_error: proved (the default, written out): unlike crazyflie_forward_tube.yaml,
 #    which keeps the SAMPLED bound of the Euler-vs-RK4 change (its proved bound does not fit that
 #    tube, decision 55) and therefore never certifies end to end, every part of W here is a proved
-#    bound, so "certified" in the envelope means certified by proof.
+#    bound, so "certified" in the envelope means certified by proof;
+#  - design.plant_correction: true (decision 106) and the default sets.w_bound: auto, which picks the
+#    second-order linearisation remainder (decision 140): the tightest sound W the chain has.
 name: crazyflie_8cells_tube
 model:
   name: crazyflie_longitudinal
@@ -37,6 +39,7 @@ weights:
   L: [40, 40, 1, 10, 10, 20]
   R: [89.88850370226833, 0.1]
 design:
+  plant_correction: true
   sample_check: 0
 sets:
   template_powers: 3

@@ -15,8 +15,10 @@
 #  - the maximal admissible terminal sets of the three nodes' loops empty out in their second
 #    round or reach their row cap, so X_f(i) is the certified tube scaled to fit the constraints, invariant
 #    for every vertex loop of every node (decisions 48, 108);
-#  - everything else as in crazyflie_forward_tube.yaml (bounds, D = 1e-4 per sample, input_error,
-#    weights). With D = 1e-3 the tube does not fit (docs/results.md, session 7).
+#  - D = 1e-3 per sample on x, z, theta, v_f, v_u (the issue's disturbance): it fits since W bounds
+#    the linearisation error by its second-order remainder (sets.w_bound: auto, decision 140);
+#    with the mean-value pair (sets.w_bound: mean_value) the tube's theta half-width is 0.060 > 0.05;
+#  - everything else as in crazyflie_forward_tube.yaml (bounds, input_error, weights).
 name: crazyflie_forward_3nodes
 model:
   name: crazyflie_longitudinal
@@ -34,7 +36,7 @@ bounds:
   state_error: {x: 0.3, z: 0.2, theta: 0.05, v_f: 0.2, v_u: 0.25, iz: 0.2}
   input_limits: {T: [0.0, 0.6], omega: [-3.0, 3.0]}
   input_error: {T: 0.05, omega: 0.6}
-  disturbance: {x: 1.0e-4, z: 1.0e-4, theta: 1.0e-4, v_f: 1.0e-4, v_u: 1.0e-4, iz: 0}
+  disturbance: {x: 1.0e-3, z: 1.0e-3, theta: 1.0e-3, v_f: 1.0e-3, v_u: 1.0e-3, iz: 0}
   jacobian_ranges: {v_f: [-0.7, 0.7], v_u: [-0.32, 0.32]}
 weights:
   L: [40, 40, 1, 10, 10, 20]

@@ -695,7 +695,7 @@ Problem parseProblem(const std::string& text, const std::string& source) {
     if (fsets.present()) {
       fsets.requireMap();
       fsets.checkKeys({"compute", "max_iterations", "terminal_row_cap", "terminal_all_vertices", "terminal_per_node",
-                       "disturbance_samples", "discretization_error", "extra_directions", "template_powers", "time_limit"});
+                       "disturbance_samples", "discretization_error", "w_bound", "extra_directions", "template_powers", "time_limit"});
       SetOptions& so = pr.sets;
       so.compute = fsets["compute"].boolean(so.compute);
       so.max_iterations = fsets["max_iterations"].integer(so.max_iterations, 1, 1000000);
@@ -707,6 +707,11 @@ Problem parseProblem(const std::string& text, const std::string& source) {
         so.discretization_error = fsets["discretization_error"].str();
         if (so.discretization_error != "proved" && so.discretization_error != "sampled")
           fsets["discretization_error"].fail(so.discretization_error, "must be proved or sampled");
+      }
+      if (fsets["w_bound"].present()) {
+        so.w_bound = fsets["w_bound"].str();
+        if (so.w_bound != "auto" && so.w_bound != "mean_value" && so.w_bound != "second_order")
+          fsets["w_bound"].fail(so.w_bound, "must be auto, mean_value or second_order");
       }
       so.template_powers = fsets["template_powers"].integer(so.template_powers, 0, 20);
       if (fsets["time_limit"].present()) so.time_limit = fsets["time_limit"].numberIn(0.0, 1e7, false, false);

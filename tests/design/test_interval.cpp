@@ -6,6 +6,7 @@
 #include <random>
 
 #include "tubewalk/core/crazyflie.hpp"
+#include "tubewalk/core/discretization.hpp"
 #include "tubewalk/core/interval.hpp"
 #include "tubewalk/core/jacobian_parametrization.hpp"
 
@@ -63,6 +64,84 @@ TEST(IntervalDual, DerivativeEnclosesPointDerivatives) {
     EXPECT_TRUE(f.d[0].contains(dfdx));
     EXPECT_TRUE(f.d[1].contains(dfdy));
   }
+}
+
+TEST(IntervalHessian, SecondDerivativesEnclosePointSecondDerivatives) {
+  // f(x, y) = sin(x) y + x² / (1 + y²) + exp(x y) + sqrt(1 + x) tan(y) + log(2 + y) x³ (every
+  // function of the type). Analytic second derivatives at random points must lie in the enclosures.
+  std::mt19937 rng(6);
+  const Interval X(0.2, 0.9), Y(-0.5, 0.4);
+  const IntervalHessian x(X, 2, 0), y(Y, 2, 1);
+  const IntervalHessian one(1.0), two(2.0);
+  const IntervalHessian f = sin(x) * y + x * x / (one + y * y) + exp(x * y) + sqrt(one + x) * tan(y) +
+                            log(two + y) * pow(x, 3);
+  std::uniform_real_distribution<double> px(X.lo, X.hi), py(Y.lo, Y.hi);
+  for (int s = 0; s < 1000; ++s) {
+    const double a = px(rng), b = py(rng);
+    const double q = 1 + b * b, e = std::exp(a * b), r = std::sqrt(1 + a), t = std::tan(b), sec2 = 1 + t * t,
+                 l = std::log(2 + b);
+    const double fxx = -std::sin(a) * b + 2 / q + b * b * e - t / (4 * r * r * r) + 6 * a * l;
+    const double fyy = a * a * (6 * b * b - 2) / (q * q * q) + a * a * e + r * 2 * t * sec2 - a * a * a / ((2 + b) * (2 + b));
+    const double fxy = std::cos(a) - 4 * a * b / (q * q) + e * (1 + a * b) + sec2 / (2 * r) + 3 * a * a / (2 + b);
+    EXPECT_TRUE(f.hess(0, 0).contains(fxx)) << a << " " << b;
+    EXPECT_TRUE(f.hess(1, 1).contains(fyy)) << a << " " << b;
+    EXPECT_TRUE(f.hess(0, 1).contains(fxy)) << a << " " << b;
+    EXPECT_TRUE(f.hess(1, 0).contains(fxy)) << a << " " << b;
+    EXPECT_TRUE(f.d[0].contains(std::cos(a) * b + 2 * a / q + b * e + t / (2 * r) + 3 * a * a * l));
+  }
+  // A kink on the box: no second derivative there, every entry (−∞, ∞); off the kink: exact sign.
+  const IntervalHessian k = abs(x - IntervalHessian(0.5));
+  EXPECT_TRUE(std::isinf(k.hess(0, 0).hi) && std::isinf(k.hess(0, 0).lo));
+  const IntervalHessian k2 = abs(x - IntervalHessian(2.0));
+  EXPECT_EQ(k2.hess(0, 0).lo, 0.0);
+  EXPECT_EQ(k2.hess(0, 0).hi, 0.0);
+}
+
+TEST(IntervalHessian, RK4MapOfTheCrazyflieEnclosesFiniteDifferenceHessians) {
+  // The discrete map the W bounds differentiate twice (RK4, 10 sub-steps): central differences of
+  // the exact AutoDiff Jacobian at random points of a box must lie in the interval Hessian (up to
+  // the O(h²) error of the difference, 1e-5 here); a box around a point gives a tight enclosure.
+  const auto model = std::make_shared<CrazyflieLongitudinal>();
+  const DiscreteModel f(model, Discretization{DiscretizationMethod::kRk4, 10, 0.04});
+  const int n = f.stateDim(), m = f.inputDim(), q = n + m;
+  const double lo_v[] = {-0.1, -0.1, 0.05, 0.2, -0.2, -0.1, 0.30, -0.8};
+  const double hi_v[] = {0.1, 0.1, 0.25, 0.5, 0.2, 0.1, 0.36, 0.8};
+  ASSERT_EQ(q, 8);
+  const VectorXd lo = Eigen::Map<const VectorXd>(lo_v, q), hi = Eigen::Map<const VectorXd>(hi_v, q);
+  VectorX<IntervalHessian> x(n), u(m), y(n);
+  for (int i = 0; i < n; ++i) x[i] = IntervalHessian(Interval(lo[i], hi[i]), q, i);
+  for (int i = 0; i < m; ++i) u[i] = IntervalHessian(Interval(lo[n + i], hi[n + i]), q, n + i);
+  f.step(x, u, y);
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<double> t(0.0, 1.0);
+  auto jac = [&](const VectorXd& z) {
+    MatrixXd A, B;
+    f.jacobians(z.head(n), z.tail(m), A, B);
+    MatrixXd J(n, q);
+    J.leftCols(n) = A;
+    J.rightCols(m) = B;
+    return J;
+  };
+  const double h = 1e-5;
+  int nonzero = 0;
+  for (int s = 0; s < 50; ++s) {
+    VectorXd z(q);
+    for (int i = 0; i < q; ++i) z[i] = lo[i] + t(rng) * (hi[i] - lo[i]) * 0.98 + 0.01 * (hi[i] - lo[i]);
+    for (int b = 0; b < q; ++b) {
+      VectorXd zp = z, zm = z;
+      zp[b] += h;
+      zm[b] -= h;
+      const MatrixXd d2 = (jac(zp) - jac(zm)) / (2 * h);  // column a: ∂²f/∂ξ_a∂ξ_b
+      for (int r = 0; r < n; ++r)
+        for (int a = 0; a < q; ++a) {
+          const Interval e = y[r].hess(static_cast<std::size_t>(a), static_cast<std::size_t>(b));
+          EXPECT_GE(d2(r, a), e.lo - 1e-5) << r << " " << a << " " << b;
+          EXPECT_LE(d2(r, a), e.hi + 1e-5) << r << " " << a << " " << b;
+          if (std::abs(d2(r, a)) > 1e-4) ++nonzero;
+        }
+    }
+  }
+  EXPECT_GT(nonzero, 100);  // the map is curved: the check is not of zeros
 }
 
 TEST(Geometry, ArcPolygonContainsArcAndIsSmallerThanTheBox) {

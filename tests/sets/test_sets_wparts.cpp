@@ -32,7 +32,8 @@ struct Case {
 
 /// Node `node` (index) of examples/problems/<file>: its Jacobian polytope and its W parts (no LMI
 /// needed).
-Case wParts(const std::string& file, bool corrected = false, std::size_t node = 0) {
+Case wParts(const std::string& file, bool corrected = false, std::size_t node = 0,
+            const std::string& w_bound = "mean_value") {
   Case c;
   c.prob = graph::loadProblem(std::string(TUBEWALK_SOURCE_DIR) + "/examples/problems/" + file);
   c.map = std::make_shared<core::DiscreteModel>(c.prob.model, c.prob.discretization);
@@ -58,6 +59,7 @@ Case wParts(const std::string& file, bool corrected = false, std::size_t node = 
   c.in.plant = c.plant.get();
   graph::SetOptions so = c.prob.sets;
   so.discretization_error = "proved";  // the shipped problem keeps the sampled one for its tube
+  so.w_bound = w_bound;                // which decomposition of the linearisation error (decision 140)
   design::computeNodeDisturbance(c.in, 0, so, c.rep);
   return c;
 }
@@ -138,7 +140,10 @@ Violations check(const Case& c, unsigned seed) {
       q_delta = (c.plant->step(x, u) - c.plant->step(xr, ur)) - mean_step;
       q_mm = mean_step - pred;
     }
-    const VectorXd comp[3] = {d, q_delta, q_mm};
+    // Second-order decomposition (decision 140): W = D ⊕ remainder, the remainder bounding
+    // f_p(x, u) − f_p(x_ref, u_ref) − J_ref [x̄; u − u_ref] = ρ − d as a whole.
+    const bool second_order = parts.size() == 2;
+    const VectorXd comp[3] = {d, second_order ? VectorXd(rho - d) : q_delta, q_mm};
     VectorXd lo = VectorXd::Zero(n), hi = VectorXd::Zero(n);
     for (const auto& w : parts) {
       lo += w.box.lower;
@@ -157,8 +162,8 @@ Violations check(const Case& c, unsigned seed) {
   return out;
 }
 
-void expectSound(const Case& c, unsigned seed, double min_reach = 0.2) {
-  ASSERT_EQ(c.rep.w_parts.size(), 3u);
+void expectSound(const Case& c, unsigned seed, double min_reach = 0.2, std::size_t parts = 3) {
+  ASSERT_EQ(c.rep.w_parts.size(), parts);
   for (const auto& w : c.rep.w_parts)
     std::cout << "  " << design::toString(w.method) << " " << w.name << ": lower " << w.box.lower.transpose()
               << " upper " << w.box.upper.transpose() << "\n";
@@ -243,5 +248,33 @@ TEST(SetsWParts, SameMapHasExactlyZeroDiscretisationPart) {
   for (Index j = 0; j < 6; ++j) {
     EXPECT_LE(w.lower[j], s.lower[j] / 1.1 + kTol) << j;
     EXPECT_GE(w.upper[j], s.upper[j] / 1.1 - kTol) << j;
+  }
+}
+
+TEST(SetsWParts, SecondOrderRemainderIsProvedBoundsTheRk4PlantOneStepErrorAndBeatsTheMeanValuePair) {
+  // Decision 131: W = D ⊕ (f_p(ξ+Δξ) − f_p(ξ) − J_ref Δξ), bounded by the fit residual at the
+  // reference and the interval curvature of the plant. Each node of the three-node problem, and
+  // the one-node tube problem with and without the plant correction: 0 of 20 000 true one-step
+  // errors outside, most outside when the part is removed, the largest sampled error at least
+  // 0.45 of the bound (it is within about 2× of the truth: 0.97 uncorrected, 0.51–0.54 corrected,
+  // where the mean-value pair reached 0.01–0.2), and the bound smaller than the mean-value pair
+  // (change ⊕ W_mm) in ΔX units: below 0.8 of it uncorrected (0.71 measured), 0.5 corrected (0.37).
+  struct Item {
+    const char* file;
+    bool corrected;
+    std::size_t node;
+  };
+  for (const Item& it : {Item{"crazyflie_forward_tube.yaml", false, 0}, Item{"crazyflie_forward_tube.yaml", true, 0},
+                         Item{"crazyflie_forward_3nodes.yaml", true, 0}, Item{"crazyflie_forward_3nodes.yaml", true, 1},
+                         Item{"crazyflie_forward_3nodes.yaml", true, 2}}) {
+    const Case c = wParts(it.file, it.corrected, it.node, "auto");  // both decompositions, the smaller kept
+    SCOPED_TRACE(std::string(it.file) + " node " + std::to_string(c.in.nodes.front().ldi.id) +
+                 (it.corrected ? " corrected" : ""));
+    ASSERT_EQ(c.rep.w_parts.size(), 2u);
+    EXPECT_EQ(c.rep.w_parts[1].method, design::BoundMethod::kProved);
+    std::cout << "  " << it.file << " node " << c.rep.id << ": second-order size " << c.rep.linearisation_score
+              << " vs mean-value pair " << c.rep.mean_value_score << "\n";
+    EXPECT_LT(c.rep.linearisation_score, (it.corrected ? 0.5 : 0.8) * c.rep.mean_value_score);
+    expectSound(c, 31 + static_cast<unsigned>(it.node), 0.45, 2);
   }
 }

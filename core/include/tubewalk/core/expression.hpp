@@ -73,7 +73,7 @@ class Expression {
 
   /// Value at (x, u); S is any scalar with the arithmetic and the functions above. Does not
   /// allocate for double and float.
-  /// Instantiated for double, float, AutoDiff, Interval and IntervalDual.
+  /// Instantiated for double, float, AutoDiff, Interval, IntervalDual and IntervalHessian.
   template <class S>
   [[nodiscard]] S evaluate(const VectorX<S>& x, const VectorX<S>& u) const;
 

@@ -71,6 +71,8 @@ class ExpressionModel final : public ContinuousModel {
   void rhs(const VectorX<AutoDiff>& x, const VectorX<AutoDiff>& u, VectorX<AutoDiff>& xdot) const override;
   void rhs(const VectorX<Interval>& x, const VectorX<Interval>& u, VectorX<Interval>& xdot) const override;
   void rhs(const VectorX<IntervalDual>& x, const VectorX<IntervalDual>& u, VectorX<IntervalDual>& xdot) const override;
+  void rhs(const VectorX<IntervalHessian>& x, const VectorX<IntervalHessian>& u,
+           VectorX<IntervalHessian>& xdot) const override;
 
   /// The given steady_state expressions, or Gauss–Newton on F(x, u) = 0 from u = 0 (and from the
   /// previous result's neighbourhood); a u is returned only when max_i |F_i(x, u)| ≤ 1e-9.

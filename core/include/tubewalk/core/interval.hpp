@@ -104,6 +104,50 @@ struct IntervalDual {
 [[nodiscard]] IntervalDual max(const IntervalDual& a, const IntervalDual& b);
 [[nodiscard]] bool operator==(const IntervalDual& a, const IntervalDual& b);
 
+/// Interval value with an interval gradient and an interval Hessian (second-order forward mode
+/// over intervals): evaluating f on IntervalHessian seeds over a box X encloses f(X), every ∂f/∂ξ_i
+/// and every ∂²f/∂ξ_i∂ξ_j over X (chain rule (f∘g)'' = f'(g) g'' + f''(g) g' g'ᵀ in interval
+/// arithmetic). The second-order W bounds (design/src/second_order_w.cpp) use it. Where a function
+/// has no second derivative on the box (|·|, min, max at their kinks) every Hessian entry is
+/// (−∞, ∞): the bound that uses it is then infinite, never wrong.
+struct IntervalHessian {
+  Interval v;
+  std::vector<Interval> d;  ///< gradient, size q (empty: a constant)
+  std::vector<Interval> h;  ///< Hessian, q × q row-major, symmetric (empty: a constant)
+
+  IntervalHessian() = default;
+  IntervalHessian(double c) : v(c) {}  // NOLINT(google-explicit-constructor)
+  IntervalHessian(Interval c) : v(c) {}  // NOLINT(google-explicit-constructor)
+  /// Independent variable number `index` of `size`, ranging over `value`.
+  IntervalHessian(Interval value, int size, int index);
+  [[nodiscard]] std::size_t size() const { return d.size(); }
+  /// ∂²/∂ξ_i∂ξ_j (0 for a constant).
+  [[nodiscard]] Interval hess(std::size_t i, std::size_t j) const { return h.empty() ? Interval(0.0) : h[i * d.size() + j]; }
+
+  IntervalHessian& operator+=(const IntervalHessian& o);
+  IntervalHessian& operator-=(const IntervalHessian& o);
+  IntervalHessian& operator*=(const IntervalHessian& o);
+  IntervalHessian& operator/=(const IntervalHessian& o);
+};
+
+[[nodiscard]] IntervalHessian operator+(const IntervalHessian& a, const IntervalHessian& b);
+[[nodiscard]] IntervalHessian operator-(const IntervalHessian& a, const IntervalHessian& b);
+[[nodiscard]] IntervalHessian operator*(const IntervalHessian& a, const IntervalHessian& b);
+[[nodiscard]] IntervalHessian operator/(const IntervalHessian& a, const IntervalHessian& b);
+[[nodiscard]] IntervalHessian operator-(const IntervalHessian& a);
+[[nodiscard]] inline IntervalHessian operator+(const IntervalHessian& a) { return a; }
+[[nodiscard]] IntervalHessian sin(const IntervalHessian& a);
+[[nodiscard]] IntervalHessian cos(const IntervalHessian& a);
+[[nodiscard]] IntervalHessian sqrt(const IntervalHessian& a);
+[[nodiscard]] IntervalHessian tan(const IntervalHessian& a);
+[[nodiscard]] IntervalHessian exp(const IntervalHessian& a);
+[[nodiscard]] IntervalHessian log(const IntervalHessian& a);
+[[nodiscard]] IntervalHessian pow(const IntervalHessian& a, int k);
+[[nodiscard]] IntervalHessian abs(const IntervalHessian& a);
+[[nodiscard]] IntervalHessian min(const IntervalHessian& a, const IntervalHessian& b);
+[[nodiscard]] IntervalHessian max(const IntervalHessian& a, const IntervalHessian& b);
+[[nodiscard]] bool operator==(const IntervalHessian& a, const IntervalHessian& b);
+
 }  // namespace tubewalk::core
 
 namespace Eigen {
@@ -122,5 +166,13 @@ struct NumTraits<tubewalk::core::IntervalDual> : GenericNumTraits<double> {
   using Nested = tubewalk::core::IntervalDual;
   using Literal = tubewalk::core::IntervalDual;
   enum { IsComplex = 0, IsInteger = 0, IsSigned = 1, RequireInitialization = 1, ReadCost = 8, AddCost = 32, MulCost = 64 };
+};
+template <>
+struct NumTraits<tubewalk::core::IntervalHessian> : GenericNumTraits<double> {
+  using Real = tubewalk::core::IntervalHessian;
+  using NonInteger = tubewalk::core::IntervalHessian;
+  using Nested = tubewalk::core::IntervalHessian;
+  using Literal = tubewalk::core::IntervalHessian;
+  enum { IsComplex = 0, IsInteger = 0, IsSigned = 1, RequireInitialization = 1, ReadCost = 64, AddCost = 256, MulCost = 1024 };
 };
 }  // namespace Eigen

@@ -50,6 +50,10 @@ class ContinuousModel {
   /// ModelBase provides both; the defaults throw std::logic_error.
   virtual void rhs(const VectorX<Interval>& x, const VectorX<Interval>& u, VectorX<Interval>& xdot) const;
   virtual void rhs(const VectorX<IntervalDual>& x, const VectorX<IntervalDual>& u, VectorX<IntervalDual>& xdot) const;
+  /// Enclosure of F with its first and second partial derivatives over a box (IntervalHessian);
+  /// ModelBase provides it, the default throws std::logic_error.
+  virtual void rhs(const VectorX<IntervalHessian>& x, const VectorX<IntervalHessian>& u,
+                   VectorX<IntervalHessian>& xdot) const;
 
   /// Model-supplied affine parametrisation of ∂F/∂x, ∂F/∂u with sound parameter ranges
   /// (jacobian_parametrization.hpp, SPEC §3.1); nullopt when the model has none.
@@ -84,6 +88,10 @@ class ModelBase : public ContinuousModel {
     self().dynamics(x, u, xdot);
   }
   void rhs(const VectorX<IntervalDual>& x, const VectorX<IntervalDual>& u, VectorX<IntervalDual>& xdot) const final {
+    self().dynamics(x, u, xdot);
+  }
+  void rhs(const VectorX<IntervalHessian>& x, const VectorX<IntervalHessian>& u,
+           VectorX<IntervalHessian>& xdot) const final {
     self().dynamics(x, u, xdot);
   }
   [[nodiscard]] std::unique_ptr<ContinuousModel> clone() const final {

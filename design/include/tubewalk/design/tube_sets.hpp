@@ -90,6 +90,11 @@ struct NodeTubeReport {
   /// zero when the design map is the plant map.
   core::Box discretization_change;
   std::string discretization_detail;  ///< how discretization_change was obtained
+  /// Proved second-order linearisation remainder (provedLinearisationRemainder; empty if not
+  /// run) and the two decompositions' sizes Σ_j width_j / ΔX_j (decision 140).
+  core::Box linearisation_remainder;
+  double linearisation_score = 0.0;
+  double mean_value_score = 0.0;
   core::Box effective;             ///< W_i = Σ w_parts (D ⊕ discretisation-error change ⊕ W_mm,i)
   std::vector<WPart> w_parts;      ///< the summands of W_i with their methods
   VectorXd input_tightening;       ///< 2m [lower; upper] margins h_Z(∓K_iᵀ e_j)
@@ -257,6 +262,37 @@ struct DiscretizationErrorInfo {
                                                         const core::Box& input_limits, int max_boxes = 4000,
                                                         DiscretizationErrorInfo* info = nullptr,
                                                         const MatrixXd* correction = nullptr);
+
+/// Facts of provedLinearisationRemainder.
+struct LinearisationRemainderInfo {
+  long boxes = 0;               ///< reference sub-boxes evaluated
+  std::vector<int> pieces;      ///< split count per coordinate (n states, then m inputs)
+  core::Box first_order;        ///< hull of the first-order halves g(ξ_ref) Δξ
+  core::Box second_order;       ///< hull of the curvature halves ½ Δξᵀ ∂²f_plant Δξ
+  bool finite = true;           ///< false: a model function without second derivative on a box
+};
+
+/// PROVED box of the whole linearisation remainder of the error dynamics with the prediction's
+/// own Jacobian as the polytope member (decision 140):
+///   w = f_plant(ξ_ref + Δξ) − f_plant(ξ_ref) − J_pred(ξ_ref) Δξ,   Δξ = (Δx, u − u_ref),
+/// so that e⁺ = Φ(J_pred(ξ_ref)) e + w (+ D), Φ(J_pred(ξ_ref)) a member of the node's closed-loop
+/// polytope (the QP predicts with J_pred at the reference, which lies in the polytope). J_pred is
+/// the design map's Jacobian plus, with a plant correction, Σ φ_j C_j. By Taylor's theorem with
+/// integral remainder w = g(ξ_ref) Δξ + ∫₀¹ (1 − s) Δξᵀ ∂²f_plant(ξ_ref + sΔξ) Δξ ds, g = ∂f_plant −
+/// J_pred: per reference sub-box (split as provedDiscretizationErrorChange does) g is enclosed by
+/// forward-mode interval derivatives and the correction's sound enclosure, ∂²f_plant over the
+/// segment box by second-order forward mode in interval arithmetic (core::IntervalHessian), and
+/// the two halves are summed per sub-box. It replaces the pair "discretisation-error change ⊕ W_mm"
+/// of the mean-Jacobian decomposition, which bounds the same error dynamics with another member
+/// of the polytope; x_ref ∈ ref_states, u_ref ∈ ref_inputs, Δx ∈ state_error, u − u_ref ∈
+/// input_deviation, u ∈ input_limits. Infinite entries when a model function has no second
+/// derivative somewhere on a segment box (|·|, min, max at a kink).
+[[nodiscard]] core::Box provedLinearisationRemainder(const core::DiscreteModel& design_map, const core::DiscreteModel& plant,
+                                                     const core::Box& ref_states, const core::Box& ref_inputs,
+                                                     const core::Box& state_error, const core::Box& input_deviation,
+                                                     const core::Box& input_limits, int max_boxes = 4000,
+                                                     LinearisationRemainderInfo* info = nullptr,
+                                                     const MatrixXd* correction = nullptr);
 
 /// Sampled box of f_design(x, u) − f_plant(x, u) over x ∈ X, u ∈ U (NOT sound: a sample bound).
 [[nodiscard]] core::Box sampledDiscretizationError(const core::DiscreteModel& design_map,

@@ -68,6 +68,11 @@ struct SetOptions {
   /// provedDiscretizationErrorChange; 0 when the design map is the plant) or "sampled" (the
   /// sample bound; W then has a SAMPLED part and no design is certified by proof).
   std::string discretization_error = "proved";
+  /// Which sound bound of the linearisation error enters W (decision 140): "second_order"
+  /// (provedLinearisationRemainder: fit residual at the reference ⊕ interval curvature; the
+  /// mean-value pair when it is not finite), "mean_value" (discretisation-error change ⊕ W_mm of
+  /// the mean-Jacobian decomposition), or "auto": both, per node the smaller in ΔX units.
+  std::string w_bound = "second_order";
   std::vector<VectorXd> extra_directions;  ///< user template directions (n each)
   /// Also the images (Φ_iᵀ)ᵏ (±e_j), k = 1..template_powers, of the nominal closed loops.
   int template_powers = 0;
