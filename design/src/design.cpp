@@ -159,9 +159,14 @@ core::CertificationReport certificationReport(const DesignResult& r, const TubeS
     }
   }
   // 4. Z_x.
-  rep.links.push_back(link("Z_x robust positive invariance", "proved", ts->proof.rpi.holds, ts->proof.rpi.worst_slack,
-                           "worst relative slack of h_Z(Phi't) + h_W(t) <= c over " + std::to_string(ts->proof.rpi.checks) +
-                               " rows x nodes x vertices (required " + fmt(ts->proof.slack_required) + ", set inflated by " +
+  const bool per_node_tube = ts->sets.tube == "per_node";
+  rep.links.push_back(link(per_node_tube ? "Z_i robust positive invariance along every edge (per-node tubes)"
+                                         : "Z_x robust positive invariance",
+                           "proved", ts->proof.rpi.holds, ts->proof.rpi.worst_slack,
+                           (per_node_tube ? "worst relative slack of h_Zi(Phi't) + h_Wi(t) <= c_j over " : "worst relative slack of h_Z(Phi't) + h_W(t) <= c over ") +
+                               std::to_string(ts->proof.rpi.checks) +
+                               (per_node_tube ? " rows x edges (i, j) x vertices (required " : " rows x nodes x vertices (required ") +
+                               fmt(ts->proof.slack_required) + ", set inflated by " +
                                fmt(ts->proof.rpi_inflation) + "); outward-rounded LP duality, interval closed loops" +
                                (ts->proof.rpi.where.empty() ? "" : "; worst at " + ts->proof.rpi.where)));
   // 5. Tightening.

@@ -332,14 +332,23 @@ MoasResult scaledTubeTerminalSets(const core::HPolytope& Z, const std::vector<co
                                   const std::vector<std::vector<MatrixXd>>& closed_loops,
                                   const std::vector<std::vector<int>>& successors, core::LpSolver& lp,
                                   std::vector<double>* scales) {
+  return scaledTubeTerminalSets(std::vector<core::HPolytope>(constraints.size(), Z), constraints, closed_loops, successors,
+                                lp, scales);
+}
+
+MoasResult scaledTubeTerminalSets(const std::vector<core::HPolytope>& tubes, const std::vector<core::HPolytope>& constraints,
+                                  const std::vector<std::vector<MatrixXd>>& closed_loops,
+                                  const std::vector<std::vector<int>>& successors, core::LpSolver& lp,
+                                  std::vector<double>* scales) {
   const std::size_t N = constraints.size();
-  TUBEWALK_DEMAND(closed_loops.size() == N && successors.size() == N, "scaledTubeTerminalSets: list sizes");
+  TUBEWALK_DEMAND(closed_loops.size() == N && successors.size() == N && tubes.size() == N,
+                  "scaledTubeTerminalSets: list sizes");
   MoasResult out;
   out.sets.resize(N);
   // Largest scale that fits each node's constraints: α Z ⊆ C(i) iff α h_Z(G_r) ≤ g_r for every row.
   std::vector<double> fit(N, kInf);
   for (std::size_t i = 0; i < N; ++i) {
-    const VectorXd hz = supportRows(Z, constraints[i].H, lp);
+    const VectorXd hz = supportRows(tubes[i], constraints[i].H, lp);
     for (Index r = 0; r < hz.size(); ++r) {
       const double g = constraints[i].h[r];
       if (std::isnan(hz[r]) || hz[r] == kInf) fit[i] = std::min(fit[i], g >= 0.0 ? 0.0 : -kInf);
@@ -373,10 +382,10 @@ MoasResult scaledTubeTerminalSets(const core::HPolytope& Z, const std::vector<co
       out.converged = false;
       out.message = "scaled tube terminal set: no positive scale of Z_x fits the constraints of node index " +
                     std::to_string(i);
-      for (std::size_t k = 0; k < N; ++k) out.sets[k] = core::HPolytope(Z.H, std::max(0.0, alpha[k]) * Z.h);
+      for (std::size_t k = 0; k < N; ++k) out.sets[k] = core::HPolytope(tubes[k].H, std::max(0.0, alpha[k]) * tubes[k].h);
       return out;
     }
-    out.sets[i] = core::HPolytope(Z.H, alpha[i] * Z.h);
+    out.sets[i] = core::HPolytope(tubes[i].H, alpha[i] * tubes[i].h);
   }
   out.converged = true;
   out.worst_violation = graphInvarianceViolation(out.sets, closed_loops, successors, lp);

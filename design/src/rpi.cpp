@@ -615,6 +615,205 @@ RpiResult templateRpi(const MatrixXd& T, const std::vector<std::vector<MatrixXd>
   return r;
 }
 
+namespace {
+
+/// The per-node map F of templateRpiPerNode on stacked offsets c = (c_0, …, c_{N−1}) (N·r):
+/// F_j = max over in-edges (i, j) of [max_v h_{Z_i}(Φ_{i,v}ᵀ t_r) + h_{W_i}(t_r)], Z_i = {T e ≤ c_i}.
+/// Nodes without a predecessor get their own h_{W_j}(T) (only the start can be there). Returns
+/// false when an LP failed or was unbounded.
+struct PerNodeMap {
+  const MatrixXd& T;
+  const std::vector<ObjectiveSet>& objs;  ///< per node i: Φ_{i,v}ᵀ t_r
+  const std::vector<VectorXd>& w;         ///< per node i: h_{W_i}(t_r)
+  const std::vector<std::vector<int>>& preds;
+  std::vector<GlpkLpSolver>* glpk;        ///< one per node (own basis cache), or null
+  core::LpSolver& lp;
+
+  bool operator()(const VectorXd& c, VectorXd& F) const {
+    const Index r = T.rows();
+    const std::size_t N = w.size();
+    MatrixXd G(r, static_cast<Index>(N));  // G(r, i) = max_v h_{Z_i}(Φ_{i,v}ᵀ t_r)
+    for (std::size_t i = 0; i < N; ++i) {
+      const VectorXd ci = c.segment(static_cast<Index>(i) * r, r);
+      const VectorXd vals = glpk != nullptr ? (*glpk)[i].maximizeBatch(objs[i].C, T, ci) : maximizeRows(lp, objs[i].C, T, ci);
+      G.col(static_cast<Index>(i)).setConstant(-kInf);
+      for (Index k = 0; k < vals.size(); ++k) {
+        if (!std::isfinite(vals[k])) return false;
+        double& g = G(objs[i].row[static_cast<std::size_t>(k)], static_cast<Index>(i));
+        g = std::max(g, vals[k]);
+      }
+    }
+    F.resize(static_cast<Index>(N) * r);
+    for (std::size_t j = 0; j < N; ++j) {
+      auto Fj = F.segment(static_cast<Index>(j) * r, r);
+      if (preds[j].empty()) {
+        Fj = w[j];
+        continue;
+      }
+      Fj.setConstant(-kInf);
+      for (int i : preds[j]) Fj = Fj.cwiseMax(G.col(i) + w[static_cast<std::size_t>(i)]);
+    }
+    return true;
+  }
+};
+
+std::vector<std::vector<int>> predecessorsOf(const std::vector<std::vector<int>>& successors) {
+  std::vector<std::vector<int>> preds(successors.size());
+  for (std::size_t i = 0; i < successors.size(); ++i)
+    for (int j : successors[i]) {
+      TUBEWALK_DEMAND(j >= 0 && static_cast<std::size_t>(j) < successors.size(), "per-node RPI: successor index");
+      auto& pj = preds[static_cast<std::size_t>(j)];
+      if (std::find(pj.begin(), pj.end(), static_cast<int>(i)) == pj.end()) pj.push_back(static_cast<int>(i));
+    }
+  return preds;
+}
+
+}  // namespace
+
+double rpiViolationPerNode(const MatrixXd& T, const std::vector<VectorXd>& offsets,
+                           const std::vector<std::vector<MatrixXd>>& closed_loops, const std::vector<VectorXd>& w_support,
+                           const std::vector<std::vector<int>>& successors, core::LpSolver& lp) {
+  const std::size_t N = offsets.size();
+  TUBEWALK_DEMAND(closed_loops.size() == N && w_support.size() == N && successors.size() == N, "rpiViolationPerNode: sizes");
+  std::vector<ObjectiveSet> objs;
+  for (std::size_t i = 0; i < N; ++i) objs.push_back(buildObjectives(T, {closed_loops[i]}));
+  const auto preds = predecessorsOf(successors);
+  const Index r = T.rows();
+  VectorXd c(static_cast<Index>(N) * r), F;
+  for (std::size_t i = 0; i < N; ++i) c.segment(static_cast<Index>(i) * r, r) = offsets[i];
+  PerNodeMap map{T, objs, w_support, preds, nullptr, lp};
+  if (!map(c, F)) return kInf;
+  double worst = -kInf;
+  for (std::size_t j = 0; j < N; ++j)  // only nodes with an in-edge carry a condition
+    if (!preds[j].empty())
+      worst = std::max(worst, (F.segment(static_cast<Index>(j) * r, r) - c.segment(static_cast<Index>(j) * r, r)).maxCoeff());
+  return worst;
+}
+
+PerNodeRpiResult templateRpiPerNode(const MatrixXd& T, const std::vector<std::vector<MatrixXd>>& closed_loops,
+                                    const std::vector<VectorXd>& w_support, const std::vector<std::vector<int>>& successors,
+                                    int max_iterations, double mu_target, core::LpSolver& lp) {
+  const std::size_t N = closed_loops.size();
+  TUBEWALK_DEMAND(N > 0 && w_support.size() == N && successors.size() == N, "templateRpiPerNode: node lists");
+  PerNodeRpiResult res;
+  const Index r = T.rows();
+  std::vector<ObjectiveSet> objs;
+  for (std::size_t i = 0; i < N; ++i) objs.push_back(buildObjectives(T, {closed_loops[i]}));
+  const auto preds = predecessorsOf(successors);
+  std::vector<GlpkLpSolver> glpks;
+  if (dynamic_cast<GlpkLpSolver*>(&lp) != nullptr) glpks.resize(N);
+  PerNodeMap map{T, objs, w_support, preds, glpks.empty() ? nullptr : &glpks, lp};
+  // c⁰_j = max over in-edges (i, j) of h_{W_i}(T); the inflation needs min over those > 0.
+  VectorXd c(static_cast<Index>(N) * r);
+  double hmin = kInf;
+  for (std::size_t j = 0; j < N; ++j) {
+    auto cj = c.segment(static_cast<Index>(j) * r, r);
+    TUBEWALK_DEMAND(w_support[j].size() == r, "templateRpiPerNode: w_support size");
+    if (preds[j].empty()) {
+      cj = w_support[j];
+    } else {
+      cj.setConstant(-kInf);
+      for (int i : preds[j]) cj = cj.cwiseMax(w_support[static_cast<std::size_t>(i)]);
+    }
+    hmin = std::min(hmin, cj.minCoeff());
+  }
+  for (std::size_t i = 0; i < N; ++i) hmin = std::min(hmin, w_support[i].minCoeff());
+  auto split = [&](const VectorXd& v) {
+    std::vector<VectorXd> out(N);
+    for (std::size_t i = 0; i < N; ++i) out[i] = v.segment(static_cast<Index>(i) * r, r);
+    return out;
+  };
+  auto violation = [&](const VectorXd& cand, const VectorXd& F) {
+    double worst = -kInf;
+    for (std::size_t j = 0; j < N; ++j)
+      if (!preds[j].empty())
+        worst = std::max(worst, (F.segment(static_cast<Index>(j) * r, r) - cand.segment(static_cast<Index>(j) * r, r)).maxCoeff());
+    return worst;
+  };
+  if (!(hmin > 0.0)) {
+    res.message = "disturbance support h_W(t_j) = " + std::to_string(hmin) +
+                  " <= 0 for some template row: W must contain 0 in its interior for the inflation";
+    return res;
+  }
+  VectorXd F, c_prev, d_prev;
+  // Extrapolated outer bound, as in templateRpi: c∞ ≈ c_k + Δ_k ρ/(1 − ρ) per entry, inflated,
+  // accepted when F(c) ≤ c, then tightened by downward steps that stay F(c) ≤ c.
+  auto tryExtrapolated = [&](int k) -> bool {
+    if (c_prev.size() != c.size() || d_prev.size() != c.size()) return false;
+    const VectorXd d = c - c_prev;
+    VectorXd lim = c;
+    for (Index q = 0; q < c.size(); ++q) {
+      const double rho = std::clamp(d_prev[q] > 1e-300 ? d[q] / d_prev[q] : 0.0, 0.0, 0.995);
+      lim[q] = c[q] + d[q] * rho / (1.0 - rho);
+    }
+    for (double f : {1.02, 1.05, 1.1, 1.2, 1.4, 1.7}) {
+      VectorXd cand = f * lim;
+      if (!map(cand, F)) return false;
+      if (violation(cand, F) > 0.0) continue;
+      VectorXd best = cand;
+      int down = 0;
+      for (; down < 30; ++down) {
+        VectorXd next = F;
+        VectorXd Fn;
+        if (!map(next, Fn) || violation(next, Fn) > 0.0) break;
+        const double gain = (best - next).maxCoeff();
+        best = next;
+        F = Fn;
+        if (gain <= 1e-3 * best.cwiseAbs().maxCoeff()) break;
+      }
+      res.method = "extrapolated outer bound x" + std::to_string(f).substr(0, 4) + " after " + std::to_string(k) +
+                   " fixed-point iterations, " + std::to_string(down) + " downward steps";
+      res.iterations = k;
+      res.tau = 0.0;
+      res.mu = f - 1.0;
+      res.offsets = split(best);
+      res.worst_violation = rpiViolationPerNode(T, res.offsets, closed_loops, w_support, successors, lp);
+      res.certified = res.worst_violation <= 0.0;
+      if (res.certified) return true;
+    }
+    return false;
+  };
+  bool stopped = false;
+  for (int k = 0; k < max_iterations; ++k) {
+    if (k > 0 && (k == 15 || k == 30 || k % 60 == 0) && tryExtrapolated(k)) return res;
+    if (!map(c, F)) {
+      res.message = "LP failed or unbounded in the per-node RPI iteration " + std::to_string(k);
+      res.iterations = k;
+      return res;
+    }
+    res.iterations = k + 1;
+    res.tau = std::max(0.0, violation(c, F));
+    core::reportProgress("tube sets: per-node RPI iteration " + std::to_string(k + 1) + "/" + std::to_string(max_iterations) +
+                         ", tau = " + core::shortNumber(res.tau) + " (min h_W " + core::shortNumber(hmin) + ")");
+    if (res.tau < hmin && res.tau / (hmin - res.tau) <= mu_target) {
+      stopped = true;
+      break;
+    }
+    const VectorXd cn = F.cwiseMax(c);
+    if (c_prev.size() == c.size()) d_prev = c - c_prev;
+    c_prev = c;
+    c = cn;
+  }
+  if (!stopped && tryExtrapolated(max_iterations)) return res;
+  if (!stopped && res.tau >= hmin) {
+    res.message = "per-node RPI iteration did not settle in " + std::to_string(max_iterations) +
+                  " iterations (tau = " + std::to_string(res.tau) + " >= min h_W = " + std::to_string(hmin) + ")";
+    return res;
+  }
+  // The inflation rule of the common tube, per edge: F(c) ≤ c + τ and c ≥ h_min give
+  // F((1 + μ) c) = max_i [(1 + μ)(G_i + w_i) − μ w_i] ≤ (1 + μ) c for μ ≥ τ / (h_min − τ).
+  res.method = "per-node fixed-point iteration with certified inflation";
+  res.mu = res.tau > 0.0 ? 1.02 * res.tau / (hmin - res.tau) + 1e-12 : 0.0;
+  res.offsets = split((1.0 + res.mu) * c);
+  res.worst_violation = rpiViolationPerNode(T, res.offsets, closed_loops, w_support, successors, lp);
+  res.certified = res.worst_violation <= 0.0;
+  if (!res.certified)
+    res.message = "LP check of F(c*) <= c* on the edges failed by " + std::to_string(res.worst_violation);
+  else if (!stopped)
+    res.message = "iteration budget reached; inflation mu = " + std::to_string(res.mu);
+  return res;
+}
+
 double RakovicResult::support(const VectorXd& d, core::LpSolver& lp) const {
   double sum = 0.0;
   VectorXd dk = d;

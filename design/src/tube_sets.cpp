@@ -49,6 +49,121 @@ std::string nameOf(const std::vector<std::string>& names, Index i, const char* p
   return std::string(prefix) + std::to_string(i);
 }
 
+/// Drops template rows that are redundant in every node's set {T e ≤ c_i} (probed one after the
+/// other against the rows kept so far, as removeRedundantRows does for one set), so that every
+/// node keeps the same rows H (the runtime's start polytope has one H) and no set changes.
+void pruneCommonRows(MatrixXd& T, std::vector<VectorXd>& c, core::LpSolver& lp) {
+  constexpr double kRelax = 1.0, kTol = 1e-9;
+  const Index r = T.rows(), n = T.cols();
+  std::vector<bool> keep(static_cast<std::size_t>(r), true);
+  for (Index k = 0; k < r; ++k) {
+    Index cnt = 0;
+    for (Index q = 0; q < r; ++q) cnt += keep[static_cast<std::size_t>(q)] ? 1 : 0;
+    MatrixXd H(cnt, n);
+    bool redundant = true;
+    for (std::size_t i = 0; i < c.size() && redundant; ++i) {
+      VectorXd h(cnt);
+      Index at = 0;
+      for (Index q = 0; q < r; ++q) {
+        if (!keep[static_cast<std::size_t>(q)]) continue;
+        H.row(at) = T.row(q);
+        h[at] = q == k ? c[i][q] + kRelax * (1.0 + std::abs(c[i][q])) : c[i][q];
+        ++at;
+      }
+      const core::LpResult res = lp.maximize(T.row(k).transpose(), H, h);
+      redundant = res.optimal() && res.value <= c[i][k] + kTol * (1.0 + std::abs(c[i][k]));
+    }
+    if (redundant) keep[static_cast<std::size_t>(k)] = false;
+  }
+  Index cnt = 0;
+  for (bool b : keep) cnt += b ? 1 : 0;
+  MatrixXd T2(cnt, n);
+  std::vector<VectorXd> c2(c.size(), VectorXd(cnt));
+  Index at = 0;
+  for (Index q = 0; q < r; ++q) {
+    if (!keep[static_cast<std::size_t>(q)]) continue;
+    T2.row(at) = T.row(q);
+    for (std::size_t i = 0; i < c.size(); ++i) c2[i][at] = c[i][q];
+    ++at;
+  }
+  T = std::move(T2);
+  c = std::move(c2);
+}
+
+/// sets.tube: per_node (decision 131): Z_i = {T e ≤ c_i} from templateRpiPerNode, pruned to the rows
+/// some node needs, LP-checked and proved per edge (verified::graphRpiCheck) with the inflation
+/// rule of the common tube (all offsets scaled by the smallest 1 + s that leaves the proof its
+/// slack). Fills res (RPI facts, proof, the envelope Z_env = {T e ≤ max_i c_i} as sets.rpi and its
+/// proved box as rpi_box, per node tube and tube_box) and Zn. Returns a reason when no set came out.
+std::string perNodeTubes(const TubeSetInput& in, const std::vector<core::Box>& W, const MatrixXd& T0,
+                         const std::vector<std::vector<MatrixXd>>& loops, const std::vector<VectorXd>& wsup,
+                         const std::vector<std::vector<int>>& succ,
+                         const std::vector<std::vector<verified::IMatrix>>& iloops, const std::vector<core::Box>& Wv,
+                         const graph::SetOptions& opt, core::LpSolver& lp, TubeSetResult& res,
+                         std::vector<core::HPolytope>& Zn, core::HPolytope& Zenv) {
+  const std::size_t N = in.nodes.size();
+  PerNodeRpiResult rpi = templateRpiPerNode(T0, loops, wsup, succ, opt.max_iterations, kMuTarget, lp);
+  res.rpi_iterations = rpi.iterations;
+  res.rpi_tau = rpi.tau;
+  res.rpi_mu = rpi.mu;
+  if (rpi.offsets.size() != N) return "per-node RPI sets: " + rpi.message;
+  MatrixXd T = T0;
+  std::vector<VectorXd> c = rpi.offsets;
+  pruneCommonRows(T, c, lp);
+  {
+    std::vector<VectorXd> wz(N, VectorXd(T.rows()));
+    for (std::size_t i = 0; i < N; ++i)
+      for (Index j = 0; j < T.rows(); ++j) wz[i][j] = W[i].support(T.row(j).transpose());
+    res.rpi_worst_violation = rpiViolationPerNode(T, c, loops, wz, succ, lp);
+  }
+  res.rpi_lp_certified = rpi.certified && res.rpi_worst_violation <= 0.0;
+  auto setsOf = [&](double s) {
+    std::vector<core::HPolytope> out(N);
+    for (std::size_t i = 0; i < N; ++i) out[i] = core::HPolytope(T, c[i] * (1.0 + s));
+    return out;
+  };
+  std::vector<core::HPolytope> Zs = setsOf(0.0);
+  verified::CheckResult chk = verified::graphRpiCheck(Zs, iloops, Wv, succ, kProofSlack);
+  double used = 0.0;
+  for (double s : {1e-5, 1e-4, 1e-3, 1e-2}) {
+    if (chk.holds) break;
+    std::vector<core::HPolytope> Z2 = setsOf(s);
+    verified::CheckResult c2 = verified::graphRpiCheck(Z2, iloops, Wv, succ, kProofSlack);
+    if (c2.holds) {
+      Zs = std::move(Z2);
+      chk = c2;
+      used = s;
+    }
+  }
+  // Name the edge by node ids in the proof's "where" ("edge index i -> j" → ids).
+  res.proof.rpi = chk;
+  res.proof.rpi_inflation = used;
+  res.rpi_certified = chk.holds;
+  Zn = Zs;
+  VectorXd env = Zs.front().h;
+  for (const core::HPolytope& z : Zs) env = env.cwiseMax(z.h);
+  Zenv = core::HPolytope(T, env);
+  res.sets.rpi = Zenv;
+  {
+    verified::VerifiedPolytope VZ(Zenv);
+    if (!VZ.ok()) return "per-node RPI envelope: " + VZ.why();
+    res.rpi_box = VZ.box();
+  }
+  for (std::size_t i = 0; i < N; ++i) {
+    verified::VerifiedPolytope V(Zs[i]);
+    if (!V.ok()) return "Z_" + std::to_string(in.nodes[i].ldi.id) + ": " + V.why();
+    res.nodes[i].tube = Zs[i];
+    res.nodes[i].tube_box = V.box();
+  }
+  if (!res.rpi_certified)
+    res.message = "per-node Z_i not certified: " +
+                  (!res.rpi_lp_certified && !rpi.message.empty()
+                       ? rpi.message
+                       : "proved check fails (worst relative slack " + fmt(chk.worst_slack) + " < " + fmt(kProofSlack) +
+                             " at " + chk.where + ")");
+  return "";
+}
+
 }  // namespace
 
 std::string toString(TubeSetStatus s) {
@@ -121,11 +236,14 @@ TubeSetResult computeTubeSets(const TubeSetInput& in, const graph::SetOptions& o
         res.rpi_lower_support[j] = std::max(res.rpi_lower_support[j], sum);
         const double ratio = sum / std::max(bound, 1e-300);
         res.rpi_lower_bound = std::max(res.rpi_lower_bound, ratio);
+        res.nodes[i].rpi_lower_ratio = std::max(res.nodes[i].rpi_lower_ratio, ratio);
         if (sum > bound && ratio >= lower_worst) {
           lower_worst = ratio;
           const std::string nm = stateName(in, j);
           lower_fail = "state constraint " + nm + " (" + (sign > 0 ? "upper" : "lower") +
-                       "): every RPI tube needs at least " + fmt(sum) + " (minimal RPI set of node " +
+                       "): " + (opt.tube == "per_node" ? "the tube Z_" + std::to_string(nd.ldi.id) + " of node " + std::to_string(nd.ldi.id)
+                                                                : std::string("every RPI tube")) +
+                       " needs at least " + fmt(sum) + " (minimal RPI set of node " +
                        std::to_string(nd.ldi.id) + "'s nominal loop with its W) but bounds.state_error." + nm +
                        " = " + fmt(bound) + ". To move it: raise bounds.state_error." + nm + " to at least " +
                        fmt(sum) + ", shrink bounds.disturbance (or the Jacobian region: jacobian_ranges, cells), "
@@ -162,22 +280,6 @@ TubeSetResult computeTubeSets(const TubeSetInput& in, const graph::SetOptions& o
   std::vector<VectorXd> wsup(N, VectorXd(T.rows()));
   for (std::size_t i = 0; i < N; ++i)
     for (Index j = 0; j < T.rows(); ++j) wsup[i][j] = W[i].support(T.row(j).transpose());
-  RpiResult rpi = templateRpi(T, loops, wsup, opt.max_iterations, kMuTarget, lp);
-  res.rpi_iterations = rpi.iterations;
-  res.rpi_tau = rpi.tau;
-  res.rpi_mu = rpi.mu;
-  if (rpi.set.rows() == 0) return finish(TubeSetStatus::kNotCertified, "RPI set: " + rpi.message);
-  // Prune redundant template rows, then certify the stored set itself.
-  core::HPolytope Z = removeRedundantRows(rpi.set, lp);
-  {
-    std::vector<VectorXd> wz(N, VectorXd(Z.rows()));
-    for (std::size_t i = 0; i < N; ++i)
-      for (Index j = 0; j < Z.rows(); ++j) wz[i][j] = W[i].support(Z.H.row(j).transpose());
-    res.rpi_worst_violation = rpiViolation(Z, loops, wz, lp);
-  }
-  res.rpi_lp_certified = rpi.certified && res.rpi_worst_violation <= 0.0;
-  // 2b. Proved RPI check on the stored set (outward-rounded duals and interval closed loops); the
-  // set is inflated by the smallest factor that leaves the proof a relative slack ≥ kProofSlack.
   std::vector<std::vector<verified::IMatrix>> iloops(N);
   std::vector<core::Box> Wv(N);
   for (std::size_t i = 0; i < N; ++i) {
@@ -187,33 +289,66 @@ TubeSetResult computeTubeSets(const TubeSetInput& in, const graph::SetOptions& o
   res.proof.w_inflation_rel = kWRel;
   res.proof.w_inflation_abs = kWAbs;
   res.proof.slack_required = kProofSlack;
-  {
-    verified::CheckResult chk = verified::rpiCheck(Z, iloops, Wv, kProofSlack);
-    double used = 0.0;
-    for (double s : {1e-5, 1e-4, 1e-3, 1e-2}) {
-      if (chk.holds) break;
-      core::HPolytope Zs(Z.H, Z.h * (1.0 + s));
-      verified::CheckResult c2 = verified::rpiCheck(Zs, iloops, Wv, kProofSlack);
-      if (c2.holds) {
-        Z = Zs;
-        chk = c2;
-        used = s;
-      }
+  std::vector<std::vector<int>> succ(N);  // successor indices (self-loops included)
+  for (std::size_t i = 0; i < N; ++i)
+    for (int id : in.nodes[i].successors)
+      for (std::size_t k = 0; k < N; ++k)
+        if (in.nodes[k].ldi.id == id) succ[i].push_back(static_cast<int>(k));
+  const bool per_node = opt.tube == "per_node";
+  res.sets.tube = per_node ? "per_node" : "common";
+  core::HPolytope Z;                   // common: Z_x; per node: the envelope {T e ≤ max_i c_i} ⊇ every Z_i
+  std::vector<core::HPolytope> Zn(N);  // the tube of each node (common: Z_x for all)
+  if (per_node) {
+    if (auto fail = perNodeTubes(in, W, T, loops, wsup, succ, iloops, Wv, opt, lp, res, Zn, Z); !fail.empty())
+      return finish(TubeSetStatus::kNotCertified, fail);
+  } else {
+    RpiResult rpi = templateRpi(T, loops, wsup, opt.max_iterations, kMuTarget, lp);
+    res.rpi_iterations = rpi.iterations;
+    res.rpi_tau = rpi.tau;
+    res.rpi_mu = rpi.mu;
+    if (rpi.set.rows() == 0) return finish(TubeSetStatus::kNotCertified, "RPI set: " + rpi.message);
+    // Prune redundant template rows, then certify the stored set itself.
+    Z = removeRedundantRows(rpi.set, lp);
+    {
+      std::vector<VectorXd> wz(N, VectorXd(Z.rows()));
+      for (std::size_t i = 0; i < N; ++i)
+        for (Index j = 0; j < Z.rows(); ++j) wz[i][j] = W[i].support(Z.H.row(j).transpose());
+      res.rpi_worst_violation = rpiViolation(Z, loops, wz, lp);
     }
-    res.proof.rpi = chk;
-    res.proof.rpi_inflation = used;
+    res.rpi_lp_certified = rpi.certified && res.rpi_worst_violation <= 0.0;
+    // 2b. Proved RPI check on the stored set (outward-rounded duals and interval closed loops); the
+    // set is inflated by the smallest factor that leaves the proof a relative slack ≥ kProofSlack.
+    {
+      verified::CheckResult chk = verified::rpiCheck(Z, iloops, Wv, kProofSlack);
+      double used = 0.0;
+      for (double s : {1e-5, 1e-4, 1e-3, 1e-2}) {
+        if (chk.holds) break;
+        core::HPolytope Zs(Z.H, Z.h * (1.0 + s));
+        verified::CheckResult c2 = verified::rpiCheck(Zs, iloops, Wv, kProofSlack);
+        if (c2.holds) {
+          Z = Zs;
+          chk = c2;
+          used = s;
+        }
+      }
+      res.proof.rpi = chk;
+      res.proof.rpi_inflation = used;
+    }
+    res.rpi_certified = res.proof.rpi.holds;
+    res.sets.rpi = Z;
+    {
+      verified::VerifiedPolytope VZ(Z);
+      if (!VZ.ok()) return finish(TubeSetStatus::kNotCertified, "RPI set: " + VZ.why());
+      res.rpi_box = VZ.box();  // proved outer box (the tightening below uses it)
+    }
+    if (!res.rpi_certified)
+      res.message = "Z_x not certified: " + (!res.rpi_lp_certified && !rpi.message.empty() ? rpi.message
+                                             : "proved check fails (worst relative slack " + fmt(res.proof.rpi.worst_slack) +
+                                                   " < " + fmt(kProofSlack) + " at " + res.proof.rpi.where + ")");
+
+    Zn.assign(N, Z);
+    for (std::size_t i = 0; i < N; ++i) res.nodes[i].tube_box = res.rpi_box;
   }
-  res.rpi_certified = res.proof.rpi.holds;
-  res.sets.rpi = Z;
-  {
-    verified::VerifiedPolytope VZ(Z);
-    if (!VZ.ok()) return finish(TubeSetStatus::kNotCertified, "RPI set: " + VZ.why());
-    res.rpi_box = VZ.box();  // proved outer box (the tightening below uses it)
-  }
-  if (!res.rpi_certified)
-    res.message = "Z_x not certified: " + (!res.rpi_lp_certified && !rpi.message.empty() ? rpi.message
-                                           : "proved check fails (worst relative slack " + fmt(res.proof.rpi.worst_slack) +
-                                                 " < " + fmt(kProofSlack) + " at " + res.proof.rpi.where + ")");
 
   // Ellipsoidal tube (second method, reported).
   {
@@ -232,9 +367,29 @@ TubeSetResult computeTubeSets(const TubeSetInput& in, const graph::SetOptions& o
     Xt.lower[j] = (Interval(in.state_error.lower[j]) - Interval(res.rpi_box.lower[j]) * grow).hi;   // + h_Z(−e_j)
   }
   res.sets.tightened_state = core::HPolytope::fromBox(Xt);
-  res.sets.input_limits = in.input_limits;
+  std::vector<core::HPolytope> Xtn(N, res.sets.tightened_state);  // ΔX₋,i = ΔX ⊖ Z_i
   std::string infeasible;
-  for (Index j = 0; j < n; ++j)
+  for (std::size_t i = 0; i < N && per_node; ++i) {
+    const core::Box& zb = res.nodes[i].tube_box;
+    core::Box Xi(in.state_error.lower, in.state_error.upper);
+    for (Index j = 0; j < n; ++j) {
+      using core::Interval;
+      const Interval grow(1.0 + kProofSlack);
+      Xi.upper[j] = (Interval(in.state_error.upper[j]) - Interval(zb.upper[j]) * grow).lo;
+      Xi.lower[j] = (Interval(in.state_error.lower[j]) - Interval(zb.lower[j]) * grow).hi;
+      if (!(Xi.lower[j] <= 0.0 && 0.0 <= Xi.upper[j]) && infeasible.empty())
+        infeasible = "tightened state constraint " + stateName(in, j) + " at node " + std::to_string(in.nodes[i].ldi.id) +
+                     " is empty or excludes 0: [" + fmt(Xi.lower[j]) + ", " + fmt(Xi.upper[j]) + "] (Z_" +
+                     std::to_string(in.nodes[i].ldi.id) + " half-width " + fmt(std::max(zb.upper[j], -zb.lower[j])) +
+                     " vs bounds.state_error." + stateName(in, j) + " = " + fmt(in.state_error.upper[j]) +
+                     "). To move it: raise bounds.state_error." + stateName(in, j) +
+                     ", shrink bounds.disturbance, or fly without tube sets (--no-sets, not certified)";
+    }
+    Xtn[i] = core::HPolytope::fromBox(Xi);
+    res.nodes[i].tightened_state = Xtn[i];
+  }
+  res.sets.input_limits = in.input_limits;
+  for (Index j = 0; j < n && !per_node; ++j)
     if (!(Xt.lower[j] <= 0.0 && 0.0 <= Xt.upper[j]) && infeasible.empty())
       infeasible = "tightened state constraint " + stateName(in, j) + " is empty or excludes 0: [" +
                    fmt(Xt.lower[j]) + ", " + fmt(Xt.upper[j]) + "] (tube half-width " +
@@ -253,7 +408,7 @@ TubeSetResult computeTubeSets(const TubeSetInput& in, const graph::SetOptions& o
     Dk.bottomRows(m) = -K;  // upper margins: h_Z(−K_jᵀ)
     VectorXd marg(2 * m);  // proved upper bounds of h_Z(±K_jᵀ), with the relative slack
     {
-      verified::VerifiedPolytope VZ(Z);
+      verified::VerifiedPolytope VZ(Zn[i]);
       for (Index r = 0; r < 2 * m; ++r) {
         const core::Interval v = core::Interval(VZ.supportUpper(VectorXd(Dk.row(r).transpose()))) * core::Interval(1.0 + kProofSlack);
         marg[r] = std::max(0.0, v.hi);
@@ -291,8 +446,8 @@ TubeSetResult computeTubeSets(const TubeSetInput& in, const graph::SetOptions& o
     const MatrixXd& K = in.nodes[i].K;
     MatrixXd H(2 * n + 2 * m, n);
     VectorXd h(2 * n + 2 * m);
-    H.topRows(2 * n) = res.sets.tightened_state.H;
-    h.head(2 * n) = res.sets.tightened_state.h;
+    H.topRows(2 * n) = Xtn[i].H;
+    h.head(2 * n) = Xtn[i].h;
     H.middleRows(2 * n, m) = -K;  // ū = −K x ≤ upper
     h.segment(2 * n, m) = dU[i].upper;
     H.bottomRows(m) = K;  // −ū ≤ −lower
@@ -316,11 +471,6 @@ TubeSetResult computeTubeSets(const TubeSetInput& in, const graph::SetOptions& o
     Cs[i] = core::HPolytope(C[i].H, C[i].h * (1.0 - kTerminalShrink));
     for (const MatrixXd& F : tloops[i]) cloops[i].push_back(F / kTerminalContraction);
   }
-  std::vector<std::vector<int>> succ(N);
-  for (std::size_t i = 0; i < N; ++i)
-    for (int id : in.nodes[i].successors)
-      for (std::size_t k = 0; k < N; ++k)
-        if (in.nodes[k].ldi.id == id) succ[i].push_back(static_cast<int>(k));
   MoasOptions mo;
   mo.row_cap = opt.terminal_row_cap;
   MoasResult moas;
@@ -383,7 +533,7 @@ TubeSetResult computeTubeSets(const TubeSetInput& in, const graph::SetOptions& o
     const std::string why = moas.converged ? "proof failed (invariance slack " + fmt(res.proof.terminal.invariance.worst_slack) +
                                                  ", admissibility slack " + fmt(res.proof.terminal.admissible.worst_slack) + ")"
                                            : moas.message;
-    MoasResult scaled = scaledTubeTerminalSets(Z, C, tloops, succ, lp, &scales);
+    MoasResult scaled = scaledTubeTerminalSets(Zn, C, tloops, succ, lp, &scales);
     const TubeSetProof::Terminal t = prove(scaled);
     if (scaled.converged && ((t.invariance.holds && t.admissible.holds) || !moas.converged)) {
       moas = scaled;
@@ -576,6 +726,8 @@ void applyTubeSets(const TubeSetResult& r, core::DesignArtifact& artifact) {
         for (const WPart& w : rep.w_parts) nd.disturbance_parts.push_back({w.name, w.box, toString(w.method)});
         nd.terminal_set = rep.terminal_set;
         nd.input_tightening = rep.input_tightening;
+        nd.tube_offsets = r.sets.tube == "per_node" ? rep.tube.h : VectorXd();
+        nd.tightened_state = r.sets.tube == "per_node" ? rep.tightened_state : core::HPolytope();
       }
 }
 
@@ -616,6 +768,17 @@ std::string summarizeTubeSets(const TubeSetResult& r, const std::vector<std::str
     << fmt(r.proof.rpi.worst_slack, 3) << " over " << r.proof.rpi.checks << " rows (inflated by " << fmt(r.proof.rpi_inflation, 3)
     << ")" << (r.rpi_certified ? " (RPI proved)" : " (NOT proved)")
       << "\n       widths " << widths(r.rpi_box) << "\n";
+  if (r.sets.tube == "per_node") {
+    s << "  per-node tubes (Z_i = {H e <= c_i}, same " << r.sets.rpi.rows() << " rows; the Z_x line above is their envelope):\n";
+    for (const NodeTubeReport& n : r.nodes) {
+      s << "    Z_" << n.id << ": widths " << widths(n.tube_box) << "; minimal-RPI bound / dX " << fmt(n.rpi_lower_ratio, 3);
+      if (n.tightened_state.rows() > 0) {
+        const Index k = n.tightened_state.dim();
+        s << "\n          dX-(" << n.id << "): widths " << widths(core::Box(-n.tightened_state.h.tail(k), n.tightened_state.h.head(k)));
+      }
+      s << "\n";
+    }
+  }
   if (r.ellipsoid_valid) s << "  ellipsoidal tube: rho = " << fmt(r.ellipsoid_rho, 4) << "\n";
   if (r.sets.tightened_state.rows() > 0) {
     const Index n = r.sets.tightened_state.dim();

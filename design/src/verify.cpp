@@ -381,6 +381,39 @@ CheckResult rpiCheck(const core::HPolytope& Z, const std::vector<std::vector<IMa
   return res;
 }
 
+CheckResult graphRpiCheck(const std::vector<core::HPolytope>& sets, const std::vector<std::vector<IMatrix>>& loops,
+                          const std::vector<core::Box>& W, const std::vector<std::vector<int>>& successors,
+                          double slack) {
+  CheckResult res;
+  const std::size_t N = sets.size();
+  TUBEWALK_DEMAND(loops.size() == N && W.size() == N && successors.size() == N, "graphRpiCheck: list sizes");
+  for (std::size_t i = 0; i < N; ++i) {
+    VerifiedPolytope V(sets[i]);
+    if (!V.ok()) {
+      res.where = "Z(" + std::to_string(i) + "): " + V.why();
+      res.worst_slack = -kInf;
+      res.holds = false;
+      return res;
+    }
+    for (int js : successors[i]) {
+      const auto j = static_cast<std::size_t>(js);
+      TUBEWALK_DEMAND(j < N, "graphRpiCheck: successor index");
+      for (Index r = 0; r < sets[j].rows(); ++r) {
+        const IVector t = toInterval(VectorXd(sets[j].H.row(r).transpose()));
+        const double hw = boxSupportUpper(W[i], t);
+        for (std::size_t v = 0; v < loops[i].size(); ++v) {
+          const double value = (Interval(V.supportUpper(mul(loops[i][v].transpose(), t))) + Interval(hw)).hi;
+          account(res, value, sets[j].h[r], slack,
+                  "edge index " + std::to_string(i) + " -> " + std::to_string(j) + ", row " + std::to_string(r) +
+                      ", vertex " + std::to_string(v));
+        }
+      }
+    }
+  }
+  res.holds = res.checks > 0 && res.worst_slack >= slack;
+  return res;
+}
+
 CheckResult invarianceCheck(const std::vector<core::HPolytope>& sets, const std::vector<std::vector<IMatrix>>& loops,
                             const std::vector<std::vector<int>>& successors, double slack) {
   CheckResult res;

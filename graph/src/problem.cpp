@@ -695,7 +695,7 @@ Problem parseProblem(const std::string& text, const std::string& source) {
     if (fsets.present()) {
       fsets.requireMap();
       fsets.checkKeys({"compute", "max_iterations", "terminal_row_cap", "terminal_all_vertices", "terminal_per_node",
-                       "disturbance_samples", "discretization_error", "extra_directions", "template_powers", "time_limit"});
+                       "disturbance_samples", "discretization_error", "extra_directions", "template_powers", "time_limit", "tube"});
       SetOptions& so = pr.sets;
       so.compute = fsets["compute"].boolean(so.compute);
       so.max_iterations = fsets["max_iterations"].integer(so.max_iterations, 1, 1000000);
@@ -709,6 +709,10 @@ Problem parseProblem(const std::string& text, const std::string& source) {
           fsets["discretization_error"].fail(so.discretization_error, "must be proved or sampled");
       }
       so.template_powers = fsets["template_powers"].integer(so.template_powers, 0, 20);
+      if (fsets["tube"].present()) {
+        so.tube = fsets["tube"].str();
+        if (so.tube != "common" && so.tube != "per_node") fsets["tube"].fail(so.tube, "must be common or per_node");
+      }
       if (fsets["time_limit"].present()) so.time_limit = fsets["time_limit"].numberIn(0.0, 1e7, false, false);
       const Field fx = fsets["extra_directions"];
       if (fx.present()) {

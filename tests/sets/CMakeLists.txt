@@ -1,6 +1,6 @@
 tubewalk_add_test(tubewalk_sets_tests
   SOURCES test_sets_lp.cpp test_sets_rpi.cpp test_sets_moas.cpp test_sets_pipeline.cpp test_sets_mismatch.cpp
-          test_sets_verify.cpp
+          test_sets_verify.cpp test_sets_pernode.cpp
   LIBS tubewalk::design tubewalk_ext_glpk
   LABELS "sets;quick")
 

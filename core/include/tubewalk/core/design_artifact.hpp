@@ -111,12 +111,20 @@ struct NodeDesign {
   std::vector<DisturbancePart> disturbance_parts;  ///< the summands of W_i with their methods
   HPolytope terminal_set;       ///< X_f(i) in error coordinates
   VectorXd input_tightening;    ///< 2m: [lower margins; upper margins], max over K_i Z_x rows
+  /// sets.tube = "per_node" (decision 131): offsets c_i of Z_i = {sets.rpi.H e ≤ c_i} (one per row
+  /// of sets.rpi.H) and the node's tightened box ΔX₋,i = ΔX ⊖ Z_i. Empty with a common tube.
+  VectorXd tube_offsets;
+  HPolytope tightened_state;
 };
 
 /// Sets shared by all nodes (SPEC §5). Empty when the design ran with --no-sets.
 struct TubeSets {
   bool computed = false;
   bool certified = false;
+  /// "common": Z_x for every node; "per_node": each node's tube is {rpi.H e ≤ tube_offsets} and
+  /// its tightened box its own (NodeDesign); rpi then holds the envelope {H e ≤ max_i c_i} and
+  /// tightened_state ΔX ⊖ the envelope (decision 131).
+  std::string tube = "common";
   HPolytope rpi;                ///< Z_x, error tube
   HPolytope state_constraints;  ///< ΔX
   HPolytope tightened_state;    ///< ΔX₋ = ΔX ⊖ Z_x

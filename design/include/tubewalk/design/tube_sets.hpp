@@ -94,6 +94,12 @@ struct NodeTubeReport {
   std::vector<WPart> w_parts;      ///< the summands of W_i with their methods
   VectorXd input_tightening;       ///< 2m [lower; upper] margins h_Z(∓K_iᵀ e_j)
   core::Box input_set;             ///< ΔU₋,i for X_f: ū with u_ref + ū ∈ U ⊖ K_i Z_x ∀ u_ref in range
+  /// sets.tube: per_node (decision 131): Z_i = {H e ≤ c_i} (H of sets.rpi); empty with a common tube.
+  core::HPolytope tube;
+  core::Box tube_box;              ///< proved bounding box of the node's tube (Z_i, or Z_x when common)
+  core::HPolytope tightened_state; ///< per_node: ΔX₋,i = ΔX ⊖ Z_i (empty with a common tube)
+  /// This node's minimal-RPI lower bound over ΔX (worst coordinate; 0 without a self-loop).
+  double rpi_lower_ratio = 0.0;
   core::HPolytope terminal_set;    ///< X_f(i), error coordinates
   int terminal_rows = 0;
   bool terminal_invariant = false;  ///< LP check Φ X_f(i) ⊆ X_f(j) ∀ j, v
@@ -298,6 +304,39 @@ struct RpiResult {
 [[nodiscard]] double rpiViolation(const core::HPolytope& S, const std::vector<std::vector<MatrixXd>>& closed_loops,
                                   const std::vector<VectorXd>& w_support, core::LpSolver& lp);
 
+/// Result of the per-node template RPI iteration (sets.tube: per_node, decision 131).
+struct PerNodeRpiResult {
+  std::vector<VectorXd> offsets;  ///< c_i per node index: Z_i = {T e ≤ c_i}
+  bool certified = false;         ///< F(c*) ≤ c* on every edge, checked by LP
+  int iterations = 0;
+  double tau = 0.0;
+  double mu = 0.0;
+  double worst_violation = 0.0;   ///< max over edges (i, j) and rows of F_j(c*) − c*_j
+  std::string method;
+  std::string message;
+};
+
+/// Per-node template RPI family Z_i = {T e ≤ c_i} on a graph (one template T for every node):
+///   F_j(c)_r = max over in-edges (i, j) of [max_v max_{T e ≤ c_i} t_rᵀ Φ_{i,v} e + h_{W_i}(t_r)],
+/// c_j ← max(c_j, F_j(c)) from c⁰_j = max over in-edges of h_{W_i}(T) (a node without in-edge keeps
+/// its own h_{W_j}(T)); stopped when μ = τ / (h_min − τ) ≤ mu_target, τ = max(F(c) − c), then
+/// c* = (1 + μ) c (the inflation rule of templateRpi holds per edge since F is positively
+/// homogeneous in the c_i), with the extrapolated outer bounds of templateRpi tried at 15, 30, 60, …
+/// iterations. Then Φ_{i,v} Z_i ⊕ W_i ⊆ Z_j for every edge is LP-checked. `successors[i]` are node
+/// indices (self-loops included). On a complete graph with self-loops the fixed point is the
+/// common tube of templateRpi.
+[[nodiscard]] PerNodeRpiResult templateRpiPerNode(const MatrixXd& T, const std::vector<std::vector<MatrixXd>>& closed_loops,
+                                                  const std::vector<VectorXd>& w_support,
+                                                  const std::vector<std::vector<int>>& successors, int max_iterations,
+                                                  double mu_target, core::LpSolver& lp);
+
+/// max over edges (i, j), rows r of [max_v h_{Z_i}(Φ_{i,v}ᵀ t_r) + h_{W_i}(t_r)] − c_{j,r} (≤ 0: the
+/// family is RPI along every edge); w_support[i] per row of T.
+[[nodiscard]] double rpiViolationPerNode(const MatrixXd& T, const std::vector<VectorXd>& offsets,
+                                         const std::vector<std::vector<MatrixXd>>& closed_loops,
+                                         const std::vector<VectorXd>& w_support,
+                                         const std::vector<std::vector<int>>& successors, core::LpSolver& lp);
+
 /// Raković et al. 2005 outer ε-approximation of the minimal RPI set of e⁺ = Φ e + w, w ∈ W
 /// (W a polytope containing 0 in its interior): F = (1 − α)⁻¹ ⊕_{k<s} Φ^k W. The set itself is
 /// returned implicitly by its support function.
@@ -375,6 +414,18 @@ struct MoasResult {
 /// The result's converged/invariant/worst_violation come from graphInvarianceViolation with
 /// the given loops; empty sets (α ≤ 0) are reported in the message.
 [[nodiscard]] MoasResult scaledTubeTerminalSets(const core::HPolytope& Z, const std::vector<core::HPolytope>& constraints,
+                                                const std::vector<std::vector<MatrixXd>>& closed_loops,
+                                                const std::vector<std::vector<int>>& successors, core::LpSolver& lp,
+                                                std::vector<double>* scales = nullptr);
+
+/// Per-node variant (sets.tube: per_node, decision 131): X(i) = α_i Z_i, α_i = min of α_C(j) over the
+/// nodes j reachable from i, α_C(j) the largest scale of Z_j inside C(j). Why it is invariant: the
+/// tubes satisfy Φ_{i,v} Z_i ⊕ W_i ⊆ Z_j on every edge (i, j), so Φ_{i,v} Z_i ⊆ Z_j (0 ∈ W_i); Φ is
+/// linear, so Φ_{i,v}(α_i Z_i) = α_i Φ_{i,v} Z_i ⊆ α_i Z_j; every node reachable from j is reachable
+/// from i, so α_i ≤ α_j, and Z_j is convex with 0 ∈ Z_j, so α_i Z_j ⊆ α_j Z_j = X(j). The result is
+/// LP-checked (graphInvarianceViolation) and the caller proves it (verified::invarianceCheck).
+[[nodiscard]] MoasResult scaledTubeTerminalSets(const std::vector<core::HPolytope>& tubes,
+                                                const std::vector<core::HPolytope>& constraints,
                                                 const std::vector<std::vector<MatrixXd>>& closed_loops,
                                                 const std::vector<std::vector<int>>& successors, core::LpSolver& lp,
                                                 std::vector<double>* scales = nullptr);

@@ -94,6 +94,14 @@ struct CheckResult {
 [[nodiscard]] CheckResult rpiCheck(const core::HPolytope& Z, const std::vector<std::vector<IMatrix>>& loops,
                                    const std::vector<core::Box>& W, double slack);
 
+/// Proved RPI check of a per-node tube family Z_i = {T e ≤ c_i} on a graph (decision 131): for every
+/// node index i, successor index j ∈ successors[i], loop v of node i and row r of Z_j,
+/// h_{Z_i}(Φ_{i,v}ᵀ t_r) + h_{W_i}(t_r) ≤ c_{j,r} with relative slack `slack` (Φ_{i,v} Z_i ⊕ W_i ⊆ Z_j).
+[[nodiscard]] CheckResult graphRpiCheck(const std::vector<core::HPolytope>& sets,
+                                        const std::vector<std::vector<IMatrix>>& loops,
+                                        const std::vector<core::Box>& W,
+                                        const std::vector<std::vector<int>>& successors, double slack);
+
 /// Proved invariance of a family: Φ_{i,v} X(i) ⊆ X(j) for every successor index j of i and loop v
 /// (relative slack on each row of X(j)); sets must contain 0 and be bounded.
 [[nodiscard]] CheckResult invarianceCheck(const std::vector<core::HPolytope>& sets,

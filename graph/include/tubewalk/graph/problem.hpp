@@ -71,6 +71,9 @@ struct SetOptions {
   std::vector<VectorXd> extra_directions;  ///< user template directions (n each)
   /// Also the images (Φ_iᵀ)ᵏ (±e_j), k = 1..template_powers, of the nominal closed loops.
   int template_powers = 0;
+  /// Error tube: "common" (one Z_x for every node) or "per_node" (Z_i = {T e ≤ c_i}, one template
+  /// T, offsets per node with Φ_{i,v} Z_i ⊕ W_i ⊆ Z_j on every edge (i, j); decision 131).
+  std::string tube = "common";
 };
 
 struct Problem {
