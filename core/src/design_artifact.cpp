@@ -569,6 +569,8 @@ std::string toJson(const DesignArtifact& d) {
     }
     if (n.terminal_set.rows() > 0) o["terminal_set"] = poly(n.terminal_set);
     if (n.input_tightening.size() > 0) o["input_tightening"] = vec(n.input_tightening);
+    if (n.tube_offsets.size() > 0) o["tube_offsets"] = vec(n.tube_offsets);
+    if (n.tightened_state.rows() > 0) o["tightened_state"] = poly(n.tightened_state);
     nodes.push_back(o);
   }
   j["nodes"] = nodes;
@@ -577,6 +579,7 @@ std::string toJson(const DesignArtifact& d) {
   s["certified"] = d.sets.certified;
   s["seconds"] = d.sets.seconds;
   s["message"] = d.sets.message;
+  if (d.sets.tube != "common") s["tube"] = d.sets.tube;  // absent: common (older artifacts unchanged)
   if (d.sets.rpi.rows() > 0) s["rpi"] = poly(d.sets.rpi);
   if (d.sets.state_constraints.rows() > 0) s["state_constraints"] = poly(d.sets.state_constraints);
   if (d.sets.tightened_state.rows() > 0) s["tightened_state"] = poly(d.sets.tightened_state);
@@ -774,6 +777,8 @@ DesignArtifact designFromJson(const std::string& text, const std::string& source
     }
     nd.terminal_set = o.poly("terminal_set", n);
     nd.input_tightening = o.vectorOr("input_tightening", 2 * mu);
+    nd.tube_offsets = o.vectorOr("tube_offsets");
+    nd.tightened_state = o.poly("tightened_state", n);
     d.nodes.push_back(std::move(nd));
   }
   for (std::size_t i = 0; i < d.nodes.size(); ++i)
@@ -794,6 +799,33 @@ DesignArtifact designFromJson(const std::string& text, const std::string& source
     d.sets.input_limits = s.box("input_limits", mu);
     d.sets.input_tightening = s.vectorOr("input_tightening", 2 * mu);
     d.sets.input_error = s.box("input_error", mu);
+    d.sets.tube = s.strOr("tube", "common");
+    if (d.sets.tube != "common" && d.sets.tube != "per_node")
+      s.at("tube").failHere(d.sets.tube, "must be common or per_node");
+  }
+  // Per-node tubes (decision 131): every node has offsets, one per row of sets.rpi.H, each ≥ 0
+  // (0 ∈ Z_i), and its own tightened box; with a common tube no node has either.
+  const bool per_node = d.sets.tube == "per_node";
+  if (per_node && d.sets.rpi.rows() == 0) r.at("sets").fail("rpi", "(missing)", "sets.tube: per_node needs sets.rpi (the rows H of every Z_i)");
+  for (std::size_t i = 0; i < d.nodes.size(); ++i) {
+    const NodeDesign& nd = d.nodes[i];
+    const Reader o = ns.at(i);
+    if (!per_node) {
+      if (nd.tube_offsets.size() > 0)
+        o.at("tube_offsets").failHere(std::to_string(nd.tube_offsets.size()) + " entries", "only with sets.tube: per_node");
+      if (nd.tightened_state.rows() > 0)
+        o.at("tightened_state").failHere("present", "only with sets.tube: per_node");
+      continue;
+    }
+    const std::string rows = std::to_string(d.sets.rpi.rows());
+    if (!o.has("tube_offsets")) o.fail("tube_offsets", "(missing)", "sets.tube: per_node needs " + rows + " offsets per node");
+    if (nd.tube_offsets.size() != d.sets.rpi.rows())
+      o.at("tube_offsets").failHere(std::to_string(nd.tube_offsets.size()) + " entries",
+                                    "must have " + rows + " entries (one per row of sets.rpi.H)");
+    for (Index k = 0; k < nd.tube_offsets.size(); ++k)
+      if (!(nd.tube_offsets[k] >= 0.0))
+        o.at("tube_offsets").at(static_cast<std::size_t>(k)).failHere("must be >= 0 (the tube contains 0)");
+    if (nd.tightened_state.rows() == 0) o.fail("tightened_state", "(missing)", "sets.tube: per_node needs the node's tightened box");
   }
   if (r.has("certification")) {
     // The verdict is recomputed from the links: a file cannot claim more than its links prove.

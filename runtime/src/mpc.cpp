@@ -134,6 +134,24 @@ TubeMpc::TubeMpc(Scheduler scheduler, TubeMpcOptions options)
     x_hi_ = VectorXd::Constant(n_, kInf);
   }
 
+  // Per-node tubes (decision 131): every node's own ΔX₋,i and offsets of Z_i = {H e ≤ c_i}.
+  per_node_tube_ = have_sets && sets.tube == "per_node";
+  if (per_node_tube_) {
+    for (std::size_t i = 0; i < d.nodes.size(); ++i) {
+      const std::string f = "nodes[" + std::to_string(i) + "].";
+      VectorXd lo, hi;
+      if (d.nodes[i].tightened_state.rows() == 0)
+        throw InputError(f + "tightened_state", "(missing)", "sets.tube: per_node needs every node's tightened box");
+      boxOf(d.nodes[i].tightened_state, n_, f + "tightened_state", lo, hi);
+      node_x_lo_.push_back(lo);
+      node_x_hi_.push_back(hi);
+      if (d.nodes[i].tube_offsets.size() != sets.rpi.rows())
+        throw InputError(f + "tube_offsets", std::to_string(d.nodes[i].tube_offsets.size()) + " entries",
+                         "must have one per row of sets.rpi.H (" + std::to_string(sets.rpi.rows()) + ")");
+      node_start_h_.push_back(d.nodes[i].tube_offsets);
+    }
+  }
+
   // Tube start Δx − x̄_0 ∈ Z_x  ⇔  (−H_Z)(x̄_0 − Δx) ≤ h_Z.
   use_tube_start_ = have_sets && d.mpc.tube_start == core::TubeStart::kPolytope && sets.rpi.rows() > 0;
   if (use_tube_start_) {
@@ -212,6 +230,14 @@ void TubeMpc::fillStages(long k) noexcept {
     }
   }
   qp_.P = scheduler_.terminalPenalty(k);
+  if (per_node_tube_) {  // same sizes as at setup: copies, no allocation
+    for (int i = 0; i <= N_; ++i) {
+      const std::size_t node = scheduler_.nodeIndex(k + i);
+      qp_.xlo[static_cast<std::size_t>(i)] = node_x_lo_[node];
+      qp_.xhi[static_cast<std::size_t>(i)] = node_x_hi_[node];
+    }
+    if (use_tube_start_) qp_.h0.head(qp_.n_start) = node_start_h_[scheduler_.nodeIndex(k)];
+  }
 }
 
 bool TubeMpc::buildQp(long k, const Eigen::Ref<const VectorXd>& x) noexcept {

@@ -75,6 +75,53 @@ TEST(DesignArtifact, RoundTripsThePlantCorrectionExactly) {
   }
 }
 
+TEST(DesignArtifact, PerNodeTubesRoundTripAndMalformedOnesAreRefused) {
+  DesignArtifact d = sample();
+  // A common artifact writes no tube key and reads back as common.
+  EXPECT_EQ(toJson(d).find("\"tube\""), std::string::npos);
+  EXPECT_EQ(designFromJson(toJson(d)).sets.tube, "common");
+  d.sets.tube = "per_node";
+  d.nodes[0].tube_offsets = (VectorXd(4) << 0.05, 0.1, 0.07, 0.1).finished();
+  d.nodes[0].tightened_state = HPolytope::fromBox(Box::symmetric(VectorXd::Constant(2, 0.9)));
+  const std::string txt = toJson(d);
+  const DesignArtifact e = designFromJson(txt);
+  EXPECT_EQ(e.sets.tube, "per_node");
+  EXPECT_TRUE(test::matricesNear(e.nodes[0].tube_offsets, d.nodes[0].tube_offsets, 0.0));
+  EXPECT_TRUE(test::matricesNear(e.nodes[0].tightened_state.h, d.nodes[0].tightened_state.h, 0.0));
+  auto errorOf = [](const std::string& t) -> std::string {
+    try {
+      (void)designFromJson(t, "d.json");
+    } catch (const InputError& err) {
+      return err.what();
+    }
+    return "(no error)";
+  };
+  auto replaceFirst = [](std::string t, const std::string& from, const std::string& to) {
+    const auto at = t.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    if (at != std::string::npos) t.replace(at, from.size(), to);
+    return t;
+  };
+  // One offset too few.
+  const std::string few = replaceFirst(txt, "0.05,", "");
+  EXPECT_NE(errorOf(few).find("nodes[0].tube_offsets: 3 entries: must have 4 entries (one per row of sets.rpi.H)"),
+            std::string::npos)
+      << errorOf(few);
+  // A negative offset: the tube would not contain 0.
+  const std::string neg = replaceFirst(txt, "0.05,", "-0.05,");
+  EXPECT_NE(errorOf(neg).find("nodes[0].tube_offsets[0]"), std::string::npos) << errorOf(neg);
+  // A per-node artifact without a node's tightened box.
+  DesignArtifact no_box = d;
+  no_box.nodes[0].tightened_state = HPolytope();
+  EXPECT_NE(errorOf(toJson(no_box)).find("tightened_state: (missing)"), std::string::npos) << errorOf(toJson(no_box));
+  // An unknown kind, and per-node data in a common artifact.
+  EXPECT_NE(errorOf(replaceFirst(txt, "\"per_node\"", "\"per_cell\"")).find("sets.tube: per_cell: must be common or per_node"),
+            std::string::npos);
+  DesignArtifact mixed = d;
+  mixed.sets.tube = "common";
+  EXPECT_NE(errorOf(toJson(mixed)).find("only with sets.tube: per_node"), std::string::npos) << errorOf(toJson(mixed));
+}
+
 TEST(DesignArtifact, BadFilesNameTheKey) {
   EXPECT_THROW((void)designFromJson("{ not json"), InputError);
   std::string txt = toJson(sample());

@@ -129,6 +129,18 @@ inline core::DesignArtifact lqrArtifact(int node_count = 1, bool with_sets = tru
   return d;
 }
 
+/// Turns a lqrArtifact with sets into a per-node-tube design (sets.tube = "per_node", decision
+/// 131): node i's tube is the box (1 + 0.5 i) × tubeBound() (offsets on the rows of sets.rpi) and
+/// its tightened box ΔX ⊖ Z_i, so tests can tell the nodes' boxes apart.
+inline void makePerNodeTubes(core::DesignArtifact& d) {
+  d.sets.tube = "per_node";
+  for (std::size_t i = 0; i < d.nodes.size(); ++i) {
+    const double f = 1.0 + 0.5 * static_cast<double>(i);
+    d.nodes[i].tube_offsets = f * d.sets.rpi.h;
+    d.nodes[i].tightened_state = core::HPolytope::fromBox(core::Box::symmetric(stateErrorBound() - f * tubeBound()));
+  }
+}
+
 /// Hover at the origin for `samples` samples on the given walk (default: all node 0).
 inline core::Reference hoverReference(int samples, std::vector<int> walk = {}) {
   core::Reference r;

@@ -61,6 +61,34 @@ TEST(TubeMpc, BuildsTheStageDataAlongTheWalk) {
   EXPECT_TRUE(matricesNear(qp.H0.topRows(12), -d.sets.rpi.H, 0.0));
 }
 
+TEST(TubeMpc, PerNodeTubesGiveEachStageItsNodesBoxAndTheStartItsNodesTube) {
+  core::DesignArtifact d = lqrArtifact(3, true, core::TerminalMode::kNone);
+  makePerNodeTubes(d);
+  const std::vector<int> walk{0, 0, 1, 1, 1, 2, 2, 2, 2, 2};
+  const core::Reference r = hoverReference(10, walk);
+  TubeMpc mpc(Scheduler(d, r));
+  for (long k : {0L, 1L, 2L, 4L, 6L}) {
+    ASSERT_TRUE(mpc.buildQp(k, r.x[static_cast<std::size_t>(k)] + smallError()));
+    const auto& qp = mpc.qp();
+    for (int i = 0; i <= 6; ++i) {
+      const int node = walk[static_cast<std::size_t>(std::min(k + i, 9L))];
+      const double f = 1.0 + 0.5 * node;
+      SCOPED_TRACE("k " + std::to_string(k) + ", stage " + std::to_string(i) + ", node " + std::to_string(node));
+      EXPECT_TRUE(matricesNear(qp.xhi[static_cast<std::size_t>(i)], stateErrorBound() - f * tubeBound(), kTightTol));
+      EXPECT_TRUE(matricesNear(qp.xlo[static_cast<std::size_t>(i)], -(stateErrorBound() - f * tubeBound()), kTightTol));
+    }
+    // Δx − x̄_0 ∈ Z_σ(k): the common rows, the offsets of the node at stage 0.
+    const int n0 = walk[static_cast<std::size_t>(k)];
+    EXPECT_EQ(qp.n_start, 12);
+    EXPECT_TRUE(matricesNear(qp.H0.topRows(12), -d.sets.rpi.H, 0.0));
+    EXPECT_TRUE(matricesNear(qp.h0.head(12), d.nodes[static_cast<std::size_t>(n0)].tube_offsets, 0.0)) << "k " << k;
+  }
+  // A per-node design with a node's offsets missing is refused at setup.
+  core::DesignArtifact bad = d;
+  bad.nodes[1].tube_offsets.resize(3);
+  EXPECT_THROW(TubeMpc(Scheduler(bad, r)), InputError);
+}
+
 TEST(TubeMpc, StagesTakeTheScheduledWeightsOfTheirAbsoluteSample) {
   const core::DesignArtifact d = lqrArtifact(1, true);
   runtime::WeightSchedule ws;

@@ -145,9 +145,11 @@ TEST(StepAllocations, CountersSeeAllocations) {
 
 // With the QP's x_0 screening phase on (the default) and off.
 TEST(StepAllocations, NoHeapAllocationPerStepAfterSetup) {
+  for (bool per_node : {false, true})
   for (bool screening : {true, false})
   for (core::TerminalMode mode : {core::TerminalMode::kSet, core::TerminalMode::kSoft, core::TerminalMode::kNone}) {
-    const core::DesignArtifact d = lqrArtifact(3, true, mode);
+    core::DesignArtifact d = lqrArtifact(3, true, mode);
+    if (per_node) makePerNodeTubes(d);  // per-node stage boxes and start offsets (decision 131)
     std::vector<int> walk(40, 0);
     for (std::size_t k = 10; k < 40; ++k) walk[k] = k < 20 ? 1 : 2;
     runtime::TubeMpcOptions options;
@@ -167,8 +169,8 @@ TEST(StepAllocations, NoHeapAllocationPerStepAfterSetup) {
         x[1] *= 0.9;  // a moving measurement (no allocation: in place)
       }
     });
-    EXPECT_EQ(w.new_calls, 0) << "terminal " << core::toString(mode) << ", screening " << screening;
-    EXPECT_EQ(w.malloc_calls, 0) << "terminal " << core::toString(mode) << ", screening " << screening;
+    EXPECT_EQ(w.new_calls, 0) << "terminal " << core::toString(mode) << ", screening " << screening << ", per node " << per_node;
+    EXPECT_EQ(w.malloc_calls, 0) << "terminal " << core::toString(mode) << ", screening " << screening << ", per node " << per_node;
     // The window covered every path: QP solved, invalid measurement, fallback, node switches.
     EXPECT_TRUE(runtime::isUsable(results[0].qp_status));
     EXPECT_EQ(results[15].status, runtime::StepStatus::kInvalidMeasurement);

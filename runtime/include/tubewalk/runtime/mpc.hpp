@@ -136,6 +136,11 @@ class TubeMpc {
   VectorXd start_h_;
   bool use_tube_start_ = false;
   bool untightened_ = false;
+  /// sets.tube = "per_node" (decision 131): stage boxes ΔX₋,σ(k+i) and the start offsets of
+  /// Z_σ(k) per design node (the start rows −H are common).
+  bool per_node_tube_ = false;
+  std::vector<VectorXd> node_x_lo_, node_x_hi_;  ///< per design node: ΔX₋,i (n)
+  std::vector<VectorXd> node_start_h_;           ///< per design node: offsets c_i of Z_i
   std::vector<VectorXd> node_tight_lo_, node_tight_hi_;  ///< per design node: input margins (m)
   std::vector<VectorXd> node_rel_lo_, node_rel_hi_;      ///< per design node: ΔU ⊖ K Z_x (relative; ±inf: none)
   VectorXd fallback_rel_lo_, fallback_rel_hi_;           ///< ΔU of the fallback (m; ±inf: none)
