@@ -131,6 +131,13 @@ void run(const ExportOptions& o, CommandContext& ctx) {
   if (!sets.computed || sets.tightened_state.rows() == 0)
     throw InputError("sets", sets.computed ? "no tightened_state" : "not computed",
                      "the export needs the design's tube sets (ΔX₋, Z_x, margins): design without --no-sets", src);
+  // Per-node tubes (decision 134): the firmware's tables hold one Z_x and one ΔX₋, and its flash
+  // has no room for per-node offsets and boxes; refused rather than exported as the envelope.
+  if (sets.tube == "per_node")
+    throw InputError("sets.tube", "per_node",
+                     "the firmware export takes one common tube: re-design the problem with `sets: {tube: common}` "
+                     "(the default) and export that design",
+                     src);
   std::map<std::string, double> params(d.model_parameters.begin(), d.model_parameters.end());
   const std::shared_ptr<const core::ContinuousModel> model = core::makeModel(d.model, params);
   const int n = model->stateDim(), m = model->inputDim(), N = d.mpc.horizon;

@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -30,12 +31,20 @@ using namespace study_detail;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 bool isBoolText(const std::string& s) { return s == "true" || s == "false"; }
+/// A plain word (letters, digits, '_', starting with a letter) other than true/false: the value of
+/// a word option such as sets.tube (common | per_node); written as a string.
+bool isWordText(const std::string& s) {
+  if (s.empty() || !std::isalpha(static_cast<unsigned char>(s.front())) || isBoolText(s)) return false;
+  return std::all_of(s.begin(), s.end(), [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; });
+}
 
 /// Writes a grid value (number text or true/false) at a dotted path, creating missing maps.
 void setValue(YAML::Node n, const std::vector<std::string>& keys, std::size_t i, const std::string& text) {
   if (i + 1 == keys.size()) {
     if (isBoolText(text)) {
       n[keys[i]] = text == "true";
+    } else if (isWordText(text)) {
+      n[keys[i]] = text;
     } else {
       double v = 0.0;
       (void)core::parseDecimal(text, v);  // validated at load
@@ -338,10 +347,10 @@ EnvelopeSpec loadChecked(const std::string& path) {
                          lineOf(ax["parameter"]));
       const YAML::Node vs = ax["values"];
       if (!vs.IsSequence() || vs.size() == 0)
-        throw InputError(f + ".values", "(empty)", "must be a non-empty list of numbers or true/false", path, lineOf(vs));
+        throw InputError(f + ".values", "(empty)", "must be a non-empty list of numbers, true/false or words (e.g. common, per_node)", path, lineOf(vs));
       for (std::size_t k = 0; k < vs.size(); ++k) {
         const std::string fv = f + ".values[" + std::to_string(k) + "]";
-        if (vs[k].IsScalar() && vs[k].Tag() != "!" && isBoolText(vs[k].Scalar())) {
+        if (vs[k].IsScalar() && vs[k].Tag() != "!" && (isBoolText(vs[k].Scalar()) || isWordText(vs[k].Scalar()))) {
           a.values.push_back(vs[k].Scalar());
         } else {
           (void)readNumber(vs[k], fv, path);

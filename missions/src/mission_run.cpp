@@ -163,6 +163,8 @@ void dropTubeSets(core::DesignArtifact& d) {
     nd.disturbance_parts.clear();
     nd.terminal_set = core::HPolytope{};
     nd.input_tightening.resize(0);
+    nd.tube_offsets.resize(0);
+    nd.tightened_state = core::HPolytope{};
   }
   core::CertificationReport rep;
   for (const core::CertificationLink& l : d.certification.links)
@@ -315,12 +317,18 @@ VectorXd sampleAdmissibleError(const PreparedMission& p, std::uint64_t seed) {
   }
   design::GlpkLpSolver lp;
   VectorXd e, xbar = VectorXd::Zero(n);
-  samplePolytope(d.sets.rpi, d.sets.rpi.boundingBox(lp), rng, e);
   const core::NodeDesign* first = d.node(p.reference.node.front());
+  // Per-node tubes (decision 131): the tube of the first node of the walk.
+  const core::HPolytope Z0 = d.sets.tube == "per_node" && first != nullptr && first->tube_offsets.size() == d.sets.rpi.rows()
+                                 ? core::HPolytope(d.sets.rpi.H, first->tube_offsets)
+                                 : d.sets.rpi;
+  samplePolytope(Z0, Z0.boundingBox(lp), rng, e);
   if (first != nullptr && first->terminal_set.rows() > 0) {
     try {
       const core::Box fb = first->terminal_set.boundingBox(lp);
-      samplePolytope(first->terminal_set, fb, rng, xbar, &d.sets.tightened_state);
+      samplePolytope(first->terminal_set, fb, rng, xbar,
+                     d.sets.tube == "per_node" && first->tightened_state.rows() > 0 ? &first->tightened_state
+                                                                                    : &d.sets.tightened_state);
     } catch (const std::exception&) {
       xbar.setZero();
     }
@@ -425,7 +433,9 @@ FlightStats fly(const PreparedMission& p, const core::DesignArtifact& design, co
       if (xbar0.lpNorm<Eigen::Infinity>() > 1e-9) ++st.nominal_moved;
       e = dx - xbar0;
       st.max_abs_rpi_error = st.max_abs_rpi_error.cwiseMax(e.cwiseAbs());
-      if (Z.rows() > 0 && ((Z.H * e - Z.h).array() > 1e-7).any()) ++st.tube_exits;
+      // Per-node tubes (decision 131): the tube of the node flown at k.
+      const VectorXd& zh = design.sets.tube == "per_node" ? s.node(k).tube_offsets : Z.h;
+      if (Z.rows() > 0 && ((Z.H * e - zh).array() > 1e-7).any()) ++st.tube_exits;
     }
     switch (r.status) {
       case runtime::StepStatus::kOptimal: ++st.optimal; break;

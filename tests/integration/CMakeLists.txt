@@ -52,11 +52,25 @@ endif()
 add_test(NAME check.study_envelope_is_a_study
          COMMAND bash ${_expect} 0 --grep "envelope_8cells.yaml: ok: envelope study on .*crazyflie_8cells_tube.yaml"
                  -- ${_tw} check --kind study ${_ex}/studies/envelope_8cells.yaml)
+# Per-node tubes (decisions 132, 134): the export refuses a per-node design and names sets.tube; a
+# per-node artifact with a node's offsets one short is refused by the reader with its line.
+add_test(NAME export.per_node_tube_refused
+         COMMAND bash ${_expect} 2 --grep "sets.tube: per_node: the firmware export takes one common tube: re-design the problem with .sets: .tube: common.."
+                 -- ${_tw} export ${CMAKE_CURRENT_SOURCE_DIR}/data/forward_tube_pernode.json --out ${_out}/export_per_node)
+add_test(NAME design_reader.per_node_offsets_malformed
+         COMMAND bash ${_expect} 2 --grep "forward_tube_pernode_bad.json:1090: nodes.0..tube_offsets: 135 entries: must have 136 entries .one per row of sets.rpi.H."
+                 -- ${_tw} export ${CMAKE_CURRENT_SOURCE_DIR}/data/forward_tube_pernode_bad.json --out ${_out}/export_per_node_bad)
+set_tests_properties(export.per_node_tube_refused design_reader.per_node_offsets_malformed
+                     PROPERTIES LABELS "apps;quick;asan-cli" TIMEOUT 60)
+# The sets.tube grid axis (word values, decision 133) reads and is checked by the problem reader.
+add_test(NAME check.study_envelope_tube_axis
+         COMMAND bash ${_expect} 0 --grep "envelope_8cells_tubes.yaml: ok: envelope study on .*crazyflie_8cells_tube.yaml"
+                 -- ${_tw} check --kind study ${_ex}/studies/envelope_8cells_tubes.yaml)
 add_test(NAME check.study_horizon_reads_its_keys
          COMMAND bash ${_expect} 2 --grep "^error: .*horizon_twice.yaml:6: horizons: 2: appears twice$"
                  -- ${_tw} check ${CMAKE_CURRENT_SOURCE_DIR}/data/horizon_twice.yaml)
 add_test(NAME check.study_horizon_ok
          COMMAND bash ${_expect} 0 --grep "horizon.yaml: ok: horizon study of .*crazyflie_forward.yaml"
                  -- ${_tw} check --kind study ${_ex}/studies/horizon.yaml)
-set_tests_properties(check.study_envelope_is_a_study check.study_horizon_reads_its_keys check.study_horizon_ok
+set_tests_properties(check.study_envelope_is_a_study check.study_envelope_tube_axis check.study_horizon_reads_its_keys check.study_horizon_ok
                      PROPERTIES LABELS "apps;quick;asan-cli" TIMEOUT 60)
