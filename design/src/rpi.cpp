@@ -629,13 +629,17 @@ struct PerNodeMap {
   std::vector<GlpkLpSolver>* glpk;        ///< one per node (own basis cache), or null
   core::LpSolver& lp;
 
-  bool operator()(const VectorXd& c, VectorXd& F) const {
+  /// With `duals` (GLPK only): per node i the optimal multipliers of its objectives (rows of objs[i].C).
+  bool operator()(const VectorXd& c, VectorXd& F, std::vector<MatrixXd>* duals = nullptr) const {
     const Index r = T.rows();
     const std::size_t N = w.size();
+    if (duals != nullptr) duals->resize(N);
     MatrixXd G(r, static_cast<Index>(N));  // G(r, i) = max_v h_{Z_i}(Φ_{i,v}ᵀ t_r)
     for (std::size_t i = 0; i < N; ++i) {
       const VectorXd ci = c.segment(static_cast<Index>(i) * r, r);
-      const VectorXd vals = glpk != nullptr ? (*glpk)[i].maximizeBatch(objs[i].C, T, ci) : maximizeRows(lp, objs[i].C, T, ci);
+      if (duals != nullptr) (*duals)[i] = MatrixXd::Zero(objs[i].C.rows(), r);
+      const VectorXd vals = glpk != nullptr ? (*glpk)[i].maximizeBatch(objs[i].C, T, ci, duals != nullptr ? &(*duals)[i] : nullptr)
+                                            : maximizeRows(lp, objs[i].C, T, ci);
       G.col(static_cast<Index>(i)).setConstant(-kInf);
       for (Index k = 0; k < vals.size(); ++k) {
         if (!std::isfinite(vals[k])) return false;
@@ -666,6 +670,77 @@ std::vector<std::vector<int>> predecessorsOf(const std::vector<std::vector<int>>
       if (std::find(pj.begin(), pj.end(), static_cast<int>(i)) == pj.end()) pj.push_back(static_cast<int>(i));
     }
   return preds;
+}
+
+/// Policy iteration of decision 103 on the stacked offsets (sets.tube: per_node): for fixed
+/// multipliers λ_k ≥ 0 of node i's objectives (Tᵀλ_k = Φ_{i,v}ᵀ t_r), every c with
+/// c_{j,r} ≥ λ_kᵀ c_i + h_{W_i}(t_r) on every edge (i, j) is RPI along the edges by weak duality; the
+/// least such c is the least fixed point of a max-affine map on ℝ^{N·r}, solved by leastFixedPoint
+/// on the lifted objective set (one lifted objective per edge and objective of its source; a node
+/// without in-edge keeps the constant h_{W_j}). New multipliers at that c give a smaller one.
+bool policyIterationPerNode(const PerNodeMap& map, const std::vector<std::vector<int>>& preds,
+                            std::vector<MatrixXd> duals, int rounds, const VectorXd& c_start, const VectorXd& c_floor,
+                            VectorXd& c_out, int& used) {
+  const Index r = map.T.rows();
+  const std::size_t N = map.w.size();
+  const Index R = static_cast<Index>(N) * r;
+  // Lifted weights: w_l[i][(j, q)] = h_{W_i}(t_q) for every j (the objective's node picks i).
+  std::vector<VectorXd> wl(N, VectorXd(R));
+  for (std::size_t i = 0; i < N; ++i)
+    for (std::size_t j = 0; j < N; ++j) wl[i].segment(static_cast<Index>(j) * r, r) = map.w[i];
+  auto lift = [&](const std::vector<MatrixXd>& d, ObjectiveSet& o, MatrixXd& D) {
+    Index K = 0;
+    for (std::size_t j = 0; j < N; ++j) {
+      if (preds[j].empty()) K += r;
+      for (int i : preds[j]) K += map.objs[static_cast<std::size_t>(i)].C.rows();
+    }
+    o.C = MatrixXd::Zero(K, 1);
+    o.node.assign(static_cast<std::size_t>(K), 0);
+    o.row.assign(static_cast<std::size_t>(K), 0);
+    D = MatrixXd::Zero(K, R);
+    Index q = 0;
+    for (std::size_t j = 0; j < N; ++j) {
+      if (preds[j].empty())
+        for (Index rr = 0; rr < r; ++rr, ++q) {
+          o.node[static_cast<std::size_t>(q)] = static_cast<int>(j);
+          o.row[static_cast<std::size_t>(q)] = static_cast<int>(static_cast<Index>(j) * r + rr);
+        }
+      for (int i : preds[j]) {
+        const ObjectiveSet& oi = map.objs[static_cast<std::size_t>(i)];
+        for (Index k = 0; k < oi.C.rows(); ++k, ++q) {
+          o.node[static_cast<std::size_t>(q)] = i;
+          o.row[static_cast<std::size_t>(q)] = static_cast<int>(static_cast<Index>(j) * r + oi.row[static_cast<std::size_t>(k)]);
+          D.block(q, static_cast<Index>(i) * r, 1, r) = d[static_cast<std::size_t>(i)].row(k);
+        }
+      }
+    }
+  };
+  bool have = false;
+  double best = kInf;
+  VectorXd start = c_start;
+  for (used = 0; used < rounds; ++used) {
+    ObjectiveSet o;
+    MatrixXd D;
+    lift(duals, o, D);
+    VectorXd x;
+    if (!leastFixedPoint(o, D, wl, R, start, x)) break;
+    x = x.cwiseMax(c_floor);
+    double val = 0.0;
+    for (Index q = 0; q < R; ++q) val += x[q] / c_floor[q];
+    VectorXd F;
+    std::vector<MatrixXd> next;
+    if (!map(x, F, &next)) break;
+    const bool improved = val < best * (1.0 - 1e-6);
+    if (val < best) {
+      best = val;
+      c_out = x;
+      have = true;
+    }
+    if (!improved) break;
+    duals = std::move(next);
+    start = x;
+  }
+  return have;
 }
 
 }  // namespace
@@ -774,9 +849,26 @@ PerNodeRpiResult templateRpiPerNode(const MatrixXd& T, const std::vector<std::ve
     return false;
   };
   bool stopped = false;
+  const VectorXd c_floor = c;  // c⁰ > 0
+  std::vector<MatrixXd> duals;
   for (int k = 0; k < max_iterations; ++k) {
     if (k > 0 && (k == 15 || k == 30 || k % 60 == 0) && tryExtrapolated(k)) return res;
-    if (!map(c, F)) {
+    if ((k == kPolicyFirst || k == kPolicySwitch) && !glpks.empty() && duals.size() == N) {
+      VectorXd cp;
+      int used = 0;
+      if (policyIterationPerNode(map, preds, duals, 50, c, c_floor, cp, used)) {
+        res.method = "per-node policy iteration (" + std::to_string(used + 1) + " LP rounds) after " + std::to_string(k) +
+                     " fixed-point iterations";
+        res.iterations = k + used + 1;
+        res.tau = 0.0;
+        res.mu = 1e-6;
+        res.offsets = split((1.0 + res.mu) * cp);
+        res.worst_violation = rpiViolationPerNode(T, res.offsets, closed_loops, w_support, successors, lp);
+        res.certified = res.worst_violation <= 0.0;
+        if (res.certified) return res;
+      }
+    }
+    if (!map(c, F, glpks.empty() ? nullptr : &duals)) {
       res.message = "LP failed or unbounded in the per-node RPI iteration " + std::to_string(k);
       res.iterations = k;
       return res;

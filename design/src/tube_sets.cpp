@@ -743,7 +743,9 @@ std::string summarizeTubeSets(const TubeSetResult& r, const std::vector<std::str
   if (!r.message.empty()) s << ": " << r.message;
   s << "\n";
   for (const NodeTubeReport& n : r.nodes) {
-    s << "  node " << n.id << ": W widths " << widths(n.effective) << "\n";
+    s << "  node " << n.id << ": W widths " << widths(n.effective);
+    if (n.rpi_lower_ratio > 0.0) s << "; own-loop minimal-RPI bound / dX " << fmt(n.rpi_lower_ratio, 3);
+    s << "\n";
     s << "          W_mm " << widths(n.model_mismatch) << " (cell vertices " << widths(n.model_mismatch_vertex);
     if (n.model_mismatch_local.dim() > 0) s << "; local " << widths(n.model_mismatch_local);
     s << ")\n";

@@ -13,7 +13,7 @@ tubewalk_add_test(tubewalk_sets_drone_tests
 # Three-node tube problem (crazyflie_forward_3nodes.yaml): LMI design, sets (~30 s), LP re-checks
 # and Monte-Carlo of the nonlinear loop in one test.
 tubewalk_add_test(tubewalk_sets_graph_tests
-  SOURCES test_sets_drone_graph.cpp
+  SOURCES test_sets_drone_graph.cpp test_sets_drone_pernode.cpp
   LIBS tubewalk::design
   LABELS "sets;slow")
 

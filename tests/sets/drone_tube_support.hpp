@@ -3,6 +3,7 @@
 /// Shared by the drone tube-set tests: design a problem file of examples/problems (LMI only) and
 /// compute its tube sets with GLPK; sample points of a polytope; normalised polytope violation.
 #include <cstdlib>
+#include <functional>
 #include <memory>
 #include <random>
 #include <string>
@@ -25,11 +26,14 @@ struct DroneTubeCase {
   design::TubeSetResult sets;
 };
 
-/// examples/problems/<file>: LMI design (no sets), then computeTubeSets on the design map and
+/// examples/problems/<file> (or an absolute path): LMI design (no sets), then computeTubeSets on the design map and
 /// the problem's plant with GLPK.
-inline DroneTubeCase designDroneTube(const std::string& file) {
+/// `edit` (optional) changes the loaded problem first (e.g. sets.tube, a rate bound).
+inline DroneTubeCase designDroneTube(const std::string& file, const std::function<void(graph::Problem&)>& edit = {}) {
   DroneTubeCase c;
-  c.prob = graph::loadProblem(std::string(TUBEWALK_SOURCE_DIR) + "/examples/problems/" + file);
+  c.prob = graph::loadProblem(!file.empty() && file.front() == '/' ? file
+                                                                   : std::string(TUBEWALK_SOURCE_DIR) + "/examples/problems/" + file);
+  if (edit) edit(c.prob);
   design::DesignRunOptions ro;
   ro.compute_sets = false;
   c.dr = design::designProblem(c.prob, ro);
