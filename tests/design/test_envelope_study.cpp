@@ -115,6 +115,8 @@ TEST(EnvelopeStudy, ReaderErrorsNameFileLineFieldValueAndRule) {
        "grid[0].values[0]", 5},
       {"type: envelope\nproblem: tiny.yaml\ndisturbance: {upper: 2}\ngrid:\n  - {parameter: design.tube_aware, values: [maybe]}\n",
        "grid[0].values[0]", 5},
+      {"type: envelope\nproblem: tiny.yaml\ndisturbance: {upper: 2}\ngrid:\n  - {parameter: sets.tube, values: [common, per_cell]}\n",
+       "grid[0].values[1]", 5},  // a word value the problem reader refuses (decision 133)
       {"type: envelope\nproblem: tiny.yaml\ndisturbance: {upper: 2}\nbogus: 1\n", "bogus", 4},
       {"type: envelope\nproblem: tiny.yaml\ntitle: no search\n", "disturbance", 1},
       {"type: envelope\nproblem: tiny.yaml\ndisturbance: {upper: 2}\ntime_limit: -3\n", "time_limit", 4},
@@ -149,6 +151,14 @@ TEST(EnvelopeStudy, ReaderErrorsNameFileLineFieldValueAndRule) {
   EXPECT_NE(text.find("use: [31, 0, 1]"), std::string::npos) << text;
   EXPECT_NE(text.find("tube_aware: true"), std::string::npos) << text;
   EXPECT_FALSE(isEnvelopeStudy(problem));
+  // Word values (decision 133): sets.tube as a grid axis is written as a string.
+  const std::string tubes = writeFile("tubes.yaml", "type: envelope\nproblem: tiny.yaml\ndisturbance: {upper: 2}\n"
+                                                    "grid:\n  - {parameter: sets.tube, values: [common, per_node]}\n");
+  const EnvelopeSpec st = loadEnvelopeStudy(tubes);
+  ASSERT_EQ(st.grid.size(), 1u);
+  EXPECT_EQ(st.grid[0].values, (std::vector<std::string>{"common", "per_node"}));
+  const std::string tt = envelopeProblemText(st, 1, EnvelopeSearchKind::kDisturbance, 1.0);
+  EXPECT_NE(tt.find("tube: per_node"), std::string::npos) << tt;
 }
 
 TEST(EnvelopeStudy, BisectionAgreesWithDirectDesignsAtTheBracketEnds) {
