@@ -803,18 +803,18 @@ DesignArtifact designFromJson(const std::string& text, const std::string& source
     if (d.sets.tube != "common" && d.sets.tube != "per_node")
       s.at("tube").failHere(d.sets.tube, "must be common or per_node");
   }
-  // Per-node tubes (decision 131): every node has offsets, one per row of sets.rpi.H, each ≥ 0
-  // (0 ∈ Z_i), and its own tightened box; with a common tube no node has either.
-  const bool per_node = d.sets.tube == "per_node";
-  if (per_node && d.sets.rpi.rows() == 0) r.at("sets").fail("rpi", "(missing)", "sets.tube: per_node needs sets.rpi (the rows H of every Z_i)");
+  // Per-node tubes (decision 131): once a tube was computed (sets.rpi present), every node has
+  // offsets, one per row of sets.rpi.H, each ≥ 0 (0 ∈ Z_i), and its own tightened box; with a
+  // common tube, or a per-node design whose sets stopped before the tube, no node has either.
+  const bool per_node = d.sets.tube == "per_node" && d.sets.rpi.rows() > 0;
   for (std::size_t i = 0; i < d.nodes.size(); ++i) {
     const NodeDesign& nd = d.nodes[i];
     const Reader o = ns.at(i);
     if (!per_node) {
       if (nd.tube_offsets.size() > 0)
-        o.at("tube_offsets").failHere(std::to_string(nd.tube_offsets.size()) + " entries", "only with sets.tube: per_node");
+        o.at("tube_offsets").failHere(std::to_string(nd.tube_offsets.size()) + " entries", "only with sets.tube: per_node and sets.rpi");
       if (nd.tightened_state.rows() > 0)
-        o.at("tightened_state").failHere("present", "only with sets.tube: per_node");
+        o.at("tightened_state").failHere("present", "only with sets.tube: per_node and sets.rpi");
       continue;
     }
     const std::string rows = std::to_string(d.sets.rpi.rows());

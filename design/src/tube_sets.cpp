@@ -201,6 +201,7 @@ TubeSetResult computeTubeSets(const TubeSetInput& in, const graph::SetOptions& o
 
   res.sets.state_constraints = core::HPolytope::fromBox(in.state_error);
   res.sets.input_limits = in.input_limits;
+  res.sets.tube = opt.tube == "per_node" ? "per_node" : "common";  // also when the sets fail early
 
   // 1. Effective disturbance per node.
   std::vector<core::Box> W(N);
@@ -295,7 +296,6 @@ TubeSetResult computeTubeSets(const TubeSetInput& in, const graph::SetOptions& o
       for (std::size_t k = 0; k < N; ++k)
         if (in.nodes[k].ldi.id == id) succ[i].push_back(static_cast<int>(k));
   const bool per_node = opt.tube == "per_node";
-  res.sets.tube = per_node ? "per_node" : "common";
   core::HPolytope Z;                   // common: Z_x; per node: the envelope {T e ≤ max_i c_i} ⊇ every Z_i
   std::vector<core::HPolytope> Zn(N);  // the tube of each node (common: Z_x for all)
   if (per_node) {

@@ -135,7 +135,7 @@ TubeMpc::TubeMpc(Scheduler scheduler, TubeMpcOptions options)
   }
 
   // Per-node tubes (decision 131): every node's own ΔX₋,i and offsets of Z_i = {H e ≤ c_i}.
-  per_node_tube_ = have_sets && sets.tube == "per_node";
+  per_node_tube_ = have_sets && sets.tube == "per_node" && sets.rpi.rows() > 0;
   if (per_node_tube_) {
     for (std::size_t i = 0; i < d.nodes.size(); ++i) {
       const std::string f = "nodes[" + std::to_string(i) + "].";

@@ -114,6 +114,11 @@ TEST(DesignArtifact, PerNodeTubesRoundTripAndMalformedOnesAreRefused) {
   DesignArtifact no_box = d;
   no_box.nodes[0].tightened_state = HPolytope();
   EXPECT_NE(errorOf(toJson(no_box)).find("tightened_state: (missing)"), std::string::npos) << errorOf(toJson(no_box));
+  // A per-node design whose sets stopped before the tube (no sets.rpi): no node data, read fine.
+  DesignArtifact early = sample();
+  early.sets.tube = "per_node";
+  early.sets.rpi = HPolytope();
+  EXPECT_EQ(designFromJson(toJson(early)).sets.tube, "per_node");
   // An unknown kind, and per-node data in a common artifact.
   EXPECT_NE(errorOf(replaceFirst(txt, "\"per_node\"", "\"per_cell\"")).find("sets.tube: per_cell: must be common or per_node"),
             std::string::npos);
