@@ -62,6 +62,13 @@ add_test(NAME design_reader.per_node_offsets_malformed
                  -- ${_tw} export ${CMAKE_CURRENT_SOURCE_DIR}/data/forward_tube_pernode_bad.json --out ${_out}/export_per_node_bad)
 set_tests_properties(export.per_node_tube_refused design_reader.per_node_offsets_malformed
                      PROPERTIES LABELS "apps;quick;asan-cli" TIMEOUT 60)
+# A mission on a per-node design (decisions 131, 132): the path graph 63 <-> 0 <-> 1, certified, the walk
+# on the path, no tube exit (design ~100 s, plan, flight).
+add_test(NAME mission.per_node_tubes
+         COMMAND bash ${_expect} 0 --grep "certified yes, .*tube exits 0, " --grep "walk: 0 1 0 63 0"
+                 -- ${_tw} mission ${PROJECT_SOURCE_DIR}/tests/sets/data/forward_3nodes_path_mission.yaml
+                    --out ${_out}/mission_per_node --no-plots)
+set_tests_properties(mission.per_node_tubes PROPERTIES LABELS "apps;slow" TIMEOUT 900)
 # The sets.tube grid axis (word values, decision 133) reads and is checked by the problem reader.
 add_test(NAME check.study_envelope_tube_axis
          COMMAND bash ${_expect} 0 --grep "envelope_8cells_tubes.yaml: ok: envelope study on .*crazyflie_8cells_tube.yaml"
