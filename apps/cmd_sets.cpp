@@ -188,7 +188,16 @@ void registerSetsCommand(CLI::App& app, CommandContext& ctx) {
     std::cout << "\ndesign certified: " << (d.certified() ? "true" : "false");
     if (!d.certified()) std::cout << " (weakest link: " << d.certification.weakest << ")";
     std::cout << "\n";
-    if (s.rpi.rows() > 0) std::cout << "  Z_x: " << s.rpi.rows() << " rows, widths " << widthLine(s.rpi, d, lp) << "\n";
+    const bool per_node = s.tube == "per_node" && s.rpi.rows() > 0;
+    if (s.rpi.rows() > 0)
+      std::cout << "  Z_x" << (per_node ? " (envelope of the per-node tubes)" : "") << ": " << s.rpi.rows() << " rows, widths "
+                << widthLine(s.rpi, d, lp) << "\n";
+    if (per_node)  // decision 131: Z_i = {H e ≤ c_i} and ΔX₋,i per node
+      for (const auto& n : d.nodes) {
+        std::cout << "  Z_" << n.id << ": widths " << widthLine(core::HPolytope(s.rpi.H, n.tube_offsets), d, lp) << "\n";
+        if (n.tightened_state.rows() > 0)
+          std::cout << "  dX-(" << n.id << "): widths " << widthLine(n.tightened_state, d, lp) << "\n";
+      }
     if (s.tightened_state.rows() > 0)
       std::cout << "  dX-: " << s.tightened_state.rows() << " rows, widths " << widthLine(s.tightened_state, d, lp) << "\n";
     if (s.input_tightening.size() > 0) {
