@@ -53,12 +53,13 @@ add_test(NAME check.study_envelope_is_a_study
          COMMAND bash ${_expect} 0 --grep "envelope_8cells.yaml: ok: envelope study on .*crazyflie_8cells_tube.yaml"
                  -- ${_tw} check --kind study ${_ex}/studies/envelope_8cells.yaml)
 # Per-node tubes (decisions 132, 134): the export refuses a per-node design and names sets.tube; a
-# per-node artifact with a node's offsets one short is refused by the reader with its line.
+# per-node artifact with a node's offsets one short is refused by the reader with its line. The two
+# files are tests/fuzz/seeds/design/forward_tube.json with box Z_x and X_f (12 rows) and per-node fields.
 add_test(NAME export.per_node_tube_refused
          COMMAND bash ${_expect} 2 --grep "sets.tube: per_node: the firmware export takes one common tube: re-design the problem with .sets: .tube: common.."
                  -- ${_tw} export ${CMAKE_CURRENT_SOURCE_DIR}/data/forward_tube_pernode.json --out ${_out}/export_per_node)
 add_test(NAME design_reader.per_node_offsets_malformed
-         COMMAND bash ${_expect} 2 --grep "forward_tube_pernode_bad.json:1090: nodes.0..tube_offsets: 135 entries: must have 136 entries .one per row of sets.rpi.H."
+         COMMAND bash ${_expect} 2 --grep "forward_tube_pernode_bad.json:442: nodes.0..tube_offsets: 11 entries: must have 12 entries .one per row of sets.rpi.H."
                  -- ${_tw} export ${CMAKE_CURRENT_SOURCE_DIR}/data/forward_tube_pernode_bad.json --out ${_out}/export_per_node_bad)
 set_tests_properties(export.per_node_tube_refused design_reader.per_node_offsets_malformed
                      PROPERTIES LABELS "apps;quick;asan-cli" TIMEOUT 60)
