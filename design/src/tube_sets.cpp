@@ -135,7 +135,6 @@ std::string perNodeTubes(const TubeSetInput& in, const std::vector<core::Box>& W
       used = s;
     }
   }
-  // Name the edge by node ids in the proof's "where" ("edge index i -> j" → ids).
   res.proof.rpi = chk;
   res.proof.rpi_inflation = used;
   res.rpi_certified = chk.holds;

@@ -152,15 +152,22 @@ py::dict setsDict(const core::DesignArtifact& a) {
   d["input_limits"] = boxDict(s.input_limits);
   d["input_error"] = boxDict(s.input_error);
   d["input_tightening"] = s.input_tightening;
-  py::dict terminal, dist, tight;
+  d["tube"] = s.tube;  // "common" | "per_node" (decision 131)
+  py::dict terminal, dist, tight, tubes, node_tight;
   for (const auto& nd : a.nodes) {
     terminal[py::int_(nd.id)] = polytope(nd.terminal_set);
     dist[py::int_(nd.id)] = boxDict(nd.disturbance);
     tight[py::int_(nd.id)] = nd.input_tightening;
+    if (s.tube == "per_node" && nd.tube_offsets.size() == s.rpi.rows()) {
+      tubes[py::int_(nd.id)] = polytope(core::HPolytope(s.rpi.H, nd.tube_offsets));
+      node_tight[py::int_(nd.id)] = polytope(nd.tightened_state);
+    }
   }
   d["terminal"] = terminal;
   d["disturbance"] = dist;
   d["node_input_tightening"] = tight;
+  d["node_tube"] = tubes;                   // per_node: Z_i per node id (empty with a common tube)
+  d["node_tightened_state"] = node_tight;   // per_node: ΔX₋,i per node id
   return d;
 }
 
@@ -293,7 +300,9 @@ void bindProblemDesign(py::module_& m) {
           "process; empty for a loaded DESIGN.json)")
       .def_property_readonly("sets", [](const PyDesign& d) { return setsDict(d.artifact); },
                              "tube sets: rpi (Z_x), state_constraints (dX), tightened_state, terminal {id: X_f} as "
-                             "{'H', 'h'} arrays; input_limits, input_error, disturbance {id} boxes; flags and message")
+                             "{'H', 'h'} arrays; input_limits, input_error, disturbance {id} boxes; flags and message; "
+                             "tube ('common' | 'per_node'), and with per-node tubes node_tube {id: Z_i} and "
+                             "node_tightened_state {id: dX-_i} (rpi is then their envelope)")
       .def_property_readonly("certificate", [](const PyDesign& d) {
                                const py::object j = jsonLoads(core::toJson(d.artifact));
                                return py::object(j["certificate"]);

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import tubewalk
-from conftest import example, run_cli
+from conftest import SOURCE, example, run_cli
 
 
 def finite_or_none(values):
@@ -209,3 +209,17 @@ def test_design_releases_the_gil(tube_problem):
     assert result["seconds"] > 0.2, "the design must be long enough to show a stall"
     assert worst_gap < 0.5 * result["seconds"], (worst_gap, result["seconds"])
     assert iterations > 1000
+
+
+def test_per_node_tubes_in_sets_and_a_malformed_artifact_refused():
+    # decisions 131, 132: Z_i = {rpi.H e <= c_i} per node id, rpi is their envelope.
+    data = os.path.join(SOURCE, "tests", "integration", "data")
+    s = tubewalk.load_design(os.path.join(data, "forward_tube_pernode.json")).sets
+    assert s["tube"] == "per_node"
+    assert sorted(s["node_tube"]) == [0]
+    z = s["node_tube"][0]
+    assert np.array_equal(z["H"], s["rpi"]["H"]) and np.all(z["h"] <= s["rpi"]["h"])
+    assert s["node_tightened_state"][0]["h"].shape == (12,)
+    with pytest.raises(tubewalk.InputError) as e:
+        tubewalk.load_design(os.path.join(data, "forward_tube_pernode_bad.json"))
+    assert (e.value.line, e.value.field, e.value.value) == (442, "nodes[0].tube_offsets", "11 entries")
