@@ -117,6 +117,7 @@ TEST(SetsPerNode, PathGraphTubesDifferFromCommonAndHoldOnEveryEdge) {
   const core::Box bc = rc.rpi_box;
   EXPECT_LT(b7.upper[1], 0.8 * bc.upper[1]) << sc << sp;
   EXPECT_LT(b7.upper[1], 0.8 * b1.upper[1]);
+  EXPECT_LT(b7.upper[1], 0.8 * rp.nodes[1].tube_box.upper[1]) << "side 7 strictly inside the centre's tube";
   EXPECT_GT(rp.nodes[0].tightened_state.h[1], rc.sets.tightened_state.h[1] + 0.05);
   EXPECT_LE(b7.upper[0], 1.02 * bc.upper[0]);
   // 3. Monte-Carlo: random walks of the graph, random vertex mixtures and disturbances in W_i (box
