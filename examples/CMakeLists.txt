@@ -126,6 +126,16 @@ tubewalk_example_test(problem_forward_3nodes_design 0 --grep "LMI and tube sets 
                       ${_tw} design ${_ex}/problems/crazyflie_forward_3nodes.yaml -o ${_out}/forward_3nodes_design.json)
 set_tests_properties(example.problem_forward_3nodes_design PROPERTIES FIXTURES_SETUP forward_3nodes_design
                      LABELS "examples;slow")
+# The flight target on the coarsest ring that certifies it (issue 13 item 5, decision 140): nodes
+# {31, 0, 1} of a 32-cell ring, D = 1e-3, every part of W proved (the linearisation part by its
+# second-order remainder), ~50 s (label slow); the flight reuses it (tests/missions).
+tubewalk_example_test(problem_forward_32cells_design 0 --grep "LMI and tube sets proved" --grep "RPI proved"
+                      --grep "^certified: true" --grep "W part \\[PROVED\\] linearisation remainder \\(second order\\)"
+                      --grep "W part \\[GIVEN\\] D .*x=0.002 z=0.002 theta=0.002 v_f=0.002 v_u=0.002" --grep-not "SAMPLED"
+                      --file ${_out}/forward_32cells_design.json --
+                      ${_tw} design ${_ex}/problems/crazyflie_forward_32cells.yaml -o ${_out}/forward_32cells_design.json)
+set_tests_properties(example.problem_forward_32cells_design PROPERTIES FIXTURES_SETUP forward_32cells_design
+                     LABELS "examples;slow")
 # Envelope studies (type: envelope, docs/study-format.md). A tiny one through the CLI (quick), and
 # the shipped ones in quick mode (every design has tube sets: minutes, label slow).
 tubewalk_example_test(study_envelope_tiny 0 --grep "disturbance: certified at [0-9.]+, fails at [0-9.]+"

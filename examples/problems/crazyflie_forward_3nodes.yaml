@@ -16,7 +16,7 @@
 #    round or reach their row cap, so X_f(i) is the certified tube scaled to fit the constraints, invariant
 #    for every vertex loop of every node (decisions 48, 108);
 #  - D = 1e-3 per sample on x, z, theta, v_f, v_u (the issue's disturbance): it fits since W bounds
-#    the linearisation error by its second-order remainder (sets.w_bound: auto, decision 140);
+#    the linearisation error by its second-order remainder (sets.w_bound: second_order, the default; decision 140);
 #    with the mean-value pair (sets.w_bound: mean_value) the tube's theta half-width is 0.060 > 0.05;
 #  - everything else as in crazyflie_forward_tube.yaml (bounds, input_error, weights).
 name: crazyflie_forward_3nodes

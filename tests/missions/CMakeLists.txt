@@ -93,6 +93,30 @@ tubewalk_mission_test(montecarlo_forward_3nodes 0 --grep "state constraint viola
                       --design ${_out}/forward_3nodes_design.json --out ${_out}/mc_3nodes --no-plots)
 set_tests_properties(missions.montecarlo_forward_3nodes PROPERTIES FIXTURES_REQUIRED forward_3nodes_design)
 
+# The main job's flight (the issue-13 target on the 32-cell ring, D = 1e-3) on the design of
+# example.problem_forward_32cells_design: certified, 0 violations, 0 tube exits, every QP usable,
+# peak speed 0.50 m/s, walk 0 1 0 31 0 with at least 5 consecutive samples in each side node.
+tubewalk_mission_test(mission_crazyflie_forward_32cells_certified 0 --grep "certified yes"
+                      --grep "violations 0 state / 0 input, tube exits 0" --grep "QP usable ([0-9]+)/\\1,"
+                      --grep "walk: 0 1 0 31 0 \\(3 nodes"
+                      --file ${_out}/forward_32cells/report.md --file ${_out}/forward_32cells/summary.json --
+                      ${_tw} mission ${_ex}/missions/crazyflie_forward_32cells.yaml --design ${_out}/forward_32cells_design.json
+                      --out ${_out}/forward_32cells --no-plots)
+tubewalk_mission_test(mission_crazyflie_forward_32cells_dwell 0
+                      --grep "walk: 0 \\([0-9]+ samples?\\) 1 \\(([5-9]|[1-9][0-9]+) samples\\) 0 \\([0-9]+ samples?\\) 31 \\(([5-9]|[1-9][0-9]+) samples\\) 0 " --
+                      grep "walk:" ${_out}/forward_32cells/report.md)
+tubewalk_mission_test(mission_crazyflie_forward_32cells_peak 0 --grep "peak_speed.: 0\\.(5|[6-9])" --
+                      grep -o "\"peak_speed\": [0-9.]*" ${_out}/forward_32cells/summary.json)
+set_tests_properties(missions.mission_crazyflie_forward_32cells_certified PROPERTIES
+                     FIXTURES_REQUIRED forward_32cells_design FIXTURES_SETUP forward_32cells_flight)
+set_tests_properties(missions.mission_crazyflie_forward_32cells_dwell missions.mission_crazyflie_forward_32cells_peak
+                     PROPERTIES FIXTURES_REQUIRED forward_32cells_flight)
+tubewalk_mission_test(montecarlo_forward_32cells 0 --grep "state constraint violations 0" --grep "input constraint violations 0"
+                      --grep "tube exits 0" --grep "fallback uses 0, unusable QPs 0" --file ${_out}/mc_32cells/montecarlo.json --
+                      ${_tw} montecarlo ${_ex}/missions/crazyflie_forward_32cells.yaml --runs 20
+                      --design ${_out}/forward_32cells_design.json --out ${_out}/mc_32cells --no-plots)
+set_tests_properties(missions.montecarlo_forward_32cells PROPERTIES FIXTURES_REQUIRED forward_32cells_design)
+
 # --no-sets with a design that has tube sets (issue 16): the flight uses none of them (untightened,
 # not certified) and nothing on it speaks of a guaranteed bound.
 tubewalk_mission_test(mission_crazyflie_forward_3nodes_no_sets 0 --grep "certified no \\(no tube sets: untightened constraints\\)"
