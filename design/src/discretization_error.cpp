@@ -60,6 +60,63 @@ void intervalRow(const MatrixXd& dlo, const MatrixXd& dhi, Index row, const Vect
   hi += pad;
 }
 
+/// Split counts per coordinate of the reference box [lo, hi]: the coordinates the enclosure
+/// `bounds` over the widened box (`widen`: reference sub-box → the box the enclosure is taken
+/// over) depends on, i.e. fixing one at its centre changes it, get pieces of a quarter of the
+/// deviation width; the largest count is halved until at most `max_boxes` sub-boxes remain.
+template <class Widen, class Bounds>
+std::vector<int> splitPieces(const VectorXd& lo, const VectorXd& hi, const VectorXd& dev_lo, const VectorXd& dev_hi,
+                             int max_boxes, const Widen& widen, const Bounds& bounds) {
+  const Index q = lo.size();
+  VectorXd fl, fh;
+  widen(lo, hi, fl, fh);
+  const DeltaBounds full = bounds(fl, fh);
+  std::vector<int> pieces(static_cast<std::size_t>(q), 1);
+  for (Index c = 0; c < q; ++c) {
+    if (!(hi[c] > lo[c])) continue;
+    VectorXd a = lo, b = hi;
+    a[c] = b[c] = 0.5 * (lo[c] + hi[c]);
+    VectorXd sl, sh;
+    widen(a, b, sl, sh);
+    const DeltaBounds fixed = bounds(sl, sh);
+    if ((fixed.lo - full.lo).cwiseAbs().maxCoeff() <= 1e-15 && (fixed.hi - full.hi).cwiseAbs().maxCoeff() <= 1e-15) continue;
+    const double d = std::max(dev_hi[c] - dev_lo[c], 1e-12) / 4.0;
+    pieces[static_cast<std::size_t>(c)] = std::max(1, static_cast<int>(std::ceil((hi[c] - lo[c]) / d)));
+  }
+  auto total = [&]() {
+    double t = 1.0;
+    for (int p : pieces) t *= p;
+    return t;
+  };
+  while (total() > max_boxes) {
+    auto it = std::max_element(pieces.begin(), pieces.end());
+    *it = std::max(1, *it / 2);
+  }
+  return pieces;
+}
+
+long boxCount(const std::vector<int>& pieces) {
+  long t = 1;
+  for (int p : pieces) t *= p;
+  return t;
+}
+
+/// Sub-box number s of the grid `pieces` over [lo, hi] (first coordinate fastest).
+void subBox(long s, const std::vector<int>& pieces, const VectorXd& lo, const VectorXd& hi, VectorXd& a, VectorXd& b) {
+  const Index q = lo.size();
+  a.resize(q);
+  b.resize(q);
+  long r = s;
+  for (Index c = 0; c < q; ++c) {
+    const int p = pieces[static_cast<std::size_t>(c)];
+    const int k = static_cast<int>(r % p);
+    r /= p;
+    const double w = (hi[c] - lo[c]) / p;
+    a[c] = k == 0 ? lo[c] : lo[c] + k * w;
+    b[c] = k + 1 == p ? hi[c] : lo[c] + (k + 1) * w;
+  }
+}
+
 }  // namespace
 
 std::string toString(BoundMethod m) {
@@ -117,46 +174,17 @@ core::Box provedDiscretizationErrorChange(const core::DiscreteModel& design_map,
       if (pl[c] > ph[c]) pl[c] = ph[c] = std::clamp(0.5 * (a[c] + b[c]), input_limits.lower[c - n], input_limits.upper[c - n]);
     }
   };
-  // Coordinates ∂δ depends on over the whole segment box: fixing one at its centre must change the
-  // enclosure. Pieces of a quarter of the deviation width (at least one).
-  VectorXd fl, fh;
-  pieceBox(lo, hi, 1.0, fl, fh);
-  const DeltaBounds full = deltaJacobianBounds(design_map, plant, fl, fh);
-  std::vector<int> pieces(static_cast<std::size_t>(q), 1);
-  for (Index c = 0; c < q; ++c) {
-    if (!(hi[c] > lo[c])) continue;
-    VectorXd a = lo, b = hi;
-    a[c] = b[c] = 0.5 * (lo[c] + hi[c]);
-    VectorXd sl, sh;
-    pieceBox(a, b, 1.0, sl, sh);
-    const DeltaBounds fixed = deltaJacobianBounds(design_map, plant, sl, sh);
-    if ((fixed.lo - full.lo).cwiseAbs().maxCoeff() <= 1e-15 && (fixed.hi - full.hi).cwiseAbs().maxCoeff() <= 1e-15) continue;
-    const double d = std::max(dev_hi[c] - dev_lo[c], 1e-12) / 4.0;
-    pieces[static_cast<std::size_t>(c)] = std::max(1, static_cast<int>(std::ceil((hi[c] - lo[c]) / d)));
-  }
-  auto total = [&]() {
-    double t = 1.0;
-    for (int p : pieces) t *= p;
-    return t;
-  };
-  while (total() > max_boxes) {
-    auto it = std::max_element(pieces.begin(), pieces.end());
-    *it = std::max(1, *it / 2);
-  }
-  const long count = static_cast<long>(total());
+  // Coordinates ∂δ depends on over the whole segment box, in pieces of a quarter of the deviation.
+  const std::vector<int> pieces = splitPieces(
+      lo, hi, dev_lo, dev_hi, max_boxes,
+      [&](const VectorXd& a, const VectorXd& b, VectorXd& pl, VectorXd& ph) { pieceBox(a, b, 1.0, pl, ph); },
+      [&](const VectorXd& pl, const VectorXd& ph) { return deltaJacobianBounds(design_map, plant, pl, ph); });
+  const long count = boxCount(pieces);
   // Sub-boxes in parallel (decision 104); each writes its own column, reduced in order below.
   MatrixXd part_lo(n, count), part_hi(n, count);
   detail::parallelFor(count, [&](long s) {
-    long r = s;
-    VectorXd a(q), b(q);
-    for (Index c = 0; c < q; ++c) {
-      const int p = pieces[static_cast<std::size_t>(c)];
-      const int k = static_cast<int>(r % p);
-      r /= p;
-      const double w = (hi[c] - lo[c]) / p;
-      a[c] = k == 0 ? lo[c] : lo[c] + k * w;
-      b[c] = k + 1 == p ? hi[c] : lo[c] + (k + 1) * w;
-    }
+    VectorXd a, b;
+    subBox(s, pieces, lo, hi, a, b);
     // Mean of ∂δ over the segment: on s ∈ [s_k, s_{k+1}] the point lies in the sub-box moved by
     // [0, s_{k+1}]·deviation (the deviation box contains 0), so the mean lies in the average of
     // the piece enclosures.
@@ -293,45 +321,15 @@ core::Box provedLinearisationRemainder(const core::DiscreteModel& design_map, co
       if (pl[c] > ph[c]) pl[c] = ph[c] = std::clamp(0.5 * (a[c] + b[c]), input_limits.lower[c - n], input_limits.upper[c - n]);
     }
   };
-  // Split coordinates: those the plant's Jacobian depends on over the segment box (fixing one at
-  // its centre changes the enclosure), in pieces of a quarter of the deviation width.
-  VectorXd fl, fh;
-  segmentBox(lo, hi, fl, fh);
-  const DeltaBounds full = mapJacobianBounds(plant, fl, fh);
-  std::vector<int> pieces(static_cast<std::size_t>(q), 1);
-  for (Index c = 0; c < q; ++c) {
-    if (!(hi[c] > lo[c])) continue;
-    VectorXd a = lo, b = hi;
-    a[c] = b[c] = 0.5 * (lo[c] + hi[c]);
-    VectorXd sl, sh;
-    segmentBox(a, b, sl, sh);
-    const DeltaBounds fixed = mapJacobianBounds(plant, sl, sh);
-    if ((fixed.lo - full.lo).cwiseAbs().maxCoeff() <= 1e-15 && (fixed.hi - full.hi).cwiseAbs().maxCoeff() <= 1e-15) continue;
-    const double d = std::max(dev_hi[c] - dev_lo[c], 1e-12) / 4.0;
-    pieces[static_cast<std::size_t>(c)] = std::max(1, static_cast<int>(std::ceil((hi[c] - lo[c]) / d)));
-  }
-  auto total = [&]() {
-    double t = 1.0;
-    for (int p : pieces) t *= p;
-    return t;
-  };
-  while (total() > max_boxes) {
-    auto it = std::max_element(pieces.begin(), pieces.end());
-    *it = std::max(1, *it / 2);
-  }
-  const long count = static_cast<long>(total());
+  // Split coordinates: those the plant's Jacobian depends on over the segment box, in pieces of a
+  // quarter of the deviation width.
+  const std::vector<int> pieces = splitPieces(lo, hi, dev_lo, dev_hi, max_boxes, segmentBox,
+                                              [&](const VectorXd& pl, const VectorXd& ph) { return mapJacobianBounds(plant, pl, ph); });
+  const long count = boxCount(pieces);
   MatrixXd first_lo(n, count), first_hi(n, count), second_lo(n, count), second_hi(n, count);
   detail::parallelFor(count, [&](long s) {
-    long r = s;
-    VectorXd a(q), b(q);
-    for (Index c = 0; c < q; ++c) {
-      const int p = pieces[static_cast<std::size_t>(c)];
-      const int k = static_cast<int>(r % p);
-      r /= p;
-      const double w = (hi[c] - lo[c]) / p;
-      a[c] = k == 0 ? lo[c] : lo[c] + k * w;
-      b[c] = k + 1 == p ? hi[c] : lo[c] + (k + 1) * w;
-    }
+    VectorXd a, b;
+    subBox(s, pieces, lo, hi, a, b);
     // First order: g(ξ_ref) Δξ with g = ∂f_plant − J_pred over the reference sub-box, J_pred the
     // prediction's Jacobian (the design map's, plus the fitted correction Σ φ_j C_j).
     MatrixXd glo = MatrixXd::Zero(n, q), ghi = MatrixXd::Zero(n, q);

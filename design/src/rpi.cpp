@@ -136,6 +136,37 @@ bool leastFixedPoint(const ObjectiveSet& o, const MatrixXd& duals, const std::ve
   return false;
 }
 
+/// The rounds of policy iteration, shared by the common and the per-node schemes: `solve(start, x)`
+/// is the least fixed point of the current multipliers from `start` (false: none), `evaluate(x)`
+/// maps x and keeps the multipliers at x pending (false: an LP failed), `adopt()` makes them
+/// current. Keeps the best x by Σ_j x_j / floor_j (x floored there first); stops when a round
+/// improves it by less than a relative 1e-6.
+template <class Solve, class Evaluate, class Adopt>
+bool policyRounds(int rounds, const VectorXd& c_start, const VectorXd& floor, const Solve& solve,
+                  const Evaluate& evaluate, const Adopt& adopt, VectorXd& c_out, int& used) {
+  bool have = false;
+  double best = kInf;
+  VectorXd start = c_start;
+  for (used = 0; used < rounds; ++used) {
+    VectorXd x;
+    if (!solve(start, x)) break;
+    x = x.cwiseMax(floor);
+    double val = 0.0;
+    for (Index j = 0; j < x.size(); ++j) val += x[j] / floor[j];
+    if (!evaluate(x)) break;
+    const bool improved = val < best * (1.0 - 1e-6);
+    if (val < best) {
+      best = val;
+      c_out = x;
+      have = true;
+    }
+    if (!improved) break;
+    adopt();
+    start = x;
+  }
+  return have;
+}
+
 /// Policy iteration on the dual multipliers (docs/decisions.md): for fixed multipliers λ_k ≥ 0 with
 /// Tᵀλ_k = Φᵀt_j (objective k of row j, node i), every c with λ_kᵀc + h_{W_i}(t_j) ≤ c_j is RPI by weak
 /// duality, and the least such c (leastFixedPoint) is computed exactly. New multipliers at that c
@@ -145,29 +176,14 @@ bool policyIteration(const ObjectiveSet& o, const MatrixXd& T, const std::vector
   const Index r = T.rows();
   VectorXd cmin = VectorXd::Constant(r, -kInf);
   for (const VectorXd& wi : w) cmin = cmin.cwiseMax(wi);
-  bool have = false;
-  double best = kInf;
-  VectorXd start = c_start;
-  for (used = 0; used < rounds; ++used) {
-    VectorXd x;
-    if (!leastFixedPoint(o, duals, w, r, start, x)) break;
-    x = x.cwiseMax(cmin);
-    double val = 0.0;
-    for (Index j = 0; j < r; ++j) val += x[j] / cmin[j];
-    VectorXd F;
-    MatrixXd next;
-    if (!mapF(o, T, x, w, lp, F, &next)) break;
-    const bool improved = val < best * (1.0 - 1e-6);
-    if (val < best) {
-      best = val;
-      c_out = x;
-      have = true;
-    }
-    if (!improved) break;
-    duals = std::move(next);
-    start = x;
-  }
-  return have;
+  MatrixXd next;
+  return policyRounds(
+      rounds, c_start, cmin, [&](const VectorXd& start, VectorXd& x) { return leastFixedPoint(o, duals, w, r, start, x); },
+      [&](const VectorXd& x) {
+        VectorXd F;
+        return mapF(o, T, x, w, lp, F, &next);
+      },
+      [&] { duals = std::move(next); }, c_out, used);
 }
 
 }  // namespace
@@ -715,32 +731,20 @@ bool policyIterationPerNode(const PerNodeMap& map, const std::vector<std::vector
       }
     }
   };
-  bool have = false;
-  double best = kInf;
-  VectorXd start = c_start;
-  for (used = 0; used < rounds; ++used) {
-    ObjectiveSet o;
-    MatrixXd D;
-    lift(duals, o, D);
-    VectorXd x;
-    if (!leastFixedPoint(o, D, wl, R, start, x)) break;
-    x = x.cwiseMax(c_floor);
-    double val = 0.0;
-    for (Index q = 0; q < R; ++q) val += x[q] / c_floor[q];
-    VectorXd F;
-    std::vector<MatrixXd> next;
-    if (!map(x, F, &next)) break;
-    const bool improved = val < best * (1.0 - 1e-6);
-    if (val < best) {
-      best = val;
-      c_out = x;
-      have = true;
-    }
-    if (!improved) break;
-    duals = std::move(next);
-    start = x;
-  }
-  return have;
+  std::vector<MatrixXd> next;
+  return policyRounds(
+      rounds, c_start, c_floor,
+      [&](const VectorXd& start, VectorXd& x) {
+        ObjectiveSet o;
+        MatrixXd D;
+        lift(duals, o, D);
+        return leastFixedPoint(o, D, wl, R, start, x);
+      },
+      [&](const VectorXd& x) {
+        VectorXd F;
+        return map(x, F, &next);
+      },
+      [&] { duals = std::move(next); }, c_out, used);
 }
 
 }  // namespace

@@ -154,4 +154,39 @@ inline std::vector<core::HPolytope> terminalSets(const design::TubeSetResult& r)
   return out;
 }
 
+/// One random step of the drone's error loop for the Monte-Carlo checks of the tube tests: a
+/// reference state in the node's cell (θ) and reference region (v_f, v_u), x, z, ∫z in fixed
+/// ranges, u_ref within ±0.02 N of the node's hover thrust and ω in ±0.6 rad/s (as the missions),
+/// a nominal state x̄ in the tightened box Xtb, a nominal input ū in Ut, a disturbance in D, and
+/// the QP's prediction Jacobians (A, B) at the reference (with the node's plant correction C).
+struct ErrorStep {
+  Eigen::VectorXd xr, ur, xb, ub, d;
+  Eigen::MatrixXd A, B;
+};
+template <class Uniform>
+ErrorStep drawErrorStep(Uniform& in_, const core::Box& cell, const core::Box& R, const Eigen::VectorXd& uc,
+                        const core::Box& Xtb, const core::Box& Ut, const core::Box& D, const core::DiscreteModel& map,
+                        const Eigen::MatrixXd& C) {
+  ErrorStep st;
+  st.xr = Eigen::VectorXd::Zero(6);
+  st.ur.resize(2);
+  st.xb.resize(6);
+  st.ub.resize(2);
+  st.d.resize(6);
+  st.xr[0] = in_(-1, 1);
+  st.xr[1] = in_(-0.5, 0.5);
+  st.xr[2] = in_(cell.lower[0], cell.upper[0]);
+  st.xr[3] = in_(R.lower[3], R.upper[3]);
+  st.xr[4] = in_(R.lower[4], R.upper[4]);
+  st.xr[5] = in_(-0.2, 0.2);
+  st.ur[0] = uc[0] + in_(-0.02, 0.02);
+  st.ur[1] = in_(-0.6, 0.6);
+  for (Eigen::Index k = 0; k < 6; ++k) st.xb[k] = in_(Xtb.lower[k], Xtb.upper[k]);
+  for (Eigen::Index k = 0; k < 2; ++k) st.ub[k] = in_(Ut.lower[k], Ut.upper[k]);
+  for (Eigen::Index k = 0; k < 6; ++k) st.d[k] = in_(D.lower[k], D.upper[k]);
+  map.jacobians(st.xr, st.ur, st.A, st.B);
+  if (C.size() > 0) core::applyJacobianCorrection(*map.continuous().affineJacobian(), C, st.xr, st.ur, st.A, st.B);
+  return st;
+}
+
 }  // namespace tubewalk::test

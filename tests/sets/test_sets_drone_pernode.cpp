@@ -17,6 +17,8 @@
 using namespace tubewalk;
 
 using test::PolytopeSampler;
+using test::drawErrorStep;
+using test::ErrorStep;
 using test::violation;
 
 TEST(SetsDronePerNode, PathGraphPerNodeTubesHoldOnEveryEdgeForTheRk4Plant) {
@@ -88,21 +90,10 @@ TEST(SetsDronePerNode, PathGraphPerNodeTubesHoldOnEveryEdgeForTheRk4Plant) {
     const core::Box Ut(in.input_error.lower + sets.nodes[i].input_tightening.head(2),
                        in.input_error.upper - sets.nodes[i].input_tightening.tail(2));
     const VectorXd uc = c.dr.artifact.nodes[i].u_center;
-    VectorXd xr = VectorXd::Zero(6), ur(2), xb(6), ub(2), d(6);
-    xr[0] = in_(-1, 1);
-    xr[1] = in_(-0.5, 0.5);
-    xr[2] = in_(cell.lower[0], cell.upper[0]);
-    xr[3] = in_(R.lower[3], R.upper[3]);
-    xr[4] = in_(R.lower[4], R.upper[4]);
-    xr[5] = in_(-0.2, 0.2);
-    ur << uc[0] + in_(-0.02, 0.02), in_(-0.6, 0.6);
-    for (Index k = 0; k < 6; ++k) xb[k] = in_(Xtb.lower[k], Xtb.upper[k]);
-    for (Index k = 0; k < 2; ++k) ub[k] = in_(Ut.lower[k], Ut.upper[k]);
-    for (Index k = 0; k < 6; ++k) d[k] = in_(D.lower[k], D.upper[k]);
-    MatrixXd A, B;
-    map.jacobians(xr, ur, A, B);
-    const MatrixXd& C = nd.ldi.correction;  // the QP's prediction (decision 106)
-    if (C.size() > 0) core::applyJacobianCorrection(*map.continuous().affineJacobian(), C, xr, ur, A, B);
+    // The QP's prediction at the reference, with the node's correction (decision 106).
+    const ErrorStep st = drawErrorStep(in_, cell, R, uc, Xtb, Ut, D, map, nd.ldi.correction);
+    const VectorXd &xr = st.xr, &ur = st.ur, &xb = st.xb, &ub = st.ub, &d = st.d;
+    const MatrixXd &A = st.A, &B = st.B;
     const VectorXd e = zs[i].draw();
     VectorXd dx = plant.step(xr + xb + e, ur + ub - nd.K * e) + d - plant.step(xr, ur);
     dx[2] = core::wrapAngle(dx[2]);
