@@ -9,17 +9,22 @@
 #   scripts/asan-ci.sh unit   only the core and runtime-loop unit suites (label asan-unit; a quick
 #                             local check, ~2 executables)
 #   scripts/asan-ci.sh full   every suite of the preset, the slow ones included (ctest preset asan)
+# A second argument runs one half: `build` (configure and build only) or `test` (ctest only, on a
+# tree built before); bootstrap.sh test builds while the Release tests run (decision 137).
 # TUBEWALK_ASAN=0 skips the stage.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 mode="${1:-ci}"
+step="${2:-all}"
+case "$step" in all|build|test) ;; *) echo "usage: scripts/asan-ci.sh [ci|unit|full] [build|test]" >&2; exit 2 ;; esac
 if [ "${TUBEWALK_ASAN:-1}" = "0" ]; then
   echo "asan-ci: skipped (TUBEWALK_ASAN=0)"
   exit 0
 fi
 jobs="$(nproc 2>/dev/null || echo 2)"
 launcher=()
-if command -v ccache >/dev/null 2>&1; then
+# A launcher given in the environment (CMAKE_CXX_COMPILER_LAUNCHER, read by CMake) wins.
+if [ -z "${CMAKE_CXX_COMPILER_LAUNCHER:-}" ] && command -v ccache >/dev/null 2>&1; then
   launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
 fi
 targets=()  # all: the CLI and every test executable (the preset builds no bench, no Python module)
@@ -31,13 +36,23 @@ case "$mode" in
   *) echo "usage: scripts/asan-ci.sh [ci|unit|full]" >&2; exit 2 ;;
 esac
 start=$(date +%s)
-cmake --preset asan "${launcher[@]}" >/dev/null
-cmake --build build-asan -j"$jobs" "${targets[@]+"${targets[@]}"}"
+if [ "$step" != "test" ]; then
+  cmake --preset asan "${launcher[@]}" >/dev/null
+  cmake --build build-asan -j"$jobs" "${targets[@]+"${targets[@]}"}"
+fi
 built=$(date +%s)
+if [ "$step" = "build" ]; then
+  echo "asan-ci ($mode): build $((built - start)) s"
+  exit 0
+fi
 # Leaks are findings too; the first report fails its test.
 export ASAN_OPTIONS="${ASAN_OPTIONS:-halt_on_error=1:detect_leaks=1}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}"
 rc=0
 ctest --preset "$preset" -j"$jobs" --timeout 900 || rc=$?
-echo "asan-ci ($mode): build $((built - start)) s, tests $(( $(date +%s) - built )) s (ctest preset $preset)"
+if [ "$step" = "test" ]; then
+  echo "asan-ci ($mode): tests $(( $(date +%s) - built )) s (ctest preset $preset)"
+else
+  echo "asan-ci ($mode): build $((built - start)) s, tests $(( $(date +%s) - built )) s (ctest preset $preset)"
+fi
 exit "$rc"

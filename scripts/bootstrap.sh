@@ -2,8 +2,10 @@
 # One entry point for the README quick start and CI.
 #   scripts/bootstrap.sh main   install deps, configure, build, run the main job (the paper's mission)
 #   scripts/bootstrap.sh test   install deps, configure, build, run every test, then the ASan stage
-#                               (scripts/asan-ci.sh unit; TUBEWALK_ASAN_MODE=ci the extended one,
-#                               TUBEWALK_ASAN=0 skips it)
+#                               (scripts/asan-ci.sh ci: the CLI and every suite but the excluded
+#                               labels; TUBEWALK_ASAN_MODE=unit the two unit suites only,
+#                               TUBEWALK_ASAN=0 skips it). The ASan tree is built at nice 19
+#                               while the Release tests run (decision 137).
 # Build tree: build/ (Release); the CLI ends up at build/bin/tubewalk.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -15,9 +17,12 @@ preset=release
 if [ "${CI:-}" = "true" ]; then preset=ci; fi
 jobs="$(nproc 2>/dev/null || echo 2)"
 
-cmake --preset "$preset" >/dev/null
+# Each stage prints its wall and CPU time (bash's `time`: user and sys of everything it waited for).
+TIMEFORMAT="bootstrap: release configure %0R s wall, %0U s user + %0S s sys"
+time cmake --preset "$preset" >/dev/null
 # The CI preset adds -Werror on the same build/ tree.
-cmake --build build -j"$jobs"
+TIMEFORMAT="bootstrap: release build %0R s wall, %0U s user + %0S s sys"
+time cmake --build build -j"$jobs"
 
 case "$what" in
   main)
@@ -25,11 +30,46 @@ case "$what" in
     ;;
   test)
     rc=0
-    (cd build && ctest --output-on-failure -j"$jobs" --timeout 900) || rc=$?
-    # The core and runtime-loop unit suites again under ASan+UBSan (decisions 105, 119: the extended
-    # stage of decision 113, `TUBEWALK_ASAN_MODE=ci`, measured too costly for CI's 30 minutes even
-    # with the -O1 -g1 build; TUBEWALK_ASAN=0 skips).
-    bash scripts/asan-ci.sh "${TUBEWALK_ASAN_MODE:-unit}" || rc=1
+    asan_mode="${TUBEWALK_ASAN_MODE:-ci}"
+    # The ASan+UBSan stage (decisions 113, 119, 137): its build runs at nice 19 beside the Release
+    # tests, so it takes only the CPU those leave idle (waits, the tail of ctest -j) and the
+    # Release tests keep their priority, timing-sensitive ones included; its tests run afterwards.
+    asan_pid=""
+    asan_log="build/asan-build.log"
+    if [ "${TUBEWALK_ASAN:-1}" != "0" ]; then
+      (
+        TIMEFORMAT="bootstrap: asan build (nice 19, beside the Release tests) %0R s wall, %0U s user + %0S s sys"
+        time nice -n 19 bash scripts/asan-ci.sh "$asan_mode" build
+      ) > "$asan_log" 2>&1 &
+      asan_pid=$!
+    fi
+    TIMEFORMAT="bootstrap: release ctest %0R s wall, %0U s user + %0S s sys"
+    time (cd build && ctest --output-on-failure -j"$jobs" --timeout 900) || rc=$?
+    if [ -n "$asan_pid" ]; then
+      # The Release tests are done: the rest of the build back at normal priority where allowed
+      # (root, CAP_SYS_NICE; otherwise it stays at 19, which changes nothing on an idle machine).
+      renice_tree() {
+        local p
+        for p in "$@"; do
+          renice -n 0 -p "$p" >/dev/null 2>&1 || true
+          # shellcheck disable=SC2046
+          renice_tree $(ps -o pid= --ppid "$p" 2>/dev/null)
+        done
+      }
+      renice_tree "$asan_pid"
+      asan_rc=0
+      TIMEFORMAT="bootstrap: waited for the asan build %0R s"
+      time wait "$asan_pid" || asan_rc=$?
+      cat "$asan_log"
+      if [ "$asan_rc" -ne 0 ]; then
+        echo "bootstrap: the ASan build failed (exit $asan_rc)"
+        exit 1
+      fi
+      TIMEFORMAT="bootstrap: asan ctest %0R s wall, %0U s user + %0S s sys"
+      time bash scripts/asan-ci.sh "$asan_mode" test || rc=1
+    else
+      bash scripts/asan-ci.sh "$asan_mode" || rc=1
+    fi
     exit "$rc"
     ;;
   *)

@@ -54,15 +54,25 @@ void compareWithIpopt(const Qp& qp, const Sol& sol, const std::string& what, Tal
   ++tally.compared;
 }
 
+// The agreement over 500 seeds per family is the Release run's proof. Under ASan+UBSan (gcc and
+// clang define __SANITIZE_ADDRESS__) these loops check memory and undefined behaviour on the same
+// code paths, where Ipopt's allocations through ASan's malloc make each QP ~15x slower: 100 seeds
+// cover every path there (decision 136).
+#if defined(__SANITIZE_ADDRESS__)
+constexpr unsigned kRandomQps = 100;
+#else
+constexpr unsigned kRandomQps = 500;
+#endif
+
 TEST(QpSolverIpopt, RandomDroneSizedQpsAgreeWithIpopt) {
   DroneSolver solver({6, 2, 6, 20, 8}, tightQpSettings());
   Tally tally;
-  for (unsigned seed = 0; seed < 500; ++seed) {
+  for (unsigned seed = 0; seed < kRandomQps; ++seed) {
     const DroneQp qp = convertQp<DroneQp>(randomQp(seededQpOptions(seed, 6, 2, 6, 20), seed));
     ASSERT_EQ(solver.solve(qp), SolveStatus::kSolved) << "seed " << seed;
     compareWithIpopt(qp, solver.solution(), "seed " + std::to_string(seed), tally);
   }
-  EXPECT_EQ(tally.compared, 500);
+  EXPECT_EQ(tally.compared, static_cast<int>(kRandomQps));
   RecordProperty("worst_distance", std::to_string(tally.worst_distance));
   std::printf("drone-sized: %d QPs, worst distance to Ipopt %.3g, worst sparse KKT %.3g\n", tally.compared,
               tally.worst_distance, tally.worst_kkt);
@@ -71,7 +81,7 @@ TEST(QpSolverIpopt, RandomDroneSizedQpsAgreeWithIpopt) {
 TEST(QpSolverIpopt, RandomDynamicSizedQpsAgreeWithIpopt) {
   std::mt19937 rng(7);  // the size sequence of test_qp.cpp
   Tally tally;
-  for (unsigned seed = 1000; seed < 1500; ++seed) {
+  for (unsigned seed = 1000; seed < 1000 + kRandomQps; ++seed) {
     const int nx = 1 + static_cast<int>(rng() % 8), nu = 1 + static_cast<int>(rng() % 4);
     const int N = 1 + static_cast<int>(rng() % 15), rows = static_cast<int>(rng() % 13);
     const DynQp qp = randomQp(seededQpOptions(seed, nx, nu, N, rows), seed);
@@ -82,7 +92,7 @@ TEST(QpSolverIpopt, RandomDynamicSizedQpsAgreeWithIpopt) {
                          std::to_string(N),
                      tally);
   }
-  EXPECT_EQ(tally.compared, 500);
+  EXPECT_EQ(tally.compared, static_cast<int>(kRandomQps));
   std::printf("random sizes: %d QPs, worst distance to Ipopt %.3g, worst sparse KKT %.3g\n", tally.compared,
               tally.worst_distance, tally.worst_kkt);
 }
