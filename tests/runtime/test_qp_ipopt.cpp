@@ -56,8 +56,8 @@ void compareWithIpopt(const Qp& qp, const Sol& sol, const std::string& what, Tal
 
 // The agreement over 500 seeds per family is the Release run's proof. Under ASan+UBSan (gcc and
 // clang define __SANITIZE_ADDRESS__) these loops check memory and undefined behaviour on the same
-// code paths, where Ipopt's allocations through ASan's malloc make each QP ~15x slower: 100 seeds
-// cover every path there (decision 136).
+// code paths, where Ipopt's allocations through ASan's malloc make each QP ~15x slower; the first
+// 100 seeds of the dynamic family draw every n, m, N and row count (decision 136).
 #if defined(__SANITIZE_ADDRESS__)
 constexpr unsigned kRandomQps = 100;
 #else
