@@ -91,12 +91,21 @@ tubewalk_example_test(study_base_forward_sector_design 0 --grep "certif" --
 # planned beside the loop (issue 18; the planner settings of the goal-change mission, same problem),
 # the loop at T_s x 0.5 of wall time. A deadline Ipopt never reaches and a first splice 1 s ahead
 # (a late plan is retried): adoption does not depend on the machine's load.
+# Under ASan+UBSan the planner's solve is several times slower and the stage runs beside other
+# tests: in one fresh-clone run at load 5-6 the splice had passed after 2 attempts (exit 3). There
+# the loop runs at T_s x 2 (4x the wall slack; one run: adopted after 1 attempt, 37 s wall, 1.4 CPU
+# s); the Release run keeps T_s x 0.5 (decision 138).
+if(TUBEWALK_SANITIZE)
+  set(_tw_replan_scale 2)
+else()
+  set(_tw_replan_scale 0.5)
+endif()
 tubewalk_example_test(mission_forward_replan 0 --grep "replanned online to [(]0.5, 0[)] at t = 6 s: adopted at sample"
                       --file ${_out}/replan_log.csv --
                       ${_tw} simulate ${_ex}/problems/crazyflie_forward_tube.yaml --design ${_out}/forward_design.json
                       --reference ${_out}/forward_ref.csv -o ${_out}/replan_log.csv
                       --mission ${_ex}/missions/crazyflie_forward_goal_changes.yaml --replan-at 6 --new-goal 0.5,0
-                      --disturbance uniform --time-scale 0.5 --replan-deadline 60 --replan-latency 1)
+                      --disturbance uniform --time-scale ${_tw_replan_scale} --replan-deadline 60 --replan-latency 1)
 # simulate flies with disturbances by default (uniform in D, seed 1), and says so (issue 16).
 tubewalk_example_test(simulate_default_disturbance 0 --grep "disturbance uniform \\(seed 1\\)" --file ${_out}/default_log.csv --
                       ${_tw} simulate ${_ex}/problems/crazyflie_forward_tube.yaml --design ${_out}/forward_design.json
