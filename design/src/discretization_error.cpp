@@ -6,6 +6,7 @@
 #include "tubewalk/core/assert.hpp"
 #include "tubewalk/core/interval.hpp"
 #include "parallel.hpp"
+#include "sub_boxes.hpp"
 #include "tubewalk/design/plant_correction.hpp"
 #include "tubewalk/design/tube_sets.hpp"
 
@@ -60,62 +61,29 @@ void intervalRow(const MatrixXd& dlo, const MatrixXd& dhi, Index row, const Vect
   hi += pad;
 }
 
-/// Split counts per coordinate of the reference box [lo, hi]: the coordinates the enclosure
-/// `bounds` over the widened box (`widen`: reference sub-box → the box the enclosure is taken
-/// over) depends on, i.e. fixing one at its centre changes it, get pieces of a quarter of the
-/// deviation width; the largest count is halved until at most `max_boxes` sub-boxes remain.
+/// Split counts per coordinate of the reference box [lo, hi] (detail::splitPieces): the
+/// coordinates the enclosure `bounds` over the widened box (`widen`: reference sub-box → the box
+/// the enclosure is taken over) depends on, in pieces of a quarter of the deviation width.
 template <class Widen, class Bounds>
 std::vector<int> splitPieces(const VectorXd& lo, const VectorXd& hi, const VectorXd& dev_lo, const VectorXd& dev_hi,
                              int max_boxes, const Widen& widen, const Bounds& bounds) {
-  const Index q = lo.size();
   VectorXd fl, fh;
   widen(lo, hi, fl, fh);
   const DeltaBounds full = bounds(fl, fh);
-  std::vector<int> pieces(static_cast<std::size_t>(q), 1);
-  for (Index c = 0; c < q; ++c) {
-    if (!(hi[c] > lo[c])) continue;
+  auto depends = [&](Index c) {
     VectorXd a = lo, b = hi;
     a[c] = b[c] = 0.5 * (lo[c] + hi[c]);
     VectorXd sl, sh;
     widen(a, b, sl, sh);
     const DeltaBounds fixed = bounds(sl, sh);
-    if ((fixed.lo - full.lo).cwiseAbs().maxCoeff() <= 1e-15 && (fixed.hi - full.hi).cwiseAbs().maxCoeff() <= 1e-15) continue;
-    const double d = std::max(dev_hi[c] - dev_lo[c], 1e-12) / 4.0;
-    pieces[static_cast<std::size_t>(c)] = std::max(1, static_cast<int>(std::ceil((hi[c] - lo[c]) / d)));
-  }
-  auto total = [&]() {
-    double t = 1.0;
-    for (int p : pieces) t *= p;
-    return t;
+    return !((fixed.lo - full.lo).cwiseAbs().maxCoeff() <= 1e-15 && (fixed.hi - full.hi).cwiseAbs().maxCoeff() <= 1e-15);
   };
-  while (total() > max_boxes) {
-    auto it = std::max_element(pieces.begin(), pieces.end());
-    *it = std::max(1, *it / 2);
-  }
-  return pieces;
+  return detail::splitPieces(lo, hi, max_boxes, depends,
+                             [&](Index c) { return std::max(dev_hi[c] - dev_lo[c], 1e-12) / 4.0; });
 }
 
-long boxCount(const std::vector<int>& pieces) {
-  long t = 1;
-  for (int p : pieces) t *= p;
-  return t;
-}
-
-/// Sub-box number s of the grid `pieces` over [lo, hi] (first coordinate fastest).
-void subBox(long s, const std::vector<int>& pieces, const VectorXd& lo, const VectorXd& hi, VectorXd& a, VectorXd& b) {
-  const Index q = lo.size();
-  a.resize(q);
-  b.resize(q);
-  long r = s;
-  for (Index c = 0; c < q; ++c) {
-    const int p = pieces[static_cast<std::size_t>(c)];
-    const int k = static_cast<int>(r % p);
-    r /= p;
-    const double w = (hi[c] - lo[c]) / p;
-    a[c] = k == 0 ? lo[c] : lo[c] + k * w;
-    b[c] = k + 1 == p ? hi[c] : lo[c] + (k + 1) * w;
-  }
-}
+using detail::boxCount;
+using detail::subBox;
 
 }  // namespace
 

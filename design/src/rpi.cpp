@@ -15,6 +15,7 @@
 #include "tubewalk/design/plant_correction.hpp"
 #include "tubewalk/design/tube_sets.hpp"
 #include "parallel.hpp"
+#include "sub_boxes.hpp"
 
 namespace tubewalk::design {
 namespace {
@@ -280,29 +281,20 @@ core::Box localModelMismatchBox(const core::DiscreteModel& map, const core::Box&
   core::Box fx, fu;
   refBox(lo, hi, fx, fu);
   const EntryBounds full = jacobianBounds(map, fx, fu, correction);
-  std::vector<int> pieces(static_cast<std::size_t>(q), 1);
-  for (Index c = 0; c < q; ++c) {
-    if (!(hi[c] > lo[c])) continue;
+  auto depends = [&](Index c) {
     VectorXd a = lo, b = hi;
     a[c] = b[c] = 0.5 * (lo[c] + hi[c]);
     core::Box sx, su;
     refBox(a, b, sx, su);
     const EntryBounds fixed = jacobianBounds(map, sx, su, correction);
-    if ((fixed.lo - full.lo).cwiseAbs().maxCoeff() <= 1e-15 && (fixed.hi - full.hi).cwiseAbs().maxCoeff() <= 1e-15) continue;
-    // Pieces of width ≤ half the deviation of that coordinate (states) or 1/16 of the range (inputs).
-    const double d = c < n ? std::max(dev_hi[c] - dev_lo[c], 1e-12) / 4.0 : (hi[c] - lo[c]) / 16.0;
-    pieces[static_cast<std::size_t>(c)] = std::max(1, static_cast<int>(std::ceil((hi[c] - lo[c]) / d)));
-  }
-  auto total = [&]() {
-    double t = 1.0;
-    for (int p : pieces) t *= p;
-    return t;
+    return !((fixed.lo - full.lo).cwiseAbs().maxCoeff() <= 1e-15 && (fixed.hi - full.hi).cwiseAbs().maxCoeff() <= 1e-15);
   };
-  while (total() > max_boxes) {  // halve the finest split until the budget holds
-    auto it = std::max_element(pieces.begin(), pieces.end());
-    *it = std::max(1, *it / 2);
-  }
-  const long count = static_cast<long>(total());
+  // Pieces of a quarter of the deviation of that coordinate (states) or 1/16 of the range (inputs);
+  // the finest split halved until the budget holds.
+  const std::vector<int> pieces = detail::splitPieces(lo, hi, max_boxes, depends, [&](Index c) {
+    return c < n ? std::max(dev_hi[c] - dev_lo[c], 1e-12) / 4.0 : (hi[c] - lo[c]) / 16.0;
+  });
+  const long count = detail::boxCount(pieces);
   core::Box out(VectorXd::Zero(n), VectorXd::Zero(n));
   VectorXd xi_lo(q), xi_hi(q);
   xi_lo << Xbar.lower, Ubar.lower;
@@ -312,16 +304,8 @@ core::Box localModelMismatchBox(const core::DiscreteModel& map, const core::Box&
   MatrixXd part_lo(n, count), part_hi(n, count);
   VectorXd part_worst(count);
   detail::parallelFor(count, [&](long s) {
-    long r = s;
-    VectorXd a(q), b(q);
-    for (Index c = 0; c < q; ++c) {
-      const int p = pieces[static_cast<std::size_t>(c)];
-      const int k = static_cast<int>(r % p);
-      r /= p;
-      const double w = (hi[c] - lo[c]) / p;
-      a[c] = lo[c] + k * w;
-      b[c] = k + 1 == p ? hi[c] : lo[c] + (k + 1) * w;
-    }
+    VectorXd a, b;
+    detail::subBox(s, pieces, lo, hi, a, b);
     core::Box rx, ru;
     refBox(a, b, rx, ru);
     // With a plant correction the design map's part and the correction's part are bounded

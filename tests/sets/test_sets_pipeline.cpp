@@ -74,8 +74,9 @@ TEST(SetsPipeline, PendulumSetsCertifiedAndMonteCarloHolds) {
   EXPECT_TRUE(nd.terminal_invariant && nd.terminal_admissible && nd.terminal_bounded && nd.terminal_nonempty);
   EXPECT_GT(nd.disturbance_sampled.width().maxCoeff(), 0.0);
   const std::string summary = design::summarizeTubeSets(r, {"phi", "dphi"});
-  // Every part of W is proved (issue 13): the discretisation-error change by interval arithmetic.
-  EXPECT_NE(summary.find("[PROVED] discretisation-error change"), std::string::npos) << summary;
+  // Every part of W is proved (issue 13): the linearisation error by its second-order remainder
+  // (the default sets.w_bound, decision 140), in interval arithmetic.
+  EXPECT_NE(summary.find("[PROVED] linearisation remainder (second order)"), std::string::npos) << summary;
   EXPECT_EQ(summary.find("[SAMPLED]"), std::string::npos) << summary;
 
   std::mt19937 rng(42);

@@ -1,0 +1,64 @@
+#pragma once
+/// @file sub_boxes.hpp
+/// The sub-box grids of the interval W proofs (design/src/discretization_error.cpp, rpi.cpp's
+/// local model-mismatch bound): a split count per coordinate of a reference box, capped, and the
+/// s-th sub-box of the grid. Internal to the design library.
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "tubewalk/core/types.hpp"
+
+namespace tubewalk::design::detail {
+
+/// Split counts of [lo, hi] per coordinate: a coordinate c with hi > lo that `depends(c)` (the
+/// caller's enclosure changes when c is fixed at its centre) gets ceil((hi − lo) / width(c))
+/// pieces, every other one 1; then the largest count is halved until at most `max_boxes`
+/// sub-boxes remain.
+template <class Depends, class Width>
+std::vector<int> splitPieces(const VectorXd& lo, const VectorXd& hi, int max_boxes, const Depends& depends,
+                             const Width& width) {
+  const Index q = lo.size();
+  std::vector<int> pieces(static_cast<std::size_t>(q), 1);
+  for (Index c = 0; c < q; ++c) {
+    if (!(hi[c] > lo[c]) || !depends(c)) continue;
+    pieces[static_cast<std::size_t>(c)] = std::max(1, static_cast<int>(std::ceil((hi[c] - lo[c]) / width(c))));
+  }
+  auto total = [&]() {
+    double t = 1.0;
+    for (int p : pieces) t *= p;
+    return t;
+  };
+  while (total() > max_boxes) {
+    auto it = std::max_element(pieces.begin(), pieces.end());
+    *it = std::max(1, *it / 2);
+  }
+  return pieces;
+}
+
+/// Number of sub-boxes of the grid.
+inline long boxCount(const std::vector<int>& pieces) {
+  long t = 1;
+  for (int p : pieces) t *= p;
+  return t;
+}
+
+/// Sub-box number s of the grid `pieces` over [lo, hi] (first coordinate fastest); the last
+/// piece of each coordinate ends exactly at hi.
+inline void subBox(long s, const std::vector<int>& pieces, const VectorXd& lo, const VectorXd& hi, VectorXd& a,
+                   VectorXd& b) {
+  const Index q = lo.size();
+  a.resize(q);
+  b.resize(q);
+  long r = s;
+  for (Index c = 0; c < q; ++c) {
+    const int p = pieces[static_cast<std::size_t>(c)];
+    const int k = static_cast<int>(r % p);
+    r /= p;
+    const double w = (hi[c] - lo[c]) / p;
+    a[c] = k == 0 ? lo[c] : lo[c] + k * w;
+    b[c] = k + 1 == p ? hi[c] : lo[c] + (k + 1) * w;
+  }
+}
+
+}  // namespace tubewalk::design::detail
