@@ -137,6 +137,31 @@ bool leastFixedPoint(const ObjectiveSet& o, const MatrixXd& duals, const std::ve
   return false;
 }
 
+/// Downward steps from an RPI offset vector `best` with F = F(best) ≤ best, shared by the common
+/// and the per-node extrapolation: best ← F(best) while `step(next, Fn)` (Fn = F(next) computed,
+/// and next RPI: Fn ≤ next) holds, at most 30 times, stopping when a step gains less than 1e-3 of
+/// the largest offset. Returns the steps taken.
+template <class Step>
+int downwardSteps(VectorXd& best, VectorXd& F, const Step& step) {
+  int down = 0;
+  for (; down < 30; ++down) {
+    VectorXd next = F;
+    VectorXd Fn;
+    if (!step(next, Fn)) break;
+    const double gain = (best - next).maxCoeff();
+    best = next;
+    F = Fn;
+    if (gain <= 1e-3 * best.cwiseAbs().maxCoeff()) break;
+  }
+  return down;
+}
+
+/// The method line of an extrapolated outer bound (factor f after k fixed-point iterations).
+std::string extrapolationMethod(double f, int k, int down) {
+  return "extrapolated outer bound x" + std::to_string(f).substr(0, 4) + " after " + std::to_string(k) +
+         " fixed-point iterations, " + std::to_string(down) + " downward steps";
+}
+
 /// The rounds of policy iteration, shared by the common and the per-node schemes: `solve(start, x)`
 /// is the least fixed point of the current multipliers from `start` (false: none), `evaluate(x)`
 /// maps x and keeps the multipliers at x pending (false: an LP failed), `adopt()` makes them
@@ -532,18 +557,10 @@ RpiResult templateRpi(const MatrixXd& T, const std::vector<std::vector<MatrixXd>
       if ((F - cand).maxCoeff() > 0.0) continue;
       // Certified RPI; tighten by downward steps while each stays certified.
       VectorXd best = cand;
-      int down = 0;
-      for (; down < 30; ++down) {
-        VectorXd next = F;
-        VectorXd Fn;
-        if (!mapF(o, T, next, w_support, lp, Fn) || (Fn - next).maxCoeff() > 0.0) break;
-        const double gain = (best - next).maxCoeff();
-        best = next;
-        F = Fn;
-        if (gain <= 1e-3 * best.cwiseAbs().maxCoeff()) break;
-      }
-      r.method = "extrapolated outer bound x" + std::to_string(f).substr(0, 4) + " after " + std::to_string(k) +
-                 " fixed-point iterations, " + std::to_string(down) + " downward steps";
+      const int down = downwardSteps(best, F, [&](const VectorXd& next, VectorXd& Fn) {
+        return mapF(o, T, next, w_support, lp, Fn) && (Fn - next).maxCoeff() <= 0.0;
+      });
+      r.method = extrapolationMethod(f, k, down);
       r.iterations = k;
       r.tau = 0.0;
       r.mu = f - 1.0;
@@ -814,18 +831,10 @@ PerNodeRpiResult templateRpiPerNode(const MatrixXd& T, const std::vector<std::ve
       if (!map(cand, F)) return false;
       if (violation(cand, F) > 0.0) continue;
       VectorXd best = cand;
-      int down = 0;
-      for (; down < 30; ++down) {
-        VectorXd next = F;
-        VectorXd Fn;
-        if (!map(next, Fn) || violation(next, Fn) > 0.0) break;
-        const double gain = (best - next).maxCoeff();
-        best = next;
-        F = Fn;
-        if (gain <= 1e-3 * best.cwiseAbs().maxCoeff()) break;
-      }
-      res.method = "extrapolated outer bound x" + std::to_string(f).substr(0, 4) + " after " + std::to_string(k) +
-                   " fixed-point iterations, " + std::to_string(down) + " downward steps";
+      const int down = downwardSteps(best, F, [&](const VectorXd& next, VectorXd& Fn) {
+        return map(next, Fn) && violation(next, Fn) <= 0.0;
+      });
+      res.method = extrapolationMethod(f, k, down);
       res.iterations = k;
       res.tau = 0.0;
       res.mu = f - 1.0;
