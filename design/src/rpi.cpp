@@ -137,6 +137,18 @@ bool leastFixedPoint(const ObjectiveSet& o, const MatrixXd& duals, const std::ve
   return false;
 }
 
+/// The fixed-point iteration has settled when the inflation μ = τ / (min h_W − τ) it would need
+/// is at most the target (decision 31); shared by the common and the per-node iteration.
+bool settled(double tau, double hmin, double mu_target) { return tau < hmin && tau / (hmin - tau) <= mu_target; }
+
+/// One step c ← max(F(c), c), keeping the previous iterate and step for the extrapolation.
+void advance(VectorXd& c, const VectorXd& F, VectorXd& c_prev, VectorXd& d_prev) {
+  const VectorXd cn = F.cwiseMax(c);
+  if (c_prev.size() == c.size()) d_prev = c - c_prev;
+  c_prev = c;
+  c = cn;
+}
+
 /// Downward steps from an RPI offset vector `best` with F = F(best) ≤ best, shared by the common
 /// and the per-node extrapolation: best ← F(best) while `step(next, Fn)` (Fn = F(next) computed,
 /// and next RPI: Fn ≤ next) holds, at most 30 times, stopping when a step gains less than 1e-3 of
@@ -599,17 +611,11 @@ RpiResult templateRpi(const MatrixXd& T, const std::vector<std::vector<MatrixXd>
     r.tau = std::max(0.0, (F - c).maxCoeff());
     core::reportProgress("tube sets: RPI iteration " + std::to_string(k + 1) + "/" + std::to_string(max_iterations) +
                          ", tau = " + core::shortNumber(r.tau) + " (min h_W " + core::shortNumber(hmin) + ")");
-    if (r.tau < hmin) {
-      const double mu = r.tau / (hmin - r.tau);
-      if (mu <= mu_target) {
-        stopped = true;
-        break;
-      }
+    if (settled(r.tau, hmin, mu_target)) {
+      stopped = true;
+      break;
     }
-    const VectorXd cn = F.cwiseMax(c);
-    if (c_prev.size() == c.size()) d_prev = c - c_prev;
-    c_prev = c;
-    c = cn;
+    advance(c, F, c_prev, d_prev);
   }
   if (!stopped && tryExtrapolated(max_iterations)) return r;
   if (!stopped) {
@@ -874,14 +880,11 @@ PerNodeRpiResult templateRpiPerNode(const MatrixXd& T, const std::vector<std::ve
     res.tau = std::max(0.0, violation(c, F));
     core::reportProgress("tube sets: per-node RPI iteration " + std::to_string(k + 1) + "/" + std::to_string(max_iterations) +
                          ", tau = " + core::shortNumber(res.tau) + " (min h_W " + core::shortNumber(hmin) + ")");
-    if (res.tau < hmin && res.tau / (hmin - res.tau) <= mu_target) {
+    if (settled(res.tau, hmin, mu_target)) {
       stopped = true;
       break;
     }
-    const VectorXd cn = F.cwiseMax(c);
-    if (c_prev.size() == c.size()) d_prev = c - c_prev;
-    c_prev = c;
-    c = cn;
+    advance(c, F, c_prev, d_prev);
   }
   if (!stopped && tryExtrapolated(max_iterations)) return res;
   if (!stopped && res.tau >= hmin) {
