@@ -22,13 +22,13 @@ target_compile_definitions(tubewalk_bench_sets PRIVATE TUBEWALK_SOURCE_DIR="${PR
 
 # QP solver: the callgrind counting driver of bench/qp_instructions.sh.
 add_executable(tubewalk_bench_qp_callgrind bench_qp_callgrind.cpp)
-target_link_libraries(tubewalk_bench_qp_callgrind PRIVATE tubewalk::runtime nlohmann_json::nlohmann_json
+target_link_libraries(tubewalk_bench_qp_callgrind PRIVATE tubewalk::runtime tubewalk_qp_family_solvers nlohmann_json::nlohmann_json
                       tubewalk_warnings)
 target_compile_definitions(tubewalk_bench_qp_callgrind PRIVATE
                            TUBEWALK_BENCH_DATA_DIR="${PROJECT_SOURCE_DIR}/bench/data")
 # QP solver over the shared drone family (Google Benchmark: N, terminal, scalar, cold/warm).
 add_executable(tubewalk_bench_qp bench_qp.cpp)
-target_link_libraries(tubewalk_bench_qp PRIVATE tubewalk::runtime nlohmann_json::nlohmann_json
+target_link_libraries(tubewalk_bench_qp PRIVATE tubewalk::runtime tubewalk_qp_family_solvers nlohmann_json::nlohmann_json
                       benchmark::benchmark tubewalk_warnings)
 target_compile_definitions(tubewalk_bench_qp PRIVATE TUBEWALK_BENCH_DATA_DIR="${PROJECT_SOURCE_DIR}/bench/data")
 

@@ -4,7 +4,7 @@
 // Counters: iterations per solve, fraction solved by screening, failures (not kSolved).
 #include "bench_qp_family.hpp"
 
-#include <tubewalk/runtime/qp_solver.hpp>
+#include "qp_family_solvers.hpp"
 
 #include <benchmark/benchmark.h>
 

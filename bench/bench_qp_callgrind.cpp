@@ -5,7 +5,7 @@
 //   bench_qp_callgrind N hard|soft cold|warm double|float
 #include "bench_qp_family.hpp"
 
-#include <tubewalk/runtime/qp_solver.hpp>
+#include "qp_family_solvers.hpp"
 
 #include <valgrind/callgrind.h>
 

@@ -6,6 +6,17 @@ set(_expect ${PROJECT_SOURCE_DIR}/tests/integration/expect_exit.sh)
 set(_ex ${CMAKE_CURRENT_SOURCE_DIR})
 set(_out ${PROJECT_BINARY_DIR}/examples-out)
 file(MAKE_DIRECTORY ${_out})
+# The slow design set-ups that quick tests need as fixtures (the three-node and 32-cell designs):
+# a sanitizer tree runs them with the Release CLI given here (scripts/asan-ci.sh passes build/'s
+# when it exists, decision 143), so that the preset's `slow` exclusion holds while their quick
+# dependants (mission, simulate, montecarlo, plots on a multi-node design) still run under the
+# sanitizers. Empty: this tree's own CLI.
+set(TUBEWALK_SETUP_CLI "" CACHE FILEPATH "tubewalk CLI that runs the slow design fixtures (empty: this tree's)")
+if(TUBEWALK_SETUP_CLI)
+  set(_tw_setup ${TUBEWALK_SETUP_CLI})
+else()
+  set(_tw_setup ${_tw})
+endif()
 
 function(tubewalk_example_test name code)
   add_test(NAME example.${name} COMMAND bash ${_expect} ${code} ${ARGN})
@@ -132,7 +143,7 @@ tubewalk_example_test(problem_forward_3nodes_design 0 --grep "LMI and tube sets 
                       --grep "X_f\\(63\\): [0-9]+ rows \\([0-9.]+ Z_x\\), invariant yes"
                       --grep "^certified: true" --grep "W part \\[PROVED\\] (discretisation-error change|linearisation remainder)" --grep-not "SAMPLED"
                       --file ${_out}/forward_3nodes_design.json --
-                      ${_tw} design ${_ex}/problems/crazyflie_forward_3nodes.yaml -o ${_out}/forward_3nodes_design.json)
+                      ${_tw_setup} design ${_ex}/problems/crazyflie_forward_3nodes.yaml -o ${_out}/forward_3nodes_design.json)
 set_tests_properties(example.problem_forward_3nodes_design PROPERTIES FIXTURES_SETUP forward_3nodes_design
                      LABELS "examples;slow")
 # The flight target on the coarsest ring that certifies it (issue 13 item 5, decision 140): nodes
@@ -142,7 +153,7 @@ tubewalk_example_test(problem_forward_32cells_design 0 --grep "LMI and tube sets
                       --grep "^certified: true" --grep "W part \\[PROVED\\] linearisation remainder \\(second order\\)"
                       --grep "W part \\[GIVEN\\] D .*x=0.002 z=0.002 theta=0.002 v_f=0.002 v_u=0.002" --grep-not "SAMPLED"
                       --file ${_out}/forward_32cells_design.json --
-                      ${_tw} design ${_ex}/problems/crazyflie_forward_32cells.yaml -o ${_out}/forward_32cells_design.json)
+                      ${_tw_setup} design ${_ex}/problems/crazyflie_forward_32cells.yaml -o ${_out}/forward_32cells_design.json)
 set_tests_properties(example.problem_forward_32cells_design PROPERTIES FIXTURES_SETUP forward_32cells_design
                      LABELS "examples;slow")
 # Envelope studies (type: envelope, docs/study-format.md). A tiny one through the CLI (quick), and

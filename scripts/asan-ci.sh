@@ -36,8 +36,12 @@ case "$mode" in
   *) echo "usage: scripts/asan-ci.sh [ci|unit|full]" >&2; exit 2 ;;
 esac
 start=$(date +%s)
+# The slow design fixtures of quick tests run with the Release CLI when build/ has one (decision
+# 143): the preset leaves `slow` out, their quick dependants still run under the sanitizers.
+setup_cli=""
+if [ -x build/bin/tubewalk ]; then setup_cli="$PWD/build/bin/tubewalk"; fi
 if [ "$step" != "test" ]; then
-  cmake --preset asan "${launcher[@]}" >/dev/null
+  cmake --preset asan "${launcher[@]}" -DTUBEWALK_SETUP_CLI="$setup_cli" >/dev/null
   cmake --build build-asan -j"$jobs" "${targets[@]+"${targets[@]}"}"
 fi
 built=$(date +%s)

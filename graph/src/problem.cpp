@@ -16,6 +16,7 @@
 #include <numbers>
 #include <set>
 #include <sstream>
+#include <utility>
 
 #include "tubewalk/core/angles.hpp"
 #include "tubewalk/core/error.hpp"
@@ -53,6 +54,9 @@ struct Field {
   int line = 1;
   const std::string* file = nullptr;
 
+  Field(YAML::Node n, std::string p, int l, const std::string* f)
+      : node(std::move(n)), path(std::move(p)), line(l), file(f) {}
+  Field(const Field&) = default;
   // YAML::Node assignment writes through to the document (and throws for a missing key), so a
   // Field is never assigned, only constructed.
   Field& operator=(const Field&) = delete;

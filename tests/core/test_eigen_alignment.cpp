@@ -3,6 +3,7 @@
 // its own check of that alignment is an eigen_assert, off under NDEBUG. This test is that check
 // for ASan's allocator (and glibc's in Release), over many sizes with frees in between.
 #include <gtest/gtest.h>
+#include <sanitizer.hpp>
 
 #include <cstdint>
 #include <vector>
@@ -40,9 +41,10 @@ TEST(EigenAlignment, HeapBlocksAreAligned) {
 }
 
 // The sanitizer build really uses plain malloc: without the definition gcc's __SANITIZE_ADDRESS__
-// switches Eigen to its offset allocator, which libompl's plain frees cannot release.
+// switches Eigen to its offset allocator, which libompl's plain frees cannot release (clang does
+// not define __SANITIZE_ADDRESS__, so Eigen takes plain malloc there by itself).
 TEST(EigenAlignment, SanitizerBuildUsesPlainMalloc) {
-#if defined(__SANITIZE_ADDRESS__)
+#if TUBEWALK_TEST_ASAN
   EXPECT_EQ(EIGEN_MALLOC_ALREADY_ALIGNED, 1);
 #else
   GTEST_SKIP() << "not an AddressSanitizer build";

@@ -23,7 +23,7 @@ endif()
 # QP solver: random-QP KKT, float/double, status paths, shared benchmark family.
 tubewalk_add_test(tubewalk_runtime_qp_tests
   SOURCES test_qp.cpp
-  LIBS tubewalk::runtime nlohmann_json::nlohmann_json
+  LIBS tubewalk::runtime tubewalk_qp_family_solvers nlohmann_json::nlohmann_json
   LABELS "runtime;quick")
 # QP solver against Ipopt (independent solver) on the same 1000 random QPs.
 tubewalk_add_test(tubewalk_runtime_qp_ipopt_tests

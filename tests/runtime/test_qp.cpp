@@ -2,6 +2,7 @@
 // sizes), float against double, warm against cold, screening against plain IPM, every status
 // path, and the shared drone benchmark family against its reference objectives.
 #include "test_qp_support.hpp"
+#include "qp_family_solvers.hpp"
 
 #include <gtest/gtest.h>
 #include <matrix_compare.hpp>

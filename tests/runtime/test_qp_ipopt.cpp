@@ -6,6 +6,8 @@
 #include "qp_ipopt_reference.hpp"
 #include "test_qp_support.hpp"
 
+#include <sanitizer.hpp>
+
 #include <gtest/gtest.h>
 
 namespace tubewalk::test {
@@ -54,11 +56,11 @@ void compareWithIpopt(const Qp& qp, const Sol& sol, const std::string& what, Tal
   ++tally.compared;
 }
 
-// The agreement over 500 seeds per family is the Release run's proof. Under ASan+UBSan (gcc and
-// clang define __SANITIZE_ADDRESS__) these loops check memory and undefined behaviour on the same
+// The agreement over 500 seeds per family is the Release run's proof. Under ASan+UBSan
+// (TUBEWALK_TEST_ASAN, tests/support/sanitizer.hpp) these loops check memory and undefined behaviour on the same
 // code paths, where Ipopt's allocations through ASan's malloc make each QP ~15x slower; the first
 // 100 seeds of the dynamic family draw every n, m, N and row count (decision 136).
-#if defined(__SANITIZE_ADDRESS__)
+#if TUBEWALK_TEST_ASAN
 constexpr unsigned kRandomQps = 100;
 #else
 constexpr unsigned kRandomQps = 500;
