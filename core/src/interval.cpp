@@ -1,6 +1,8 @@
 #include "tubewalk/core/interval.hpp"
 
 #include <algorithm>
+#include <bit>
+#include <cstdint>
 #include <numbers>
 #include <ostream>
 #include <stdexcept>
@@ -10,12 +12,27 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-double down(double v, int ulps = 1) {
-  for (int i = 0; i < ulps; ++i) v = std::nextafter(v, -kInf);
+/// std::nextafter(v, −∞) and (v, +∞) by their bit patterns (the same results, inline: the libm
+/// call was 4 % of a three-node design's profile): for finite non-zero v the neighbour is the
+/// next integer of the IEEE bits away from or towards 0; ±0 steps to ∓/± the smallest subnormal.
+inline double nextDown(double v) {
+  if (!(v == v) || v == -kInf) return v;  // NaN, −∞
+  if (v == 0.0) return -std::numeric_limits<double>::denorm_min();
+  const auto b = std::bit_cast<std::uint64_t>(v);
+  return std::bit_cast<double>(v > 0.0 ? b - 1 : b + 1);
+}
+inline double nextUp(double v) {
+  if (!(v == v) || v == kInf) return v;
+  if (v == 0.0) return std::numeric_limits<double>::denorm_min();
+  const auto b = std::bit_cast<std::uint64_t>(v);
+  return std::bit_cast<double>(v > 0.0 ? b + 1 : b - 1);
+}
+inline double down(double v, int ulps = 1) {
+  for (int i = 0; i < ulps; ++i) v = nextDown(v);
   return v;
 }
-double up(double v, int ulps = 1) {
-  for (int i = 0; i < ulps; ++i) v = std::nextafter(v, kInf);
+inline double up(double v, int ulps = 1) {
+  for (int i = 0; i < ulps; ++i) v = nextUp(v);
   return v;
 }
 /// Does [a, b] contain c + 2kπ for some integer k? Conservative: near misses count as hits.
@@ -30,28 +47,33 @@ constexpr int kLibmUlps = 4;
 
 // Exact rounding errors (TwoSum, FMA) decide whether an end point needs widening: exact results
 // (sums with 0, products by 0 or 1, …) stay exact, so constant Jacobian entries stay degenerate.
-double twoSumError(double a, double b, double s) {
+inline double twoSumError(double a, double b, double s) {
   const double bb = s - a;
   return (a - (s - bb)) + (b - bb);
 }
-double sumLo(double a, double b) {
+inline double sumLo(double a, double b) {
   const double s = a + b;
   if (!std::isfinite(s)) return s;
   return twoSumError(a, b, s) < 0.0 ? down(s) : s;
 }
-double sumHi(double a, double b) {
+inline double sumHi(double a, double b) {
   const double s = a + b;
   if (!std::isfinite(s)) return s;
   return twoSumError(a, b, s) > 0.0 ? up(s) : s;
 }
-double prodLo(double a, double b) {
+// The error of a product is a double (so FMA returns it exactly) only when |a·b| ≥ 2^−969; below
+// that FMA may round it to 0 and leave the end unrounded: such ends are widened by one ulp always.
+constexpr double kExactProductMin = 0x1p-968;
+inline double prodLo(double a, double b) {
   const double p = a * b;
   if (!std::isfinite(p) || p == 0.0) return p == 0.0 && a != 0.0 && b != 0.0 ? down(0.0) : p;
+  if (std::abs(p) < kExactProductMin) return down(p);
   return std::fma(a, b, -p) < 0.0 ? down(p) : p;
 }
-double prodHi(double a, double b) {
+inline double prodHi(double a, double b) {
   const double p = a * b;
   if (!std::isfinite(p) || p == 0.0) return p == 0.0 && a != 0.0 && b != 0.0 ? up(0.0) : p;
+  if (std::abs(p) < kExactProductMin) return up(p);
   return std::fma(a, b, -p) > 0.0 ? up(p) : p;
 }
 
@@ -68,6 +90,24 @@ Interval operator-(const Interval& a) { return {-a.hi, -a.lo}; }
 Interval operator*(const Interval& a, const Interval& b) {
   if (a.degenerate() && a.lo == 0.0) return {0.0, 0.0};
   if (b.degenerate() && b.lo == 0.0) return {0.0, 0.0};
+  if (std::isfinite(a.lo) && std::isfinite(a.hi) && std::isfinite(b.lo) && std::isfinite(b.hi)) {
+    // By the signs of the ends (the classical nine cases): the products that can be extreme.
+    // prodLo/prodHi round the exact product down/up, monotonically, so the minimum of the
+    // rounded products is the rounded minimum: the same ends as the four-product loop below.
+    if (a.lo >= 0.0) {
+      if (b.lo >= 0.0) return {prodLo(a.lo, b.lo), prodHi(a.hi, b.hi)};
+      if (b.hi <= 0.0) return {prodLo(a.hi, b.lo), prodHi(a.lo, b.hi)};
+      return {prodLo(a.hi, b.lo), prodHi(a.hi, b.hi)};
+    }
+    if (a.hi <= 0.0) {
+      if (b.lo >= 0.0) return {prodLo(a.lo, b.hi), prodHi(a.hi, b.lo)};
+      if (b.hi <= 0.0) return {prodLo(a.hi, b.hi), prodHi(a.lo, b.lo)};
+      return {prodLo(a.lo, b.hi), prodHi(a.lo, b.lo)};
+    }
+    if (b.lo >= 0.0) return {prodLo(a.lo, b.hi), prodHi(a.hi, b.hi)};
+    if (b.hi <= 0.0) return {prodLo(a.hi, b.lo), prodHi(a.lo, b.lo)};
+    return {std::min(prodLo(a.lo, b.hi), prodLo(a.hi, b.lo)), std::max(prodHi(a.lo, b.lo), prodHi(a.hi, b.hi))};
+  }
   const double x[4] = {a.lo, a.lo, a.hi, a.hi};
   const double y[4] = {b.lo, b.hi, b.lo, b.hi};
   double lo = kInf, hi = -kInf;
@@ -189,6 +229,19 @@ std::ostream& operator<<(std::ostream& os, const Interval& a) { return os << '['
 
 // ---------------------------------------------------------------------------------------------
 namespace {
+/// Exactly [0, 0] (either sign of zero).
+inline bool isZero(const Interval& x) { return x.lo == 0.0 && x.hi == 0.0; }
+/// x·y and x + y, skipping what is exactly zero: the same intervals as operator* and operator+
+/// (which return [0, 0] for a zero factor and x exactly for x + [0, 0]), without the calls.
+inline Interval mulZ(const Interval& x, const Interval& y) { return isZero(x) || isZero(y) ? Interval(0.0) : x * y; }
+inline Interval addZ(const Interval& x, const Interval& y) {
+  if (isZero(y)) return x;
+  if (isZero(x)) return y;
+  return x + y;
+}
+}  // namespace
+
+namespace {
 /// Gradients of a and b with a common size (a constant has an empty gradient).
 std::size_t commonSize(const IntervalDual& a, const IntervalDual& b) {
   if (!a.d.empty() && !b.d.empty() && a.d.size() != b.d.size())
@@ -206,14 +259,17 @@ IntervalDual operator+(const IntervalDual& a, const IntervalDual& b) {
   IntervalDual r(a.v + b.v);
   const std::size_t n = commonSize(a, b);
   r.d.resize(n);
-  for (std::size_t i = 0; i < n; ++i) r.d[i] = grad(a, i) + grad(b, i);
+  for (std::size_t i = 0; i < n; ++i) r.d[i] = addZ(grad(a, i), grad(b, i));
   return r;
 }
 IntervalDual operator-(const IntervalDual& a, const IntervalDual& b) {
   IntervalDual r(a.v - b.v);
   const std::size_t n = commonSize(a, b);
   r.d.resize(n);
-  for (std::size_t i = 0; i < n; ++i) r.d[i] = grad(a, i) - grad(b, i);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Interval x = grad(a, i), y = grad(b, i);
+    r.d[i] = isZero(y) ? x : isZero(x) ? -y : x - y;
+  }
   return r;
 }
 IntervalDual operator-(const IntervalDual& a) {
@@ -226,7 +282,7 @@ IntervalDual operator*(const IntervalDual& a, const IntervalDual& b) {
   IntervalDual r(a.v * b.v);
   const std::size_t n = commonSize(a, b);
   r.d.resize(n);
-  for (std::size_t i = 0; i < n; ++i) r.d[i] = grad(a, i) * b.v + a.v * grad(b, i);
+  for (std::size_t i = 0; i < n; ++i) r.d[i] = addZ(mulZ(grad(a, i), b.v), mulZ(a.v, grad(b, i)));
   return r;
 }
 IntervalDual operator/(const IntervalDual& a, const IntervalDual& b) {
@@ -242,14 +298,14 @@ IntervalDual sin(const IntervalDual& a) {
   IntervalDual r(sin(a.v));
   const Interval c = cos(a.v);
   r.d.resize(a.d.size());
-  for (std::size_t i = 0; i < a.d.size(); ++i) r.d[i] = c * a.d[i];
+  for (std::size_t i = 0; i < a.d.size(); ++i) r.d[i] = mulZ(c, a.d[i]);
   return r;
 }
 IntervalDual cos(const IntervalDual& a) {
   IntervalDual r(cos(a.v));
   const Interval ms = -sin(a.v);
   r.d.resize(a.d.size());
-  for (std::size_t i = 0; i < a.d.size(); ++i) r.d[i] = ms * a.d[i];
+  for (std::size_t i = 0; i < a.d.size(); ++i) r.d[i] = mulZ(ms, a.d[i]);
   return r;
 }
 IntervalDual sqrt(const IntervalDual& a) {
@@ -264,13 +320,13 @@ IntervalDual tan(const IntervalDual& a) {
   IntervalDual r(tan(a.v));
   const Interval dt = Interval(1.0) + sqr(r.v);
   r.d.resize(a.d.size());
-  for (std::size_t i = 0; i < a.d.size(); ++i) r.d[i] = dt * a.d[i];
+  for (std::size_t i = 0; i < a.d.size(); ++i) r.d[i] = mulZ(dt, a.d[i]);
   return r;
 }
 IntervalDual exp(const IntervalDual& a) {
   IntervalDual r(exp(a.v));
   r.d.resize(a.d.size());
-  for (std::size_t i = 0; i < a.d.size(); ++i) r.d[i] = r.v * a.d[i];
+  for (std::size_t i = 0; i < a.d.size(); ++i) r.d[i] = mulZ(r.v, a.d[i]);
   return r;
 }
 IntervalDual log(const IntervalDual& a) {
@@ -287,7 +343,7 @@ IntervalDual pow(const IntervalDual& a, int k) {
     return r;
   }
   const Interval dk = Interval(static_cast<double>(k)) * pow(a.v, k - 1);
-  for (std::size_t i = 0; i < a.d.size(); ++i) r.d[i] = dk * a.d[i];
+  for (std::size_t i = 0; i < a.d.size(); ++i) r.d[i] = mulZ(dk, a.d[i]);
   return r;
 }
 IntervalDual abs(const IntervalDual& a) {
@@ -325,14 +381,22 @@ bool operator==(const IntervalDual& a, const IntervalDual& b) { return a.v == b.
 
 // ---------------------------------------------------------------------------------------------
 // IntervalHessian: second-order forward mode over intervals.
+//
+// Exact zeros are skipped (decision 150): x·[0, 0] is [0, 0] and x + [0, 0] is x in this
+// arithmetic (the early exit of operator* and the exact TwoSum test of sumLo/sumHi), so leaving
+// out a term that is exactly zero gives the same interval as computing it (up to the sign of a
+// zero end). Most gradient and Hessian entries of a model's intermediate values are exactly zero
+// (a state that enters linearly, an input that enters one row), and the products are the cost.
+// The Hessian is symmetric in every operation: the upper triangle is computed and mirrored.
 namespace {
 std::size_t commonSize(const IntervalHessian& a, const IntervalHessian& b) {
   if (!a.d.empty() && !b.d.empty() && a.d.size() != b.d.size())
     throw std::invalid_argument("IntervalHessian: gradients of different sizes");
   return std::max(a.d.size(), b.d.size());
 }
-Interval grad(const IntervalHessian& a, std::size_t i) { return a.d.empty() ? Interval(0.0) : a.d[i]; }
 const Interval kWhole(-kInf, kInf);
+const Interval kZero(0.0);
+Interval grad(const IntervalHessian& a, std::size_t i) { return a.d.empty() ? Interval(0.0) : a.d[i]; }
 
 /// f∘a from enclosures f0 = f(a.v), f1 = f'(a.v), f2 = f''(a.v) over a's value interval.
 IntervalHessian compose(const IntervalHessian& a, const Interval& f0, const Interval& f1, const Interval& f2) {
@@ -341,13 +405,19 @@ IntervalHessian compose(const IntervalHessian& a, const Interval& f0, const Inte
   if (q == 0) return r;
   r.d.resize(q);
   r.h.resize(q * q);
-  for (std::size_t i = 0; i < q; ++i) r.d[i] = f1 * a.d[i];
-  for (std::size_t i = 0; i < q; ++i)
+  for (std::size_t i = 0; i < q; ++i) r.d[i] = mulZ(f1, a.d[i]);
+  const Interval* ah = a.h.empty() ? nullptr : a.h.data();
+  for (std::size_t i = 0; i < q; ++i) {
+    const Interval& di = a.d[i];
     for (std::size_t j = i; j < q; ++j) {
-      const Interval v = f1 * a.h[i * q + j] + f2 * (a.d[i] * a.d[j]);
+      const Interval t1 = ah != nullptr ? mulZ(f1, ah[i * q + j]) : kZero;
+      const Interval& dj = a.d[j];
+      const Interval t2 = isZero(di) || isZero(dj) ? kZero : mulZ(f2, di * dj);
+      const Interval v = addZ(t1, t2);
       r.h[i * q + j] = v;
       r.h[j * q + i] = v;
     }
+  }
   return r;
 }
 /// Value and gradient of `a`, every Hessian entry (−∞, ∞): no second derivative on the box.
@@ -358,6 +428,32 @@ IntervalHessian withoutHessian(Interval v, std::vector<Interval> d) {
   r.h.assign(q * q, kWhole);
   return r;
 }
+/// a ± b (sign +1 or −1) with the zero terms skipped.
+IntervalHessian addOrSubtract(const IntervalHessian& a, const IntervalHessian& b, bool subtract) {
+  IntervalHessian r(subtract ? a.v - b.v : a.v + b.v);
+  const std::size_t q = commonSize(a, b);
+  if (q == 0) return r;
+  auto combine = [subtract](const Interval& x, const Interval& y) {
+    if (isZero(y)) return x;
+    if (isZero(x)) return subtract ? -y : y;
+    return subtract ? x - y : x + y;
+  };
+  r.d.resize(q);
+  r.h.resize(q * q);
+  const Interval* ad = a.d.empty() ? nullptr : a.d.data();
+  const Interval* bd = b.d.empty() ? nullptr : b.d.data();
+  for (std::size_t i = 0; i < q; ++i) r.d[i] = combine(ad != nullptr ? ad[i] : kZero, bd != nullptr ? bd[i] : kZero);
+  const Interval* ah = a.h.empty() ? nullptr : a.h.data();
+  const Interval* bh = b.h.empty() ? nullptr : b.h.data();
+  for (std::size_t i = 0; i < q; ++i)
+    for (std::size_t j = i; j < q; ++j) {
+      const std::size_t k = i * q + j;
+      const Interval v = combine(ah != nullptr ? ah[k] : kZero, bh != nullptr ? bh[k] : kZero);
+      r.h[k] = v;
+      r.h[j * q + i] = v;
+    }
+  return r;
+}
 }  // namespace
 
 IntervalHessian::IntervalHessian(Interval value, int size, int index)
@@ -365,17 +461,7 @@ IntervalHessian::IntervalHessian(Interval value, int size, int index)
   d.at(static_cast<std::size_t>(index)) = Interval(1.0);
 }
 
-IntervalHessian operator+(const IntervalHessian& a, const IntervalHessian& b) {
-  IntervalHessian r(a.v + b.v);
-  const std::size_t q = commonSize(a, b);
-  if (q == 0) return r;
-  r.d.resize(q);
-  r.h.resize(q * q);
-  for (std::size_t i = 0; i < q; ++i) r.d[i] = grad(a, i) + grad(b, i);
-  for (std::size_t k = 0; k < q * q; ++k)
-    r.h[k] = (a.h.empty() ? Interval(0.0) : a.h[k]) + (b.h.empty() ? Interval(0.0) : b.h[k]);
-  return r;
-}
+IntervalHessian operator+(const IntervalHessian& a, const IntervalHessian& b) { return addOrSubtract(a, b, false); }
 IntervalHessian operator-(const IntervalHessian& a) {
   IntervalHessian r(-a.v);
   r.d.resize(a.d.size());
@@ -384,19 +470,28 @@ IntervalHessian operator-(const IntervalHessian& a) {
   for (std::size_t k = 0; k < a.h.size(); ++k) r.h[k] = -a.h[k];
   return r;
 }
-IntervalHessian operator-(const IntervalHessian& a, const IntervalHessian& b) { return a + (-b); }
+IntervalHessian operator-(const IntervalHessian& a, const IntervalHessian& b) { return addOrSubtract(a, b, true); }
 IntervalHessian operator*(const IntervalHessian& a, const IntervalHessian& b) {
   IntervalHessian r(a.v * b.v);
   const std::size_t q = commonSize(a, b);
   if (q == 0) return r;
   r.d.resize(q);
   r.h.resize(q * q);
-  for (std::size_t i = 0; i < q; ++i) r.d[i] = grad(a, i) * b.v + a.v * grad(b, i);
+  const Interval* ad = a.d.empty() ? nullptr : a.d.data();
+  const Interval* bd = b.d.empty() ? nullptr : b.d.data();
+  const Interval* ah = a.h.empty() ? nullptr : a.h.data();
+  const Interval* bh = b.h.empty() ? nullptr : b.h.data();
+  auto ga = [&](std::size_t i) -> const Interval& { return ad != nullptr ? ad[i] : kZero; };
+  auto gb = [&](std::size_t i) -> const Interval& { return bd != nullptr ? bd[i] : kZero; };
+  for (std::size_t i = 0; i < q; ++i) r.d[i] = addZ(mulZ(ga(i), b.v), mulZ(a.v, gb(i)));
   // (ab)'' = a'' b + a b'' + a' b'ᵀ + b' a'ᵀ
   for (std::size_t i = 0; i < q; ++i)
     for (std::size_t j = i; j < q; ++j) {
-      const Interval v = a.hess(i, j) * b.v + a.v * b.hess(i, j) + (grad(a, i) * grad(b, j) + grad(a, j) * grad(b, i));
-      r.h[i * q + j] = v;
+      const std::size_t k = i * q + j;
+      const Interval t1 = ah != nullptr ? mulZ(ah[k], b.v) : kZero;
+      const Interval t2 = bh != nullptr ? mulZ(a.v, bh[k]) : kZero;
+      const Interval v = addZ(addZ(t1, t2), addZ(mulZ(ga(i), gb(j)), mulZ(ga(j), gb(i))));
+      r.h[k] = v;
       r.h[j * q + i] = v;
     }
   return r;

@@ -144,6 +144,155 @@ TEST(IntervalHessian, RK4MapOfTheCrazyflieEnclosesFiniteDifferenceHessians) {
   EXPECT_GT(nonzero, 100);  // the map is curved: the check is not of zeros
 }
 
+// The reference definitions the fast paths of interval.cpp replace (decision 150): ends rounded
+// by std::nextafter when the TwoSum/FMA error says the rounded result is not exact, and the
+// product as the min/max of its four end products. The fast code must give the same ends.
+namespace reference {
+double down(double v) { return std::nextafter(v, -std::numeric_limits<double>::infinity()); }
+double up(double v) { return std::nextafter(v, std::numeric_limits<double>::infinity()); }
+double prodLo(double a, double b) {
+  const double p = a * b;
+  if (!std::isfinite(p) || p == 0.0) return p == 0.0 && a != 0.0 && b != 0.0 ? down(0.0) : p;
+  return std::fma(a, b, -p) < 0.0 ? down(p) : p;
+}
+double prodHi(double a, double b) {
+  const double p = a * b;
+  if (!std::isfinite(p) || p == 0.0) return p == 0.0 && a != 0.0 && b != 0.0 ? up(0.0) : p;
+  return std::fma(a, b, -p) > 0.0 ? up(p) : p;
+}
+Interval mul(const Interval& a, const Interval& b) {
+  if ((a.lo == 0.0 && a.hi == 0.0) || (b.lo == 0.0 && b.hi == 0.0)) return {0.0, 0.0};
+  const double x[4] = {a.lo, a.lo, a.hi, a.hi};
+  const double y[4] = {b.lo, b.hi, b.lo, b.hi};
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (int k = 0; k < 4; ++k) {
+    lo = std::min(lo, prodLo(x[k], y[k]));
+    hi = std::max(hi, prodHi(x[k], y[k]));
+  }
+  return {lo, hi};
+}
+/// Dense second-order forward mode without skipping anything (the code before decision 150).
+struct Dense {
+  Interval v;
+  std::vector<Interval> d, h;
+};
+Dense seed(Interval v, std::size_t q, std::size_t i) {
+  Dense r{v, std::vector<Interval>(q, Interval(0.0)), std::vector<Interval>(q * q, Interval(0.0))};
+  r.d[i] = Interval(1.0);
+  return r;
+}
+Dense add(const Dense& a, const Dense& b, double sign) {
+  Dense r{sign > 0 ? a.v + b.v : a.v - b.v, a.d, a.h};
+  for (std::size_t i = 0; i < a.d.size(); ++i) r.d[i] = sign > 0 ? a.d[i] + b.d[i] : a.d[i] - b.d[i];
+  for (std::size_t k = 0; k < a.h.size(); ++k) r.h[k] = sign > 0 ? a.h[k] + b.h[k] : a.h[k] - b.h[k];
+  return r;
+}
+Dense mul(const Dense& a, const Dense& b) {
+  const std::size_t q = a.d.size();
+  Dense r{a.v * b.v, a.d, a.h};
+  for (std::size_t i = 0; i < q; ++i) r.d[i] = a.d[i] * b.v + a.v * b.d[i];
+  for (std::size_t i = 0; i < q; ++i)
+    for (std::size_t j = 0; j < q; ++j)
+      r.h[i * q + j] = a.h[i * q + j] * b.v + a.v * b.h[i * q + j] + (a.d[i] * b.d[j] + a.d[j] * b.d[i]);
+  return r;
+}
+Dense sin(const Dense& a) {
+  const std::size_t q = a.d.size();
+  const Interval f0 = tubewalk::core::sin(a.v), f1 = tubewalk::core::cos(a.v), f2 = -f0;
+  Dense r{f0, a.d, a.h};
+  for (std::size_t i = 0; i < q; ++i) r.d[i] = f1 * a.d[i];
+  for (std::size_t i = 0; i < q; ++i)
+    for (std::size_t j = 0; j < q; ++j) r.h[i * q + j] = f1 * a.h[i * q + j] + f2 * (a.d[i] * a.d[j]);
+  return r;
+}
+}  // namespace reference
+
+TEST(Interval, FastProductAndRoundingMatchTheReference) {
+  // Every sign case of both operands, zero and degenerate ends, tiny and large magnitudes.
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<double> u(-3.0, 3.0), e(-300.0, 300.0), pick(0.0, 1.0);
+  auto end = [&]() {
+    const double r = pick(rng);
+    if (r < 0.1) return 0.0;
+    if (r < 0.15) return -0.0;
+    if (r < 0.3) return u(rng) * std::pow(10.0, e(rng));
+    if (r < 0.35) return 1.0;
+    return u(rng);
+  };
+  int cases[9] = {};
+  for (int t = 0; t < 200000; ++t) {
+    double a0 = end(), a1 = end(), b0 = end(), b1 = end();
+    if (a0 > a1) std::swap(a0, a1);
+    if (b0 > b1) std::swap(b0, b1);
+    const Interval a(a0, a1), b(b0, b1);
+    const Interval got = a * b, want = reference::mul(a, b);
+    // The four end products in long double (wider exponent: none underflows or overflows here).
+    bool underflow = false;
+    for (double x : {a0, a1})
+      for (double y : {b0, b1}) {
+        const long double p = static_cast<long double>(x) * static_cast<long double>(y);
+        ASSERT_LE(static_cast<long double>(got.lo), p) << a << " * " << b;
+        ASSERT_GE(static_cast<long double>(got.hi), p) << a << " * " << b;
+        underflow = underflow || (p != 0.0L && std::abs(p) < 0x1p-968L);
+      }
+    // Products below 2^-968: the reference's FMA test can miss their rounding (it left
+    // 1.888e-50 · 5.100e-262 unrounded), the fast code widens them always; only the enclosure
+    // above is required there.
+    if (underflow) continue;
+    ASSERT_EQ(got.lo, want.lo) << a << " * " << b;
+    ASSERT_EQ(got.hi, want.hi) << a << " * " << b;
+    ++cases[(a.lo >= 0.0 ? 0 : a.hi <= 0.0 ? 1 : 2) * 3 + (b.lo >= 0.0 ? 0 : b.hi <= 0.0 ? 1 : 2)];
+    // Sums and quotients round their ends by one ulp exactly when inexact.
+    const double s = a0 + b0;
+    const Interval sum = Interval(a0) + Interval(b0);
+    const double err = (a0 - (s - (s - a0))) + (b0 - (s - a0));
+    ASSERT_EQ(sum.lo, err < 0.0 ? reference::down(s) : s) << a0 << " + " << b0;
+    ASSERT_EQ(sum.hi, err > 0.0 ? reference::up(s) : s) << a0 << " + " << b0;
+    if (b0 > 0.0) {
+      const Interval q = Interval(a0) / Interval(b0);
+      ASSERT_EQ(q.lo, reference::down(a0 / b0));
+      ASSERT_EQ(q.hi, reference::up(a0 / b0));
+    }
+  }
+  for (int c : cases) EXPECT_GT(c, 1000);  // every one of the nine sign cases was exercised
+  // Infinite ends keep the general path (∞·0 gives no information: the whole line).
+  const double inf = std::numeric_limits<double>::infinity();
+  const Interval w = Interval(-inf, 2.0) * Interval(0.0, 3.0);
+  EXPECT_EQ(w.lo, -inf);
+  EXPECT_EQ(w.hi, inf);
+  const Interval w2 = Interval(-inf, -1.0) * Interval(2.0, 3.0);
+  EXPECT_EQ(w2.lo, -inf);
+  EXPECT_EQ(w2.hi, -2.0);
+}
+
+TEST(IntervalHessian, SkippingExactZerosMatchesTheDenseForwardMode) {
+  // q = 4 variables, of which the functions use some: most gradient and Hessian entries are exact
+  // zeros, which the fast operations skip. Every entry must equal the dense computation.
+  const std::size_t q = 4;
+  const Interval X(0.2, 0.9), Y(-0.5, 0.4), Z(1.0, 1.5), V(-2.0, -1.0);
+  const IntervalHessian x(X, 4, 0), y(Y, 4, 1), z(Z, 4, 2), v(V, 4, 3);
+  const reference::Dense rx = reference::seed(X, q, 0), ry = reference::seed(Y, q, 1), rz = reference::seed(Z, q, 2),
+                         rv = reference::seed(V, q, 3);
+  const IntervalHessian c(0.25);
+  reference::Dense rc{Interval(0.25), std::vector<Interval>(q, Interval(0.0)), std::vector<Interval>(q * q, Interval(0.0))};
+  const IntervalHessian f = sin(x) * y + x * z - c * (z - v) + sin(y * v) * x;
+  using reference::add;
+  using reference::mul;
+  const reference::Dense rf = add(add(add(mul(reference::sin(rx), ry), mul(rx, rz), 1.0), mul(rc, add(rz, rv, -1.0)), -1.0),
+                                  mul(reference::sin(mul(ry, rv)), rx), 1.0);
+  EXPECT_EQ(f.v, rf.v);
+  int zeros = 0;
+  for (std::size_t i = 0; i < q; ++i) {
+    EXPECT_EQ(f.d[i], rf.d[i]) << i;
+    for (std::size_t j = 0; j < q; ++j) {
+      EXPECT_EQ(f.hess(i, j), rf.h[i * q + j]) << i << " " << j;
+      zeros += rf.h[i * q + j] == Interval(0.0) ? 1 : 0;
+    }
+  }
+  EXPECT_GE(zeros, 3);  // (z, z), (v, v), (z, v): skipped terms, and the non-zero ones agree too
+  EXPECT_FALSE(f.hess(0, 1) == Interval(0.0));
+}
+
 TEST(Geometry, ArcPolygonContainsArcAndIsSmallerThanTheBox) {
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(-7.0, 7.0), w(0.01, 3.0);
