@@ -317,21 +317,11 @@ TubeSetResult computeTubeSets(const TubeSetInput& in, const graph::SetOptions& o
     res.rpi_lp_certified = rpi.certified && res.rpi_worst_violation <= 0.0;
     // 2b. Proved RPI check on the stored set (outward-rounded duals and interval closed loops); the
     // set is inflated by the smallest factor that leaves the proof a relative slack ≥ kProofSlack.
-    {
-      verified::CheckResult chk = verified::rpiCheck(Z, iloops, Wv, kProofSlack);
-      double used = 0.0;
-      for (double s : {1e-5, 1e-4, 1e-3, 1e-2}) {
-        if (chk.holds) break;
-        core::HPolytope Zs(Z.H, Z.h * (1.0 + s));
-        verified::CheckResult c2 = verified::rpiCheck(Zs, iloops, Wv, kProofSlack);
-        if (c2.holds) {
-          Z = Zs;
-          chk = c2;
-          used = s;
-        }
-      }
-      res.proof.rpi = chk;
-      res.proof.rpi_inflation = used;
+    {  // one LP sweep for Z and every inflation (decision 151)
+      verified::InflatedCheck chk = verified::rpiCheckInflated(Z, iloops, Wv, kProofSlack, {1e-5, 1e-4, 1e-3, 1e-2});
+      if (chk.inflation > 0.0) Z = core::HPolytope(Z.H, Z.h * (1.0 + chk.inflation));
+      res.proof.rpi = chk.check;
+      res.proof.rpi_inflation = chk.inflation;
     }
     res.rpi_certified = res.proof.rpi.holds;
     res.sets.rpi = Z;

@@ -11,7 +11,9 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 
+#include "parallel.hpp"
 #include "tubewalk/core/assert.hpp"
+#include "tubewalk/design/lp_glpk.hpp"
 #include "vertex_lp.hpp"
 
 namespace tubewalk::design::verified {
@@ -285,7 +287,7 @@ double VerifiedPolytope::supportUpper(const IVector& c) {
   return boundWith(c, box_);
 }
 
-double VerifiedPolytope::boundWith(const IVector& c, const core::Box& B) {
+std::vector<std::pair<int, double>> VerifiedPolytope::multipliers(const IVector& c) {
   glp_prob* p = P(prob_);
   const Index n = S_.dim();
   const Index r = S_.rows();
@@ -322,14 +324,22 @@ double VerifiedPolytope::boundWith(const IVector& c, const core::Box& B) {
       if (vertex && static_cast<Index>(rows.size()) == n) rows_ = std::move(rows);
     }
   }
+  std::vector<std::pair<int, double>> nz;
+  for (Index i = 0; i < r; ++i)
+    if (y[i] != 0.0) nz.emplace_back(static_cast<int>(i), y[i]);
+  return nz;
+}
+
+double VerifiedPolytope::dualBound(const core::HPolytope& S, const std::vector<std::pair<int, double>>& y,
+                                   const IVector& c, const core::Box& B) {
+  const Index n = S.dim();
   // r = c − Hᵀy in intervals; bound = yᵀh + max_{x∈B} rᵀx.
   Interval total(0.0);
-  for (Index i = 0; i < r; ++i)
-    if (y[i] != 0.0) total += Interval(y[i]) * Interval(S_.h[i]);
+  for (const auto& [i, yi] : y) total += Interval(yi) * Interval(S.h[i]);
   for (Index j = 0; j < n; ++j) {
     Interval rj = c[j];
-    for (Index i = 0; i < r; ++i)
-      if (y[i] != 0.0 && S_.H(i, j) != 0.0) rj -= Interval(y[i]) * Interval(S_.H(i, j));
+    for (const auto& [i, yi] : y)
+      if (S.H(i, j) != 0.0) rj -= Interval(yi) * Interval(S.H(i, j));
     total += Interval(productRangeUp(rj, B.lower[j], B.upper[j]));
   }
   // A bound without multipliers (the box alone) is valid too: take the smaller.
@@ -338,20 +348,28 @@ double VerifiedPolytope::boundWith(const IVector& c, const core::Box& B) {
   return std::min(total.hi, boxOnly.hi);
 }
 
+double VerifiedPolytope::boundWith(const IVector& c, const core::Box& B) { return dualBound(S_, multipliers(c), c, B); }
+
 // -------------------------------------------------------------------------------------------
 // Checks
 
 namespace {
 
-void account(CheckResult& res, double value, double bound, double slack, const std::string& where_fn_arg) {
+/// Counts one inequality value ≤ bound; `where()` names it, called only when it is the new worst
+/// (the names cost more than the arithmetic on large checks).
+template <class Where>
+void account(CheckResult& res, double value, double bound, const Where& where) {
   ++res.checks;
   const double rel = (Interval(bound) - Interval(value)).lo / rowFloor(bound);
   if (res.checks == 1 || rel < res.worst_slack) {
     res.worst_slack = rel;
-    res.where = where_fn_arg;
+    res.where = where();
   }
-  (void)slack;
 }
+
+/// Rows per block of the parallel checks: fixed, so the blocks (and the warm-start chains of
+/// their LPs) do not depend on the number of threads.
+constexpr Index kRowBlock = 8;
 
 }  // namespace
 
@@ -372,13 +390,78 @@ CheckResult rpiCheck(const core::HPolytope& Z, const std::vector<std::vector<IMa
       for (std::size_t v = 0; v < loops[i].size(); ++v) {
         const IVector c = mul(loops[i][v].transpose(), t);
         const double value = (Interval(V.supportUpper(c)) + Interval(hw)).hi;
-        account(res, value, Z.h[r], slack,
-                "row " + std::to_string(r) + ", node index " + std::to_string(i) + ", vertex " + std::to_string(v));
+        account(res, value, Z.h[r], [&] {
+          return "row " + std::to_string(r) + ", node index " + std::to_string(i) + ", vertex " + std::to_string(v);
+        });
       }
     }
   }
   res.holds = res.checks > 0 && res.worst_slack >= slack;
   return res;
+}
+
+InflatedCheck rpiCheckInflated(const core::HPolytope& Z, const std::vector<std::vector<IMatrix>>& loops,
+                               const std::vector<core::Box>& W, double slack, const std::vector<double>& inflations) {
+  InflatedCheck out;
+  TUBEWALK_DEMAND(loops.size() == W.size(), "rpiCheckInflated: loops and W per node");
+  VerifiedPolytope V(Z);
+  if (!V.ok()) {
+    out.check.where = "Z_x: " + V.why();
+    out.check.worst_slack = -kInf;
+    return out;
+  }
+  // One query per (row, node, loop), in rpiCheck's order; the multipliers of each, from one
+  // VerifiedPolytope per block of rows (LPs warm-started along the block).
+  struct Query {
+    Index row;
+    std::size_t node, loop;
+    IVector c;
+    double hw;
+    std::vector<std::pair<int, double>> y;
+  };
+  std::vector<Query> q;
+  for (Index r = 0; r < Z.rows(); ++r) {
+    const IVector t = toInterval(VectorXd(Z.H.row(r).transpose()));
+    for (std::size_t i = 0; i < loops.size(); ++i) {
+      const double hw = boxSupportUpper(W[i], t);
+      for (std::size_t v = 0; v < loops[i].size(); ++v) q.push_back({r, i, v, mul(loops[i][v].transpose(), t), hw, {}});
+    }
+  }
+  std::size_t per_row = 0;  // queries of one row
+  for (const auto& l : loops) per_row += l.size();
+  const long blocks = static_cast<long>((Z.rows() + kRowBlock - 1) / kRowBlock);
+  detail::parallelFor(blocks, [&](long b) {
+    const GlpkThreadScope scope;
+    VerifiedPolytope Vb(Z);
+    const auto r0 = static_cast<std::size_t>(b * kRowBlock);
+    const auto r1 = static_cast<std::size_t>(std::min<Index>((b + 1) * kRowBlock, Z.rows()));
+    for (std::size_t k = r0 * per_row; k < r1 * per_row; ++k) q[k].y = Vb.multipliers(q[k].c);
+  });
+  auto check = [&](const core::HPolytope& S, const core::Box& box) {
+    CheckResult res;
+    for (const Query& x : q) {
+      const double value = (Interval(VerifiedPolytope::dualBound(S, x.y, x.c, box)) + Interval(x.hw)).hi;
+      account(res, value, S.h[x.row], [&] {
+        return "row " + std::to_string(x.row) + ", node index " + std::to_string(x.node) + ", vertex " +
+               std::to_string(x.loop);
+      });
+    }
+    res.holds = res.checks > 0 && res.worst_slack >= slack;
+    return res;
+  };
+  out.check = check(Z, V.box());
+  for (double s : inflations) {
+    if (out.check.holds) break;
+    const core::HPolytope Zs(Z.H, Z.h * (1.0 + s));
+    VerifiedPolytope Vs(Zs);
+    if (!Vs.ok()) continue;  // rpiCheck of Zs would fail at its construction
+    CheckResult c2 = check(Zs, Vs.box());
+    if (c2.holds) {
+      out.check = std::move(c2);
+      out.inflation = s;
+    }
+  }
+  return out;
 }
 
 CheckResult graphRpiCheck(const std::vector<core::HPolytope>& sets, const std::vector<std::vector<IMatrix>>& loops,
@@ -403,9 +486,10 @@ CheckResult graphRpiCheck(const std::vector<core::HPolytope>& sets, const std::v
         const double hw = boxSupportUpper(W[i], t);
         for (std::size_t v = 0; v < loops[i].size(); ++v) {
           const double value = (Interval(V.supportUpper(mul(loops[i][v].transpose(), t))) + Interval(hw)).hi;
-          account(res, value, sets[j].h[r], slack,
-                  "edge index " + std::to_string(i) + " -> " + std::to_string(j) + ", row " + std::to_string(r) +
-                      ", vertex " + std::to_string(v));
+          account(res, value, sets[j].h[r], [&] {
+            return "edge index " + std::to_string(i) + " -> " + std::to_string(j) + ", row " + std::to_string(r) +
+                   ", vertex " + std::to_string(v);
+          });
         }
       }
     }
@@ -434,9 +518,10 @@ CheckResult invarianceCheck(const std::vector<core::HPolytope>& sets, const std:
         const IVector f = toInterval(VectorXd(sets[j].H.row(r).transpose()));
         for (std::size_t v = 0; v < loops[i].size(); ++v) {
           const double value = V.supportUpper(mul(loops[i][v].transpose(), f));
-          account(res, value, sets[j].h[r], slack,
-                  "node index " + std::to_string(i) + " -> " + std::to_string(j) + ", row " + std::to_string(r) +
-                      ", loop " + std::to_string(v));
+          account(res, value, sets[j].h[r], [&] {
+            return "node index " + std::to_string(i) + " -> " + std::to_string(j) + ", row " + std::to_string(r) +
+                   ", loop " + std::to_string(v);
+          });
         }
       }
     }
@@ -454,7 +539,7 @@ CheckResult containmentCheck(const core::HPolytope& S, const core::HPolytope& C,
     return res;
   }
   for (Index r = 0; r < C.rows(); ++r)
-    account(res, V.supportUpper(VectorXd(C.H.row(r).transpose())), C.h[r], slack, "row " + std::to_string(r));
+    account(res, V.supportUpper(VectorXd(C.H.row(r).transpose())), C.h[r], [&] { return "row " + std::to_string(r); });
   res.holds = res.checks > 0 && res.worst_slack >= slack;
   return res;
 }

@@ -198,6 +198,65 @@ TEST(VerifyRpi, RotatedFixedPointNeedsItsInflation) {
   EXPECT_LT(down.worst_slack, -1e-4);
 }
 
+// rpiCheckInflated (decision 151) against the loop of separate rpiCheck calls it replaces: the
+// rotated fixed-point set with 14 implied rows more (20 rows: three blocks of the parallel check)
+// and two loops per node. The first inflation that holds, its worst slack and where it is, and
+// the check of Z itself when no inflation of the list is enough.
+TEST(VerifyRpi, InflatedCheckAgreesWithTheSeparateChecks) {
+  std::mt19937 rng(12);
+  const MatrixXd T = randomOrthogonal(3, rng);
+  const VectorXd d = (VectorXd(3) << 0.5, -0.25, 0.8).finished();
+  const MatrixXd Phi = T.transpose() * d.asDiagonal() * T;
+  const core::Box W(VectorXd::Constant(3, -0.1), VectorXd::Constant(3, 0.1));
+  VectorXd c(3);
+  for (int j = 0; j < 3; ++j) c[j] = 0.1 * T.row(j).cwiseAbs().sum() / (1.0 - std::abs(d[j]));
+  MatrixXd Hb(6, 3);
+  Hb << T, -T;
+  VectorXd hb(6);
+  hb << c, c;
+  design::GlpkLpSolver lp;
+  MatrixXd H(20, 3);
+  VectorXd h(20);
+  H.topRows(6) = Hb;
+  h.head(6) = hb;
+  std::normal_distribution<double> g(0.0, 1.0);
+  for (int k = 6; k < 20; ++k) {
+    VectorXd u(3);
+    for (int j = 0; j < 3; ++j) u[j] = g(rng);
+    u.normalize();
+    H.row(k) = u.transpose();
+    h[k] = 1.5 * lp.maximize(u, Hb, hb).value;  // implied: the set is the same
+  }
+  const core::HPolytope Z(H, h);
+  const std::vector<std::vector<IMatrix>> loops = {
+      {design::verified::toInterval(Phi), design::verified::toInterval(MatrixXd(0.9 * Phi))}};
+  const std::vector<core::Box> Ws = {W};
+  const std::vector<double> inflations = {1e-7, 1e-5, 1e-3};
+  auto ref = design::verified::rpiCheck(Z, loops, Ws, 1e-6);
+  double used = 0.0;
+  for (double s : inflations) {
+    if (ref.holds) break;
+    const auto c2 = design::verified::rpiCheck(core::HPolytope(H, h * (1.0 + s)), loops, Ws, 1e-6);
+    if (c2.holds) {
+      ref = c2;
+      used = s;
+    }
+  }
+  ASSERT_EQ(used, 1e-5);  // 1e-7 is too little: the case tests the sweep, not only s = 0
+  const auto got = design::verified::rpiCheckInflated(Z, loops, Ws, 1e-6, inflations);
+  EXPECT_EQ(got.inflation, used);
+  EXPECT_TRUE(got.check.holds);
+  EXPECT_EQ(got.check.checks, ref.checks);
+  EXPECT_NEAR(got.check.worst_slack, ref.worst_slack, 1e-12);
+  EXPECT_EQ(got.check.where, ref.where);
+  const auto none = design::verified::rpiCheckInflated(Z, loops, Ws, 1e-6, {1e-8});
+  const auto at = design::verified::rpiCheck(Z, loops, Ws, 1e-6);
+  EXPECT_FALSE(none.check.holds);
+  EXPECT_EQ(none.inflation, 0.0);
+  EXPECT_NEAR(none.check.worst_slack, at.worst_slack, 1e-12);
+  EXPECT_EQ(none.check.where, at.where);
+}
+
 TEST(VerifyInvariance, ContractiveSetProvedAndTouchingSetRefused) {
   MatrixXd Phi(2, 2);
   Phi << 0.6, 0.3, -0.2, 0.5;  // ‖Φ‖∞ = 0.9

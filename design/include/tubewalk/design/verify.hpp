@@ -14,6 +14,7 @@
 ///   factorisation of mid − sI with Demmel's backward-error bound and the radius in Frobenius norm.
 /// A check "holds with relative slack σ" means value ≤ bound − σ·max(|bound|, floor) for every row.
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -69,6 +70,14 @@ class VerifiedPolytope {
   [[nodiscard]] double supportUpper(const VectorXd& c) { return supportUpper(toInterval(c)); }
   /// LPs solved so far.
   [[nodiscard]] long solves() const { return solves_; }
+  /// The multipliers y ≥ 0 of the support LP in the direction mid(c) that supportUpper uses (zero
+  /// when the LP failed), as (row, value) pairs of the non-zero ones in row order.
+  [[nodiscard]] std::vector<std::pair<int, double>> multipliers(const IVector& c);
+  /// Proved upper bound of max_{x∈S} cᵀx from any multipliers y ≥ 0 (pairs as above) and a proved
+  /// box B ⊇ S: yᵀh + max_{x∈B} (c − Hᵀy)ᵀx, or the box's own bound when smaller. What
+  /// supportUpper returns for its own multipliers and the proved box.
+  [[nodiscard]] static double dualBound(const core::HPolytope& S, const std::vector<std::pair<int, double>>& y,
+                                        const IVector& c, const core::Box& B);
 
  private:
   double boundWith(const IVector& c, const core::Box& B);
@@ -93,6 +102,20 @@ struct CheckResult {
 /// h_Z(Φᵀt_r) + h_{W_i}(t_r) ≤ c_r with relative slack `slack` for every row r.
 [[nodiscard]] CheckResult rpiCheck(const core::HPolytope& Z, const std::vector<std::vector<IMatrix>>& loops,
                                    const std::vector<core::Box>& W, double slack);
+
+/// rpiCheck of Z and, while that fails, of Z_s = {T e ≤ (1 + s) c} for s in `inflations` in order:
+/// the first that holds, with its s; when none does, the check of Z itself (s = 0). Every support
+/// LP is solved once, for Z: its multipliers bound the support of each Z_s too (any y ≥ 0 gives a
+/// valid bound, and the optimal y of Z is optimal for Z_s, whose right-hand side is only scaled),
+/// with Z_s's own proved box. The rows are checked in parallel, in fixed blocks of rows with one
+/// VerifiedPolytope each, so the result does not depend on the number of threads.
+struct InflatedCheck {
+  CheckResult check;
+  double inflation = 0.0;
+};
+[[nodiscard]] InflatedCheck rpiCheckInflated(const core::HPolytope& Z, const std::vector<std::vector<IMatrix>>& loops,
+                                             const std::vector<core::Box>& W, double slack,
+                                             const std::vector<double>& inflations);
 
 /// Proved RPI check of a per-node tube family Z_i = {T e ≤ c_i} on a graph (decision 131): for every
 /// node index i, successor index j ∈ successors[i], loop v of node i and row r of Z_j,
