@@ -10,6 +10,7 @@
 
 #include "tubewalk/core/assert.hpp"
 #include "tubewalk/core/budget.hpp"
+#include "parallel.hpp"
 #include "vertex_lp.hpp"
 
 namespace tubewalk::design {
@@ -104,6 +105,10 @@ double valueOf(const core::LpResult& r) {
   return std::numeric_limits<double>::quiet_NaN();
 }
 
+/// Objectives per block of maximizeBatch's parallel loop (fixed: the results do not depend on the
+/// number of threads).
+constexpr Index kBatchBlock = 512;
+
 double rhsScale(const VectorXd& b) {
   const double m = b.size() > 0 ? b.cwiseAbs().maxCoeff() : 0.0;
   return std::isfinite(m) && m > 0.0 ? m : 1.0;
@@ -189,49 +194,77 @@ VectorXd GlpkLpSolver::maximizeBatch(const MatrixXd& C, const MatrixXd& A, const
   const double ptol = 1e-10 * sc;
   const bool b_finite = b.allFinite();
   constexpr int kMaxSteps = 40;
-  ProbPtr p;  // loaded on the first objective the warm path cannot answer
-  std::vector<int> last_rows;  // the previous objective's optimal basis (a start for new entries)
-  VectorXd x, lambda;
-  for (Index k = 0; k < C.rows(); ++k) {
-    ++solves_;
-    BatchCache::Entry& e = cache.entries[static_cast<std::size_t>(k)];
-    const VectorXd ck = C.row(k).transpose();
-    if (b_finite) {
-      std::vector<int> rows;
-      if (static_cast<Index>(e.rows.size()) == n && e.c == ck) rows = e.rows;
-      else if (static_cast<Index>(last_rows.size()) == n) rows = last_rows;
-      if (!rows.empty() && detail::dualSimplex(A, b, ck, rows, ptol, kMaxSteps, x, lambda)) {
-        ++cached_;
-        out[k] = ck.dot(x);
-        if (duals != nullptr)
-          for (Index i = 0; i < n; ++i) (*duals)(k, rows[static_cast<std::size_t>(i)]) = lambda[i];
-        e.c = ck;
-        e.rows = rows;
-        last_rows = std::move(rows);
+  // Objectives in fixed blocks, in parallel (decision 152): each block has its own GLPK problem
+  // (loaded on its first objective the warm path cannot answer) and its own chain of previous
+  // bases; a block writes only its own objectives' values, cache entries and multipliers. The
+  // blocks do not depend on the number of threads, so neither do the results.
+  const long blocks = static_cast<long>((C.rows() + kBatchBlock - 1) / kBatchBlock);
+  std::vector<long> block_solves(static_cast<std::size_t>(blocks), 0), block_cached(static_cast<std::size_t>(blocks), 0);
+  auto block = [&](long bk) {
+    const GlpkThreadScope scope;  // a worker thread's GLPK environment, freed after the problem below
+    ProbPtr p;
+    std::vector<int> last_rows;  // the previous objective's optimal basis (a start for new entries)
+    VectorXd x, lambda;
+    const Index k0 = bk * kBatchBlock, k1 = std::min<Index>(k0 + kBatchBlock, C.rows());
+    long& nsolves = block_solves[static_cast<std::size_t>(bk)];
+    long& ncached = block_cached[static_cast<std::size_t>(bk)];
+    for (Index k = k0; k < k1; ++k) {
+      ++nsolves;
+      BatchCache::Entry& e = cache.entries[static_cast<std::size_t>(k)];
+      const VectorXd ck = C.row(k).transpose();
+      if (b_finite) {
+        std::vector<int> rows;
+        if (static_cast<Index>(e.rows.size()) == n && e.c == ck) rows = e.rows;
+        else if (static_cast<Index>(last_rows.size()) == n) rows = last_rows;
+        bool warm = !rows.empty() && detail::dualSimplex(A, b, ck, rows, ptol, kMaxSteps, x, lambda);
+        // A new objective over the same A x ≤ b: the previous objective's optimal vertex is primal
+        // feasible, so primal steps from it (decision 152; what VerifiedPolytope and the growing
+        // sets do) answer most support queries of a fixed polytope without GLPK.
+        if (!warm && static_cast<Index>(last_rows.size()) == n) {
+          rows = last_rows;
+          warm = detail::primalSimplex(A, b, ck, rows, ptol, 1e-12 * (1.0 + ck.lpNorm<Eigen::Infinity>()), kMaxSteps, x,
+                                       lambda);
+          if (warm) lambda = lambda.cwiseMax(0.0);
+        }
+        if (warm) {
+          ++ncached;
+          out[k] = ck.dot(x);
+          if (duals != nullptr)
+            for (Index i = 0; i < n; ++i) (*duals)(k, rows[static_cast<std::size_t>(i)]) = lambda[i];
+          e.c = ck;
+          e.rows = rows;
+          last_rows = std::move(rows);
+          continue;
+        }
+      }
+      if (!p) p = load(A, b / sc);
+      const core::LpResult res = solve(p.get(), ck, false);
+      out[k] = valueOf(res) * sc;
+      e.rows.clear();
+      if (res.status != core::LpStatus::kOptimal) {
+        glp_std_basis(p.get());
         continue;
       }
+      if (duals != nullptr)
+        for (int i = 1; i <= r; ++i) (*duals)(k, i - 1) = std::max(0.0, glp_get_row_dual(p.get(), i));
+      // Keep the optimal basis when it is a vertex basis (every column basic, n rows nonbasic).
+      bool vertex = true;
+      for (int j = 1; j <= static_cast<int>(n) && vertex; ++j) vertex = glp_get_col_stat(p.get(), j) == GLP_BS;
+      if (!vertex) continue;
+      std::vector<int> rows;
+      for (int i = 1; i <= r; ++i)
+        if (glp_get_row_stat(p.get(), i) != GLP_BS) rows.push_back(i - 1);
+      if (static_cast<Index>(rows.size()) != n) continue;
+      e.c = ck;
+      e.rows = rows;
+      last_rows = std::move(rows);
     }
-    if (!p) p = load(A, b / sc);
-    const core::LpResult res = solve(p.get(), ck, false);
-    out[k] = valueOf(res) * sc;
-    e.rows.clear();
-    if (res.status != core::LpStatus::kOptimal) {
-      glp_std_basis(p.get());
-      continue;
-    }
-    if (duals != nullptr)
-      for (int i = 1; i <= r; ++i) (*duals)(k, i - 1) = std::max(0.0, glp_get_row_dual(p.get(), i));
-    // Keep the optimal basis when it is a vertex basis (every column basic, n rows nonbasic).
-    bool vertex = true;
-    for (int j = 1; j <= static_cast<int>(n) && vertex; ++j) vertex = glp_get_col_stat(p.get(), j) == GLP_BS;
-    if (!vertex) continue;
-    std::vector<int> rows;
-    for (int i = 1; i <= r; ++i)
-      if (glp_get_row_stat(p.get(), i) != GLP_BS) rows.push_back(i - 1);
-    if (static_cast<Index>(rows.size()) != n) continue;
-    e.c = ck;
-    e.rows = rows;
-    last_rows = std::move(rows);
+  };
+  if (blocks == 1) block(0);
+  else detail::parallelFor(blocks, block);
+  for (long bk = 0; bk < blocks; ++bk) {
+    solves_ += block_solves[static_cast<std::size_t>(bk)];
+    cached_ += block_cached[static_cast<std::size_t>(bk)];
   }
   return out;
 }

@@ -307,9 +307,14 @@ double graphInvarianceViolation(const std::vector<core::HPolytope>& sets,
   for (std::size_t i = 0; i < N; ++i) {
     std::vector<VectorXd> cf;
     std::vector<double> cg;
+    std::vector<std::size_t> seen;  // successors' sets taken so far: an equal set adds the same rows (decision 152)
     for (int j : successors[i]) {
       TUBEWALK_DEMAND(j >= 0 && static_cast<std::size_t>(j) < N, "graphInvarianceViolation: successor index");
       const core::HPolytope& Xj = sets[static_cast<std::size_t>(j)];
+      bool same = false;
+      for (std::size_t k : seen) same = same || (sets[k].H.rows() == Xj.H.rows() && sets[k].H.cols() == Xj.H.cols() && sets[k].H == Xj.H && sets[k].h == Xj.h);
+      if (same) continue;
+      seen.push_back(static_cast<std::size_t>(j));
       for (Index r = 0; r < Xj.rows(); ++r)
         for (const MatrixXd& Phi : closed_loops[i]) {
           cf.push_back(Phi.transpose() * Xj.H.row(r).transpose());

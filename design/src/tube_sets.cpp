@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "tubewalk/core/assert.hpp"
+#include "tubewalk/core/budget.hpp"
 #include "tubewalk/design/lp_glpk.hpp"
 #include "tubewalk/design/verify.hpp"
 
@@ -210,6 +211,7 @@ TubeSetResult computeTubeSets(const TubeSetInput& in, const graph::SetOptions& o
     computeNodeDisturbance(in, i, opt, res.nodes[i]);
     W[i] = res.nodes[i].effective;
   }
+  core::reportProgress("tube sets: W of " + std::to_string(N) + " nodes bounded");
 
   // 1b. Lower bound of every RPI set: the walk may stay at a node with a self-loop, so Z_x must
   // contain the minimal RPI set of the nominal closed loop Φ_i = A_i − B_i K_i with W_i, whose
@@ -306,6 +308,8 @@ TubeSetResult computeTubeSets(const TubeSetInput& in, const graph::SetOptions& o
     res.rpi_tau = rpi.tau;
     res.rpi_mu = rpi.mu;
     if (rpi.set.rows() == 0) return finish(TubeSetStatus::kNotCertified, "RPI set: " + rpi.message);
+    core::reportProgress("tube sets: Z_x from the template RPI (" + rpi.method + "), " + std::to_string(rpi.set.rows()) +
+                         " rows: pruning and proof");
     // Prune redundant template rows, then certify the stored set itself.
     Z = removeRedundantRows(rpi.set, lp);
     {
@@ -428,6 +432,7 @@ TubeSetResult computeTubeSets(const TubeSetInput& in, const graph::SetOptions& o
   }
   if (!infeasible.empty()) return finish(TubeSetStatus::kInfeasible, infeasible);
 
+  core::reportProgress("tube sets: Z_x proved " + std::string(res.rpi_certified ? "yes" : "no") + "; terminal sets");
   // 4. Terminal sets.
   std::vector<core::HPolytope> C(N);
   std::vector<std::vector<MatrixXd>> tloops(N);
@@ -510,6 +515,8 @@ TubeSetResult computeTubeSets(const TubeSetInput& in, const graph::SetOptions& o
   // several nodes' loops multiply its rows, decision 48) or its proof fails, a scaled copy of the
   // certified tube is an admissible invariant family too (invariant for every vertex loop, so for
   // the QP's prediction Jacobians as well).
+  core::reportProgress("tube sets: maximal admissible set " + std::string(moas.converged ? "converged" : "stopped: " + moas.message) +
+                       "; proofs of X_f");
   std::vector<double> scales;
   if (moas.converged) {
     res.proof.terminal = prove(moas);

@@ -367,6 +367,28 @@ void account(CheckResult& res, double value, double bound, const Where& where) {
   }
 }
 
+/// The same stored set (sizes, then every double).
+bool sameSet(const core::HPolytope& a, const core::HPolytope& b) {
+  return a.H.rows() == b.H.rows() && a.H.cols() == b.H.cols() && a.H == b.H && a.h == b.h;
+}
+
+/// Queries per block of supportUpperAll (fixed, like kRowBlock below).
+constexpr std::size_t kQueryBlock = 256;
+
+/// VerifiedPolytope(S).supportUpper(c) for every c, in fixed blocks of queries on parallel threads
+/// with one VerifiedPolytope each (S must give an ok() one).
+std::vector<double> supportUpperAll(const core::HPolytope& S, const std::vector<IVector>& cs) {
+  std::vector<double> out(cs.size());
+  const long blocks = static_cast<long>((cs.size() + kQueryBlock - 1) / kQueryBlock);
+  detail::parallelFor(blocks, [&](long b) {
+    const GlpkThreadScope scope;
+    VerifiedPolytope V(S);
+    const auto k1 = std::min(cs.size(), static_cast<std::size_t>(b + 1) * kQueryBlock);
+    for (auto k = static_cast<std::size_t>(b) * kQueryBlock; k < k1; ++k) out[k] = V.supportUpper(cs[k]);
+  });
+  return out;
+}
+
 /// Rows per block of the parallel checks: fixed, so the blocks (and the warm-start chains of
 /// their LPs) do not depend on the number of threads.
 constexpr Index kRowBlock = 8;
@@ -511,19 +533,40 @@ CheckResult invarianceCheck(const std::vector<core::HPolytope>& sets, const std:
       res.holds = false;
       return res;
     }
+    // Successors with the same set (a common tube, scaled alike) ask the same questions: their
+    // support bounds are computed once (decision 152) and counted for each successor as before.
+    std::vector<std::size_t> distinct, alias;
     for (int js : successors[i]) {
       const auto j = static_cast<std::size_t>(js);
       TUBEWALK_DEMAND(j < N, "invarianceCheck: successor index");
+      std::size_t a = distinct.size();
+      for (std::size_t d = 0; d < distinct.size(); ++d)
+        if (sameSet(sets[distinct[d]], sets[j])) a = d;
+      if (a == distinct.size()) distinct.push_back(j);
+      alias.push_back(a);
+    }
+    std::vector<IVector> queries;
+    std::vector<std::size_t> offset;
+    for (std::size_t j : distinct) {
+      offset.push_back(queries.size());
       for (Index r = 0; r < sets[j].rows(); ++r) {
         const IVector f = toInterval(VectorXd(sets[j].H.row(r).transpose()));
-        for (std::size_t v = 0; v < loops[i].size(); ++v) {
-          const double value = V.supportUpper(mul(loops[i][v].transpose(), f));
+        for (const IMatrix& L : loops[i]) queries.push_back(mul(L.transpose(), f));
+      }
+    }
+    const std::vector<double> values = supportUpperAll(sets[i], queries);
+    const std::size_t nl = loops[i].size();
+    for (std::size_t s = 0; s < successors[i].size(); ++s) {
+      const auto j = static_cast<std::size_t>(successors[i][s]);
+      const std::size_t base = offset[alias[s]];
+      for (Index r = 0; r < sets[j].rows(); ++r)
+        for (std::size_t v = 0; v < nl; ++v) {
+          const double value = values[base + static_cast<std::size_t>(r) * nl + v];
           account(res, value, sets[j].h[r], [&] {
             return "node index " + std::to_string(i) + " -> " + std::to_string(j) + ", row " + std::to_string(r) +
                    ", loop " + std::to_string(v);
           });
         }
-      }
     }
   }
   res.holds = res.checks > 0 && res.worst_slack >= slack;
