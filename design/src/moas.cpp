@@ -10,6 +10,7 @@
 #include <numeric>
 
 #include "set_lp.hpp"
+#include "tubewalk/design/redundancy.hpp"
 #include "tubewalk/core/assert.hpp"
 #include "tubewalk/core/budget.hpp"
 #include "tubewalk/design/lp_glpk.hpp"
@@ -33,14 +34,42 @@ double rhsScaleOf(const VectorXd& h) {
 }
 
 /// Drops every active row that the other active rows imply (up to tol), in insertion order.
-/// Returns false when the set is empty (nothing dropped then).
-bool pruneInPlace(GrowingPolytope& P, double tol) {
-  for (int k : P.activeRows()) {
+/// kEmpty when the set is empty (nothing dropped then). With a cap ≥ 0 and `sure` (per row handle:
+/// rows no prune can drop, certifiedRows), stops with kOverCap as soon as the rows kept so far
+/// and the sure rows not yet probed exceed the cap: the pruned set would exceed it (decision 153).
+/// The probes before that are the same as without the cap.
+enum class Prune { kDone, kEmpty, kOverCap };
+Prune pruneInPlace(GrowingPolytope& P, double tol, Index cap = -1, const std::vector<char>* sure = nullptr) {
+  const std::vector<int> rows = P.activeRows();
+  auto isSure = [&](int k) { return sure != nullptr && static_cast<std::size_t>(k) < sure->size() && (*sure)[static_cast<std::size_t>(k)] != 0; };
+  Index kept = 0, sure_left = 0;
+  for (int k : rows) sure_left += isSure(k) ? 1 : 0;
+  for (int k : rows) {
+    if (cap >= 0 && kept + sure_left > cap) return Prune::kOverCap;
+    if (isSure(k)) --sure_left;
     const double v = P.maximizeRelaxed(k, kProbeRelax);
-    if (v == -kInf) return false;
+    if (v == -kInf) return Prune::kEmpty;
     if (std::isfinite(v) && v <= P.bound(k) + tol) P.drop(k);
+    else ++kept;
   }
-  return true;
+  return Prune::kDone;
+}
+
+/// certainlyIrredundantRows for the active rows of a growing set, with every row's normal and the
+/// witnesses (points the growth's LPs found violating a row when it was added) as directions.
+/// Flags by row handle.
+std::vector<char> certifiedRows(const GrowingPolytope& P, const std::vector<VectorXd>& witness, double tol) {
+  std::vector<char> sure(static_cast<std::size_t>(P.handles()), 0);
+  const std::vector<int> act = P.activeRows();
+  if (act.empty()) return sure;
+  const core::HPolytope S = P.polytope();
+  std::vector<VectorXd> dirs;
+  for (int h : act)
+    if (static_cast<std::size_t>(h) < witness.size() && witness[static_cast<std::size_t>(h)].size() == S.dim())
+      dirs.push_back(witness[static_cast<std::size_t>(h)]);
+  const std::vector<char> flags = certainlyIrredundantRows(S, dirs, tol);
+  for (std::size_t r = 0; r < act.size(); ++r) sure[static_cast<std::size_t>(act[r])] = flags[r];
+  return sure;
 }
 
 /// Normalised rows with exact duplicates merged (the tighter bound kept); false if a zero row
@@ -69,6 +98,38 @@ bool normalisedRows(const core::HPolytope& S, std::vector<VectorXd>& f, std::vec
 }
 
 }  // namespace
+
+std::vector<char> certainlyIrredundantRows(const core::HPolytope& S, const std::vector<VectorXd>& directions, double tol) {
+  const Index m = S.rows(), n = S.dim();
+  std::vector<char> hit(static_cast<std::size_t>(m), 0);
+  if (m == 0) return hit;
+  for (Index r = 0; r < m; ++r)
+    if (!(S.h[r] > 0.0) || !std::isfinite(S.h[r])) return hit;  // 0 must be strictly inside
+  auto ray = [&](const VectorXd& d) {
+    if (d.size() != n || !d.allFinite() || !(d.norm() > 0.0)) return;
+    const VectorXd fd = S.H * d;
+    Index first = -1;
+    double t1 = kInf, t2 = kInf;
+    for (Index j = 0; j < m; ++j) {
+      if (!(fd[j] > 0.0)) continue;
+      const double t = S.h[j] / fd[j];
+      if (t < t1) {
+        t2 = t1;
+        t1 = t;
+        first = j;
+      } else if (t < t2) {
+        t2 = t;
+      }
+    }
+    // The point (1 + kGap/2)·t1·d violates row `first` by (kGap/2)·h_first and keeps every other
+    // row j by at least about (kGap/2)·h_j (t2 ≥ (1 + kGap)·t1); kGap ≫ the rounding of the ratios.
+    constexpr double kGap = 1e-6;
+    if (first >= 0 && t2 >= (1.0 + kGap) * t1 && 0.5 * kGap * S.h[first] > tol) hit[static_cast<std::size_t>(first)] = 1;
+  };
+  for (Index r = 0; r < m; ++r) ray(S.H.row(r).transpose());
+  for (const VectorXd& d : directions) ray(d);
+  return hit;
+}
 
 VectorXd supportRows(const core::HPolytope& S, const MatrixXd& D, core::LpSolver& lp) {
   return maximizeRows(lp, D, S.H, S.h);
@@ -207,6 +268,13 @@ MoasResult graphMoas(const std::vector<core::HPolytope>& constraints,
     VectorXd f;
     double g;
     double depth;  // max over X(i) of fᵀx − g: how deep the row cuts (normalised f)
+    VectorXd x;    // the maximiser: a point of X(i) that violates the row (its witness)
+  };
+  // Per node, by row handle: the witness of a row the growth added (empty for the constraint rows).
+  std::vector<std::vector<VectorXd>> witness(N);
+  auto setWitness = [&](std::size_t i, int h, const VectorXd& x) {
+    if (witness[i].size() <= static_cast<std::size_t>(h)) witness[i].resize(static_cast<std::size_t>(h) + 1);
+    witness[i][static_cast<std::size_t>(h)] = x;
   };
   // Rounds (breadth first, so round t holds the rows of words of length t): each node i takes the
   // rows added to its successors in the previous round, maps them by every loop of node i, and
@@ -243,30 +311,35 @@ MoasResult graphMoas(const std::vector<core::HPolytope>& constraints,
             f /= nrm;
             const double g = g0 / nrm;
             if (!countLp(i)) return fail(lpBudget());
-            const double v = X[i].maximize(f);
+            VectorXd xw;
+            const double v = X[i].maximize(f, &xw);
             if (v == -kInf) return fail("terminal set of node index " + std::to_string(i) + " became empty");
             const double depth = std::isnan(v) ? kInf : v - g;
-            if (depth > opt.redundancy_tol) cand.push_back({std::move(f), g, depth});
+            if (depth > opt.redundancy_tol) cand.push_back({std::move(f), g, depth, std::isnan(v) ? VectorXd() : xw});
           }
       if (cand.empty()) continue;
       std::sort(cand.begin(), cand.end(), [](const Candidate& a, const Candidate& b) { return a.depth > b.depth; });
       bool added_any = false;
       for (const Candidate& c : cand) {
         double v = kInf;
+        VectorXd xw;
         if (added_any) {
           if (!countLp(i)) return fail(lpBudget());
-          v = X[i].maximize(c.f);
+          v = X[i].maximize(c.f, &xw);
           if (v == -kInf) return fail("terminal set of node index " + std::to_string(i) + " became empty");
         }
         if (!added_any || std::isnan(v) || v > c.g + opt.redundancy_tol) {
-          next[i].push_back(X[i].addRow(c.f, c.g));
+          const int h = X[i].addRow(c.f, c.g);
+          next[i].push_back(h);
+          setWitness(i, h, !added_any ? c.x : std::isnan(v) ? VectorXd() : xw);
           added_any = true;
           // The cap is checked while a round adds rows, not only after it: a round of a fast-growing
           // family can add thousands of rows (each an LP against all rows before it).
           if (X[i].rows() > 2 * opt.row_cap) {
-            if (!pruneInPlace(X[i], opt.redundancy_tol))
-              return fail("terminal set of node index " + std::to_string(i) + " became empty");
-            if (X[i].rows() > opt.row_cap)
+            const std::vector<char> sure = certifiedRows(X[i], witness[i], opt.redundancy_tol);
+            const Prune pr = pruneInPlace(X[i], opt.redundancy_tol, opt.row_cap, &sure);
+            if (pr == Prune::kEmpty) return fail("terminal set of node index " + std::to_string(i) + " became empty");
+            if (pr == Prune::kOverCap || X[i].rows() > opt.row_cap)
               return fail("row cap " + std::to_string(opt.row_cap) + " reached at node index " + std::to_string(i) +
                           " (round " + std::to_string(out.rounds) + ")");
           }
@@ -274,14 +347,22 @@ MoasResult graphMoas(const std::vector<core::HPolytope>& constraints,
       }
       // Prune when the set has grown by half since the last prune (rows cut by the new ones go).
       if (X[i].rows() > opt.row_cap || 2 * X[i].rows() > 3 * rows_at_prune[i]) {
-        if (!pruneInPlace(X[i], opt.redundancy_tol))
-          return fail("terminal set of node index " + std::to_string(i) + " became empty");
+        const bool over = X[i].rows() > opt.row_cap;  // then the cap decides: stop the prune once it is certain
+        const std::vector<char> sure = over ? certifiedRows(X[i], witness[i], opt.redundancy_tol) : std::vector<char>();
+        const Prune pr = pruneInPlace(X[i], opt.redundancy_tol, over ? opt.row_cap : -1, &sure);
+        if (pr == Prune::kEmpty) return fail("terminal set of node index " + std::to_string(i) + " became empty");
+        if (pr == Prune::kOverCap)
+          return fail("row cap " + std::to_string(opt.row_cap) + " reached at node index " + std::to_string(i));
         std::vector<int> remap;
         X[i] = X[i].compacted(&remap);
         std::vector<int> kept;
         for (int h : next[i])
           if (remap[static_cast<std::size_t>(h)] >= 0) kept.push_back(remap[static_cast<std::size_t>(h)]);
         next[i] = std::move(kept);
+        std::vector<VectorXd> moved(static_cast<std::size_t>(X[i].handles()));
+        for (std::size_t h = 0; h < remap.size() && h < witness[i].size(); ++h)
+          if (remap[h] >= 0) moved[static_cast<std::size_t>(remap[h])] = std::move(witness[i][h]);
+        witness[i] = std::move(moved);
         rows_at_prune[i] = X[i].rows();
       }
       if (X[i].rows() > opt.row_cap)

@@ -590,7 +590,7 @@ RpiResult templateRpi(const MatrixXd& T, const std::vector<std::vector<MatrixXd>
       // iteration 10, and again at 20 when the duals of iteration 10 gave no certified set).
       VectorXd cp;
       int used = 0;
-      if (policyIteration(o, T, w_support, duals, 50, c, lp, cp, used)) {
+      if (policyIteration(o, T, w_support, std::move(duals), 50, c, lp, cp, used)) {  // refilled at 19 if needed
         r.method = "policy iteration (" + std::to_string(used + 1) + " LP rounds) after " + std::to_string(k) +
                    " fixed-point iterations";
         r.iterations = k + used + 1;
@@ -602,7 +602,11 @@ RpiResult templateRpi(const MatrixXd& T, const std::vector<std::vector<MatrixXd>
         if (r.certified) return r;
       }
     }
-    if (!mapF(o, T, c, w_support, lp, F, have_duals ? &duals : nullptr)) {
+    // The multipliers are used only by the policy iteration of the next iteration (10 or 20): only
+    // then are they asked for (they are a dense objectives × rows matrix: 100 MB on the three-node
+    // problem, zeroed and filled by every call that asks; decision 153).
+    const bool want_duals = have_duals && (k + 1 == kPolicyFirst || k + 1 == kPolicySwitch);
+    if (!mapF(o, T, c, w_support, lp, F, want_duals ? &duals : nullptr)) {
       r.message = "LP failed or unbounded in the RPI iteration " + std::to_string(k);
       r.iterations = k;
       return r;
@@ -871,7 +875,8 @@ PerNodeRpiResult templateRpiPerNode(const MatrixXd& T, const std::vector<std::ve
         if (res.certified) return res;
       }
     }
-    if (!map(c, F, glpks.empty() ? nullptr : &duals)) {
+    const bool want_duals = !glpks.empty() && (k + 1 == kPolicyFirst || k + 1 == kPolicySwitch);  // as templateRpi
+    if (!map(c, F, want_duals ? &duals : nullptr)) {
       res.message = "LP failed or unbounded in the per-node RPI iteration " + std::to_string(k);
       res.iterations = k;
       return res;

@@ -7,6 +7,7 @@
 
 #include "sets_test_util.hpp"
 #include "tubewalk/design/lp_glpk.hpp"
+#include "tubewalk/design/redundancy.hpp"
 #include "tubewalk/design/tube_sets.hpp"
 
 using namespace tubewalk;
@@ -278,4 +279,66 @@ TEST(SetsMoas, EmptyConstraintSetIsReportedAsEmpty) {
   ASSERT_EQ(r.sets.size(), 2u);
   EXPECT_EQ(r.sets[1].dim(), 2);
   EXPECT_FALSE(r.sets[1].contains(Eigen::Vector2d::Zero(), 1e-12));
+}
+
+// certainlyIrredundantRows (decision 153), the early stop of the growth's prune: every flagged row
+// must be irredundant by LP (max of its normal over the other rows, itself relaxed, above its
+// bound + tol), the facets of a regular polygon are all found, and implied rows never are.
+TEST(SetsRedundancy, FlaggedRowsAreIrredundantByLp) {
+  design::GlpkLpSolver lp;
+  std::mt19937 rng(31);
+  std::normal_distribution<double> g(0.0, 1.0);
+  const double tol = 1e-9;
+  auto irredundantByLp = [&](const core::HPolytope& S, Eigen::Index k) {
+    Eigen::VectorXd h = S.h;
+    h[k] += 1.0;
+    const core::LpResult r = lp.maximize(S.H.row(k).transpose(), S.H, h);
+    return r.optimal() && r.value > S.h[k] + tol;
+  };
+  // 20-gon of facets at distance 1, then 10 implied rows (1.5 times the support in their direction).
+  Eigen::MatrixXd H(30, 2);
+  Eigen::VectorXd h(30);
+  for (int r = 0; r < 20; ++r) {
+    H.row(r) << std::cos(r * M_PI / 10.0), std::sin(r * M_PI / 10.0);
+    h[r] = 1.0;
+  }
+  const core::HPolytope P20(H.topRows(20), h.head(20));
+  for (int r = 20; r < 30; ++r) {
+    Eigen::Vector2d u(g(rng), g(rng));
+    u.normalize();
+    H.row(r) = u.transpose();
+    h[r] = 1.5 * P20.support(u, lp).value;
+  }
+  const core::HPolytope S(H, h);
+  const std::vector<char> flags = design::certainlyIrredundantRows(S, {}, tol);
+  ASSERT_EQ(flags.size(), 30u);
+  for (int r = 0; r < 20; ++r) EXPECT_EQ(flags[static_cast<std::size_t>(r)], 1) << r;
+  for (int r = 20; r < 30; ++r) EXPECT_EQ(flags[static_cast<std::size_t>(r)], 0) << r;
+  // Random thin 4-D polytopes with random extra rays: no false flag, and some true ones.
+  int flagged = 0;
+  for (int t = 0; t < 20; ++t) {
+    Eigen::MatrixXd A(60, 4);
+    Eigen::VectorXd b(60);
+    const Eigen::Vector4d scale(1.0, 0.1, 3.0, 0.02);
+    for (int r = 0; r < 60; ++r) {
+      Eigen::Vector4d u(g(rng), g(rng), g(rng), g(rng));
+      u = u.cwiseQuotient(scale).normalized();
+      A.row(r) = u.transpose();
+      b[r] = 0.5 + std::abs(g(rng));
+    }
+    const core::HPolytope Q(A, b);
+    std::vector<Eigen::VectorXd> dirs;
+    for (int k = 0; k < 40; ++k) dirs.push_back(Eigen::Vector4d(g(rng), g(rng), g(rng), g(rng)).cwiseProduct(scale));
+    const std::vector<char> f = design::certainlyIrredundantRows(Q, dirs, tol);
+    for (Eigen::Index r = 0; r < Q.rows(); ++r)
+      if (f[static_cast<std::size_t>(r)] != 0) {
+        ++flagged;
+        EXPECT_TRUE(irredundantByLp(Q, r)) << "polytope " << t << " row " << r;
+      }
+  }
+  EXPECT_GT(flagged, 100);
+  // 0 not strictly inside: nothing is claimed.
+  Eigen::VectorXd h0 = h;
+  h0[3] = 0.0;
+  for (char c : design::certainlyIrredundantRows(core::HPolytope(H, h0), {}, tol)) EXPECT_EQ(c, 0);
 }
