@@ -471,7 +471,28 @@ IntervalHessian operator-(const IntervalHessian& a) {
   return r;
 }
 IntervalHessian operator-(const IntervalHessian& a, const IntervalHessian& b) { return addOrSubtract(a, b, true); }
+namespace {
+/// c·b for a constant c: the general product's terms with c's zero derivatives left out.
+IntervalHessian scaled(const Interval& c, const IntervalHessian& b) {
+  IntervalHessian r(c * b.v);
+  r.d.resize(b.d.size());
+  for (std::size_t i = 0; i < b.d.size(); ++i) r.d[i] = mulZ(c, b.d[i]);
+  r.h.resize(b.h.size());
+  for (std::size_t k = 0; k < b.h.size(); ++k) r.h[k] = mulZ(c, b.h[k]);
+  return r;
+}
+}  // namespace
+
 IntervalHessian operator*(const IntervalHessian& a, const IntervalHessian& b) {
+  if (a.d.empty() && a.h.empty()) return scaled(a.v, b);
+  if (b.d.empty() && b.h.empty()) {  // a·c: the general product's terms are a'·c and a''·c
+    IntervalHessian r(a.v * b.v);
+    r.d.resize(a.d.size());
+    for (std::size_t i = 0; i < a.d.size(); ++i) r.d[i] = mulZ(a.d[i], b.v);
+    r.h.resize(a.h.size());
+    for (std::size_t k = 0; k < a.h.size(); ++k) r.h[k] = mulZ(a.h[k], b.v);
+    return r;
+  }
   IntervalHessian r(a.v * b.v);
   const std::size_t q = commonSize(a, b);
   if (q == 0) return r;

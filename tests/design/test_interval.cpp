@@ -291,6 +291,15 @@ TEST(IntervalHessian, SkippingExactZerosMatchesTheDenseForwardMode) {
   }
   EXPECT_GE(zeros, 3);  // (z, z), (v, v), (z, v): skipped terms, and the non-zero ones agree too
   EXPECT_FALSE(f.hess(0, 1) == Interval(0.0));
+  // A constant factor on the right (the fast path of a·c).
+  const IntervalHessian g = (sin(x) * z) * IntervalHessian(Interval(3.0, 3.5));
+  reference::Dense r3{Interval(3.0, 3.5), std::vector<Interval>(q, Interval(0.0)), std::vector<Interval>(q * q, Interval(0.0))};
+  const reference::Dense rg = mul(mul(reference::sin(rx), rz), r3);
+  EXPECT_EQ(g.v, rg.v);
+  for (std::size_t i = 0; i < q; ++i) {
+    EXPECT_EQ(g.d[i], rg.d[i]) << i;
+    for (std::size_t j = 0; j < q; ++j) EXPECT_EQ(g.hess(i, j), rg.h[i * q + j]) << i << " " << j;
+  }
 }
 
 TEST(Geometry, ArcPolygonContainsArcAndIsSmallerThanTheBox) {
