@@ -2,6 +2,7 @@
 // ellipsoidal tube (SPEC §5).
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
+#include <Eigen/SparseCore>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -82,9 +83,12 @@ bool mapF(const ObjectiveSet& o, const MatrixXd& T, const VectorXd& c, const std
 /// spectral radius < 1, so every solve is well posed; otherwise (a solve is singular, non-finite
 /// or negative) the least c does not exist and false is returned. This replaces an LP in r
 /// variables with K + r rows (6 664 × 136 on the forward tube) by a few r×r solves.
-bool leastFixedPoint(const ObjectiveSet& o, const MatrixXd& duals, const std::vector<VectorXd>& w, Index r,
+bool leastFixedPoint(const ObjectiveSet& o, const MatrixXd& dense_duals, const std::vector<VectorXd>& w, Index r,
                      const VectorXd& c_start, VectorXd& c_out) {
   const Index K = o.C.rows();
+  // Each objective has at most n non-zero multipliers (a vertex basis; GLPK's can have more): the
+  // products below in sparse form cost K·n instead of K·r (decision 153).
+  const Eigen::SparseMatrix<double, Eigen::RowMajor> duals = dense_duals.sparseView(0.0, 0.0);
   VectorXd wk(K);
   for (Index k = 0; k < K; ++k)
     wk[k] = w[static_cast<std::size_t>(o.node[static_cast<std::size_t>(k)])][o.row[static_cast<std::size_t>(k)]];
@@ -221,7 +225,7 @@ bool policyIteration(const ObjectiveSet& o, const MatrixXd& T, const std::vector
         VectorXd F;
         return mapF(o, T, x, w, lp, F, &next);
       },
-      [&] { duals = std::move(next); }, c_out, used);
+      [&] { duals.swap(next); }, c_out, used);  // swap: both keep their memory (no 100 MB re-allocation per round)
 }
 
 }  // namespace
@@ -755,7 +759,7 @@ bool policyIterationPerNode(const PerNodeMap& map, const std::vector<std::vector
         VectorXd F;
         return map(x, F, &next);
       },
-      [&] { duals = std::move(next); }, c_out, used);
+      [&] { duals.swap(next); }, c_out, used);  // swap: both keep their memory (no 100 MB re-allocation per round)
 }
 
 }  // namespace
