@@ -5,11 +5,13 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numeric>
 #include <memory>
 #include <vector>
 
 #include "tubewalk/core/assert.hpp"
 #include "tubewalk/core/budget.hpp"
+#include "group_max.hpp"
 #include "parallel.hpp"
 #include "vertex_lp.hpp"
 
@@ -267,6 +269,127 @@ VectorXd GlpkLpSolver::maximizeBatch(const MatrixXd& C, const MatrixXd& A, const
     cached_ += block_cached[static_cast<std::size_t>(bk)];
   }
   return out;
+}
+
+bool detail::GroupMaxBatch::groupMax(const MatrixXd& C, const MatrixXd& A, const VectorXd& b, const std::vector<int>& group,
+                                     const VectorXd& offset, Index groups, VectorXd& out) {
+  TUBEWALK_DEMAND(C.cols() == A.cols() && A.rows() == b.size() && static_cast<Index>(group.size()) == C.rows() &&
+                      offset.size() == C.rows(),
+                  "GroupMaxBatch::groupMax: sizes");
+  out = VectorXd::Constant(groups, -std::numeric_limits<double>::infinity());
+  const Index n = A.cols();
+  const int r = static_cast<int>(A.rows());
+  if (C.rows() == 0) return true;
+  if (A.rows() == 0 || !b.allFinite()) return false;  // not the RPI's case: no bounds, no skipping
+  if (A_.rows() != A.rows() || A_.cols() != A.cols() || A_ != A) {
+    A_ = A;
+    entries_.clear();
+  }
+  if (static_cast<Index>(entries_.size()) < C.rows()) entries_.resize(static_cast<std::size_t>(C.rows()));
+  // Objectives of each group (in index order).
+  std::vector<std::vector<Index>> members(static_cast<std::size_t>(groups));
+  for (Index k = 0; k < C.rows(); ++k) {
+    TUBEWALK_DEMAND(group[static_cast<std::size_t>(k)] >= 0 && group[static_cast<std::size_t>(k)] < groups,
+                    "GroupMaxBatch::groupMax: group index");
+    members[static_cast<std::size_t>(group[static_cast<std::size_t>(k)])].push_back(k);
+  }
+  const double sc = rhsScale(b);
+  const double ptol = 1e-10 * sc;
+  constexpr int kMaxSteps = 40;
+  constexpr Index kGroupBlock = 16;
+  const long blocks = static_cast<long>((groups + kGroupBlock - 1) / kGroupBlock);
+  std::vector<long> nsolved(static_cast<std::size_t>(blocks), 0), nskipped(static_cast<std::size_t>(blocks), 0);
+  std::vector<char> failed(static_cast<std::size_t>(blocks), 0);
+  detail::parallelFor(blocks, [&](long bk) {
+    const GlpkThreadScope scope;
+    ProbPtr p;
+    std::vector<int> last_rows;
+    VectorXd x, lambda;
+    // One objective: its value (NaN when not optimal), keeping its basis and multipliers.
+    auto solveOne = [&](Index k) -> double {
+      Entry& e = entries_[static_cast<std::size_t>(k)];
+      const VectorXd ck = C.row(k).transpose();
+      std::vector<int> rows;
+      const bool own = static_cast<Index>(e.rows.size()) == n && e.c == ck;
+      if (own) rows = e.rows;
+      else if (static_cast<Index>(last_rows.size()) == n) rows = last_rows;
+      bool warm = !rows.empty() && detail::dualSimplex(A, b, ck, rows, ptol, kMaxSteps, x, lambda);
+      if (!warm && static_cast<Index>(last_rows.size()) == n) {
+        rows = last_rows;
+        warm = detail::primalSimplex(A, b, ck, rows, ptol, 1e-12 * (1.0 + ck.lpNorm<Eigen::Infinity>()), kMaxSteps, x,
+                                     lambda);
+        if (warm) lambda = lambda.cwiseMax(0.0);
+      }
+      if (warm) {
+        e.c = ck;
+        e.rows = rows;
+        e.lambda = lambda;
+        last_rows = std::move(rows);
+        return ck.dot(x);
+      }
+      if (!p) p = load(A, b / sc);
+      const core::LpResult res = solve(p.get(), ck, false);
+      e.rows.clear();
+      if (res.status != core::LpStatus::kOptimal) {
+        glp_std_basis(p.get());
+        return std::numeric_limits<double>::quiet_NaN();
+      }
+      bool vertex = true;
+      for (int j = 1; j <= static_cast<int>(n) && vertex; ++j) vertex = glp_get_col_stat(p.get(), j) == GLP_BS;
+      if (vertex) {
+        std::vector<int> basis;
+        for (int i = 1; i <= r; ++i)
+          if (glp_get_row_stat(p.get(), i) != GLP_BS) basis.push_back(i - 1);
+        if (static_cast<Index>(basis.size()) == n) {
+          e.c = ck;
+          e.lambda.resize(n);
+          for (Index i = 0; i < n; ++i) e.lambda[i] = std::max(0.0, glp_get_row_dual(p.get(), basis[static_cast<std::size_t>(i)] + 1));
+          e.rows = basis;
+          last_rows = std::move(basis);
+        }
+      }
+      return res.value * sc;
+    };
+    const Index g0 = bk * kGroupBlock, g1 = std::min<Index>(g0 + kGroupBlock, groups);
+    std::vector<std::pair<double, Index>> order;
+    for (Index g = g0; g < g1; ++g) {
+      // Upper bounds from the cached bases (+inf without one), largest first.
+      order.clear();
+      for (Index k : members[static_cast<std::size_t>(g)]) {
+        const Entry& e = entries_[static_cast<std::size_t>(k)];
+        double ub = std::numeric_limits<double>::infinity();
+        if (static_cast<Index>(e.rows.size()) == n && e.lambda.size() == n && e.c == C.row(k).transpose()) {
+          ub = 0.0;
+          for (Index i = 0; i < n; ++i) ub += e.lambda[i] * b[e.rows[static_cast<std::size_t>(i)]];
+        }
+        order.emplace_back(ub + offset[k], k);
+      }
+      std::stable_sort(order.begin(), order.end(), [](const auto& a, const auto& c) { return a.first > c.first; });
+      double best = -std::numeric_limits<double>::infinity();
+      for (const auto& [bound, k] : order) {
+        // The bound's rounding and the multipliers' residual (‖A_Bᵀλ − c‖ ≤ 1e-11 (1 + ‖c‖), decision
+        // 102) are far below the margin: an objective skipped here is below the best found.
+        if (std::isfinite(bound) && bound + 1e-9 * (1.0 + std::abs(best)) < best) {
+          ++nskipped[static_cast<std::size_t>(bk)];
+          continue;
+        }
+        ++nsolved[static_cast<std::size_t>(bk)];
+        const double v = solveOne(k);
+        if (!std::isfinite(v)) {
+          failed[static_cast<std::size_t>(bk)] = 1;
+          return;
+        }
+        best = std::max(best, v + offset[k]);
+      }
+      out[g] = best;
+    }
+  });
+  for (long bk = 0; bk < blocks; ++bk) {
+    solved_ += nsolved[static_cast<std::size_t>(bk)];
+    skipped_ += nskipped[static_cast<std::size_t>(bk)];
+    if (failed[static_cast<std::size_t>(bk)] != 0) return false;
+  }
+  return true;
 }
 
 VectorXd maximizeRows(core::LpSolver& lp, const MatrixXd& C, const MatrixXd& A, const VectorXd& b) {

@@ -15,6 +15,7 @@
 #include "tubewalk/design/lp_glpk.hpp"
 #include "tubewalk/design/plant_correction.hpp"
 #include "tubewalk/design/tube_sets.hpp"
+#include "group_max.hpp"
 #include "parallel.hpp"
 #include "sub_boxes.hpp"
 
@@ -58,8 +59,14 @@ ObjectiveSet buildObjectives(const MatrixXd& T, const std::vector<std::vector<Ma
 /// F(c) for the template set {T e ≤ c}. Returns false when an LP failed or is unbounded. With
 /// `duals` (GLPK only), the optimal multipliers of every objective.
 bool mapF(const ObjectiveSet& o, const MatrixXd& T, const VectorXd& c, const std::vector<VectorXd>& w,
-          core::LpSolver& lp, VectorXd& F, MatrixXd* duals = nullptr) {
+          core::LpSolver& lp, VectorXd& F, MatrixXd* duals = nullptr, detail::GroupMaxBatch* gm = nullptr) {
   auto* glpk = dynamic_cast<GlpkLpSolver*>(&lp);
+  if (gm != nullptr && duals == nullptr && glpk != nullptr) {  // only the row maxima: bounded solves (decision 154)
+    VectorXd off(o.C.rows());
+    for (Index k = 0; k < off.size(); ++k)
+      off[k] = w[static_cast<std::size_t>(o.node[static_cast<std::size_t>(k)])][o.row[static_cast<std::size_t>(k)]];
+    return gm->groupMax(o.C, T, c, o.row, off, T.rows(), F);
+  }
   const VectorXd vals = glpk != nullptr ? glpk->maximizeBatch(o.C, T, c, duals) : maximizeRows(lp, o.C, T, c);
   const std::size_t nodes = w.size();
   MatrixXd G = MatrixXd::Constant(T.rows(), static_cast<Index>(nodes), -kInf);
@@ -552,6 +559,7 @@ RpiResult templateRpi(const MatrixXd& T, const std::vector<std::vector<MatrixXd>
   VectorXd F;
   MatrixXd duals;
   const bool have_duals = dynamic_cast<GlpkLpSolver*>(&lp) != nullptr;
+  detail::GroupMaxBatch gm;  // the bounded row maxima of the iterations that need no multipliers
   bool stopped = false;
   // Outer certificate from an extrapolated limit: the increasing iteration converges
   // geometrically (rate ρ_j per row), so c∞ ≈ c_k + Δ_k ρ/(1 − ρ); a slightly inflated c∞ with
@@ -569,12 +577,12 @@ RpiResult templateRpi(const MatrixXd& T, const std::vector<std::vector<MatrixXd>
     }
     for (double f : {1.02, 1.05, 1.1, 1.2, 1.4, 1.7}) {
       VectorXd cand = f * lim;
-      if (!mapF(o, T, cand, w_support, lp, F)) return false;
+      if (!mapF(o, T, cand, w_support, lp, F, nullptr, &gm)) return false;
       if ((F - cand).maxCoeff() > 0.0) continue;
       // Certified RPI; tighten by downward steps while each stays certified.
       VectorXd best = cand;
       const int down = downwardSteps(best, F, [&](const VectorXd& next, VectorXd& Fn) {
-        return mapF(o, T, next, w_support, lp, Fn) && (Fn - next).maxCoeff() <= 0.0;
+        return mapF(o, T, next, w_support, lp, Fn, nullptr, &gm) && (Fn - next).maxCoeff() <= 0.0;
       });
       r.method = extrapolationMethod(f, k, down);
       r.iterations = k;
@@ -600,7 +608,7 @@ RpiResult templateRpi(const MatrixXd& T, const std::vector<std::vector<MatrixXd>
         r.iterations = k + used + 1;
         r.tau = 0.0;
         r.mu = 1e-6;
-        r.set = core::HPolytope(T, (1.0 + r.mu) * cp);
+              r.set = core::HPolytope(T, (1.0 + r.mu) * cp);
         r.worst_violation = rpiViolation(r.set, closed_loops, w_support, lp);
         r.certified = r.worst_violation <= 0.0;
         if (r.certified) return r;
@@ -610,7 +618,7 @@ RpiResult templateRpi(const MatrixXd& T, const std::vector<std::vector<MatrixXd>
     // then are they asked for (they are a dense objectives × rows matrix: 100 MB on the three-node
     // problem, zeroed and filled by every call that asks; decision 153).
     const bool want_duals = have_duals && (k + 1 == kPolicyFirst || k + 1 == kPolicySwitch);
-    if (!mapF(o, T, c, w_support, lp, F, want_duals ? &duals : nullptr)) {
+    if (!mapF(o, T, c, w_support, lp, F, want_duals ? &duals : nullptr, &gm)) {
       r.message = "LP failed or unbounded in the RPI iteration " + std::to_string(k);
       r.iterations = k;
       return r;

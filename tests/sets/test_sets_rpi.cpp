@@ -94,3 +94,60 @@ TEST(SetsRpi, SwitchedLdiTemplateRpiHoldsUnderRandomSwitching) {
     ASSERT_TRUE(Z.contains(Phi * e + test::sampleBox(W[i], rng), 1e-12));
   }
 }
+
+namespace {
+
+/// GLPK behind the plain core::LpSolver interface: templateRpi then solves every objective of
+/// every iteration (maximizeRows), with no bounded row maxima and no multipliers.
+class PlainGlpkRpi final : public core::LpSolver {
+ public:
+  core::LpResult maximize(const Eigen::VectorXd& c, const Eigen::MatrixXd& A, const Eigen::VectorXd& b) override {
+    return glpk_.maximize(c, A, b);
+  }
+  [[nodiscard]] std::string name() const override { return "glpk (plain)"; }
+
+ private:
+  design::GlpkLpSolver glpk_;
+};
+
+}  // namespace
+
+// The bounded row maxima of the fixed-point iteration (decision 154: objectives whose cached-basis
+// bound is below the row's best are not solved) against solving every objective: two nodes with
+// four contractive loops each in 3-D and 46 template rows (368 objectives per iteration, most of
+// them skipped after the first); the iteration settles before iteration 9, so both runs take the
+// same path and must give the same offsets.
+TEST(SetsRpi, BoundedRowMaximaGiveTheSameFixedPointAsEveryObjective) {
+  std::mt19937 rng(41);
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::vector<std::vector<Eigen::MatrixXd>> loops(2);
+  for (auto& node : loops)
+    for (int v = 0; v < 4; ++v) {
+      Eigen::MatrixXd M(3, 3);
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) M(i, j) = g(rng);
+      node.push_back(0.3 * M / M.operatorNorm());
+    }
+  std::vector<Eigen::VectorXd> extra;
+  for (int k = 0; k < 20; ++k) extra.push_back(Eigen::Vector3d(g(rng), g(rng), g(rng)));
+  const Eigen::MatrixXd T = design::templateDirections(3, {}, {}, extra);
+  ASSERT_EQ(T.rows(), 46);
+  std::vector<Eigen::VectorXd> w(2, Eigen::VectorXd(T.rows()));
+  const core::Box W0 = core::Box::symmetric(Eigen::Vector3d(0.1, 0.2, 0.05));
+  const core::Box W1 = core::Box::symmetric(Eigen::Vector3d(0.15, 0.1, 0.1));
+  for (Eigen::Index j = 0; j < T.rows(); ++j) {
+    w[0][j] = W0.support(T.row(j).transpose());
+    w[1][j] = W1.support(T.row(j).transpose());
+  }
+  design::GlpkLpSolver glpk;
+  PlainGlpkRpi plain;
+  const design::RpiResult a = design::templateRpi(T, loops, w, 200, 0.05, glpk);
+  const design::RpiResult b = design::templateRpi(T, loops, w, 200, 0.05, plain);
+  ASSERT_EQ(a.method, "fixed-point iteration with certified inflation");
+  ASSERT_LT(a.iterations, 9);  // settled before the policy iteration: the same path in both runs
+  EXPECT_EQ(a.iterations, b.iterations);
+  EXPECT_TRUE(a.certified);
+  ASSERT_EQ(a.set.rows(), b.set.rows());
+  for (Eigen::Index j = 0; j < a.set.rows(); ++j) EXPECT_NEAR(a.set.h[j], b.set.h[j], 1e-9 * (1.0 + std::abs(b.set.h[j]))) << j;
+  EXPECT_NEAR(a.tau, b.tau, 1e-9);
+}
