@@ -38,8 +38,9 @@ esac
 start=$(date +%s)
 # The slow design fixtures of quick tests run with the Release CLI when build/ has one (decision
 # 143): the preset leaves `slow` out, their quick dependants still run under the sanitizers.
-setup_cli=""
-if [ -x build/bin/tubewalk ]; then setup_cli="$PWD/build/bin/tubewalk"; fi
+# TUBEWALK_SETUP_CLI in the environment wins (bootstrap.sh names build/'s before it is built).
+setup_cli="${TUBEWALK_SETUP_CLI:-}"
+if [ -z "$setup_cli" ] && [ -x build/bin/tubewalk ]; then setup_cli="$PWD/build/bin/tubewalk"; fi
 if [ "$step" != "test" ]; then
   cmake --preset asan "${launcher[@]}" -DTUBEWALK_SETUP_CLI="$setup_cli" >/dev/null
   cmake --build build-asan -j"$jobs" "${targets[@]+"${targets[@]}"}"

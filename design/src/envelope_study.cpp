@@ -310,7 +310,11 @@ EnvelopeSpec loadChecked(const std::string& path) {
       for (std::size_t k = 0; k < us.size(); ++k) {
         const std::string f = "cells.use[" + std::to_string(k) + "]";
         const double v = readNumber(us[k], f, path);
-        if (std::floor(v) != v) throw InputError(f, num(v), "must be an integer", path, lineOf(us[k]));
+        // Range before the cast (a double beyond int is undefined behaviour, found by the
+        // campaign of decision 144); every count is at most 100000, so no id lies outside.
+        if (!(std::floor(v) == v && std::abs(v) <= 100000))
+          throw InputError(f, num(v), "must be an integer in [-100000, 100000] (a cell id; negative: counted from n)",
+                           path, lineOf(us[k]));
         s.cells.use.push_back(static_cast<int>(v));
       }
       for (int n : s.cells.values) {

@@ -110,6 +110,9 @@ TEST(EnvelopeStudy, ReaderErrorsNameFileLineFieldValueAndRule) {
       {"type: envelope\nproblem: tiny.yaml\ndisturbance: {lower: 0, upper: 1, step: 1}\n", "disturbance.step", 3},
       {"type: envelope\nproblem: tiny.yaml\ncells:\n  values: [8, 4]\n", "cells.values[1]", 4},
       {"type: envelope\nproblem: tiny.yaml\ncells:\n  values: [8, 16]\n  use: [-9, 0]\n", "cells.use", 5},
+      // beyond int: refused before the cast (it was undefined behaviour, decision 144)
+      {"type: envelope\nproblem: tiny.yaml\ncells:\n  values: [8, 16]\n  use: [-2147483649, 0]\n", "cells.use[0]", 5},
+      {"type: envelope\nproblem: tiny.yaml\ncells:\n  values: [8, 16]\n  use: [0, 1e12]\n", "cells.use[1]", 5},
       {"type: envelope\nproblem: tiny.yaml\nspeed: {upper: 2}\n", "speed", 3},  // no jacobian_ranges.v_f
       {"type: envelope\nproblem: tiny.yaml\ndisturbance: {upper: 2}\ngrid:\n  - {parameter: design.tube_awar, values: [true]}\n",
        "grid[0].values[0]", 5},
