@@ -62,6 +62,8 @@ if(TUBEWALK_BUILD_TESTS OR TUBEWALK_BUILD_BENCH)
   set_target_properties(tubewalk_qp_family_solvers PROPERTIES POSITION_INDEPENDENT_CODE ON)
   target_include_directories(tubewalk_qp_family_solvers PUBLIC ${PROJECT_SOURCE_DIR}/bench)
   target_link_libraries(tubewalk_qp_family_solvers PUBLIC tubewalk::runtime PRIVATE tubewalk_warnings)
+  # The sanitizer tree: N = 6 only (decision 145).
+  target_compile_definitions(tubewalk_qp_family_solvers PUBLIC TUBEWALK_QP_FAMILY_SMALL=$<BOOL:${TUBEWALK_SANITIZE}>)
 endif()
 if(TUBEWALK_BUILD_TESTS)
   enable_testing()

@@ -3,9 +3,11 @@
 
 namespace tubewalk::runtime {
 template class QpSolver<double, 6, 2, 6, 20, 1>;
+template class QpSolver<float, 6, 2, 6, 20, 1>;
+#if !TUBEWALK_QP_FAMILY_SMALL
 template class QpSolver<double, 6, 2, 10, 20, 1>;
 template class QpSolver<double, 6, 2, 20, 20, 1>;
-template class QpSolver<float, 6, 2, 6, 20, 1>;
 template class QpSolver<float, 6, 2, 10, 20, 1>;
 template class QpSolver<float, 6, 2, 20, 20, 1>;
+#endif
 }  // namespace tubewalk::runtime

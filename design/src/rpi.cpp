@@ -627,6 +627,9 @@ RpiResult templateRpi(const MatrixXd& T, const std::vector<std::vector<MatrixXd>
     r.tau = std::max(0.0, (F - c).maxCoeff());
     core::reportProgress("tube sets: RPI iteration " + std::to_string(k + 1) + "/" + std::to_string(max_iterations) +
                          ", tau = " + core::shortNumber(r.tau) + " (min h_W " + core::shortNumber(hmin) + ")");
+    // Once per iteration: since decision 154 an iteration may solve no LP at all (every
+    // objective bounded by its cached basis), so the LPs' own budget checks are not enough.
+    core::checkBudget("tube sets: RPI iteration");
     if (settled(r.tau, hmin, mu_target)) {
       stopped = true;
       break;
@@ -897,6 +900,7 @@ PerNodeRpiResult templateRpiPerNode(const MatrixXd& T, const std::vector<std::ve
     res.tau = std::max(0.0, violation(c, F));
     core::reportProgress("tube sets: per-node RPI iteration " + std::to_string(k + 1) + "/" + std::to_string(max_iterations) +
                          ", tau = " + core::shortNumber(res.tau) + " (min h_W " + core::shortNumber(hmin) + ")");
+    core::checkBudget("tube sets: per-node RPI iteration");  // as templateRpi
     if (settled(res.tau, hmin, mu_target)) {
       stopped = true;
       break;

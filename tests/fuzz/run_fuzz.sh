@@ -11,7 +11,10 @@ case "$mode" in
     if command -v ccache >/dev/null; then
       launcher=(-DCMAKE_C_COMPILER_LAUNCHER=ccache -DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
     fi
+    # -O1 -g1 as the sanitizer tree (decisions 119, 145): about half the compile CPU of
+    # RelWithDebInfo's -O2 -g, symbolised stacks all the same.
     cmake -S "$src" -B "$bin" -G "Unix Makefiles" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+      -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
       -DCMAKE_C_COMPILER="$cc" -DCMAKE_CXX_COMPILER="$cxx" -DTUBEWALK_FUZZ=ON \
       -DTUBEWALK_BUILD_TESTS=OFF -DTUBEWALK_BUILD_BENCH=OFF -DTUBEWALK_BUILD_APPS=OFF "${launcher[@]}" >/dev/null
     # TUBEWALK_FUZZ_JOBS: parallel compile jobs (default: the cores; 1 on a shared machine).

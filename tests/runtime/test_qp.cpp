@@ -555,10 +555,12 @@ void solveFamily(const std::string& file) {
 
 TEST(QpSolverBenchFamily, N6Hard) { solveFamily<6>("drone_qp_N6_hard.json"); }
 TEST(QpSolverBenchFamily, N6Soft) { solveFamily<6>("drone_qp_N6_soft.json"); }
+#if !TUBEWALK_QP_FAMILY_SMALL  // the sanitizer tree: N = 6 only (qp_family_solvers.hpp)
 TEST(QpSolverBenchFamily, N10Hard) { solveFamily<10>("drone_qp_N10_hard.json"); }
 TEST(QpSolverBenchFamily, N10Soft) { solveFamily<10>("drone_qp_N10_soft.json"); }
 TEST(QpSolverBenchFamily, N20Hard) { solveFamily<20>("drone_qp_N20_hard.json"); }
 TEST(QpSolverBenchFamily, N20Soft) { solveFamily<20>("drone_qp_N20_soft.json"); }
+#endif
 
 }  // namespace
 }  // namespace tubewalk::test

@@ -3,11 +3,13 @@
 // design map's Jacobian at the reference must lie in the sum of the parts, and removing any
 // nonzero part must let samples out.
 #include <gtest/gtest.h>
+#include <sanitizer.hpp>
 
 #include <iostream>
 #include <memory>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "tubewalk/design/design.hpp"
 #include "tubewalk/core/jacobian_correction.hpp"
@@ -21,6 +23,11 @@ using namespace tubewalk;
 namespace {
 
 constexpr int kSamples = 20000;
+// Under ASan+UBSan the interval proofs of W (allocation-heavy IntervalHessian) run ~15x slower,
+// and the three-node cases are the slowest tests of the stage (173 s and 252 s): there the
+// three-node problem is checked on its centre node only (the side nodes 63 and 1 are mirror
+// images through the same code paths); the Release run checks every node (decision 145).
+constexpr std::size_t kThreeNodeCases = TUBEWALK_TEST_ASAN ? 1 : 3;
 constexpr double kTol = 1e-12;  ///< rounding of the double evaluation of the residual
 
 struct Case {
@@ -214,7 +221,7 @@ TEST(SetsWParts, EveryPartIsProvedAndBoundsTheRk4PlantOneStepErrorWithPlantCorre
 TEST(SetsWParts, EveryPartIsProvedAndBoundsTheRk4PlantOneStepErrorOnEveryNodeOfTheThreeNodeProblem) {
   // The shipped three-node problem (crazyflie_forward_3nodes.yaml: plant correction, proved
   // discretisation part): each node's parts against 20 000 true one-step errors of the RK4 plant.
-  for (std::size_t k = 0; k < 3; ++k) {
+  for (std::size_t k = 0; k < kThreeNodeCases; ++k) {
     const Case c = wParts("crazyflie_forward_3nodes.yaml", true, k);
     SCOPED_TRACE("node " + std::to_string(c.in.nodes.front().ldi.id));
     ASSERT_TRUE(c.prob.design.plant_correction);
@@ -264,9 +271,11 @@ TEST(SetsWParts, SecondOrderRemainderIsProvedBoundsTheRk4PlantOneStepErrorAndBea
     bool corrected;
     std::size_t node;
   };
-  for (const Item& it : {Item{"crazyflie_forward_tube.yaml", false, 0}, Item{"crazyflie_forward_tube.yaml", true, 0},
-                         Item{"crazyflie_forward_3nodes.yaml", true, 0}, Item{"crazyflie_forward_3nodes.yaml", true, 1},
-                         Item{"crazyflie_forward_3nodes.yaml", true, 2}}) {
+  const std::vector<Item> items = {Item{"crazyflie_forward_tube.yaml", false, 0}, Item{"crazyflie_forward_tube.yaml", true, 0},
+                                   Item{"crazyflie_forward_3nodes.yaml", true, 0}, Item{"crazyflie_forward_3nodes.yaml", true, 1},
+                                   Item{"crazyflie_forward_3nodes.yaml", true, 2}};
+  for (std::size_t i = 0; i < 2 + kThreeNodeCases; ++i) {
+    const Item& it = items[i];
     const Case c = wParts(it.file, it.corrected, it.node, "auto");  // both decompositions, the smaller kept
     SCOPED_TRACE(std::string(it.file) + " node " + std::to_string(c.in.nodes.front().ldi.id) +
                  (it.corrected ? " corrected" : ""));

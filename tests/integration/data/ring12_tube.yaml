@@ -31,8 +31,9 @@ design:
 sets:
   template_powers: 3
   discretization_error: sampled
-  # The RPI iteration does not settle on this ring (tau grows); 200 iterations now take ~17 s
-  # (decision 102), so the cap is raised for the set computation to outlast the test's 30 s limit.
-  max_iterations: 5000
+  # The RPI iteration does not settle on this ring (tau grows); since decisions 152-154 even 5000
+  # iterations ended in 19 s (tau 1e8, "did not settle", before the test's 30 s limit), so the cap
+  # is the largest the reader takes: the set computation outlasts any time limit the test sets.
+  max_iterations: 1000000
 mpc:
   horizon: 6
