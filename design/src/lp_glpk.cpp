@@ -174,6 +174,23 @@ GlpkLpSolver& GlpkLpSolver::operator=(const GlpkLpSolver& other) {
 GlpkLpSolver::GlpkLpSolver(GlpkLpSolver&&) noexcept = default;
 GlpkLpSolver& GlpkLpSolver::operator=(GlpkLpSolver&&) noexcept = default;
 
+/// Warm answer of one objective without GLPK (decisions 102, 152): dual simplex steps from `rows`
+/// (its own cached basis or the previous objective's; may be empty), then, failing that, primal
+/// steps from the previous objective's optimal vertex `last_rows` (a new objective over the same
+/// A x ≤ b: that vertex is primal feasible, so this answers most support queries of a fixed
+/// polytope). On success `rows`, x and λ (≥ 0) describe the optimum.
+static bool warmSolve(const MatrixXd& A, const VectorXd& b, const VectorXd& ck, std::vector<int>& rows,
+                      const std::vector<int>& last_rows, double ptol, int max_steps, VectorXd& x, VectorXd& lambda) {
+  bool warm = !rows.empty() && detail::dualSimplex(A, b, ck, rows, ptol, max_steps, x, lambda);
+  if (!warm && static_cast<Index>(last_rows.size()) == A.cols()) {
+    rows = last_rows;
+    warm = detail::primalSimplex(A, b, ck, rows, ptol, 1e-12 * (1.0 + ck.lpNorm<Eigen::Infinity>()), max_steps, x,
+                                 lambda);
+    if (warm) lambda = lambda.cwiseMax(0.0);
+  }
+  return warm;
+}
+
 VectorXd GlpkLpSolver::maximizeBatch(const MatrixXd& C, const MatrixXd& A, const VectorXd& b, MatrixXd* duals) {
   TUBEWALK_DEMAND(C.cols() == A.cols() && A.rows() == b.size(), "GlpkLpSolver::maximizeBatch: sizes");
   VectorXd out(C.rows());
@@ -218,16 +235,7 @@ VectorXd GlpkLpSolver::maximizeBatch(const MatrixXd& C, const MatrixXd& A, const
         std::vector<int> rows;
         if (static_cast<Index>(e.rows.size()) == n && e.c == ck) rows = e.rows;
         else if (static_cast<Index>(last_rows.size()) == n) rows = last_rows;
-        bool warm = !rows.empty() && detail::dualSimplex(A, b, ck, rows, ptol, kMaxSteps, x, lambda);
-        // A new objective over the same A x ≤ b: the previous objective's optimal vertex is primal
-        // feasible, so primal steps from it (decision 152; what VerifiedPolytope and the growing
-        // sets do) answer most support queries of a fixed polytope without GLPK.
-        if (!warm && static_cast<Index>(last_rows.size()) == n) {
-          rows = last_rows;
-          warm = detail::primalSimplex(A, b, ck, rows, ptol, 1e-12 * (1.0 + ck.lpNorm<Eigen::Infinity>()), kMaxSteps, x,
-                                       lambda);
-          if (warm) lambda = lambda.cwiseMax(0.0);
-        }
+        const bool warm = warmSolve(A, b, ck, rows, last_rows, ptol, kMaxSteps, x, lambda);
         if (warm) {
           ++ncached;
           out[k] = ck.dot(x);
@@ -313,13 +321,7 @@ bool detail::GroupMaxBatch::groupMax(const MatrixXd& C, const MatrixXd& A, const
       const bool own = static_cast<Index>(e.rows.size()) == n && e.c == ck;
       if (own) rows = e.rows;
       else if (static_cast<Index>(last_rows.size()) == n) rows = last_rows;
-      bool warm = !rows.empty() && detail::dualSimplex(A, b, ck, rows, ptol, kMaxSteps, x, lambda);
-      if (!warm && static_cast<Index>(last_rows.size()) == n) {
-        rows = last_rows;
-        warm = detail::primalSimplex(A, b, ck, rows, ptol, 1e-12 * (1.0 + ck.lpNorm<Eigen::Infinity>()), kMaxSteps, x,
-                                     lambda);
-        if (warm) lambda = lambda.cwiseMax(0.0);
-      }
+      const bool warm = warmSolve(A, b, ck, rows, last_rows, ptol, kMaxSteps, x, lambda);
       if (warm) {
         e.c = ck;
         e.rows = rows;
