@@ -17,6 +17,8 @@ option(TUBEWALK_BUILD_TESTS "Build the test suite" ON)
 option(TUBEWALK_BUILD_BENCH "Build the benchmarks" ON)
 option(TUBEWALK_BUILD_APPS "Build the tubewalk command line" ON)
 option(TUBEWALK_FUZZ "Build the libFuzzer targets (clang only; preset fuzz, decision 77)" OFF)
+set(TUBEWALK_TEST_OPT_FLAGS "" CACHE STRING
+    "Optimisation flags for the test executables' own sources, after the build type's (e.g. -O1; the libraries keep the build type's; CI presets, decision 146)")
 option(TUBEWALK_LONG_TESTS "Register the long example studies (5-25 min each on 2 cores)" OFF)
 option(BUILD_SHARED_LIBS "Build shared libraries" ON)
 
@@ -57,13 +59,23 @@ if(TUBEWALK_BUILD_PYTHON)
 endif()
 if(TUBEWALK_BUILD_TESTS OR TUBEWALK_BUILD_BENCH)
   # The drone QP family's solvers, compiled once for test_qp.cpp and the two QP benchmarks
-  # (decision 143: six QpSolver instantiations, 20-40 CPU s each).
+  # (decision 143: six QpSolver instantiations, 20-40 CPU s each), and the QP tests' own solvers
+  # (decision 146).
   add_library(tubewalk_qp_family_solvers OBJECT bench/qp_family_solvers.cpp)
   set_target_properties(tubewalk_qp_family_solvers PROPERTIES POSITION_INDEPENDENT_CODE ON)
   target_include_directories(tubewalk_qp_family_solvers PUBLIC ${PROJECT_SOURCE_DIR}/bench)
   target_link_libraries(tubewalk_qp_family_solvers PUBLIC tubewalk::runtime PRIVATE tubewalk_warnings)
   # The sanitizer tree: N = 6 only (decision 145).
   target_compile_definitions(tubewalk_qp_family_solvers PUBLIC TUBEWALK_QP_FAMILY_SMALL=$<BOOL:${TUBEWALK_SANITIZE}>)
+endif()
+if(TUBEWALK_BUILD_TESTS)
+  # The QP tests' own solvers, compiled once with the test sources' flags (decision 146).
+  add_library(tubewalk_qp_test_solvers OBJECT bench/qp_test_solvers.cpp)
+  set_target_properties(tubewalk_qp_test_solvers PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  target_include_directories(tubewalk_qp_test_solvers PUBLIC ${PROJECT_SOURCE_DIR}/bench)
+  target_link_libraries(tubewalk_qp_test_solvers PUBLIC tubewalk::runtime PRIVATE tubewalk_warnings)
+  target_compile_definitions(tubewalk_qp_test_solvers PUBLIC TUBEWALK_QP_FAMILY_SMALL=$<BOOL:${TUBEWALK_SANITIZE}>)
+  tubewalk_test_opt_flags(bench/qp_test_solvers.cpp)
 endif()
 if(TUBEWALK_BUILD_TESTS)
   enable_testing()

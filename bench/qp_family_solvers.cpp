@@ -1,4 +1,5 @@
-// Explicit instantiations of the drone QP family's solvers (qp_family_solvers.hpp).
+// Explicit instantiations of the drone QP family's solvers (qp_family_solvers.hpp); the QP tests'
+// own solvers are in qp_test_solvers.cpp.
 #include "qp_family_solvers.hpp"
 
 namespace tubewalk::runtime {

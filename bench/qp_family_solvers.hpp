@@ -9,6 +9,16 @@
 #include <tubewalk/runtime/qp_solver.hpp>
 
 namespace tubewalk::runtime {
+// The test solvers (decision 146, qp_test_solvers.cpp): the drone-sized QP of test_qp.cpp and
+// test_qp_ipopt.cpp (N = 6, 20 initial-state rows, 8 terminal rows; plain and extended form) and
+// the dynamic-size float solver; the dynamic-size double solver is the runtime library's (mpc.hpp).
+extern template class QpSolver<double, 6, 2, 6, 20, 8>;
+extern template class QpSolver<float, 6, 2, 6, 20, 8>;
+extern template class QpSolver<double, 6, 2, 6, 20, 8, true>;
+extern template class QpSolver<float, 6, 2, 6, 20, 8, true>;
+extern template class QpSolver<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic>;
+extern template class QpSolver<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic,
+                               Eigen::Dynamic>;
 extern template class QpSolver<double, 6, 2, 6, 20, 1>;
 extern template class QpSolver<float, 6, 2, 6, 20, 1>;
 #if !TUBEWALK_QP_FAMILY_SMALL

@@ -35,13 +35,35 @@ function(tubewalk_add_module name)
   install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 endfunction()
 
-# tubewalk_add_test(NAME SOURCES ... LIBS ... LABELS ...): a GoogleTest executable registered
-# with ctest through gtest_discover_tests; LABELS are ctest labels (quick, slow, module names).
+# tubewalk_test_opt_flags(SOURCES...): TUBEWALK_TEST_OPT_FLAGS on these sources (decision 146).
+# GCC's flow warnings depend on the optimiser: at -O1 it reports Eigen's own code inlined into the
+# tests (DenseStorage copies as maybe-uninitialized, coefficient writes as potential null
+# dereferences), false positives the -O3 build of the same sources does not show. Source options
+# come after the target's and tubewalk_warnings', so these win.
+function(tubewalk_test_opt_flags)
+  if(NOT TUBEWALK_TEST_OPT_FLAGS)
+    return()
+  endif()
+  separate_arguments(_opt UNIX_COMMAND "${TUBEWALK_TEST_OPT_FLAGS}")
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    list(APPEND _opt -Wno-maybe-uninitialized -Wno-null-dereference)
+  endif()
+  set_property(SOURCE ${ARGN} APPEND PROPERTY COMPILE_OPTIONS ${_opt})
+endfunction()
+
+# tubewalk_add_test(NAME [KEEP_OPT] SOURCES ... LIBS ... LABELS ...): a GoogleTest executable
+# registered with ctest through gtest_discover_tests; LABELS are ctest labels (quick, slow, module
+# names). TUBEWALK_TEST_OPT_FLAGS (CI presets: -O1 in Release, -O0 in the sanitizer tree) compile
+# the test's own sources cheaper; the code under test is in the libraries, built with the build
+# type's flags. KEEP_OPT: the test spends its time in its own sources (decision 146).
 function(tubewalk_add_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "KEEP_OPT" "" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} tubewalk_test_support GTest::gtest_main
                         tubewalk_warnings)
+  if(NOT ARG_KEEP_OPT)
+    tubewalk_test_opt_flags(${ARG_SOURCES})
+  endif()
   # gtest_discover_tests (CMake 3.25, post-build discovery) flattens a list-valued property, so
   # only the first label would stick. ctest -L/-LE take regular expressions: one joined label
   # such as "design-slow" is selected by `-L design`, `-L slow` and excluded by `-LE slow`.

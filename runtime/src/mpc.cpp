@@ -9,6 +9,9 @@
 #include "tubewalk/core/error.hpp"
 
 namespace tubewalk::runtime {
+
+template class QpSolver<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic>;
+
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();

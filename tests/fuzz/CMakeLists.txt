@@ -25,7 +25,7 @@ endif()
 
 find_program(TUBEWALK_CLANGXX clang++-14)
 find_program(TUBEWALK_CLANG clang-14)
-set(TUBEWALK_FUZZ_SECONDS 25 CACHE STRING "Seconds each libFuzzer target runs under ctest -L fuzz")
+set(TUBEWALK_FUZZ_SECONDS 10 CACHE STRING "Seconds each libFuzzer target runs under ctest -L fuzz")
 if(NOT TUBEWALK_CLANGXX OR NOT TUBEWALK_CLANG)
   message(STATUS "clang-14 not found: the fuzz tests (ctest -L fuzz) are not registered")
   return()

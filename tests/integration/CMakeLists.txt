@@ -28,12 +28,12 @@ add_test(NAME progress.plan
                  --grep "^\\[plan +[0-9.]+ s\\] plan: Ipopt iteration 0, objective"
                  -- ${_tw} plan ${_ex}/missions/obstacle.yaml -o ${_out}/progress_plan.csv)
 set_tests_properties(progress.plan PROPERTIES LABELS "planning;quick" TIMEOUT 300)
-# --time-limit: the hopeless RPI of the 12-cell ring on {11, 0, 1} ends with exit 3 and the reason (30 s: the LMI phase takes ~3 s, ~9 s on a loaded machine).
+# --time-limit: the hopeless RPI of the 12-cell ring on {11, 0, 1} ends with exit 3 and the reason (15 s: the LMI phase takes ~3 s, ~9 s on a loaded machine).
 add_test(NAME time_limit.hopeless_sets
-         COMMAND bash ${_expect} 3 --grep "^stopped: the time limit of 30 s reached in the tube sets"
+         COMMAND bash ${_expect} 3 --grep "^stopped: the time limit of 15 s reached in the tube sets"
                  --grep "certified: the LMI \\(9\\) on 3 nodes" --grep "not certified: the tube sets"
                  --grep "to change: raise --time-limit"
-                 -- ${_tw} design ${CMAKE_CURRENT_SOURCE_DIR}/data/ring12_tube.yaml --time-limit 30 -q)
+                 -- ${_tw} design ${CMAKE_CURRENT_SOURCE_DIR}/data/ring12_tube.yaml --time-limit 15 -q)
 set_tests_properties(time_limit.hopeless_sets PROPERTIES LABELS "design;slow" TIMEOUT 300)
 
 # `export --out` and `sets --plot` written atomically (decision 114): kept files and time stamps,

@@ -1,6 +1,7 @@
 // Missions end to end: loading, planning, reference checks (independent RK4 re-integration,
 // bounds, obstacles, cells and walk), unreachable goals, refusal with the sample index, replanning.
 #include <gtest/gtest.h>
+#include <sanitizer.hpp>
 
 #include <cmath>
 #include <fstream>
@@ -112,14 +113,17 @@ TEST(Missions, GoalOutsideCertifiedCellsIsInvalidGoal) {
 TEST(Missions, UnreachableBehindWallSpendsBudget) {
   Mission m = withText("obstacles:\n  - {name: wall, box: {center: [0.5, 0.0], half_size: [0.03, 2.0]}}\n");
   m.use_planner = true;
-  m.planner.iterations = 3000;
+  // The sanitizer tree spends a smaller budget (48 s for 3000 iterations there, 11 s in Release;
+  // decision 146): the same exhaustion path.
+  const unsigned budget = TUBEWALK_TEST_ASAN ? 1000u : 3000u;
+  m.planner.iterations = budget;
   m.planner.seconds = 30.0;
   m.planner_inputs.lower << 0.3235, -0.1;
   m.planner_inputs.upper << 0.3435, 0.1;
   const PlanResult r = planMission(m);
   EXPECT_NE(r.status, PlanStatus::kOk) << r.message;
   ASSERT_TRUE(r.kino.has_value());
-  EXPECT_LE(r.kino->iterations, 3001u);
+  EXPECT_LE(r.kino->iterations, budget + 1);
 }
 
 TEST(Missions, BadMissionFieldsNameFileLineAndRule) {

@@ -23,12 +23,12 @@ endif()
 # QP solver: random-QP KKT, float/double, status paths, shared benchmark family.
 tubewalk_add_test(tubewalk_runtime_qp_tests
   SOURCES test_qp.cpp
-  LIBS tubewalk::runtime tubewalk_qp_family_solvers nlohmann_json::nlohmann_json
+  LIBS tubewalk::runtime tubewalk_qp_family_solvers tubewalk_qp_test_solvers nlohmann_json::nlohmann_json
   LABELS "runtime;quick")
 # QP solver against Ipopt (independent solver) on the same 1000 random QPs.
 tubewalk_add_test(tubewalk_runtime_qp_ipopt_tests
   SOURCES test_qp_ipopt.cpp
-  LIBS tubewalk::runtime PkgConfig::IPOPT
+  LIBS tubewalk::runtime tubewalk_qp_test_solvers PkgConfig::IPOPT
   LABELS "runtime;quick")
 # `tubewalk qp-dump` end to end: stored solution against the stored QP (KKT) and Ipopt.
 if(TUBEWALK_BUILD_APPS)

@@ -5,6 +5,7 @@
 // the KKT conditions of the sparse QP (checks toSparse / toSparsePoint against the stage form).
 #include "qp_ipopt_reference.hpp"
 #include "test_qp_support.hpp"
+#include "qp_family_solvers.hpp"
 
 #include <sanitizer.hpp>
 

@@ -18,7 +18,7 @@ tubewalk_add_test(tubewalk_sets_graph_tests
   LABELS "sets;slow")
 
 # W parts against true one-step errors of the RK4 plant (issue 13: certified envelope).
-tubewalk_add_test(tubewalk_sets_wparts_tests
+tubewalk_add_test(tubewalk_sets_wparts_tests KEEP_OPT
   SOURCES test_sets_wparts.cpp
   LIBS tubewalk::design tubewalk::graph
   LABELS "sets;quick;envelope")

@@ -35,6 +35,11 @@
 
 namespace tubewalk::runtime {
 
+/// The solver of TubeMpc is instantiated once, in the runtime library (mpc.cpp); every other
+/// translation unit links it instead of compiling it again (decision 146).
+extern template class QpSolver<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic,
+                               Eigen::Dynamic>;
+
 /// What the step applied.
 enum class StepStatus : std::uint8_t {
   kOptimal,             ///< QP solved to tolerance, law (11)
