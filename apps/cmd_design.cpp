@@ -27,10 +27,12 @@ struct DesignCliOptions {
   bool verbose = false;
   bool quiet = false;
   double time_limit = 0.0;
+  std::string terminal;  ///< overrides sets.terminal when set (decision 160)
 };
 
 void runDesign(const DesignCliOptions& o, CommandContext& ctx) {
-  const graph::Problem problem = graph::loadProblem(o.problem);
+  graph::Problem problem = graph::loadProblem(o.problem);
+  if (!o.terminal.empty()) problem.sets.terminal = o.terminal;
   // Progress lines on stderr ("[design 12.3 s] ...", like `mission`) and the --time-limit budget.
   const auto t_start = std::chrono::steady_clock::now();
   core::Budget budget(o.time_limit, [&o, t_start](const std::string& line) {
@@ -105,6 +107,10 @@ void registerDesignCommand(CLI::App& app, CommandContext& ctx) {
                   "wall-clock limit in s for the whole design (0: none; the problem's design.time_limit and "
                   "sets.time_limit limit the phases); when it runs out: exit 3 with what was certified and what not")
       ->check(CLI::Range(0.0, 1e7));
+  cmd->add_option("--terminal", o->terminal,
+                  "terminal sets, overrides sets.terminal: maximal (maximal admissible sets, alpha_i Z_x when they "
+                  "fail) or scaled_tube (X_f(i) = alpha_i Z_x directly)")
+      ->check(CLI::IsMember({"maximal", "scaled_tube"}));
   cmd->callback([o, &ctx] { runDesign(*o, ctx); });
 }
 

@@ -3,7 +3,7 @@
 // problem (crazyflie_forward.yaml, infeasibility found by the minimal-RPI bound), the three-node
 // tube problem (crazyflie_forward_3nodes.yaml, certified with X_f = alpha Z_x) and its maximal
 // admissible terminal sets alone (graphMoas up to the row cap: rows double every round).
-// Target: ≤ 5 s for the one-node problem.
+// Targets (issue 17): ≤ 0.5 s for the one-node problem, ≤ 2 s for the three-node one.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -43,11 +43,13 @@ Forward makeForward(const char* file) {
   }
 }
 
-void runSets(benchmark::State& state, const Forward& f) {
+void runSets(benchmark::State& state, const Forward& f, const char* terminal = nullptr) {
   design::TubeSetResult r;
+  graph::SetOptions so = f.problem.sets;
+  if (terminal != nullptr) so.terminal = terminal;
   for (auto _ : state) {
     design::GlpkLpSolver lp;
-    r = design::computeTubeSets(f.in, f.problem.sets, lp);
+    r = design::computeTubeSets(f.in, so, lp);
     benchmark::DoNotOptimize(r.status);
   }
   state.SetLabel(design::toString(r.status));
@@ -76,6 +78,20 @@ void BM_TubeSetsForward3Nodes(benchmark::State& state) {
   runSets(state, f);
 }
 BENCHMARK(BM_TubeSetsForward3Nodes)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+// The same two problems with sets.terminal: scaled_tube (decision 160): X_f = alpha_i Z_x without
+// the attempt at the maximal admissible sets, which fails on both (row cap; "became empty").
+void BM_TubeSetsForwardTubeScaledTube(benchmark::State& state) {
+  static const Forward f = makeForward("crazyflie_forward_tube.yaml");
+  runSets(state, f, "scaled_tube");
+}
+BENCHMARK(BM_TubeSetsForwardTubeScaledTube)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+void BM_TubeSetsForward3NodesScaledTube(benchmark::State& state) {
+  static const Forward f = makeForward("crazyflie_forward_3nodes.yaml");
+  runSets(state, f, "scaled_tube");
+}
+BENCHMARK(BM_TubeSetsForward3NodesScaledTube)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 /// The maximal admissible terminal sets of the three-node problem alone, row cap = range(0):
 /// constraints ΔX₋ ∩ {−K_i x ∈ ΔU₋,i} of the certified sets, nominal loops, complete graph.

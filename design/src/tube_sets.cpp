@@ -468,7 +468,10 @@ TubeSetResult computeTubeSets(const TubeSetInput& in, const graph::SetOptions& o
   MoasOptions mo;
   mo.row_cap = opt.terminal_row_cap;
   MoasResult moas;
-  if (opt.terminal_per_node) {
+  const bool scaled_only = opt.terminal == "scaled_tube";  // decision 160: the maximal sets not attempted
+  if (scaled_only) {
+    moas.message = "maximal admissible set not attempted (sets.terminal: scaled_tube) and alpha_i Z_x needs a proved Z_x";
+  } else if (opt.terminal_per_node) {
     moas = graphMoas(Cs, cloops, succ, mo, lp);
   } else {  // one common set: all constraints and all closed loops, a single self-loop
     core::HPolytope Call;
@@ -515,8 +518,9 @@ TubeSetResult computeTubeSets(const TubeSetInput& in, const graph::SetOptions& o
   // several nodes' loops multiply its rows, decision 48) or its proof fails, a scaled copy of the
   // certified tube is an admissible invariant family too (invariant for every vertex loop, so for
   // the QP's prediction Jacobians as well).
-  core::reportProgress("tube sets: maximal admissible set " + std::string(moas.converged ? "converged" : "stopped: " + moas.message) +
-                       "; proofs of X_f");
+  core::reportProgress(scaled_only ? std::string("tube sets: X_f(i) = alpha_i Z_x (sets.terminal: scaled_tube); proofs of X_f")
+                                   : "tube sets: maximal admissible set " +
+                                         std::string(moas.converged ? "converged" : "stopped: " + moas.message) + "; proofs of X_f");
   std::vector<double> scales;
   if (moas.converged) {
     res.proof.terminal = prove(moas);
@@ -535,7 +539,8 @@ TubeSetResult computeTubeSets(const TubeSetInput& in, const graph::SetOptions& o
       moas = scaled;
       res.proof.terminal = t;
       res.proof.terminal_method = "scaled tube alpha_i Z_x";
-      res.message = "X_f: maximal admissible set " + why + "; X_f(i) = alpha_i Z_x instead";
+      res.message = scaled_only ? std::string("X_f(i) = alpha_i Z_x (sets.terminal: scaled_tube; maximal admissible set not attempted)")
+                                : "X_f: maximal admissible set " + why + "; X_f(i) = alpha_i Z_x instead";
     } else {
       scales.clear();
     }

@@ -118,6 +118,8 @@ INSTANTIATE_TEST_SUITE_P(
                 "p.yaml:4: model.parameters.coriolis: 2: must be true or false"},
         BadCase{"UnknownTubeKind", edit(0, "sets: {tube: per_cell}"),
                 "p.yaml:17: sets.tube: per_cell: must be common or per_node"},
+        BadCase{"UnknownTerminalKind", edit(0, "sets: {terminal: minimal}"),
+                "p.yaml:17: sets.terminal: minimal: must be maximal or scaled_tube"},
         BadCase{"OutOfRangeInteger", edit(9, "  cells: 0"),
                 "p.yaml:9: partition.cells: 0: must be an integer in [1, 4096]"},
         BadCase{"OutOfRangeNumber", edit(5, "sample_time: -0.04"), "p.yaml:5: sample_time: -0.04: must be > 0"},
@@ -344,7 +346,7 @@ TEST(Problem, OptionsExplicitEdgesAndNodeWeights) {
                            "input_center: {T: 0.3, omega: 0.0}\n"
                            "design: {common_q: true, objective: min_eigenvalue, enclosure: interval, "
                            "state_scale: {x: 1, z: 1, theta: 1, v_f: 1, v_u: 1, iz: 1}}\n"
-                           "sets: {compute: false, tube: per_node, extra_directions: [[1, 0, 0, 0, 0, 0]]}\n"
+                           "sets: {compute: false, tube: per_node, terminal: scaled_tube, extra_directions: [[1, 0, 0, 0, 0, 0]]}\n"
                            "mpc: {horizon: 10, terminal: soft, tube_start: fixed}\n";
   const Problem p = parseProblem(text, "p.yaml");
   const PartitionGraph& g = p.graph;
@@ -363,6 +365,7 @@ TEST(Problem, OptionsExplicitEdgesAndNodeWeights) {
   EXPECT_EQ(p.design.state_scale.size(), 6);
   EXPECT_FALSE(p.sets.compute);
   EXPECT_EQ(p.sets.tube, "per_node");
+  EXPECT_EQ(p.sets.terminal, "scaled_tube");
   ASSERT_EQ(p.sets.extra_directions.size(), 1u);
   EXPECT_EQ(p.mpc.horizon, 10);
   EXPECT_EQ(p.mpc.terminal, core::TerminalMode::kSoft);

@@ -135,3 +135,39 @@ TEST(SetsPipeline, EmptyTighteningIsAnInfeasibleResultNamingTheConstraint) {
   EXPECT_EQ(r.status, design::TubeSetStatus::kInfeasible);
   EXPECT_NE(r.message.find("constraint"), std::string::npos) << r.message;
 }
+
+// sets.terminal: scaled_tube (decision 160) gives X_f = alpha Z_x without the maximal set's
+// growth, and the same family as the fallback the default takes when that growth fails (here
+// forced by a row cap of 1): same rows, same alpha, same proofs.
+TEST(SetsPipeline, ScaledTubeTerminalIsTheFallbackOfAFailedMaximalSet) {
+  design::GlpkLpSolver lp;
+  const PendulumCase c = makeCase();
+  graph::SetOptions maximal;
+  const design::TubeSetResult rm = design::computeTubeSets(c.in, maximal, lp);
+  ASSERT_EQ(rm.status, design::TubeSetStatus::kCertified) << rm.message;
+  EXPECT_EQ(rm.nodes[0].terminal_scale, 0.0) << "the pendulum's maximal set converges";
+
+  graph::SetOptions scaled;
+  scaled.terminal = "scaled_tube";
+  const design::TubeSetResult rs = design::computeTubeSets(c.in, scaled, lp);
+  ASSERT_EQ(rs.status, design::TubeSetStatus::kCertified) << rs.message;
+  const design::NodeTubeReport& ns = rs.nodes[0];
+  ASSERT_GT(ns.terminal_scale, 0.0);
+  EXPECT_TRUE(ns.terminal_invariant && ns.terminal_admissible && ns.terminal_bounded && ns.terminal_nonempty);
+  EXPECT_EQ(rs.proof.terminal_method, "scaled tube alpha_i Z_x");
+  EXPECT_NE(rs.message.find("sets.terminal: scaled_tube"), std::string::npos) << rs.message;
+  ASSERT_EQ(ns.terminal_set.rows(), rs.sets.rpi.rows());
+  EXPECT_TRUE(ns.terminal_set.H == rs.sets.rpi.H);
+
+  graph::SetOptions capped;
+  capped.terminal_row_cap = 1;  // the maximal set cannot fit: the default falls back to alpha Z_x
+  const design::TubeSetResult rc = design::computeTubeSets(c.in, capped, lp);
+  ASSERT_EQ(rc.status, design::TubeSetStatus::kCertified) << rc.message;
+  const design::NodeTubeReport& nc = rc.nodes[0];
+  EXPECT_NE(rc.message.find("instead"), std::string::npos) << rc.message;
+  EXPECT_EQ(nc.terminal_scale, ns.terminal_scale);
+  EXPECT_TRUE(nc.terminal_set.H == ns.terminal_set.H);
+  EXPECT_TRUE(nc.terminal_set.h == ns.terminal_set.h);
+  EXPECT_EQ(rc.proof.terminal.invariance.worst_slack, rs.proof.terminal.invariance.worst_slack);
+  EXPECT_EQ(rc.proof.terminal.admissible.worst_slack, rs.proof.terminal.admissible.worst_slack);
+}

@@ -63,6 +63,10 @@ struct SetOptions {
   int terminal_row_cap = 400;      ///< X_f row cap
   bool terminal_all_vertices = true;   ///< X_f for every vertex loop (false: nominal loops only, NOT certified)
   bool terminal_per_node = true;   ///< graph variant: one X_f per node
+  /// Which terminal sets (decision 160): "maximal" (the maximal admissible sets; when their growth
+  /// fails or their proof does, X_f(i) = alpha_i Z_x) or "scaled_tube" (X_f(i) = alpha_i Z_x
+  /// directly, the maximal sets not attempted).
+  std::string terminal = "maximal";
   int disturbance_samples = 2000;  ///< samples of the discretisation error vs the RK4 plant (diagnostic)
   /// Which bound of the discretisation-error change enters W: "proved" (interval arithmetic,
   /// provedDiscretizationErrorChange; 0 when the design map is the plant) or "sampled" (the
