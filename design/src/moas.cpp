@@ -417,15 +417,15 @@ double graphInvarianceViolation(const std::vector<core::HPolytope>& sets,
 MoasResult scaledTubeTerminalSets(const core::HPolytope& Z, const std::vector<core::HPolytope>& constraints,
                                   const std::vector<std::vector<MatrixXd>>& closed_loops,
                                   const std::vector<std::vector<int>>& successors, core::LpSolver& lp,
-                                  std::vector<double>* scales) {
+                                  std::vector<double>* scales, bool lp_check) {
   return scaledTubeTerminalSets(std::vector<core::HPolytope>(constraints.size(), Z), constraints, closed_loops, successors,
-                                lp, scales);
+                                lp, scales, lp_check);
 }
 
 MoasResult scaledTubeTerminalSets(const std::vector<core::HPolytope>& tubes, const std::vector<core::HPolytope>& constraints,
                                   const std::vector<std::vector<MatrixXd>>& closed_loops,
                                   const std::vector<std::vector<int>>& successors, core::LpSolver& lp,
-                                  std::vector<double>* scales) {
+                                  std::vector<double>* scales, bool lp_check) {
   const std::size_t N = constraints.size();
   TUBEWALK_DEMAND(closed_loops.size() == N && successors.size() == N && tubes.size() == N,
                   "scaledTubeTerminalSets: list sizes");
@@ -474,6 +474,11 @@ MoasResult scaledTubeTerminalSets(const std::vector<core::HPolytope>& tubes, con
     out.sets[i] = core::HPolytope(tubes[i].H, alpha[i] * tubes[i].h);
   }
   out.converged = true;
+  if (!lp_check) {  // the caller proves the family (decision 161)
+    out.worst_violation = std::numeric_limits<double>::quiet_NaN();
+    out.invariant = false;
+    return out;
+  }
   out.worst_violation = graphInvarianceViolation(out.sets, closed_loops, successors, lp);
   out.invariant = out.worst_violation <= 1e-8;
   if (!out.invariant) out.message = "invariance check failed by " + std::to_string(out.worst_violation);

@@ -299,6 +299,7 @@ TubeSetResult computeTubeSets(const TubeSetInput& in, const graph::SetOptions& o
   const bool per_node = opt.tube == "per_node";
   core::HPolytope Z;                   // common: Z_x; per node: the envelope {T e ≤ max_i c_i} ⊇ every Z_i
   std::vector<core::HPolytope> Zn(N);  // the tube of each node (common: Z_x for all)
+  verified::SupportMultipliers rpi_multipliers;  // of the Z_x proof's LPs (common tube), for X_f = α Z_x (decision 161)
   if (per_node) {
     if (auto fail = perNodeTubes(in, W, T, loops, wsup, succ, iloops, Wv, opt, lp, res, Zn, Z); !fail.empty())
       return finish(TubeSetStatus::kNotCertified, fail);
@@ -326,6 +327,7 @@ TubeSetResult computeTubeSets(const TubeSetInput& in, const graph::SetOptions& o
       if (chk.inflation > 0.0) Z = core::HPolytope(Z.H, Z.h * (1.0 + chk.inflation));
       res.proof.rpi = chk.check;
       res.proof.rpi_inflation = chk.inflation;
+      rpi_multipliers = std::move(chk.multipliers);
     }
     res.rpi_certified = res.proof.rpi.holds;
     res.sets.rpi = Z;
@@ -497,10 +499,10 @@ TubeSetResult computeTubeSets(const TubeSetInput& in, const graph::SetOptions& o
   // prediction Jacobians as well).
   // Proved checks of a terminal family: invariance for the loops the QP can see (tiloops) and
   // admissibility in C(i), both with the relative slack.
-  auto prove = [&](const MoasResult& r) {
+  auto prove = [&](const MoasResult& r, const verified::SupportMultipliers* hint) {
     TubeSetProof::Terminal t;
     if (r.sets.size() != N) return t;
-    t.invariance = verified::invarianceCheck(r.sets, tiloops, succ, kProofSlack);
+    t.invariance = verified::invarianceCheck(r.sets, tiloops, succ, kProofSlack, hint);
     t.admissible.holds = true;
     t.admissible.worst_slack = kInf;
     for (std::size_t i = 0; i < N; ++i) {
@@ -523,7 +525,7 @@ TubeSetResult computeTubeSets(const TubeSetInput& in, const graph::SetOptions& o
                                          std::string(moas.converged ? "converged" : "stopped: " + moas.message) + "; proofs of X_f");
   std::vector<double> scales;
   if (moas.converged) {
-    res.proof.terminal = prove(moas);
+    res.proof.terminal = prove(moas, nullptr);
     res.proof.terminal_method = "maximal admissible set (lambda-contractive, lambda = " + fmt(kTerminalContraction, 8) + ")";
   }
   const bool maximal_proved = moas.converged && res.proof.terminal.invariance.holds && res.proof.terminal.admissible.holds;
@@ -533,8 +535,11 @@ TubeSetResult computeTubeSets(const TubeSetInput& in, const graph::SetOptions& o
     const std::string why = moas.converged ? "proof failed (invariance slack " + fmt(res.proof.terminal.invariance.worst_slack) +
                                                  ", admissibility slack " + fmt(res.proof.terminal.admissible.worst_slack) + ")"
                                            : moas.message;
-    MoasResult scaled = scaledTubeTerminalSets(Zn, C, tloops, succ, lp, &scales);
-    const TubeSetProof::Terminal t = prove(scaled);
+    MoasResult scaled = scaledTubeTerminalSets(Zn, C, tloops, succ, lp, &scales, /*lp_check=*/false);  // proved below (decision 161)
+    // X_f(i) = α_i Z_x has Z_x's rows and the loops of its proof: that proof's multipliers bound
+    // its invariance queries (weak duality; decision 161) instead of a second sweep of LPs.
+    const bool hint = opt.terminal_all_vertices && !rpi_multipliers.y.empty();
+    const TubeSetProof::Terminal t = prove(scaled, hint ? &rpi_multipliers : nullptr);
     if (scaled.converged && ((t.invariance.holds && t.admissible.holds) || !moas.converged)) {
       moas = scaled;
       res.proof.terminal = t;

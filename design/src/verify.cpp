@@ -459,6 +459,10 @@ InflatedCheck rpiCheckInflated(const core::HPolytope& Z, const std::vector<std::
     const auto r1 = static_cast<std::size_t>(std::min<Index>((b + 1) * kRowBlock, Z.rows()));
     for (std::size_t k = r0 * per_row; k < r1 * per_row; ++k) q[k].y = Vb.multipliers(q[k].c);
   });
+  out.multipliers.H = Z.H;
+  for (const auto& l : loops) out.multipliers.loops_per_node.push_back(l.size());
+  out.multipliers.y.reserve(q.size());
+  for (const Query& x : q) out.multipliers.y.push_back(x.y);
   auto check = [&](const core::HPolytope& S, const core::Box& box) {
     CheckResult res;
     for (const Query& x : q) {
@@ -521,7 +525,8 @@ CheckResult graphRpiCheck(const std::vector<core::HPolytope>& sets, const std::v
 }
 
 CheckResult invarianceCheck(const std::vector<core::HPolytope>& sets, const std::vector<std::vector<IMatrix>>& loops,
-                            const std::vector<std::vector<int>>& successors, double slack) {
+                            const std::vector<std::vector<int>>& successors, double slack,
+                            const SupportMultipliers* hint) {
   CheckResult res;
   const std::size_t N = sets.size();
   TUBEWALK_DEMAND(loops.size() == N && successors.size() == N, "invarianceCheck: list sizes");
@@ -545,20 +550,53 @@ CheckResult invarianceCheck(const std::vector<core::HPolytope>& sets, const std:
       if (a == distinct.size()) distinct.push_back(j);
       alias.push_back(a);
     }
-    std::vector<IVector> queries;
+    // The hint's multipliers serve node i when X(i) has the hint's rows and node i its number of
+    // loops (the query index is then row-major as in rpiCheckInflated); per successor set, when
+    // X(j) has the hint's rows too.
+    auto hintRows = [&](const core::HPolytope& S) {
+      return S.H.rows() == hint->H.rows() && S.H.cols() == hint->H.cols() && S.H == hint->H;
+    };
+    const bool hint_i = hint != nullptr && i < hint->loops_per_node.size() && hint->loops_per_node[i] == loops[i].size() &&
+                        hintRows(sets[i]);
+    std::size_t hint_off = 0, hint_row = 0;  // the hint's queries: row r, node i, loop v at r·hint_row + hint_off + v
+    if (hint_i) {
+      for (std::size_t k = 0; k < hint->loops_per_node.size(); ++k) {
+        if (k < i) hint_off += hint->loops_per_node[k];
+        hint_row += hint->loops_per_node[k];
+      }
+      if (hint->y.size() != hint_row * static_cast<std::size_t>(hint->H.rows())) hint_row = 0;  // malformed: no hint
+    }
+    std::vector<IVector> queries, hinted_c;
+    std::vector<const std::vector<std::pair<int, double>>*> hinted_y;
     std::vector<std::size_t> offset;
+    std::vector<bool> from_hint;
     for (std::size_t j : distinct) {
-      offset.push_back(queries.size());
+      const bool h = hint_i && hint_row > 0 && hintRows(sets[j]);
+      from_hint.push_back(h);
+      offset.push_back(h ? hinted_c.size() : queries.size());
       for (Index r = 0; r < sets[j].rows(); ++r) {
         const IVector f = toInterval(VectorXd(sets[j].H.row(r).transpose()));
-        for (const IMatrix& L : loops[i]) queries.push_back(mul(L.transpose(), f));
+        for (std::size_t v = 0; v < loops[i].size(); ++v) {
+          if (h) {
+            hinted_c.push_back(mul(loops[i][v].transpose(), f));
+            hinted_y.push_back(&hint->y[static_cast<std::size_t>(r) * hint_row + hint_off + v]);
+          } else {
+            queries.push_back(mul(loops[i][v].transpose(), f));
+          }
+        }
       }
     }
-    const std::vector<double> values = supportUpperAll(sets[i], queries);
+    const std::vector<double> lp_values = supportUpperAll(sets[i], queries);
+    std::vector<double> hinted_values(hinted_c.size());
+    detail::parallelFor(static_cast<long>(hinted_c.size()), [&](long k) {
+      const auto u = static_cast<std::size_t>(k);
+      hinted_values[u] = VerifiedPolytope::dualBound(sets[i], *hinted_y[u], hinted_c[u], V.box());
+    });
     const std::size_t nl = loops[i].size();
     for (std::size_t s = 0; s < successors[i].size(); ++s) {
       const auto j = static_cast<std::size_t>(successors[i][s]);
       const std::size_t base = offset[alias[s]];
+      const std::vector<double>& values = from_hint[alias[s]] ? hinted_values : lp_values;
       for (Index r = 0; r < sets[j].rows(); ++r)
         for (std::size_t v = 0; v < nl; ++v) {
           const double value = values[base + static_cast<std::size_t>(r) * nl + v];

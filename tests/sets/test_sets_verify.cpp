@@ -257,6 +257,63 @@ TEST(VerifyRpi, InflatedCheckAgreesWithTheSeparateChecks) {
   EXPECT_EQ(none.check.where, at.where);
 }
 
+// invarianceCheck with the Z_x proof's multipliers (decision 161) on a family X(i) = α_i Z: the
+// same verdicts, counts, places and (to the LP residual) slacks as with its own LPs, for a family
+// that holds and one that does not; a hint whose multipliers are useless (all zero: the box
+// alone) still refuses the failing family, and a hint for another number of loops is not used.
+TEST(VerifyInvariance, TubeMultipliersGiveTheSameCheckOfAScaledTube) {
+  std::mt19937 rng(21);
+  const MatrixXd T = randomOrthogonal(3, rng);
+  const VectorXd d = (VectorXd(3) << 0.5, -0.25, 0.8).finished();
+  const MatrixXd Phi = T.transpose() * d.asDiagonal() * T;
+  MatrixXd H(20, 3);
+  VectorXd h(20);
+  H.topRows(3) = T;
+  H.middleRows(3, 3) = -T;
+  h.head(6).setOnes();
+  std::normal_distribution<double> g(0.0, 1.0);
+  for (int k = 6; k < 20; ++k) {
+    VectorXd u(3);
+    for (int j = 0; j < 3; ++j) u[j] = g(rng);
+    u.normalize();
+    H.row(k) = u.transpose();
+    h[k] = 0.9 * (T * u).lpNorm<1>();  // cuts the corners of {|T e| <= 1}; Φ Z ⊆ 0.8 {|T e| <= 1} keeps it
+  }
+  const core::HPolytope Z(H, h);
+  using design::verified::toInterval;
+  const std::vector<std::vector<IMatrix>> loops = {{toInterval(Phi), toInterval(MatrixXd(0.9 * Phi))},
+                                                    {toInterval(MatrixXd(0.8 * Phi)), toInterval(MatrixXd(0.7 * Phi))}};
+  const core::Box W(VectorXd::Constant(3, -1e-3), VectorXd::Constant(3, 1e-3));
+  const auto rpi = design::verified::rpiCheckInflated(Z, loops, {W, W}, 1e-6, {});
+  ASSERT_EQ(rpi.multipliers.y.size(), 20u * 4u);
+  auto family = [&](double a0, double a1) {
+    return std::vector<core::HPolytope>{core::HPolytope(H, a0 * h), core::HPolytope(H, a1 * h)};
+  };
+  const std::vector<std::vector<int>> succ = {{0, 1}, {1}};
+  for (const auto& [a0, a1] : {std::pair{0.4, 0.5}, std::pair{0.5, 0.2}}) {
+    const auto sets = family(a0, a1);
+    const auto ref = design::verified::invarianceCheck(sets, loops, succ, 1e-6);
+    const auto got = design::verified::invarianceCheck(sets, loops, succ, 1e-6, &rpi.multipliers);
+    EXPECT_EQ(got.holds, ref.holds) << a0 << " " << a1;
+    EXPECT_EQ(got.checks, ref.checks);
+    EXPECT_NEAR(got.worst_slack, ref.worst_slack, 1e-9);
+    EXPECT_EQ(got.where, ref.where);
+    design::verified::SupportMultipliers zero = rpi.multipliers;
+    for (auto& y : zero.y) y.clear();
+    const auto loose = design::verified::invarianceCheck(sets, loops, succ, 1e-6, &zero);
+    EXPECT_LE(loose.worst_slack, ref.worst_slack + 1e-12);
+    if (!ref.holds) {
+      EXPECT_FALSE(loose.holds);
+    }
+    design::verified::SupportMultipliers other = zero;
+    other.loops_per_node = {3, 1};
+    const auto unused = design::verified::invarianceCheck(sets, loops, succ, 1e-6, &other);
+    EXPECT_EQ(unused.worst_slack, ref.worst_slack);
+  }
+  EXPECT_TRUE(design::verified::invarianceCheck(family(0.4, 0.5), loops, succ, 1e-6, &rpi.multipliers).holds);
+  EXPECT_FALSE(design::verified::invarianceCheck(family(0.5, 0.2), loops, succ, 1e-6, &rpi.multipliers).holds);
+}
+
 TEST(VerifyInvariance, ContractiveSetProvedAndTouchingSetRefused) {
   MatrixXd Phi(2, 2);
   Phi << 0.6, 0.3, -0.2, 0.5;  // ‖Φ‖∞ = 0.9

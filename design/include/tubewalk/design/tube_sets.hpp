@@ -109,7 +109,7 @@ struct NodeTubeReport {
   int terminal_rows = 0;
   bool terminal_invariant = false;  ///< LP check Φ X_f(i) ⊆ X_f(j) ∀ j, v
   bool terminal_admissible = false; ///< X_f(i) ⊆ ΔX₋ and −K_i X_f(i) ⊆ ΔU₋,i
-  double terminal_worst_violation = 0.0;
+  double terminal_worst_violation = 0.0;  ///< of that LP check; NaN for alpha Z_x (proved only, decision 161)
   bool terminal_nonempty = false;
   bool terminal_bounded = false;
   core::Box terminal_box;          ///< bounding box of X_f(i)
@@ -447,24 +447,27 @@ struct MoasResult {
 /// i (i included). Z is RPI for every vertex of every node, so Φ Z ⊆ Z ⊖ W ⊆ Z and, Z being
 /// a polytope containing 0, Φ(α_i Z) ⊆ α_i Z ⊆ α_j Z for every successor j: the family is
 /// invariant along every walk of the graph for every vertex loop, not only the nominal one.
-/// The result's converged/invariant/worst_violation come from graphInvarianceViolation with
-/// the given loops; empty sets (α ≤ 0) are reported in the message.
+/// The result's invariant/worst_violation come from graphInvarianceViolation with the given
+/// loops; empty sets (α ≤ 0) are reported in the message. lp_check = false skips that LP check
+/// (invariant false, worst_violation NaN) for a caller that proves the family itself
+/// (computeTubeSets runs verified::invarianceCheck, whose verdict alone decides; decision 161).
 [[nodiscard]] MoasResult scaledTubeTerminalSets(const core::HPolytope& Z, const std::vector<core::HPolytope>& constraints,
                                                 const std::vector<std::vector<MatrixXd>>& closed_loops,
                                                 const std::vector<std::vector<int>>& successors, core::LpSolver& lp,
-                                                std::vector<double>* scales = nullptr);
+                                                std::vector<double>* scales = nullptr, bool lp_check = true);
 
 /// Per-node variant (sets.tube: per_node, decision 131): X(i) = α_i Z_i, α_i = min of α_C(j) over the
 /// nodes j reachable from i, α_C(j) the largest scale of Z_j inside C(j). Why it is invariant: the
 /// tubes satisfy Φ_{i,v} Z_i ⊕ W_i ⊆ Z_j on every edge (i, j), so Φ_{i,v} Z_i ⊆ Z_j (0 ∈ W_i); Φ is
 /// linear, so Φ_{i,v}(α_i Z_i) = α_i Φ_{i,v} Z_i ⊆ α_i Z_j; every node reachable from j is reachable
 /// from i, so α_i ≤ α_j, and Z_j is convex with 0 ∈ Z_j, so α_i Z_j ⊆ α_j Z_j = X(j). The result is
-/// LP-checked (graphInvarianceViolation) and the caller proves it (verified::invarianceCheck).
+/// LP-checked (graphInvarianceViolation; unless lp_check is false) and the caller proves it
+/// (verified::invarianceCheck).
 [[nodiscard]] MoasResult scaledTubeTerminalSets(const std::vector<core::HPolytope>& tubes,
                                                 const std::vector<core::HPolytope>& constraints,
                                                 const std::vector<std::vector<MatrixXd>>& closed_loops,
                                                 const std::vector<std::vector<int>>& successors, core::LpSolver& lp,
-                                                std::vector<double>* scales = nullptr);
+                                                std::vector<double>* scales = nullptr, bool lp_check = true);
 
 /// Removes rows that an LP shows redundant (keeps the first of duplicates). Empty set: unchanged.
 [[nodiscard]] core::HPolytope removeRedundantRows(const core::HPolytope& S, core::LpSolver& lp,

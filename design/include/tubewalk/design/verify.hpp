@@ -109,9 +109,21 @@ struct CheckResult {
 /// valid bound, and the optimal y of Z is optimal for Z_s, whose right-hand side is only scaled),
 /// with Z_s's own proved box. The rows are checked in parallel, in fixed blocks of rows with one
 /// VerifiedPolytope each, so the result does not depend on the number of threads.
+/// Multipliers of the support LPs of a polytope with rows H, one list (row, y ≥ 0) per query
+/// c = Φ_{i,v}ᵀ h_r, in rpiCheckInflated's order (row r, then node index i, then loop v).
+/// Any y ≥ 0 bounds the support of every polytope {H e ≤ b} (weak duality with its own proved
+/// box), and the optimal y of one right-hand side is optimal for its positive multiples: the
+/// invariance check of X_f(i) = α_i Z_x takes them instead of solving its LPs (decision 161).
+struct SupportMultipliers {
+  MatrixXd H;
+  std::vector<std::size_t> loops_per_node;
+  std::vector<std::vector<std::pair<int, double>>> y;
+};
+
 struct InflatedCheck {
   CheckResult check;
   double inflation = 0.0;
+  SupportMultipliers multipliers;  ///< of Z's support LPs (valid for Z_s and α Z_s too)
 };
 [[nodiscard]] InflatedCheck rpiCheckInflated(const core::HPolytope& Z, const std::vector<std::vector<IMatrix>>& loops,
                                              const std::vector<core::Box>& W, double slack,
@@ -126,10 +138,15 @@ struct InflatedCheck {
                                         const std::vector<std::vector<int>>& successors, double slack);
 
 /// Proved invariance of a family: Φ_{i,v} X(i) ⊆ X(j) for every successor index j of i and loop v
-/// (relative slack on each row of X(j)); sets must contain 0 and be bounded.
+/// (relative slack on each row of X(j)); sets must contain 0 and be bounded. With `hint`, the
+/// queries of a node i and successor j whose sets both have the rows hint->H (and as many loops
+/// of node i as the hint) are bounded with the hint's multipliers instead of LPs (decision 161):
+/// the bound is as rigorous (outward-rounded weak duality over X(i)'s proved box) and, for loops
+/// equal to the hint's, as tight as a fresh LP's up to its residual; other queries solve LPs.
 [[nodiscard]] CheckResult invarianceCheck(const std::vector<core::HPolytope>& sets,
                                           const std::vector<std::vector<IMatrix>>& loops,
-                                          const std::vector<std::vector<int>>& successors, double slack);
+                                          const std::vector<std::vector<int>>& successors, double slack,
+                                          const SupportMultipliers* hint = nullptr);
 
 /// Proved containment S ⊆ C = {G x ≤ g} with relative slack on each row of C.
 [[nodiscard]] CheckResult containmentCheck(const core::HPolytope& S, const core::HPolytope& C, double slack);
