@@ -463,10 +463,20 @@ InflatedCheck rpiCheckInflated(const core::HPolytope& Z, const std::vector<std::
   for (const auto& l : loops) out.multipliers.loops_per_node.push_back(l.size());
   out.multipliers.y.reserve(q.size());
   for (const Query& x : q) out.multipliers.y.push_back(x.y);
+  // The bounds of a sweep in parallel (each is a pure function of its query), then counted in
+  // rpiCheck's order on one thread: the same worst row and place as a sequential sweep (decision 162).
+  std::vector<double> values(q.size());
   auto check = [&](const core::HPolytope& S, const core::Box& box) {
     CheckResult res;
-    for (const Query& x : q) {
-      const double value = (Interval(VerifiedPolytope::dualBound(S, x.y, x.c, box)) + Interval(x.hw)).hi;
+    const long vblocks = static_cast<long>((q.size() + kQueryBlock - 1) / kQueryBlock);
+    detail::parallelFor(vblocks, [&](long b) {
+      const auto k1 = std::min(q.size(), static_cast<std::size_t>(b + 1) * kQueryBlock);
+      for (auto k = static_cast<std::size_t>(b) * kQueryBlock; k < k1; ++k)
+        values[k] = (Interval(VerifiedPolytope::dualBound(S, q[k].y, q[k].c, box)) + Interval(q[k].hw)).hi;
+    });
+    for (std::size_t k = 0; k < q.size(); ++k) {
+      const Query& x = q[k];
+      const double value = values[k];
       account(res, value, S.h[x.row], [&] {
         return "row " + std::to_string(x.row) + ", node index " + std::to_string(x.node) + ", vertex " +
                std::to_string(x.loop);
