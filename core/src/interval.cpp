@@ -83,11 +83,15 @@ Interval Interval::hull(const Interval& a, const Interval& b) {
   return {std::min(a.lo, b.lo), std::max(a.hi, b.hi)};
 }
 
-Interval operator+(const Interval& a, const Interval& b) { return {sumLo(a.lo, b.lo), sumHi(a.hi, b.hi)}; }
-Interval operator-(const Interval& a, const Interval& b) { return {sumLo(a.lo, -b.hi), sumHi(a.hi, -b.lo)}; }
-Interval operator-(const Interval& a) { return {-a.hi, -a.lo}; }
-
-Interval operator*(const Interval& a, const Interval& b) {
+// The arithmetic proper has internal linkage (decision 163): the exported operators below are
+// interposable in the shared library (-fPIC), so GCC calls them through the PLT even from this
+// file and never inlines them; the forward modes further down (IntervalDual, IntervalHessian)
+// call these instead, the same code, so the same intervals.
+namespace {
+inline Interval addI(const Interval& a, const Interval& b) { return {sumLo(a.lo, b.lo), sumHi(a.hi, b.hi)}; }
+inline Interval subI(const Interval& a, const Interval& b) { return {sumLo(a.lo, -b.hi), sumHi(a.hi, -b.lo)}; }
+inline Interval negI(const Interval& a) { return {-a.hi, -a.lo}; }
+inline Interval mulI(const Interval& a, const Interval& b) {
   if (a.degenerate() && a.lo == 0.0) return {0.0, 0.0};
   if (b.degenerate() && b.lo == 0.0) return {0.0, 0.0};
   if (std::isfinite(a.lo) && std::isfinite(a.hi) && std::isfinite(b.lo) && std::isfinite(b.hi)) {
@@ -118,6 +122,13 @@ Interval operator*(const Interval& a, const Interval& b) {
   }
   return {lo, hi};
 }
+
+}  // namespace
+
+Interval operator+(const Interval& a, const Interval& b) { return addI(a, b); }
+Interval operator-(const Interval& a, const Interval& b) { return subI(a, b); }
+Interval operator-(const Interval& a) { return negI(a); }
+Interval operator*(const Interval& a, const Interval& b) { return mulI(a, b); }
 
 Interval operator/(const Interval& a, const Interval& b) {
   if (b.lo <= 0.0 && b.hi >= 0.0) return {-kInf, kInf};
@@ -233,11 +244,11 @@ namespace {
 inline bool isZero(const Interval& x) { return x.lo == 0.0 && x.hi == 0.0; }
 /// x·y and x + y, skipping what is exactly zero: the same intervals as operator* and operator+
 /// (which return [0, 0] for a zero factor and x exactly for x + [0, 0]), without the calls.
-inline Interval mulZ(const Interval& x, const Interval& y) { return isZero(x) || isZero(y) ? Interval(0.0) : x * y; }
+inline Interval mulZ(const Interval& x, const Interval& y) { return isZero(x) || isZero(y) ? Interval(0.0) : mulI(x, y); }
 inline Interval addZ(const Interval& x, const Interval& y) {
   if (isZero(y)) return x;
   if (isZero(x)) return y;
-  return x + y;
+  return addI(x, y);
 }
 }  // namespace
 
@@ -256,19 +267,19 @@ IntervalDual::IntervalDual(Interval value, int size, int index) : v(value), d(st
 }
 
 IntervalDual operator+(const IntervalDual& a, const IntervalDual& b) {
-  IntervalDual r(a.v + b.v);
+  IntervalDual r(addI(a.v, b.v));
   const std::size_t n = commonSize(a, b);
   r.d.resize(n);
   for (std::size_t i = 0; i < n; ++i) r.d[i] = addZ(grad(a, i), grad(b, i));
   return r;
 }
 IntervalDual operator-(const IntervalDual& a, const IntervalDual& b) {
-  IntervalDual r(a.v - b.v);
+  IntervalDual r(subI(a.v, b.v));
   const std::size_t n = commonSize(a, b);
   r.d.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     const Interval x = grad(a, i), y = grad(b, i);
-    r.d[i] = isZero(y) ? x : isZero(x) ? -y : x - y;
+    r.d[i] = isZero(y) ? x : isZero(x) ? negI(y) : subI(x, y);
   }
   return r;
 }
@@ -279,7 +290,7 @@ IntervalDual operator-(const IntervalDual& a) {
   return r;
 }
 IntervalDual operator*(const IntervalDual& a, const IntervalDual& b) {
-  IntervalDual r(a.v * b.v);
+  IntervalDual r(mulI(a.v, b.v));
   const std::size_t n = commonSize(a, b);
   r.d.resize(n);
   for (std::size_t i = 0; i < n; ++i) r.d[i] = addZ(mulZ(grad(a, i), b.v), mulZ(a.v, grad(b, i)));
@@ -412,7 +423,7 @@ IntervalHessian compose(const IntervalHessian& a, const Interval& f0, const Inte
     for (std::size_t j = i; j < q; ++j) {
       const Interval t1 = ah != nullptr ? mulZ(f1, ah[i * q + j]) : kZero;
       const Interval& dj = a.d[j];
-      const Interval t2 = isZero(di) || isZero(dj) ? kZero : mulZ(f2, di * dj);
+      const Interval t2 = isZero(di) || isZero(dj) ? kZero : mulZ(f2, mulI(di, dj));
       const Interval v = addZ(t1, t2);
       r.h[i * q + j] = v;
       r.h[j * q + i] = v;
@@ -430,13 +441,13 @@ IntervalHessian withoutHessian(Interval v, std::vector<Interval> d) {
 }
 /// a ± b (sign +1 or −1) with the zero terms skipped.
 IntervalHessian addOrSubtract(const IntervalHessian& a, const IntervalHessian& b, bool subtract) {
-  IntervalHessian r(subtract ? a.v - b.v : a.v + b.v);
+  IntervalHessian r(subtract ? subI(a.v, b.v) : addI(a.v, b.v));
   const std::size_t q = commonSize(a, b);
   if (q == 0) return r;
   auto combine = [subtract](const Interval& x, const Interval& y) {
     if (isZero(y)) return x;
-    if (isZero(x)) return subtract ? -y : y;
-    return subtract ? x - y : x + y;
+    if (isZero(x)) return subtract ? negI(y) : y;
+    return subtract ? subI(x, y) : addI(x, y);
   };
   r.d.resize(q);
   r.h.resize(q * q);
@@ -474,7 +485,7 @@ IntervalHessian operator-(const IntervalHessian& a, const IntervalHessian& b) { 
 namespace {
 /// c·b for a constant c: the general product's terms with c's zero derivatives left out.
 IntervalHessian scaled(const Interval& c, const IntervalHessian& b) {
-  IntervalHessian r(c * b.v);
+  IntervalHessian r(mulI(c, b.v));
   r.d.resize(b.d.size());
   for (std::size_t i = 0; i < b.d.size(); ++i) r.d[i] = mulZ(c, b.d[i]);
   r.h.resize(b.h.size());
@@ -486,14 +497,14 @@ IntervalHessian scaled(const Interval& c, const IntervalHessian& b) {
 IntervalHessian operator*(const IntervalHessian& a, const IntervalHessian& b) {
   if (a.d.empty() && a.h.empty()) return scaled(a.v, b);
   if (b.d.empty() && b.h.empty()) {  // a·c: the general product's terms are a'·c and a''·c
-    IntervalHessian r(a.v * b.v);
+    IntervalHessian r(mulI(a.v, b.v));
     r.d.resize(a.d.size());
     for (std::size_t i = 0; i < a.d.size(); ++i) r.d[i] = mulZ(a.d[i], b.v);
     r.h.resize(a.h.size());
     for (std::size_t k = 0; k < a.h.size(); ++k) r.h[k] = mulZ(a.h[k], b.v);
     return r;
   }
-  IntervalHessian r(a.v * b.v);
+  IntervalHessian r(mulI(a.v, b.v));
   const std::size_t q = commonSize(a, b);
   if (q == 0) return r;
   r.d.resize(q);
