@@ -1,7 +1,9 @@
 #include "vertex_lp.hpp"
 
 #include <Eigen/LU>
+#include <algorithm>
 #include <limits>
+#include <vector>
 
 namespace tubewalk::design::detail {
 namespace {
@@ -25,6 +27,27 @@ bool factor(const MatrixXd& A, const VectorXd& b, const VectorXd& c, const std::
          (AB * x - bB).lpNorm<Eigen::Infinity>() <= 1e-11 * (1.0 + bB.lpNorm<Eigen::Infinity>());
 }
 
+/// out[i] = A.row(i)·v for every row i, each sum in the order of Eigen's dot product of a row
+/// of a column-major matrix (a_i0 v_0, then + a_ij v_j for j = 1, 2, …: the same doubles), but
+/// column by column over contiguous memory (decision 164).
+void rowDots(const MatrixXd& A, const VectorXd& v, std::vector<double>& out) {
+  const Index m = A.rows(), n = A.cols();
+  out.resize(static_cast<std::size_t>(m));
+  if (n == 0) {
+    std::fill(out.begin(), out.end(), 0.0);
+    return;
+  }
+  const double* a = A.data();
+  double* o = out.data();
+  const double v0 = v[0];
+  for (Index i = 0; i < m; ++i) o[i] = a[i] * v0;
+  for (Index j = 1; j < n; ++j) {
+    const double* col = a + j * m;
+    const double vj = v[j];
+    for (Index i = 0; i < m; ++i) o[i] += col[i] * vj;
+  }
+}
+
 }  // namespace
 
 bool dualSimplex(const MatrixXd& A, const VectorXd& b, const VectorXd& c, std::vector<int>& rows, double ptol,
@@ -36,8 +59,10 @@ bool dualSimplex(const MatrixXd& A, const VectorXd& b, const VectorXd& c, std::v
     if (!factor(A, b, c, rows, lu, x, lambda) || lambda.minCoeff() < 0.0) return false;
     Index q = -1;
     double worst = ptol;
+    thread_local std::vector<double> ax;
+    rowDots(A, x, ax);
     for (Index i = 0; i < A.rows(); ++i) {
-      const double v = A.row(i).dot(x) - b[i];
+      const double v = ax[static_cast<std::size_t>(i)] - b[i];
       if (v > worst) {
         worst = v;
         q = i;
@@ -79,11 +104,14 @@ bool primalSimplex(const MatrixXd& A, const VectorXd& b, const VectorXd& c, std:
     Index enter = -1;
     double t_min = std::numeric_limits<double>::infinity();
     const double d_tol = 1e-12 * (1.0 + d.lpNorm<Eigen::Infinity>());
+    thread_local std::vector<double> adv, axv;
+    rowDots(A, d, adv);
+    rowDots(A, x, axv);
     for (Index i = 0; i < A.rows(); ++i) {
       if (in_basis[static_cast<std::size_t>(i)] != 0) continue;
-      const double ad = A.row(i).dot(d);
+      const double ad = adv[static_cast<std::size_t>(i)];
       if (ad <= d_tol) continue;
-      const double t = std::max(0.0, b[i] - A.row(i).dot(x)) / ad;
+      const double t = std::max(0.0, b[i] - axv[static_cast<std::size_t>(i)]) / ad;
       if (t < t_min) {
         t_min = t;
         enter = i;
