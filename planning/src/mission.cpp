@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -15,9 +16,16 @@
 #include "tubewalk/core/error.hpp"
 #include "tubewalk/core/expression_model.hpp"
 #include "tubewalk/core/input_file.hpp"
+#include "tubewalk/planning/online_planner.hpp"
 
 namespace tubewalk::planning {
 namespace {
+
+std::string fmtNum(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
@@ -509,14 +517,16 @@ Mission parseMission(const std::string& text, const std::string& source, const s
       if (from < 0.0) mg["from"].fail("must be >= 0 (s)");
       if (!(to >= from)) mg["to"].fail("must be >= from");
       if (!(every > 0.0)) mg["every"].fail("must be > 0 (s)");
+      if (const double steps = std::ceil((to - from) / every - 1e-9); !(steps <= kMaxMovingGoalSteps))
+        mg["every"].fail("gives " + fmtNum(steps) + " goal steps from " + fmtNum(from) + " s to " + fmtNum(to) +
+                         " s: at most 10000 (raise every or bring to closer to from)");
       double x0 = m.goal[m.position_x], z0 = m.goal[m.position_z], x1 = x0, z1 = z0;
       if (mg["start"].present()) position(mg["start"], x0, z0, x0, z0);
       if (!mg["end"].present()) mg["end"].fail("is required");
       position(mg["end"], x1, z1, x0, z0);
-      const int steps = std::max(1, static_cast<int>(std::ceil((to - from) / every - 1e-9)));
-      for (int i = 0; i <= steps; ++i) {
-        const double s = static_cast<double>(i) / steps;
-        m.goal_events.push_back({from + s * (to - from), x0 + s * (x1 - x0), z0 + s * (z1 - z0), mg.line});
+      for (GoalEvent e : movingGoalEvents(from, to, every, x0, z0, x1, z1)) {
+        e.line = mg.line;
+        m.goal_events.push_back(e);
       }
       std::stable_sort(m.goal_events.begin(), m.goal_events.end(),
                        [](const GoalEvent& a, const GoalEvent& b) { return a.at < b.at; });

@@ -97,8 +97,13 @@ std::vector<GoalEvent> movingGoalEvents(double from, double to, double every, do
   if (!std::isfinite(from) || !std::isfinite(to) || !(to >= from))
     throw InputError("moving_goal.to", num(to), "must be a time >= from (" + num(from) + " s)");
   if (!std::isfinite(every) || !(every > 0.0)) throw InputError("moving_goal.every", num(every), "must be > 0 (s)");
+  const double n = std::ceil((to - from) / every - 1e-9);
+  if (!(n <= kMaxMovingGoalSteps))
+    throw InputError("moving_goal.every", num(every),
+                     "gives " + num(n) + " goal steps from " + num(from) + " s to " + num(to) +
+                         " s: at most 10000 (raise every or bring to closer to from)");
   std::vector<GoalEvent> ev;
-  const int steps = std::max(1, static_cast<int>(std::ceil((to - from) / every - 1e-9)));
+  const int steps = std::max(1, static_cast<int>(n));
   for (int i = 0; i <= steps; ++i) {
     const double s = static_cast<double>(i) / steps;
     ev.push_back({from + s * (to - from), x0 + s * (x1 - x0), z0 + s * (z1 - z0), 0});

@@ -36,3 +36,12 @@ if(TARGET tubewalk_cli)
                    -o ${CMAKE_CURRENT_BINARY_DIR}/too_short.csv)
   set_tests_properties(planning.cli_infeasible_names_bounds PROPERTIES LABELS "planning;quick;asan-cli" TIMEOUT 120)
 endif()
+
+# A moving goal with billions of steps is refused by the reader, with its line (decision 147).
+if(TARGET tubewalk_cli)
+  add_test(NAME planning.moving_goal_step_count_bounded
+           COMMAND bash ${PROJECT_SOURCE_DIR}/tests/integration/expect_exit.sh 2
+                   --grep "moving_goal_billions.yaml:10: moving_goal.every: 2.0: gives 2.14748e[+]09 goal steps from 3 s to 4.29497e[+]09 s: at most 10000"
+                   -- $<TARGET_FILE:tubewalk_cli> check --kind mission ${CMAKE_CURRENT_SOURCE_DIR}/data/moving_goal_billions.yaml)
+  set_tests_properties(planning.moving_goal_step_count_bounded PROPERTIES LABELS "planning;quick;asan-cli" TIMEOUT 60)
+endif()

@@ -153,9 +153,14 @@ class OnlinePlanner {
   std::thread thread_;
 };
 
+/// At most this many steps of a moving goal ((to − from) / every): a user's `to: 4294967296`
+/// would otherwise loop over billions of events (found by the session-10 fuzz campaign).
+inline constexpr double kMaxMovingGoalSteps = 10000.0;
+
 /// A moving goal as goal events: from time `from` to `to`, every `every` seconds, the goal moves
 /// on the straight line from (x0, z0) to (x1, z1) (first event at `from` with (x0, z0), last at
-/// `to` with (x1, z1)).
+/// `to` with (x1, z1)). Throws InputError for a non-finite or reversed range, every <= 0 or more
+/// than kMaxMovingGoalSteps steps.
 [[nodiscard]] std::vector<GoalEvent> movingGoalEvents(double from, double to, double every, double x0, double z0,
                                                       double x1, double z1);
 
