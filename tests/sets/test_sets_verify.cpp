@@ -27,6 +27,19 @@ MatrixXd randomOrthogonal(int n, std::mt19937& rng) {
   return Eigen::HouseholderQR<MatrixXd>(M).householderQ();
 }
 
+/// Rows `first`.. of H become random unit directions u of R^3, each with the offset value(u).
+template <class Offset>
+void randomUnitRows(MatrixXd& H, VectorXd& h, Index first, std::mt19937& rng, Offset value) {
+  std::normal_distribution<double> g(0.0, 1.0);
+  for (Index k = first; k < H.rows(); ++k) {
+    VectorXd u(3);
+    for (int j = 0; j < 3; ++j) u[j] = g(rng);
+    u.normalize();
+    H.row(k) = u.transpose();
+    h[k] = value(u);
+  }
+}
+
 core::HPolytope boxPolytope(const VectorXd& c) {
   const Index n = c.size();
   MatrixXd H(2 * n, n);
@@ -219,14 +232,8 @@ TEST(VerifyRpi, InflatedCheckAgreesWithTheSeparateChecks) {
   VectorXd h(20);
   H.topRows(6) = Hb;
   h.head(6) = hb;
-  std::normal_distribution<double> g(0.0, 1.0);
-  for (int k = 6; k < 20; ++k) {
-    VectorXd u(3);
-    for (int j = 0; j < 3; ++j) u[j] = g(rng);
-    u.normalize();
-    H.row(k) = u.transpose();
-    h[k] = 1.5 * lp.maximize(u, Hb, hb).value;  // implied: the set is the same
-  }
+  // implied rows: the set is the same
+  randomUnitRows(H, h, 6, rng, [&](const VectorXd& u) { return 1.5 * lp.maximize(u, Hb, hb).value; });
   const core::HPolytope Z(H, h);
   const std::vector<std::vector<IMatrix>> loops = {
       {design::verified::toInterval(Phi), design::verified::toInterval(MatrixXd(0.9 * Phi))}};
@@ -271,14 +278,8 @@ TEST(VerifyInvariance, TubeMultipliersGiveTheSameCheckOfAScaledTube) {
   H.topRows(3) = T;
   H.middleRows(3, 3) = -T;
   h.head(6).setOnes();
-  std::normal_distribution<double> g(0.0, 1.0);
-  for (int k = 6; k < 20; ++k) {
-    VectorXd u(3);
-    for (int j = 0; j < 3; ++j) u[j] = g(rng);
-    u.normalize();
-    H.row(k) = u.transpose();
-    h[k] = 0.9 * (T * u).lpNorm<1>();  // cuts the corners of {|T e| <= 1}; Φ Z ⊆ 0.8 {|T e| <= 1} keeps it
-  }
+  // cuts the corners of {|T e| <= 1}; Φ Z ⊆ 0.8 {|T e| <= 1} keeps it
+  randomUnitRows(H, h, 6, rng, [&](const VectorXd& u) { return 0.9 * (T * u).lpNorm<1>(); });
   const core::HPolytope Z(H, h);
   using design::verified::toInterval;
   const std::vector<std::vector<IMatrix>> loops = {{toInterval(Phi), toInterval(MatrixXd(0.9 * Phi))},
