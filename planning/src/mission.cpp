@@ -5,7 +5,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -20,12 +19,6 @@
 
 namespace tubewalk::planning {
 namespace {
-
-std::string fmtNum(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
-}
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
@@ -517,14 +510,17 @@ Mission parseMission(const std::string& text, const std::string& source, const s
       if (from < 0.0) mg["from"].fail("must be >= 0 (s)");
       if (!(to >= from)) mg["to"].fail("must be >= from");
       if (!(every > 0.0)) mg["every"].fail("must be > 0 (s)");
-      if (const double steps = std::ceil((to - from) / every - 1e-9); !(steps <= kMaxMovingGoalSteps))
-        mg["every"].fail("gives " + fmtNum(steps) + " goal steps from " + fmtNum(from) + " s to " + fmtNum(to) +
-                         " s: at most 10000 (raise every or bring to closer to from)");
       double x0 = m.goal[m.position_x], z0 = m.goal[m.position_z], x1 = x0, z1 = z0;
       if (mg["start"].present()) position(mg["start"], x0, z0, x0, z0);
       if (!mg["end"].present()) mg["end"].fail("is required");
       position(mg["end"], x1, z1, x0, z0);
-      for (GoalEvent e : movingGoalEvents(from, to, every, x0, z0, x1, z1)) {
+      std::vector<GoalEvent> steps;
+      try {  // from, to and every are checked above: what is left is the step count (decision 147)
+        steps = movingGoalEvents(from, to, every, x0, z0, x1, z1);
+      } catch (const InputError& e) {
+        mg["every"].fail(e.rule());
+      }
+      for (GoalEvent e : steps) {
         e.line = mg.line;
         m.goal_events.push_back(e);
       }
