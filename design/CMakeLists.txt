@@ -11,6 +11,7 @@ tubewalk_add_module(design
     src/sdp_sparse.cpp
     src/study.cpp
     src/envelope_study.cpp
+    src/rci_bound.cpp
     src/lp_glpk.cpp
     src/moas.cpp
     src/plant_correction.cpp

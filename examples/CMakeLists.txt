@@ -32,6 +32,13 @@ tubewalk_example_test(problem_8cells_design 3 --grep "infeasible" -- ${_tw} desi
 tubewalk_example_test(problem_forward_design 3 --grep "LMI certified, tube sets NOT certified" --grep "needs at least"
                       --file ${_out}/forward_8cells_design.json --
                       ${_tw} design ${_ex}/problems/crazyflie_forward.yaml -o ${_out}/forward_8cells_design.json)
+# The paper's graph at the issue-13 target (crazyflie_8cells_tube.yaml): LMI certified, tube sets
+# infeasible, and the gain-independent bound (decision 148) proves that no gains and no tube can
+# certify it under these bounds (~25 s, label slow).
+tubewalk_example_test(problem_8cells_tube_any_gains 3 --grep "LMI certified, tube sets NOT certified"
+                      --grep "gain-independent bound .robust control invariance, box outer approximation.: EMPTY at node"
+                      -- ${_tw} design ${_ex}/problems/crazyflie_8cells_tube.yaml -q -o ${_out}/8cells_tube_design.json)
+set_tests_properties(example.problem_8cells_tube_any_gains PROPERTIES LABELS "examples;slow;envelope")
 # The tube problem of the paper's mission: every link proved, certified end to end (decision 106:
 # the plant-corrected polytope leaves only the fit's proved remainder in W).
 tubewalk_example_test(problem_forward_tube_graph 0 --grep "1 nodes" -- ${_tw} graph ${_ex}/problems/crazyflie_forward_tube.yaml)

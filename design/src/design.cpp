@@ -515,6 +515,10 @@ DesignResult designProblem(const graph::Problem& problem, const DesignRunOptions
       res.rpi_box = ts.rpi_box;
       res.sets_status = toString(ts.status);
       res.sets_summary = summarizeTubeSets(ts, art.state_names);
+      if (ts.status != TubeSetStatus::kCertified) {
+        res.rci_bound = rciBoundOfTubeSets(in, res.ldi, ts);
+        res.sets_summary += "  " + res.rci_bound.summary(art.state_names) + "\n";
+      }
       art.certification = certificationReport(res, &ts);
     } catch (const core::BudgetExceeded&) {
       art.sets.computed = false;

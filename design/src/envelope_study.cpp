@@ -470,6 +470,11 @@ EnvelopeEvaluation evaluateOn(const EnvelopeSpec& spec, const YAML::Node& base, 
       for (Eigen::Index j = 0; j < r.rpi_box.dim(); ++j)
         e.tube_half_width.push_back(std::max(std::abs(r.rpi_box.lower[j]), std::abs(r.rpi_box.upper[j])));
     }
+    if (r.rci_bound.status != RciBoundStatus::kNotRun) {
+      e.any_gains = r.rci_bound.proved_empty() ? "ruled out" : "open";
+      e.any_gains_node = r.rci_bound.empty_node;
+      e.any_gains_iterations = r.rci_bound.iterations;
+    }
     e.weakest = a.certification.weakest;
     if (!r.time_limit_stop.empty()) {
       e.reason = r.time_limit_stop;
@@ -635,7 +640,7 @@ std::vector<std::string> writeEnvelopeOutputs(const EnvelopeResult& res, const s
     for (const auto& a : s.grid) f << a.parameter << ",";
     f << "search,value,physical,certified,lmi_feasible,sets_computed,sets_feasible,lmi_margin,gains,rpi_lower_ratio";
     for (const auto& nm : names) f << ",tube_" << nm;
-    f << ",weakest_link,reason\n";
+    f << ",any_gains,any_gains_node,any_gains_iterations,weakest_link,reason\n";
     const YAML::Node base = loadYaml(s.problem_file, "problem file");
     for (const auto& e : res.evaluations) {
       for (const auto& v : gridValues(e.point)) f << v << ",";
@@ -649,6 +654,8 @@ std::vector<std::string> writeEnvelopeOutputs(const EnvelopeResult& res, const s
         << num(e.lmi_margin) << "," << csvQuote(e.gains) << "," << numOrEmpty(e.rpi_ratio);
       for (std::size_t j = 0; j < names.size(); ++j)
         f << "," << (j < e.tube_half_width.size() ? num(e.tube_half_width[j]) : std::string());
+      f << "," << e.any_gains << "," << (e.any_gains_node >= 0 ? std::to_string(e.any_gains_node) : std::string()) << ","
+        << (e.any_gains.empty() ? std::string() : std::to_string(e.any_gains_iterations));
       f << "," << csvQuote(e.weakest) << "," << csvQuote(e.reason) << "\n";
     }
   }
@@ -730,10 +737,11 @@ std::vector<std::string> writeEnvelopeOutputs(const EnvelopeResult& res, const s
          "half-widths: the proved outer box of the tube (";
     for (std::size_t j = 0; j < names.size(); ++j) f << (j ? ", " : "") << names[j];
     f << "). *physical*: the largest |D| entry (disturbance), the largest |v| of the Jacobian ranges (speed), the cell "
-         "count (cells).\n\n|";
+         "count (cells). *any gains*: when the sets fail, the gain-independent bound (decision 148): *ruled out at node "
+         "i* is a proof that no gains and no tube certify the point, *open* that the bound could not decide.\n\n|";
     for (const auto& a : s.grid) f << " `" << a.parameter << "` |";
-    f << " search | value | physical | certified | LMI | gains | sets | RPI/ΔX | Z_x half-widths | weakest link: reason |\n|";
-    for (std::size_t k = 0; k < s.grid.size() + 10; ++k) f << "---|";
+    f << " search | value | physical | certified | LMI | gains | sets | RPI/ΔX | Z_x half-widths | any gains | weakest link: reason |\n|";
+    for (std::size_t k = 0; k < s.grid.size() + 11; ++k) f << "---|";
     f << "\n";
     const YAML::Node base = loadYaml(s.problem_file, "problem file");
     for (const auto& e : res.evaluations) {
@@ -750,7 +758,11 @@ std::vector<std::string> writeEnvelopeOutputs(const EnvelopeResult& res, const s
       f << " " << toString(e.search) << " | " << num(e.value) << " | " << num(phys) << " | "
         << (e.certified ? "**yes**" : "no") << " | " << (e.lmi_feasible ? "yes" : "no") << " | " << e.gains << " | "
         << (e.sets_computed ? (e.sets_feasible ? "yes" : "no") : "-") << " | " << numOrDash(e.rpi_ratio) << " | "
-        << (hw.empty() ? "-" : hw) << " | " << why << " |\n";
+        << (hw.empty() ? "-" : hw) << " | "
+        << (e.any_gains.empty() ? std::string("-")
+                                : e.any_gains == "ruled out" ? "ruled out at node " + std::to_string(e.any_gains_node)
+                                                             : e.any_gains)
+        << " | " << why << " |\n";
     }
     f << "\nFiles: `envelope.csv` (every design, whole reasons), `envelope_summary.csv`, plot `envelope.png`, wall "
          "times `envelope_timing.csv`.\n";

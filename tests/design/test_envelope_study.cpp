@@ -224,7 +224,7 @@ TEST(EnvelopeStudy, BisectionAgreesWithDirectDesignsAtTheBracketEnds) {
   EXPECT_EQ(slurp(out / "envelope.md"), slurp(out2 / "envelope.md"));
   const std::string csv = slurp(out / "envelope.csv");
   EXPECT_EQ(csv.rfind("search,value,physical,certified,lmi_feasible,sets_computed,sets_feasible,lmi_margin,"
-                      "gains,rpi_lower_ratio,tube_phi,tube_phi_dot,weakest_link,reason\n", 0),
+                      "gains,rpi_lower_ratio,tube_phi,tube_phi_dot,any_gains,any_gains_node,any_gains_iterations,weakest_link,reason\n", 0),
             0u)
       << csv;
   // One CSV row per design.

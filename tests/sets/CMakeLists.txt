@@ -22,3 +22,10 @@ tubewalk_add_test(tubewalk_sets_wparts_tests KEEP_OPT
   SOURCES test_sets_wparts.cpp
   LIBS tubewalk::design tubewalk::graph
   LABELS "sets;quick;envelope")
+
+# The gain-independent robust-control-invariance bound (decision 148): exact scalar answers and a
+# certified drone tube inside it.
+tubewalk_add_test(tubewalk_sets_rci_tests
+  SOURCES test_sets_rci.cpp
+  LIBS tubewalk::design
+  LABELS "sets;quick;envelope")

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "tubewalk/core/design_artifact.hpp"
+#include "tubewalk/design/rci_bound.hpp"
 #include "tubewalk/design/certificate.hpp"
 #include "tubewalk/design/jacobian_polytope.hpp"
 #include "tubewalk/design/ldi.hpp"
@@ -106,6 +107,9 @@ struct DesignResult {
   double rpi_lower_bound = std::numeric_limits<double>::quiet_NaN();
   /// Proved outer box of Z_x when the sets produced one (dimension 0 otherwise).
   core::Box rpi_box;
+  /// When the tube sets ran and did not certify: the gain-independent bound (rci_bound.hpp,
+  /// decision 148). kEmpty proves that no gains and no tube certify this problem.
+  RciBoundResult rci_bound;
   double seconds = 0.0;              ///< whole design (without sets)
   /// Non-empty when a time limit (design.time_limit, sets.time_limit or the active budget of
   /// core/budget.hpp, e.g. `--time-limit`) ended a phase: which phase, what was certified, what

@@ -85,6 +85,11 @@ struct EnvelopeEvaluation {
   std::string gains;           ///< DesignResult::gains: LMI (9) or tube-aware (and whether it fell back)
   double rpi_ratio = std::numeric_limits<double>::quiet_NaN();  ///< minimal-RPI lower bound / ΔX (worst coordinate)
   std::vector<double> tube_half_width;  ///< per state, max(|lower|, |upper|) of the outer box of Z_x; empty: none
+  /// The gain-independent bound when the sets ran and failed (decision 148): "ruled out" (proved:
+  /// no gains, no tube), "open" (inconclusive) or "" (not run); the node and iteration of the proof.
+  std::string any_gains;
+  int any_gains_node = -1;
+  int any_gains_iterations = 0;
   std::string weakest;       ///< the certification report's weakest link ("" when certified)
   std::string reason;        ///< why it fails: the sets' message, the LMI diagnosis or the input error
   double seconds = 0.0;      ///< wall time (envelope_timing.csv only)
