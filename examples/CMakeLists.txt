@@ -156,6 +156,15 @@ tubewalk_example_test(problem_forward_32cells_design 0 --grep "LMI and tube sets
                       ${_tw_setup} design ${_ex}/problems/crazyflie_forward_32cells.yaml -o ${_out}/forward_32cells_design.json)
 set_tests_properties(example.problem_forward_32cells_design PROPERTIES FIXTURES_SETUP forward_32cells_design
                      LABELS "examples;slow")
+# The best certified design on the paper's 8-cell ring (issue 13, docs/results.md "Session 11"):
+# node 0 alone, D = 3e-4, |v_f| <= 0.5 m/s, every part of W proved, ~5 s; the flight reuses it
+# (tests/missions).
+tubewalk_example_test(problem_8cells_envelope_design 0 --grep "LMI and tube sets proved" --grep "RPI proved"
+                      --grep "^certified: true" --grep "W part \\[PROVED\\] linearisation remainder \\(second order\\)"
+                      --grep "W part \\[GIVEN\\] D .*x=0.0006 z=0.0006 theta=0.0006 v_f=0.0006 v_u=0.0006" --grep-not "SAMPLED"
+                      --file ${_out}/8cells_envelope_design.json --
+                      ${_tw} design ${_ex}/problems/crazyflie_8cells_envelope.yaml -o ${_out}/8cells_envelope_design.json)
+set_tests_properties(example.problem_8cells_envelope_design PROPERTIES FIXTURES_SETUP 8cells_envelope_design)
 # Envelope studies (type: envelope, docs/study-format.md). A tiny one through the CLI (quick), and
 # the shipped ones in quick mode (every design has tube sets: minutes, label slow).
 tubewalk_example_test(study_envelope_tiny 0 --grep "disturbance: certified at [0-9.]+, fails at [0-9.]+"

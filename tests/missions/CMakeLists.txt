@@ -117,6 +117,20 @@ tubewalk_mission_test(montecarlo_forward_32cells 0 --grep "state constraint viol
                       --design ${_out}/forward_32cells_design.json --out ${_out}/mc_32cells --no-plots)
 set_tests_properties(missions.montecarlo_forward_32cells PROPERTIES FIXTURES_REQUIRED forward_32cells_design)
 
+# The flight on the best certified 8-cell design (example.problem_8cells_envelope_design, node 0
+# alone, D = 3e-4): certified, 0 violations, 0 tube exits, every QP usable, peak speed 0.25 m/s.
+tubewalk_mission_test(mission_crazyflie_8cells_envelope_certified 0 --grep "certified yes"
+                      --grep "violations 0 state / 0 input, tube exits 0" --grep "QP usable ([0-9]+)/\\1,"
+                      --grep "walk: 0 \\(1 nodes" --file ${_out}/8cells_envelope/summary.json --
+                      ${_tw} mission ${_ex}/missions/crazyflie_8cells_envelope.yaml --design ${_out}/8cells_envelope_design.json
+                      --out ${_out}/8cells_envelope --no-plots)
+set_tests_properties(missions.mission_crazyflie_8cells_envelope_certified PROPERTIES FIXTURES_REQUIRED 8cells_envelope_design)
+tubewalk_mission_test(montecarlo_8cells_envelope 0 --grep "state constraint violations 0" --grep "input constraint violations 0"
+                      --grep "tube exits 0" --grep "fallback uses 0, unusable QPs 0" --file ${_out}/mc_8cells_envelope/montecarlo.json --
+                      ${_tw} montecarlo ${_ex}/missions/crazyflie_8cells_envelope.yaml --runs 20
+                      --design ${_out}/8cells_envelope_design.json --out ${_out}/mc_8cells_envelope --no-plots)
+set_tests_properties(missions.montecarlo_8cells_envelope PROPERTIES FIXTURES_REQUIRED 8cells_envelope_design)
+
 # --no-sets with a design that has tube sets (issue 16): the flight uses none of them (untightened,
 # not certified) and nothing on it speaks of a guaranteed bound.
 tubewalk_mission_test(mission_crazyflie_forward_3nodes_no_sets 0 --grep "certified no \\(no tube sets: untightened constraints\\)"
