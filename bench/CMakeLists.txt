@@ -14,7 +14,8 @@ target_link_libraries(tubewalk_bench_design PRIVATE tubewalk::design tubewalk::g
                       tubewalk_warnings)
 target_compile_definitions(tubewalk_bench_design PRIVATE TUBEWALK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-# Tube sets: computeTubeSets time for the forward problem (issue 4 target: <= 5 s).
+# Tube sets: computeTubeSets time for the forward problems (issue 17 targets: <= 0.5 s one node,
+# <= 2 s three nodes; docs/performance.md).
 add_executable(tubewalk_bench_sets bench_sets.cpp)
 target_link_libraries(tubewalk_bench_sets PRIVATE tubewalk::design tubewalk::graph benchmark::benchmark
                       tubewalk_warnings)

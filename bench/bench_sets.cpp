@@ -3,7 +3,10 @@
 // problem (crazyflie_forward.yaml, infeasibility found by the minimal-RPI bound), the three-node
 // tube problem (crazyflie_forward_3nodes.yaml, certified with X_f = alpha Z_x) and its maximal
 // admissible terminal sets alone (graphMoas up to the row cap: rows double every round).
-// Targets (issue 17): ≤ 0.5 s for the one-node problem, ≤ 2 s for the three-node one.
+// Targets (issue 17): ≤ 0.5 s for the one-node problem, ≤ 2 s for the three-node one. Both problem
+// files declare sets.terminal: scaled_tube (decision 165), so BM_TubeSetsForwardTube and
+// BM_TubeSetsForward3Nodes run them as shipped; the …ScaledTube variants force it (the same sets
+// since then) and the …Maximal ones the maximal sets' attempt, which fails on both.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -80,7 +83,8 @@ void BM_TubeSetsForward3Nodes(benchmark::State& state) {
 BENCHMARK(BM_TubeSetsForward3Nodes)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 // The same two problems with sets.terminal: scaled_tube (decision 160): X_f = alpha_i Z_x without
-// the attempt at the maximal admissible sets, which fails on both (row cap; "became empty").
+// the attempt at the maximal admissible sets, which fails on both (row cap; "became empty"). Since
+// decision 165 the shipped files say so themselves; the …Maximal variants below measure the attempt.
 void BM_TubeSetsForwardTubeScaledTube(benchmark::State& state) {
   static const Forward f = makeForward("crazyflie_forward_tube.yaml");
   runSets(state, f, "scaled_tube");
@@ -92,6 +96,19 @@ void BM_TubeSetsForward3NodesScaledTube(benchmark::State& state) {
   runSets(state, f, "scaled_tube");
 }
 BENCHMARK(BM_TubeSetsForward3NodesScaledTube)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+// The default terminal sets (sets.terminal: maximal), as both files had them before decision 165.
+void BM_TubeSetsForwardTubeMaximal(benchmark::State& state) {
+  static const Forward f = makeForward("crazyflie_forward_tube.yaml");
+  runSets(state, f, "maximal");
+}
+BENCHMARK(BM_TubeSetsForwardTubeMaximal)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+void BM_TubeSetsForward3NodesMaximal(benchmark::State& state) {
+  static const Forward f = makeForward("crazyflie_forward_3nodes.yaml");
+  runSets(state, f, "maximal");
+}
+BENCHMARK(BM_TubeSetsForward3NodesMaximal)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 /// The maximal admissible terminal sets of the three-node problem alone, row cap = range(0):
 /// constraints ΔX₋ ∩ {−K_i x ∈ ΔU₋,i} of the certified sets, nominal loops, complete graph.

@@ -14,6 +14,8 @@
 #    against the bound 0.05, with six it fits;
 #  - envelope_ring_flight.yaml shows 48 cells certify with the 64-cell settings and 24 cells fail
 #    (theta tube 0.065 > 0.05 even with these settings).
+#  - sets.terminal: scaled_tube (decision 165): X_f(i) = alpha_i Z_x directly; the maximal
+#    admissible sets' growth empties out here as on 64 cells, and its fallback is this same family.
 name: crazyflie_forward_32cells
 model:
   name: crazyflie_longitudinal
@@ -40,6 +42,7 @@ design:
   plant_correction: true
 sets:
   template_powers: 6
+  terminal: scaled_tube
   discretization_error: proved
 mpc:
   horizon: 6

@@ -15,6 +15,8 @@
 #  - the maximal admissible terminal sets of the three nodes' loops empty out in their second
 #    round or reach their row cap, so X_f(i) is the certified tube scaled to fit the constraints, invariant
 #    for every vertex loop of every node (decisions 48, 108);
+#    sets.terminal: scaled_tube takes that X_f(i) = alpha_i Z_x without the failing attempt
+#    (decision 165: the same sets and proofs, 2.7 s less);
 #  - D = 1e-3 per sample on x, z, theta, v_f, v_u (the issue's disturbance): it fits since W bounds
 #    the linearisation error by its second-order remainder (sets.w_bound: second_order, the default; decision 140);
 #    with the mean-value pair (sets.w_bound: mean_value) the tube's theta half-width is 0.060 > 0.05;
@@ -45,6 +47,7 @@ design:
   plant_correction: true
 sets:
   template_powers: 4
+  terminal: scaled_tube
   discretization_error: proved
 mpc:
   horizon: 6

@@ -16,6 +16,9 @@
 #    only the proved remainder of the fit, so every part of W is proved (no sampled term);
 #  - |dv_u| <= 0.25 m/s with the Jacobian range |v_u| <= 0.32 m/s (the tube needs 0.22 in v_u);
 #  - faster closed loop: L = diag(40, 40, 1, 10, 10, 20), R = diag(89.9, 0.1) (thrust in N).
+#  - sets.terminal: scaled_tube (decision 165): X_f(0) = alpha Z_x directly; the maximal admissible
+#    set's growth reaches its row cap here, and its fallback is this same set (the same X_f and
+#    proofs, 0.8 s less).
 name: crazyflie_forward_tube
 model:
   name: crazyflie_longitudinal
@@ -42,6 +45,7 @@ design:
   plant_correction: true
 sets:
   template_powers: 3
+  terminal: scaled_tube
   discretization_error: proved
 mpc:
   horizon: 6

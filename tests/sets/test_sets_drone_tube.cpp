@@ -164,6 +164,10 @@ TEST(SetsDroneTube, TerminalSetIsInvariantForTheWholeModelFamily) {
   design::GlpkLpSolver lp;
   graph::SetOptions nominal = f.prob.sets;
   nominal.terminal_all_vertices = false;
+  // The problem file declares sets.terminal: scaled_tube (decision 165); alpha Z_x is invariant
+  // for every vertex loop whatever terminal_all_vertices says, so the nominal-only set of
+  // decision 33 is the maximal admissible set of the nominal loop (it converges there).
+  nominal.terminal = "maximal";
   const design::TubeSetResult old = design::computeTubeSets(f.in, nominal, lp);
   ASSERT_FALSE(old.proof.terminal_all_vertices);
   const auto old_sets = test::terminalSets(old);
