@@ -192,9 +192,25 @@ static bool warmSolve(const MatrixXd& A, const VectorXd& b, const VectorXd& ck, 
 }
 
 VectorXd GlpkLpSolver::maximizeBatch(const MatrixXd& C, const MatrixXd& A, const VectorXd& b, MatrixXd* duals) {
+  return batch(C, A, b, duals, nullptr);
+}
+
+VectorXd GlpkLpSolver::maximizeBatch(const MatrixXd& C, const MatrixXd& A, const VectorXd& b, SparseDuals* duals) {
+  return batch(C, A, b, nullptr, duals);
+}
+
+VectorXd GlpkLpSolver::batch(const MatrixXd& C, const MatrixXd& A, const VectorXd& b, MatrixXd* duals,
+                             SparseDuals* sparse) {
   TUBEWALK_DEMAND(C.cols() == A.cols() && A.rows() == b.size(), "GlpkLpSolver::maximizeBatch: sizes");
   VectorXd out(C.rows());
   if (duals != nullptr) duals->setZero(C.rows(), A.rows());
+  if (sparse != nullptr) {
+    sparse->rows = C.rows();
+    sparse->cols = A.rows();
+    sparse->start.assign(static_cast<std::size_t>(C.rows()) + 1, 0);
+    sparse->index.clear();
+    sparse->values.clear();
+  }
   if (C.rows() == 0) return out;
   if (A.rows() == 0) {
     for (Index k = 0; k < C.rows(); ++k)
@@ -219,6 +235,9 @@ VectorXd GlpkLpSolver::maximizeBatch(const MatrixXd& C, const MatrixXd& A, const
   // blocks do not depend on the number of threads, so neither do the results.
   const long blocks = static_cast<long>((C.rows() + kBatchBlock - 1) / kBatchBlock);
   std::vector<long> block_solves(static_cast<std::size_t>(blocks), 0), block_cached(static_cast<std::size_t>(blocks), 0);
+  // Sparse multipliers (decision 166): each block keeps its objectives' non-zero (row, λ) pairs,
+  // concatenated in block order afterwards.
+  std::vector<std::vector<std::pair<int, double>>> block_pairs(sparse != nullptr ? static_cast<std::size_t>(blocks) : 0);
   auto block = [&](long bk) {
     const GlpkThreadScope scope;  // a worker thread's GLPK environment, freed after the problem below
     ProbPtr p;
@@ -227,6 +246,13 @@ VectorXd GlpkLpSolver::maximizeBatch(const MatrixXd& C, const MatrixXd& A, const
     const Index k0 = bk * kBatchBlock, k1 = std::min<Index>(k0 + kBatchBlock, C.rows());
     long& nsolves = block_solves[static_cast<std::size_t>(bk)];
     long& ncached = block_cached[static_cast<std::size_t>(bk)];
+    std::vector<std::pair<int, double>>* pairs = sparse != nullptr ? &block_pairs[static_cast<std::size_t>(bk)] : nullptr;
+    // The non-zero entries of objective k's row of the dense matrix, in ascending row order.
+    auto keep = [&](Index k, std::size_t from) {
+      std::sort(pairs->begin() + static_cast<std::ptrdiff_t>(from), pairs->end(),
+                [](const auto& u, const auto& v) { return u.first < v.first; });
+      sparse->start[static_cast<std::size_t>(k) + 1] = static_cast<int>(pairs->size() - from);
+    };
     for (Index k = k0; k < k1; ++k) {
       ++nsolves;
       BatchCache::Entry& e = cache.entries[static_cast<std::size_t>(k)];
@@ -241,6 +267,12 @@ VectorXd GlpkLpSolver::maximizeBatch(const MatrixXd& C, const MatrixXd& A, const
           out[k] = ck.dot(x);
           if (duals != nullptr)
             for (Index i = 0; i < n; ++i) (*duals)(k, rows[static_cast<std::size_t>(i)]) = lambda[i];
+          if (pairs != nullptr) {
+            const std::size_t from = pairs->size();
+            for (Index i = 0; i < n; ++i)
+              if (lambda[i] != 0.0) pairs->emplace_back(rows[static_cast<std::size_t>(i)], lambda[i]);
+            keep(k, from);
+          }
           e.c = ck;
           e.rows = rows;
           last_rows = std::move(rows);
@@ -257,6 +289,14 @@ VectorXd GlpkLpSolver::maximizeBatch(const MatrixXd& C, const MatrixXd& A, const
       }
       if (duals != nullptr)
         for (int i = 1; i <= r; ++i) (*duals)(k, i - 1) = std::max(0.0, glp_get_row_dual(p.get(), i));
+      if (pairs != nullptr) {
+        const std::size_t from = pairs->size();
+        for (int i = 1; i <= r; ++i) {
+          const double v = std::max(0.0, glp_get_row_dual(p.get(), i));
+          if (v != 0.0) pairs->emplace_back(i - 1, v);
+        }
+        keep(k, from);
+      }
       // Keep the optimal basis when it is a vertex basis (every column basic, n rows nonbasic).
       bool vertex = true;
       for (int j = 1; j <= static_cast<int>(n) && vertex; ++j) vertex = glp_get_col_stat(p.get(), j) == GLP_BS;
@@ -275,6 +315,16 @@ VectorXd GlpkLpSolver::maximizeBatch(const MatrixXd& C, const MatrixXd& A, const
   for (long bk = 0; bk < blocks; ++bk) {
     solves_ += block_solves[static_cast<std::size_t>(bk)];
     cached_ += block_cached[static_cast<std::size_t>(bk)];
+  }
+  if (sparse != nullptr) {
+    for (std::size_t k = 1; k < sparse->start.size(); ++k) sparse->start[k] += sparse->start[k - 1];
+    sparse->index.reserve(static_cast<std::size_t>(sparse->start.back()));
+    sparse->values.reserve(static_cast<std::size_t>(sparse->start.back()));
+    for (const auto& pairs : block_pairs)
+      for (const auto& [i, v] : pairs) {
+        sparse->index.push_back(i);
+        sparse->values.push_back(v);
+      }
   }
   return out;
 }

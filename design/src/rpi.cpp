@@ -59,7 +59,8 @@ ObjectiveSet buildObjectives(const MatrixXd& T, const std::vector<std::vector<Ma
 /// F(c) for the template set {T e ≤ c}. Returns false when an LP failed or is unbounded. With
 /// `duals` (GLPK only), the optimal multipliers of every objective.
 bool mapF(const ObjectiveSet& o, const MatrixXd& T, const VectorXd& c, const std::vector<VectorXd>& w,
-          core::LpSolver& lp, VectorXd& F, MatrixXd* duals = nullptr, detail::GroupMaxBatch* gm = nullptr) {
+          core::LpSolver& lp, VectorXd& F, GlpkLpSolver::SparseDuals* duals = nullptr,
+          detail::GroupMaxBatch* gm = nullptr) {
   auto* glpk = dynamic_cast<GlpkLpSolver*>(&lp);
   if (gm != nullptr && duals == nullptr && glpk != nullptr) {  // only the row maxima: bounded solves (decision 154)
     VectorXd off(o.C.rows());
@@ -90,12 +91,21 @@ bool mapF(const ObjectiveSet& o, const MatrixXd& T, const VectorXd& c, const std
 /// spectral radius < 1, so every solve is well posed; otherwise (a solve is singular, non-finite
 /// or negative) the least c does not exist and false is returned. This replaces an LP in r
 /// variables with K + r rows (6 664 × 136 on the forward tube) by a few r×r solves.
-bool leastFixedPoint(const ObjectiveSet& o, const MatrixXd& dense_duals, const std::vector<VectorXd>& w, Index r,
+using SparseRows = Eigen::SparseMatrix<double, Eigen::RowMajor>;
+
+/// The multipliers of maximizeBatch's compressed rows as an Eigen matrix (the same entries, in the
+/// same order, as the sparse view of the dense matrix; decision 166).
+SparseRows sparseRowsOf(const GlpkLpSolver::SparseDuals& d) {
+  if (d.rows == 0) return SparseRows(0, 0);
+  return Eigen::Map<const SparseRows>(d.rows, d.cols, static_cast<Index>(d.values.size()), d.start.data(),
+                                      d.index.data(), d.values.data());
+}
+
+bool leastFixedPoint(const ObjectiveSet& o, const SparseRows& duals, const std::vector<VectorXd>& w, Index r,
                      const VectorXd& c_start, VectorXd& c_out) {
   const Index K = o.C.rows();
   // Each objective has at most n non-zero multipliers (a vertex basis; GLPK's can have more): the
   // products below in sparse form cost K·n instead of K·r (decision 153).
-  const Eigen::SparseMatrix<double, Eigen::RowMajor> duals = dense_duals.sparseView(0.0, 0.0);
   VectorXd wk(K);
   for (Index k = 0; k < K; ++k)
     wk[k] = w[static_cast<std::size_t>(o.node[static_cast<std::size_t>(k)])][o.row[static_cast<std::size_t>(k)]];
@@ -220,19 +230,21 @@ bool policyRounds(int rounds, const VectorXd& c_start, const VectorXd& floor, co
 /// Tᵀλ_k = Φᵀt_j (objective k of row j, node i), every c with λ_kᵀc + h_{W_i}(t_j) ≤ c_j is RPI by weak
 /// duality, and the least such c (leastFixedPoint) is computed exactly. New multipliers at that c
 /// give a smaller feasible c. Returns false when the first policy admits no solution.
-bool policyIteration(const ObjectiveSet& o, const MatrixXd& T, const std::vector<VectorXd>& w, MatrixXd duals,
-                     int rounds, const VectorXd& c_start, core::LpSolver& lp, VectorXd& c_out, int& used) {
+bool policyIteration(const ObjectiveSet& o, const MatrixXd& T, const std::vector<VectorXd>& w,
+                     GlpkLpSolver::SparseDuals duals, int rounds, const VectorXd& c_start, core::LpSolver& lp,
+                     VectorXd& c_out, int& used) {
   const Index r = T.rows();
   VectorXd cmin = VectorXd::Constant(r, -kInf);
   for (const VectorXd& wi : w) cmin = cmin.cwiseMax(wi);
-  MatrixXd next;
+  GlpkLpSolver::SparseDuals next;
   return policyRounds(
-      rounds, c_start, cmin, [&](const VectorXd& start, VectorXd& x) { return leastFixedPoint(o, duals, w, r, start, x); },
+      rounds, c_start, cmin,
+      [&](const VectorXd& start, VectorXd& x) { return leastFixedPoint(o, sparseRowsOf(duals), w, r, start, x); },
       [&](const VectorXd& x) {
         VectorXd F;
         return mapF(o, T, x, w, lp, F, &next);
       },
-      [&] { duals.swap(next); }, c_out, used);  // swap: both keep their memory (no 100 MB re-allocation per round)
+      [&] { std::swap(duals, next); }, c_out, used);
 }
 
 }  // namespace
@@ -557,7 +569,7 @@ RpiResult templateRpi(const MatrixXd& T, const std::vector<std::vector<MatrixXd>
     return r;
   }
   VectorXd F;
-  MatrixXd duals;
+  GlpkLpSolver::SparseDuals duals;
   const bool have_duals = dynamic_cast<GlpkLpSolver*>(&lp) != nullptr;
   detail::GroupMaxBatch gm;  // the bounded row maxima of the iterations that need no multipliers
   bool stopped = false;
@@ -615,8 +627,8 @@ RpiResult templateRpi(const MatrixXd& T, const std::vector<std::vector<MatrixXd>
       }
     }
     // The multipliers are used only by the policy iteration of the next iteration (10 or 20): only
-    // then are they asked for (they are a dense objectives × rows matrix: 100 MB on the three-node
-    // problem, zeroed and filled by every call that asks; decision 153).
+    // then are they asked for (decision 153; since decision 166 in compressed rows, no longer the
+    // dense objectives × rows matrix of 100 MB on the three-node problem).
     const bool want_duals = have_duals && (k + 1 == kPolicyFirst || k + 1 == kPolicySwitch);
     if (!mapF(o, T, c, w_support, lp, F, want_duals ? &duals : nullptr, &gm)) {
       r.message = "LP failed or unbounded in the RPI iteration " + std::to_string(k);
@@ -764,7 +776,7 @@ bool policyIterationPerNode(const PerNodeMap& map, const std::vector<std::vector
         ObjectiveSet o;
         MatrixXd D;
         lift(duals, o, D);
-        return leastFixedPoint(o, D, wl, R, start, x);
+        return leastFixedPoint(o, D.sparseView(0.0, 0.0), wl, R, start, x);
       },
       [&](const VectorXd& x) {
         VectorXd F;

@@ -176,6 +176,68 @@ TEST(SetsLp, WarmBasisCacheMatchesColdSolvesForNewRightHandSides) {
   for (int k = 0; k < K; ++k) EXPECT_TRUE(std::isinf(infeasible[k]) && infeasible[k] < 0) << k;
 }
 
+// Decision 166: the compressed-row multipliers of maximizeBatch are exactly the non-zero entries
+// of the dense matrix, row by row in ascending column order (what the RPI's sparse view of it
+// held), on the GLPK path (first call) and the warm path (later right-hand sides), over several
+// parallel blocks (K > 512), and empty rows for objectives that are not optimal.
+TEST(SetsLp, SparseMultipliersAreTheDenseNonZeros) {
+  std::mt19937 rng(17);
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::uniform_real_distribution<double> u(0.6, 1.6);
+  const int n = 6, r = 90, K = 1100;
+  Eigen::MatrixXd A(r, n);
+  for (int i = 0; i < r; ++i) {
+    for (int j = 0; j < n; ++j) A(i, j) = g(rng);
+    A.row(i).normalize();
+  }
+  Eigen::MatrixXd C(K, n);
+  for (int i = 0; i < K; ++i)
+    for (int j = 0; j < n; ++j) C(i, j) = g(rng);
+  design::GlpkLpSolver dense_lp, sparse_lp;  // the same calls on both: the same caches
+  auto same = [&](const Eigen::MatrixXd& Ab, const Eigen::VectorXd& b, const char* what, long& nonzero) {
+    nonzero = 0;
+    Eigen::MatrixXd D;
+    design::GlpkLpSolver::SparseDuals S;
+    const Eigen::VectorXd vd = dense_lp.maximizeBatch(C, Ab, b, &D);
+    const Eigen::VectorXd vs = sparse_lp.maximizeBatch(C, Ab, b, &S);
+    ASSERT_EQ(S.rows, K);
+    ASSERT_EQ(S.cols, Ab.rows());
+    ASSERT_EQ(S.start.size(), static_cast<std::size_t>(K) + 1);
+    ASSERT_EQ(S.index.size(), S.values.size());
+    ASSERT_EQ(static_cast<std::size_t>(S.start.back()), S.values.size());
+    for (int k = 0; k < K; ++k) {
+      ASSERT_TRUE(vd[k] == vs[k] || (std::isnan(vd[k]) && std::isnan(vs[k]))) << what << " objective " << k;
+      std::vector<std::pair<int, double>> want;
+      for (int i = 0; i < Ab.rows(); ++i)
+        if (D(k, i) != 0.0) want.emplace_back(i, D(k, i));
+      nonzero += static_cast<long>(want.size());
+      ASSERT_EQ(S.start[k + 1] - S.start[k], static_cast<int>(want.size())) << what << " objective " << k;
+      for (std::size_t q = 0; q < want.size(); ++q) {
+        EXPECT_EQ(S.index[static_cast<std::size_t>(S.start[k]) + q], want[q].first) << what << " objective " << k;
+        EXPECT_EQ(S.values[static_cast<std::size_t>(S.start[k]) + q], want[q].second) << what << " objective " << k;
+      }
+    }
+  };
+  long nonzero = 0;
+  same(A, Eigen::VectorXd::Ones(r), "cold", nonzero);
+  EXPECT_GT(nonzero, 0);
+  for (int t = 0; t < 4; ++t) {
+    Eigen::VectorXd b(r);
+    for (int i = 0; i < r; ++i) b[i] = (t < 2 ? 1.0 : 2.0 * t) * u(rng);
+    same(A, b, "warm", nonzero);
+    EXPECT_GT(nonzero, 0);
+  }
+  EXPECT_GT(sparse_lp.cachedSolves(), 2 * K);  // the warm path answered most of them
+  // An empty polytope: no objective optimal, every row empty.
+  Eigen::MatrixXd A2(r + 2, n);
+  A2.topRows(r) = A;
+  A2.row(r) = Eigen::VectorXd::Unit(n, 0).transpose();
+  A2.row(r + 1) = -Eigen::VectorXd::Unit(n, 0).transpose();
+  Eigen::VectorXd b2 = Eigen::VectorXd::Constant(r + 2, -1.0);
+  same(A2, b2, "infeasible", nonzero);
+  EXPECT_EQ(nonzero, 0);
+}
+
 TEST(SetsLp, RedundancyRemovalKeepsTheSet) {
   design::GlpkLpSolver lp;
   // Unit box plus redundant rows x + y ≤ 3 and a duplicate of x ≤ 1 scaled by 2.

@@ -6,6 +6,7 @@
 /// that uses GLPK and ends before the process holds a GlpkThreadScope (below) around that work.
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "tubewalk/core/lp.hpp"
 
@@ -58,6 +59,16 @@ class GlpkLpSolver final : public core::LpSolver {
   /// then x is optimal and the value cᵀx. Otherwise GLPK solves (warm) and the new basis is
   /// cached. The template RPI iteration changes b only, and few bases change between its steps.
   VectorXd maximizeBatch(const MatrixXd& C, const MatrixXd& A, const VectorXd& b, MatrixXd* duals = nullptr);
+  /// The multipliers of maximizeBatch in compressed rows (decision 166): objective k's non-zero
+  /// λ_i are values[start[k] .. start[k + 1]) at constraint rows index[...], ascending, the same
+  /// numbers as the non-zero entries of the dense k×r matrix (without its zeroed k·r doubles).
+  struct SparseDuals {
+    Index rows = 0, cols = 0;
+    std::vector<int> start;  ///< rows + 1 offsets
+    std::vector<int> index;
+    std::vector<double> values;
+  };
+  VectorXd maximizeBatch(const MatrixXd& C, const MatrixXd& A, const VectorXd& b, SparseDuals* duals);
   [[nodiscard]] std::string name() const override { return "glpk"; }
   /// LPs solved so far by this object (by GLPK or from the basis cache).
   [[nodiscard]] long solves() const { return solves_; }
@@ -66,6 +77,7 @@ class GlpkLpSolver final : public core::LpSolver {
 
  private:
   struct BatchCache;
+  VectorXd batch(const MatrixXd& C, const MatrixXd& A, const VectorXd& b, MatrixXd* dense, SparseDuals* sparse);
   long solves_ = 0;
   long cached_ = 0;
   std::unique_ptr<BatchCache> cache_;
