@@ -4,6 +4,7 @@
 #include <glpk.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -330,22 +331,41 @@ std::vector<std::pair<int, double>> VerifiedPolytope::multipliers(const IVector&
   return nz;
 }
 
-double VerifiedPolytope::dualBound(const core::HPolytope& S, const std::vector<std::pair<int, double>>& y,
-                                   const IVector& c, const core::Box& B) {
-  const Index n = S.dim();
-  // r = c − Hᵀy in intervals; bound = yᵀh + max_{x∈B} rᵀx.
-  Interval total(0.0);
-  for (const auto& [i, yi] : y) total += Interval(yi) * Interval(S.h[i]);
-  for (Index j = 0; j < n; ++j) {
+namespace {
+/// The residual r = c − Hᵀy of dualBound in intervals (it depends on H, y and c only, not on the
+/// right-hand side or the box: the inflation sweeps of rpiCheckInflated share it, decision 167).
+void dualResidual(const MatrixXd& H, const std::vector<std::pair<int, double>>& y, const IVector& c, Interval* r) {
+  for (Index j = 0; j < H.cols(); ++j) {
     Interval rj = c[j];
     for (const auto& [i, yi] : y)
-      if (S.H(i, j) != 0.0) rj -= Interval(yi) * Interval(S.H(i, j));
-    total += Interval(productRangeUp(rj, B.lower[j], B.upper[j]));
+      if (H(i, j) != 0.0) rj -= Interval(yi) * Interval(H(i, j));
+    r[j] = rj;
   }
+}
+/// dualBound from its residual: yᵀh + max_{x∈B} rᵀx, or the box's own bound when smaller; the
+/// same operations in the same order as computing the residual on the way.
+double dualBoundFrom(const VectorXd& h, const std::vector<std::pair<int, double>>& y, const IVector& c,
+                     const Interval* r, const core::Box& B) {
+  const Index n = c.size();
+  Interval total(0.0);
+  for (const auto& [i, yi] : y) total += Interval(yi) * Interval(h[i]);
+  for (Index j = 0; j < n; ++j) total += Interval(productRangeUp(r[j], B.lower[j], B.upper[j]));
   // A bound without multipliers (the box alone) is valid too: take the smaller.
   Interval boxOnly(0.0);
   for (Index j = 0; j < n; ++j) boxOnly += Interval(productRangeUp(c[j], B.lower[j], B.upper[j]));
   return std::min(total.hi, boxOnly.hi);
+}
+}  // namespace
+
+double VerifiedPolytope::dualBound(const core::HPolytope& S, const std::vector<std::pair<int, double>>& y,
+                                   const IVector& c, const core::Box& B) {
+  // r = c − Hᵀy in intervals; bound = yᵀh + max_{x∈B} rᵀx.
+  constexpr Index kLocal = 16;
+  std::array<Interval, kLocal> local;
+  std::vector<Interval> heap(S.dim() > kLocal ? static_cast<std::size_t>(S.dim()) : 0);
+  Interval* r = S.dim() > kLocal ? heap.data() : local.data();
+  dualResidual(S.H, y, c, r);
+  return dualBoundFrom(S.h, y, c, r, B);
 }
 
 double VerifiedPolytope::boundWith(const IVector& c, const core::Box& B) { return dualBound(S_, multipliers(c), c, B); }
@@ -463,16 +483,26 @@ InflatedCheck rpiCheckInflated(const core::HPolytope& Z, const std::vector<std::
   for (const auto& l : loops) out.multipliers.loops_per_node.push_back(l.size());
   out.multipliers.y.reserve(q.size());
   for (const Query& x : q) out.multipliers.y.push_back(x.y);
+  // The residuals c − Hᵀy of every query, once: Z and its inflations Z_s share H (decision 167).
+  const Index n = Z.dim();
+  const long vblocks = static_cast<long>((q.size() + kQueryBlock - 1) / kQueryBlock);
+  std::vector<Interval> resid(q.size() * static_cast<std::size_t>(n));
+  detail::parallelFor(vblocks, [&](long b) {
+    const auto k1 = std::min(q.size(), static_cast<std::size_t>(b + 1) * kQueryBlock);
+    for (auto k = static_cast<std::size_t>(b) * kQueryBlock; k < k1; ++k)
+      dualResidual(Z.H, q[k].y, q[k].c, resid.data() + k * static_cast<std::size_t>(n));
+  });
   // The bounds of a sweep in parallel (each is a pure function of its query), then counted in
   // rpiCheck's order on one thread: the same worst row and place as a sequential sweep (decision 162).
   std::vector<double> values(q.size());
   auto check = [&](const core::HPolytope& S, const core::Box& box) {
     CheckResult res;
-    const long vblocks = static_cast<long>((q.size() + kQueryBlock - 1) / kQueryBlock);
     detail::parallelFor(vblocks, [&](long b) {
       const auto k1 = std::min(q.size(), static_cast<std::size_t>(b + 1) * kQueryBlock);
       for (auto k = static_cast<std::size_t>(b) * kQueryBlock; k < k1; ++k)
-        values[k] = (Interval(VerifiedPolytope::dualBound(S, q[k].y, q[k].c, box)) + Interval(q[k].hw)).hi;
+        values[k] = (Interval(dualBoundFrom(S.h, q[k].y, q[k].c, resid.data() + k * static_cast<std::size_t>(n), box)) +
+                     Interval(q[k].hw))
+                        .hi;
     });
     for (std::size_t k = 0; k < q.size(); ++k) {
       const Query& x = q[k];
