@@ -2,6 +2,9 @@
 // (the W part that used to be sampled, issue 13).
 #include <algorithm>
 #include <cmath>
+#include <exception>
+#include <limits>
+#include <vector>
 
 #include "tubewalk/core/assert.hpp"
 #include "tubewalk/core/interval.hpp"
@@ -224,14 +227,29 @@ DeltaBounds mapJacobianBounds(const core::DiscreteModel& map, const VectorXd& lo
 /// [dl, dh], from one second-order forward pass in interval arithmetic over the box: the diagonal
 /// terms with the tight square of Δξ_a, the off-diagonal ones as H_ab Δξ_a Δξ_b (a < b, counted
 /// twice), the sums widened for their rounding.
+///
+/// Only the variables in `active` (ascending indices of ξ = (x, u)) are seeded; the others enter
+/// as interval constants over their range. That is exact for every Hessian entry of two active
+/// variables (each entry of the second-order forward mode is computed from the same entries of
+/// its operands alone), and the left-out entries are those curvatureVariables proved to be 0 on
+/// a box containing [lo, hi]: the sum below then differs from the full one only by exact zeros
+/// (decision 168). The pad keeps the full q.
 void curvatureRows(const core::DiscreteModel& map, const VectorXd& lo, const VectorXd& hi, const VectorXd& dl,
-                   const VectorXd& dh, VectorXd& out_lo, VectorXd& out_hi) {
+                   const VectorXd& dh, const std::vector<int>& active, VectorXd& out_lo, VectorXd& out_hi) {
   using core::Interval;
   using core::IntervalHessian;
   const int n = map.stateDim(), m = map.inputDim(), q = n + m;
+  const int qa = static_cast<int>(active.size());
+  std::vector<int> slot(static_cast<std::size_t>(q), -1);  // seed position of each variable, −1: constant
+  for (int k = 0; k < qa; ++k) slot[static_cast<std::size_t>(active[static_cast<std::size_t>(k)])] = k;
   VectorX<IntervalHessian> x(n), u(m), f(n);
-  for (int i = 0; i < n; ++i) x[i] = IntervalHessian(Interval(lo[i], hi[i]), q, i);
-  for (int i = 0; i < m; ++i) u[i] = IntervalHessian(Interval(lo[n + i], hi[n + i]), q, n + i);
+  auto seed = [&](int i) {
+    const Interval v(lo[i], hi[i]);
+    const int k = slot[static_cast<std::size_t>(i)];
+    return k >= 0 ? IntervalHessian(v, qa, k) : IntervalHessian(v);
+  };
+  for (int i = 0; i < n; ++i) x[i] = seed(i);
+  for (int i = 0; i < m; ++i) u[i] = seed(n + i);
   map.step(x, u, f);
   out_lo.resize(n);
   out_hi.resize(n);
@@ -240,11 +258,12 @@ void curvatureRows(const core::DiscreteModel& map, const VectorXd& lo, const Vec
   for (int r = 0; r < n; ++r) {
     Interval acc(0.0);
     double mag = 0.0;
-    for (int a = 0; a < q; ++a)
-      for (int b = a; b < q; ++b) {
-        const Interval h = f[r].hess(static_cast<std::size_t>(a), static_cast<std::size_t>(b));
-        const Interval t = a == b ? Interval(0.5) * h * sqr(dev[static_cast<std::size_t>(a)])
-                                  : h * (dev[static_cast<std::size_t>(a)] * dev[static_cast<std::size_t>(b)]);
+    for (int ka = 0; ka < qa; ++ka)
+      for (int kb = ka; kb < qa; ++kb) {
+        const auto a = static_cast<std::size_t>(active[static_cast<std::size_t>(ka)]);
+        const auto b = static_cast<std::size_t>(active[static_cast<std::size_t>(kb)]);
+        const Interval h = f[r].hess(static_cast<std::size_t>(ka), static_cast<std::size_t>(kb));
+        const Interval t = a == b ? Interval(0.5) * h * sqr(dev[a]) : h * (dev[a] * dev[b]);
         acc = acc + t;
         mag = std::max(mag, std::max(std::abs(t.lo), std::abs(t.hi)));
       }
@@ -254,6 +273,32 @@ void curvatureRows(const core::DiscreteModel& map, const VectorXd& lo, const Vec
     out_lo[r] = acc.lo - pad;
     out_hi[r] = acc.hi + pad;
   }
+}
+
+/// The variables of ξ = (x, u) with a second derivative of the map on the box [lo, hi]: a
+/// variable is left out when every Hessian entry of its row, in every output row, encloses
+/// exactly [0, 0] over the box (one second-order forward pass over all q variables). The
+/// enclosure holds the true second derivatives, so they are 0 on the box and on every box inside
+/// it. A non-finite or non-zero entry keeps the variable (decision 168).
+std::vector<int> curvatureVariables(const core::DiscreteModel& map, const VectorXd& lo, const VectorXd& hi) {
+  using core::Interval;
+  using core::IntervalHessian;
+  const int n = map.stateDim(), m = map.inputDim(), q = n + m;
+  VectorX<IntervalHessian> x(n), u(m), f(n);
+  for (int i = 0; i < n; ++i) x[i] = IntervalHessian(Interval(lo[i], hi[i]), q, i);
+  for (int i = 0; i < m; ++i) u[i] = IntervalHessian(Interval(lo[n + i], hi[n + i]), q, n + i);
+  map.step(x, u, f);
+  std::vector<int> active;
+  for (int a = 0; a < q; ++a) {
+    bool zero = true;
+    for (int r = 0; r < n && zero; ++r)
+      for (int b = 0; b < q && zero; ++b) {
+        const Interval h = f[r].hess(static_cast<std::size_t>(a), static_cast<std::size_t>(b));
+        zero = h.lo == 0.0 && h.hi == 0.0;
+      }
+    if (!zero) active.push_back(a);
+  }
+  return active;
 }
 
 }  // namespace
@@ -294,6 +339,25 @@ core::Box provedLinearisationRemainder(const core::DiscreteModel& design_map, co
   const std::vector<int> pieces = splitPieces(lo, hi, dev_lo, dev_hi, max_boxes, segmentBox,
                                               [&](const VectorXd& pl, const VectorXd& ph) { return mapJacobianBounds(plant, pl, ph); });
   const long count = boxCount(pieces);
+  // The variables with curvature on the hull of every sub-box's segment box (decision 168).
+  std::vector<int> active;
+  {
+    VectorXd hull_lo = VectorXd::Constant(q, std::numeric_limits<double>::infinity());
+    VectorXd hull_hi = VectorXd::Constant(q, -std::numeric_limits<double>::infinity());
+    VectorXd a, b, pl, ph;
+    for (long s = 0; s < count; ++s) {
+      subBox(s, pieces, lo, hi, a, b);
+      segmentBox(a, b, pl, ph);
+      hull_lo = hull_lo.cwiseMin(pl);
+      hull_hi = hull_hi.cwiseMax(ph);
+    }
+    try {
+      active = curvatureVariables(plant, hull_lo, hull_hi);
+    } catch (const std::exception&) {  // e.g. a log whose argument's enclosure on the hull reaches 0
+      active.clear();
+      for (int k = 0; k < static_cast<int>(q); ++k) active.push_back(k);
+    }
+  }
   MatrixXd first_lo(n, count), first_hi(n, count), second_lo(n, count), second_hi(n, count);
   detail::parallelFor(count, [&](long s) {
     VectorXd a, b;
@@ -321,7 +385,7 @@ core::Box provedLinearisationRemainder(const core::DiscreteModel& design_map, co
     // Second order: ∫₀¹ (1 − s) Δξᵀ ∂²f_plant(ξ_ref + sΔξ) Δξ ds ∈ ½ Δξᵀ [∂²f_plant(segment box)] Δξ.
     VectorXd pl, ph, cl, ch;
     segmentBox(a, b, pl, ph);
-    curvatureRows(plant, pl, ph, dev_lo, dev_hi, cl, ch);
+    curvatureRows(plant, pl, ph, dev_lo, dev_hi, active, cl, ch);
     second_lo.col(s) = cl;
     second_hi.col(s) = ch;
   });
