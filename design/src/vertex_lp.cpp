@@ -13,18 +13,27 @@ namespace {
 bool factor(const MatrixXd& A, const VectorXd& b, const VectorXd& c, const std::vector<int>& rows,
             Eigen::PartialPivLU<MatrixXd>& lu, VectorXd& x, VectorXd& lambda) {
   const Index n = A.cols();
-  MatrixXd AB(n, n);
-  VectorXd bB(n);
+  // The basis matrix, its right-hand side and the residual products in per-thread buffers
+  // (decision 169: the same operations as with fresh temporaries, without their heap calls).
+  thread_local MatrixXd AB;
+  thread_local VectorXd bB, res;
+  AB.resize(n, n);
+  bB.resize(n);
+  res.resize(n);
   for (Index i = 0; i < n; ++i) {
     AB.row(i) = A.row(rows[static_cast<std::size_t>(i)]);
     bB[i] = b[rows[static_cast<std::size_t>(i)]];
   }
   lu.compute(AB);
+  lambda.resize(n);
+  x.resize(n);
   lambda = lu.transpose().solve(c);
   x = lu.solve(bB);
   if (!lambda.allFinite() || !x.allFinite()) return false;
-  return (AB.transpose() * lambda - c).lpNorm<Eigen::Infinity>() <= 1e-11 * (1.0 + c.lpNorm<Eigen::Infinity>()) &&
-         (AB * x - bB).lpNorm<Eigen::Infinity>() <= 1e-11 * (1.0 + bB.lpNorm<Eigen::Infinity>());
+  res.noalias() = AB.transpose() * lambda;
+  if (!((res - c).lpNorm<Eigen::Infinity>() <= 1e-11 * (1.0 + c.lpNorm<Eigen::Infinity>()))) return false;
+  res.noalias() = AB * x;
+  return (res - bB).lpNorm<Eigen::Infinity>() <= 1e-11 * (1.0 + bB.lpNorm<Eigen::Infinity>());
 }
 
 /// out[i] = A.row(i)·v for every row i, each sum in the order of Eigen's dot product of a row
@@ -69,7 +78,9 @@ bool dualSimplex(const MatrixXd& A, const VectorXd& b, const VectorXd& c, std::v
       }
     }
     if (q < 0) return true;
-    const VectorXd mu = lu.transpose().solve(A.row(q).transpose());
+    thread_local VectorXd mu;
+    mu.resize(n);
+    mu = lu.transpose().solve(A.row(q).transpose());
     Index leave = -1;
     double ratio = std::numeric_limits<double>::infinity();
     const double mu_tol = 1e-12 * (1.0 + mu.lpNorm<Eigen::Infinity>());
