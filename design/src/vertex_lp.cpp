@@ -63,7 +63,7 @@ bool dualSimplex(const MatrixXd& A, const VectorXd& b, const VectorXd& c, std::v
                  int max_steps, VectorXd& x, VectorXd& lambda) {
   const Index n = A.cols();
   if (static_cast<Index>(rows.size()) != n) return false;
-  Eigen::PartialPivLU<MatrixXd> lu(n);
+  thread_local Eigen::PartialPivLU<MatrixXd> lu;  // decision 169: reused, no allocation per call
   for (int step = 0; step <= max_steps; ++step) {
     if (!factor(A, b, c, rows, lu, x, lambda) || lambda.minCoeff() < 0.0) return false;
     Index q = -1;
@@ -99,7 +99,7 @@ bool primalSimplex(const MatrixXd& A, const VectorXd& b, const VectorXd& c, std:
                    double dtol, int max_steps, VectorXd& x, VectorXd& lambda) {
   const Index n = A.cols();
   if (static_cast<Index>(rows.size()) != n) return false;
-  Eigen::PartialPivLU<MatrixXd> lu(n);
+  thread_local Eigen::PartialPivLU<MatrixXd> lu;  // decision 169: reused, no allocation per call
   std::vector<char> in_basis(static_cast<std::size_t>(A.rows()), 0);
   for (int step = 0; step <= max_steps; ++step) {
     if (!factor(A, b, c, rows, lu, x, lambda)) return false;
