@@ -6,14 +6,16 @@ set(_ex ${PROJECT_SOURCE_DIR}/examples)
 set(_out ${CMAKE_CURRENT_BINARY_DIR}/out)
 file(MAKE_DIRECTORY ${_out})
 
-# design: phases, SDP iterations, RPI iterations with tau, terminal-set rounds.
+# design: phases, SDP iterations, RPI iterations with tau, terminal-set rounds (--terminal maximal:
+# the problem file says scaled_tube since decision 165, which has no rounds).
 add_test(NAME progress.design
          COMMAND bash ${_expect} 0 --grep "^\\[design +[0-9.]+ s\\] design: Jacobian polytopes of 1 nodes"
                  --grep "^\\[design +[0-9.]+ s\\] LMI: SDP iteration 1, primal"
                  --grep "^\\[design +[0-9.]+ s\\] design: certificate holds"
                  --grep "^\\[design +[0-9.]+ s\\] tube sets: RPI iteration 1/[0-9]+, tau = "
                  --grep "^\\[design +[0-9.]+ s\\] tube sets: terminal-set round 1, [0-9]+ rows"
-                 -- ${_tw} design ${_ex}/problems/crazyflie_forward_tube.yaml --samples 0 -o ${_out}/progress_design.json)
+                 -- ${_tw} design ${_ex}/problems/crazyflie_forward_tube.yaml --samples 0 --terminal maximal
+                 -o ${_out}/progress_design.json)
 set_tests_properties(progress.design PROPERTIES LABELS "design;quick" TIMEOUT 300)
 # -q: no progress lines.
 add_test(NAME progress.design_quiet
