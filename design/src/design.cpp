@@ -515,8 +515,10 @@ DesignResult designProblem(const graph::Problem& problem, const DesignRunOptions
       res.rpi_box = ts.rpi_box;
       res.sets_status = toString(ts.status);
       res.sets_summary = summarizeTubeSets(ts, art.state_names);
-      if (ts.status != TubeSetStatus::kCertified) {
-        res.rci_bound = rciBoundOfTubeSets(in, res.ldi, ts);
+      if (ts.status != TubeSetStatus::kCertified && problem.sets.rci_iterations > 0) {
+        RciBoundOptions ro;
+        ro.max_iterations = problem.sets.rci_iterations;
+        res.rci_bound = rciBoundOfTubeSets(in, res.ldi, ts, ro);
         res.sets_summary += "  " + res.rci_bound.summary(art.state_names) + "\n";
       }
       art.certification = certificationReport(res, &ts);

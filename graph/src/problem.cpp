@@ -700,7 +700,7 @@ Problem parseProblem(const std::string& text, const std::string& source) {
       fsets.requireMap();
       fsets.checkKeys({"compute", "max_iterations", "terminal_row_cap", "terminal_all_vertices", "terminal_per_node",
                        "disturbance_samples", "discretization_error", "w_bound", "extra_directions", "template_powers", "time_limit",
-                       "tube", "terminal"});
+                       "tube", "terminal", "rci_iterations"});
       SetOptions& so = pr.sets;
       so.compute = fsets["compute"].boolean(so.compute);
       so.max_iterations = fsets["max_iterations"].integer(so.max_iterations, 1, 1000000);
@@ -719,6 +719,7 @@ Problem parseProblem(const std::string& text, const std::string& source) {
           fsets["w_bound"].fail(so.w_bound, "must be auto, mean_value or second_order");
       }
       so.template_powers = fsets["template_powers"].integer(so.template_powers, 0, 20);
+      so.rci_iterations = fsets["rci_iterations"].integer(so.rci_iterations, 0, 1000000);
       if (fsets["terminal"].present()) {
         so.terminal = fsets["terminal"].str();
         if (so.terminal != "maximal" && so.terminal != "scaled_tube")

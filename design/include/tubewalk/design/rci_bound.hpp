@@ -41,7 +41,7 @@ struct RciNodeInput {
 };
 
 struct RciBoundOptions {
-  int max_iterations = 3000;
+  int max_iterations = 1000;
   /// Stop as converged when no bound moved by more than this fraction of its ΔX half-width.
   double tolerance = 1e-9;
 };

@@ -83,6 +83,9 @@ struct SetOptions {
   /// Error tube: "common" (one Z_x for every node) or "per_node" (Z_i = {T e ≤ c_i}, one template
   /// T, offsets per node with Φ_{i,v} Z_i ⊕ W_i ⊆ Z_j on every edge (i, j); decision 131).
   std::string tube = "common";
+  /// Iterations of the gain-independent bound (design/rci_bound.hpp, decision 148) that `design`
+  /// runs when the tube sets do not certify; 0: not run.
+  int rci_iterations = 1000;
 };
 
 struct Problem {
