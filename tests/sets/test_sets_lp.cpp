@@ -13,6 +13,25 @@
 
 using namespace tubewalk;
 
+namespace {
+
+/// Random batch-LP data: r rows of A (n columns, normalised), then K objectives, all standard
+/// normal entries drawn in that order.
+std::pair<Eigen::MatrixXd, Eigen::MatrixXd> randomBatchLp(std::mt19937& rng, int n, int r, int K) {
+  std::normal_distribution<double> g(0.0, 1.0);
+  Eigen::MatrixXd A(r, n);
+  for (int i = 0; i < r; ++i) {
+    for (int j = 0; j < n; ++j) A(i, j) = g(rng);
+    A.row(i).normalize();
+  }
+  Eigen::MatrixXd C(K, n);
+  for (int i = 0; i < K; ++i)
+    for (int j = 0; j < n; ++j) C(i, j) = g(rng);
+  return {A, C};
+}
+
+}  // namespace
+
 TEST(SetsLp, BoxSupportMatchesExactValue) {
   design::GlpkLpSolver lp;
   std::mt19937 rng(1);
@@ -131,17 +150,9 @@ TEST(SetsLp, ThreadScopeFreesOnlyTheEnvironmentItCreated) {
 // (Aᵀλ = c, λ ≥ 0, λᵀb = value), and an infeasible right-hand side must still be reported.
 TEST(SetsLp, WarmBasisCacheMatchesColdSolvesForNewRightHandSides) {
   std::mt19937 rng(11);
-  std::normal_distribution<double> g(0.0, 1.0);
   std::uniform_real_distribution<double> u(0.6, 1.6);
   const int n = 6, r = 120, K = 60;
-  Eigen::MatrixXd A(r, n);
-  for (int i = 0; i < r; ++i) {
-    for (int j = 0; j < n; ++j) A(i, j) = g(rng);
-    A.row(i).normalize();
-  }
-  Eigen::MatrixXd C(K, n);
-  for (int i = 0; i < K; ++i)
-    for (int j = 0; j < n; ++j) C(i, j) = g(rng);
+  const auto [A, C] = randomBatchLp(rng, n, r, K);
   design::GlpkLpSolver lp;
   (void)lp.maximizeBatch(C, A, Eigen::VectorXd::Ones(r));
   long cached_before = lp.cachedSolves();
@@ -182,17 +193,9 @@ TEST(SetsLp, WarmBasisCacheMatchesColdSolvesForNewRightHandSides) {
 // parallel blocks (K > 512), and empty rows for objectives that are not optimal.
 TEST(SetsLp, SparseMultipliersAreTheDenseNonZeros) {
   std::mt19937 rng(17);
-  std::normal_distribution<double> g(0.0, 1.0);
   std::uniform_real_distribution<double> u(0.6, 1.6);
   const int n = 6, r = 90, K = 1100;
-  Eigen::MatrixXd A(r, n);
-  for (int i = 0; i < r; ++i) {
-    for (int j = 0; j < n; ++j) A(i, j) = g(rng);
-    A.row(i).normalize();
-  }
-  Eigen::MatrixXd C(K, n);
-  for (int i = 0; i < K; ++i)
-    for (int j = 0; j < n; ++j) C(i, j) = g(rng);
+  const auto [A, C] = randomBatchLp(rng, n, r, K);
   design::GlpkLpSolver dense_lp, sparse_lp;  // the same calls on both: the same caches
   auto same = [&](const Eigen::MatrixXd& Ab, const Eigen::VectorXd& b, const char* what, long& nonzero) {
     nonzero = 0;
