@@ -57,6 +57,7 @@ void runDesign(const DesignCliOptions& o, CommandContext& ctx) {
     ctx.exit_code = kExitInfeasible;
     return;
   }
+  const double whole = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   std::cout << "design of " << problem.file << " (" << problem.name << "): " << r.artifact.nodes.size()
             << " nodes, " << problem.graph.edgeCount() << " edges, " << r.artifact.discretization << "/"
             << r.artifact.substeps << ", T_s = " << r.artifact.sample_time << " s\n";
@@ -84,7 +85,8 @@ void runDesign(const DesignCliOptions& o, CommandContext& ctx) {
     std::cout << (r.sets_attempted ? "LMI and tube sets proved" : "LMI certified; no tube sets");
   std::cout << "; certified: " << (r.artifact.certified() ? "true" : "false");
   if (!r.artifact.certified()) std::cout << " (weakest link: " << r.artifact.certification.weakest << ")";
-  std::cout << " (design " << r.seconds << " s)\n";
+  // r.seconds is the LMI phase (polytopes, SDP, certificate, diagnosis); `whole` adds the tube sets.
+  std::cout << " (LMI " << r.seconds << " s, whole design " << whole << " s)\n";
   if (!r.time_limit_stop.empty()) std::cout << "stopped: " << r.time_limit_stop << "\n";
   ctx.exit_code = r.certified() && sets_ok && r.time_limit_stop.empty() ? kExitOk : kExitInfeasible;
 }
