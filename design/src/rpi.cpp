@@ -17,6 +17,7 @@
 #include "tubewalk/design/tube_sets.hpp"
 #include "group_max.hpp"
 #include "parallel.hpp"
+#include "proof_duals.hpp"
 #include "sub_boxes.hpp"
 
 namespace tubewalk::design {
@@ -34,7 +35,10 @@ struct ObjectiveSet {
   std::vector<int> row;       ///< template row of each objective
 };
 
-ObjectiveSet buildObjectives(const MatrixXd& T, const std::vector<std::vector<MatrixXd>>& loops) {
+/// With `source`: the objective of each (node i, row j, loop v), in this loop order (a duplicate
+/// names the objective it duplicates).
+ObjectiveSet buildObjectives(const MatrixXd& T, const std::vector<std::vector<MatrixXd>>& loops,
+                             std::vector<int>* source = nullptr) {
   std::vector<VectorXd> objs;
   ObjectiveSet o;
   for (std::size_t i = 0; i < loops.size(); ++i)
@@ -43,8 +47,10 @@ ObjectiveSet buildObjectives(const MatrixXd& T, const std::vector<std::vector<Ma
       for (const MatrixXd& Phi : loops[i]) {
         VectorXd a = Phi.transpose() * T.row(j).transpose();
         bool dup = false;
-        for (std::size_t k = first; k < objs.size() && !dup; ++k)
+        std::size_t k = first;
+        for (; k < objs.size() && !dup; ++k)
           dup = (objs[k] - a).lpNorm<Eigen::Infinity>() <= 1e-15 * (1.0 + a.lpNorm<Eigen::Infinity>());
+        if (source != nullptr) source->push_back(static_cast<int>(dup ? k - 1 : objs.size()));
         if (dup) continue;
         objs.push_back(std::move(a));
         o.node.push_back(static_cast<int>(i));
@@ -547,6 +553,35 @@ double rpiViolation(const core::HPolytope& S, const std::vector<std::vector<Matr
   const ObjectiveSet o = buildObjectives(S.H, closed_loops);
   VectorXd F;
   if (!mapF(o, S.H, S.h, w_support, lp, F)) return kInf;
+  return (F - S.h).maxCoeff();
+}
+
+double detail::rpiViolationWithMultipliers(const core::HPolytope& S, const std::vector<std::vector<MatrixXd>>& closed_loops,
+                                           const std::vector<VectorXd>& w_support, core::LpSolver& lp,
+                                           QueryMultipliers& y) {
+  y.clear();
+  std::vector<int> source;
+  const ObjectiveSet o = buildObjectives(S.H, closed_loops, &source);
+  const bool glpk = dynamic_cast<GlpkLpSolver*>(&lp) != nullptr;
+  GlpkLpSolver::SparseDuals d;
+  VectorXd F;  // mapF asks maximizeBatch for the same values with or without multipliers
+  if (!mapF(o, S.H, S.h, w_support, lp, F, glpk ? &d : nullptr)) return kInf;
+  if (glpk && d.rows == o.C.rows()) {
+    // Queries in rpiCheckInflated's order (row r, node i, loop v); `source` is in (i, r, v) order.
+    const Index r = S.rows();
+    std::vector<std::size_t> node_first(closed_loops.size() + 1, 0);
+    for (std::size_t i = 0; i < closed_loops.size(); ++i)
+      node_first[i + 1] = node_first[i] + static_cast<std::size_t>(r) * closed_loops[i].size();
+    for (Index j = 0; j < r; ++j)
+      for (std::size_t i = 0; i < closed_loops.size(); ++i)
+        for (std::size_t v = 0; v < closed_loops[i].size(); ++v) {
+          const auto k = static_cast<std::size_t>(source[node_first[i] + static_cast<std::size_t>(j) * closed_loops[i].size() + v]);
+          std::vector<std::pair<int, double>> yk;
+          for (int e = d.start[k]; e < d.start[k + 1]; ++e)
+            yk.emplace_back(d.index[static_cast<std::size_t>(e)], d.values[static_cast<std::size_t>(e)]);
+          y.push_back(std::move(yk));
+        }
+  }
   return (F - S.h).maxCoeff();
 }
 

@@ -14,6 +14,7 @@
 #include "tubewalk/core/budget.hpp"
 #include "tubewalk/design/lp_glpk.hpp"
 #include "tubewalk/design/verify.hpp"
+#include "proof_duals.hpp"
 
 namespace tubewalk::design {
 namespace {
@@ -313,17 +314,19 @@ TubeSetResult computeTubeSets(const TubeSetInput& in, const graph::SetOptions& o
                          " rows: pruning and proof");
     // Prune redundant template rows, then certify the stored set itself.
     Z = removeRedundantRows(rpi.set, lp);
+    detail::QueryMultipliers check_y;  // the LP check's multipliers, for the proof (decision 173)
     {
       std::vector<VectorXd> wz(N, VectorXd(Z.rows()));
       for (std::size_t i = 0; i < N; ++i)
         for (Index j = 0; j < Z.rows(); ++j) wz[i][j] = W[i].support(Z.H.row(j).transpose());
-      res.rpi_worst_violation = rpiViolation(Z, loops, wz, lp);
+      res.rpi_worst_violation = detail::rpiViolationWithMultipliers(Z, loops, wz, lp, check_y);
     }
     res.rpi_lp_certified = rpi.certified && res.rpi_worst_violation <= 0.0;
     // 2b. Proved RPI check on the stored set (outward-rounded duals and interval closed loops); the
     // set is inflated by the smallest factor that leaves the proof a relative slack ≥ kProofSlack.
     {  // one LP sweep for Z and every inflation (decision 151)
-      verified::InflatedCheck chk = verified::rpiCheckInflated(Z, iloops, Wv, kProofSlack, {1e-5, 1e-4, 1e-3, 1e-2});
+      verified::InflatedCheck chk =
+          detail::rpiCheckInflatedWith(Z, iloops, Wv, kProofSlack, {1e-5, 1e-4, 1e-3, 1e-2}, check_y);
       if (chk.inflation > 0.0) Z = core::HPolytope(Z.H, Z.h * (1.0 + chk.inflation));
       res.proof.rpi = chk.check;
       res.proof.rpi_inflation = chk.inflation;

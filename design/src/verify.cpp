@@ -13,6 +13,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "parallel.hpp"
+#include "proof_duals.hpp"
 #include "tubewalk/core/assert.hpp"
 #include "tubewalk/design/lp_glpk.hpp"
 #include "vertex_lp.hpp"
@@ -442,8 +443,13 @@ CheckResult rpiCheck(const core::HPolytope& Z, const std::vector<std::vector<IMa
   return res;
 }
 
-InflatedCheck rpiCheckInflated(const core::HPolytope& Z, const std::vector<std::vector<IMatrix>>& loops,
-                               const std::vector<core::Box>& W, double slack, const std::vector<double>& inflations) {
+namespace {
+/// rpiCheckInflated; with `given` of one list per query, its multipliers instead of the LPs
+/// (decision 173; entries that are not finite and ≥ 0 or name no row of Z are dropped, which
+/// leaves y ≥ 0: any such y gives a valid bound).
+InflatedCheck inflatedCheck(const core::HPolytope& Z, const std::vector<std::vector<IMatrix>>& loops,
+                            const std::vector<core::Box>& W, double slack, const std::vector<double>& inflations,
+                            const std::vector<std::vector<std::pair<int, double>>>* given) {
   InflatedCheck out;
   TUBEWALK_DEMAND(loops.size() == W.size(), "rpiCheckInflated: loops and W per node");
   VerifiedPolytope V(Z);
@@ -471,14 +477,20 @@ InflatedCheck rpiCheckInflated(const core::HPolytope& Z, const std::vector<std::
   }
   std::size_t per_row = 0;  // queries of one row
   for (const auto& l : loops) per_row += l.size();
-  const long blocks = static_cast<long>((Z.rows() + kRowBlock - 1) / kRowBlock);
-  detail::parallelFor(blocks, [&](long b) {
-    const GlpkThreadScope scope;
-    VerifiedPolytope Vb(Z);
-    const auto r0 = static_cast<std::size_t>(b * kRowBlock);
-    const auto r1 = static_cast<std::size_t>(std::min<Index>((b + 1) * kRowBlock, Z.rows()));
-    for (std::size_t k = r0 * per_row; k < r1 * per_row; ++k) q[k].y = Vb.multipliers(q[k].c);
-  });
+  if (given != nullptr && given->size() == q.size()) {
+    for (std::size_t k = 0; k < q.size(); ++k)
+      for (const auto& [i, yi] : (*given)[k])
+        if (i >= 0 && i < Z.rows() && std::isfinite(yi) && yi > 0.0) q[k].y.emplace_back(i, yi);
+  } else {
+    const long blocks = static_cast<long>((Z.rows() + kRowBlock - 1) / kRowBlock);
+    detail::parallelFor(blocks, [&](long b) {
+      const GlpkThreadScope scope;
+      VerifiedPolytope Vb(Z);
+      const auto r0 = static_cast<std::size_t>(b * kRowBlock);
+      const auto r1 = static_cast<std::size_t>(std::min<Index>((b + 1) * kRowBlock, Z.rows()));
+      for (std::size_t k = r0 * per_row; k < r1 * per_row; ++k) q[k].y = Vb.multipliers(q[k].c);
+    });
+  }
   out.multipliers.H = Z.H;
   for (const auto& l : loops) out.multipliers.loops_per_node.push_back(l.size());
   out.multipliers.y.reserve(q.size());
@@ -529,6 +541,25 @@ InflatedCheck rpiCheckInflated(const core::HPolytope& Z, const std::vector<std::
   }
   return out;
 }
+}  // namespace
+
+InflatedCheck rpiCheckInflated(const core::HPolytope& Z, const std::vector<std::vector<IMatrix>>& loops,
+                               const std::vector<core::Box>& W, double slack, const std::vector<double>& inflations) {
+  return inflatedCheck(Z, loops, W, slack, inflations, nullptr);
+}
+
+}  // namespace tubewalk::design::verified
+
+namespace tubewalk::design {
+verified::InflatedCheck detail::rpiCheckInflatedWith(const core::HPolytope& Z,
+                                                     const std::vector<std::vector<verified::IMatrix>>& loops,
+                                                     const std::vector<core::Box>& W, double slack,
+                                                     const std::vector<double>& inflations, const QueryMultipliers& y) {
+  return verified::inflatedCheck(Z, loops, W, slack, inflations, &y);
+}
+}  // namespace tubewalk::design
+
+namespace tubewalk::design::verified {
 
 CheckResult graphRpiCheck(const std::vector<core::HPolytope>& sets, const std::vector<std::vector<IMatrix>>& loops,
                           const std::vector<core::Box>& W, const std::vector<std::vector<int>>& successors,
