@@ -218,14 +218,23 @@ bool policyRounds(int rounds, const VectorXd& c_start, const VectorXd& floor, co
     x = x.cwiseMax(floor);
     double val = 0.0;
     for (Index j = 0; j < x.size(); ++j) val += x[j] / floor[j];
-    if (!evaluate(x)) break;
     const bool improved = val < best * (1.0 - 1e-6);
+    // The last round (no improvement by 1e-6) needs no multipliers at x: its x is kept when
+    // smaller without its LP sweep; the caller's LP check and proof of the set follow (decision 174).
+    if (!improved) {
+      if (val < best) {
+        best = val;
+        c_out = x;
+        have = true;
+      }
+      break;
+    }
+    if (!evaluate(x)) break;
     if (val < best) {
       best = val;
       c_out = x;
       have = true;
     }
-    if (!improved) break;
     adopt();
     start = x;
   }
