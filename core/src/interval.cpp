@@ -91,7 +91,15 @@ namespace {
 inline Interval addI(const Interval& a, const Interval& b) { return {sumLo(a.lo, b.lo), sumHi(a.hi, b.hi)}; }
 inline Interval subI(const Interval& a, const Interval& b) { return {sumLo(a.lo, -b.hi), sumHi(a.hi, -b.lo)}; }
 inline Interval negI(const Interval& a) { return {-a.hi, -a.lo}; }
-inline Interval mulI(const Interval& a, const Interval& b) {
+// On x86-64 with GCC and glibc the product also has an FMA clone, picked at load time on CPUs
+// with FMA (decision 175): without -mfma, std::fma in prodLo/prodHi is a libm call; the clone
+// computes it with the instruction. fma is correctly rounded either way: the same intervals.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__gnu_linux__)
+#define TUBEWALK_FMA_CLONES __attribute__((target_clones("fma", "default")))
+#else
+#define TUBEWALK_FMA_CLONES
+#endif
+TUBEWALK_FMA_CLONES inline Interval mulI(const Interval& a, const Interval& b) {
   if (a.degenerate() && a.lo == 0.0) return {0.0, 0.0};
   if (b.degenerate() && b.lo == 0.0) return {0.0, 0.0};
   if (std::isfinite(a.lo) && std::isfinite(a.hi) && std::isfinite(b.lo) && std::isfinite(b.hi)) {
