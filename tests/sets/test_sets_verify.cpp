@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include <Eigen/Eigenvalues>
@@ -13,6 +14,7 @@
 #include "tubewalk/design/lp_glpk.hpp"
 #include "tubewalk/design/tube_sets.hpp"
 #include "tubewalk/design/verify.hpp"
+#include "../../design/src/proof_duals.hpp"
 
 using namespace tubewalk;
 using design::verified::IMatrix;
@@ -262,6 +264,78 @@ TEST(VerifyRpi, InflatedCheckAgreesWithTheSeparateChecks) {
   EXPECT_EQ(none.inflation, 0.0);
   EXPECT_NEAR(none.check.worst_slack, at.worst_slack, 1e-12);
   EXPECT_EQ(none.check.where, at.where);
+}
+
+// The Z_x proof with the multipliers of the floating-point LP check (decision 173): the check's
+// value is rpiViolation's; its multipliers, one list per query in the proof's order (row, node,
+// loop; a duplicate loop gets its twin's), are dual certificates of the queries (Hᵀy = Φᵀh_r); the
+// proof with them takes the same inflation and (to the LP residual) the same slack as with its own
+// LPs; non-finite, negative and out-of-range entries are dropped; doubled multipliers (y ≥ 0 but
+// far from optimal) make the proof fail; a list of another size falls back to the proof's own LPs.
+TEST(VerifyRpi, CheckMultipliersGiveTheSameInflatedProof) {
+  std::mt19937 rng(12);
+  const MatrixXd T = randomOrthogonal(3, rng);
+  const VectorXd d = (VectorXd(3) << 0.5, -0.25, 0.8).finished();
+  const MatrixXd Phi = T.transpose() * d.asDiagonal() * T;
+  const core::Box W(VectorXd::Constant(3, -0.1), VectorXd::Constant(3, 0.1));
+  VectorXd c(3);
+  for (int j = 0; j < 3; ++j) c[j] = 0.1 * T.row(j).cwiseAbs().sum() / (1.0 - std::abs(d[j]));
+  MatrixXd Hb(6, 3);
+  Hb << T, -T;
+  VectorXd hb(6);
+  hb << c, c;
+  design::GlpkLpSolver lp;
+  MatrixXd H(20, 3);
+  VectorXd h(20);
+  H.topRows(6) = Hb;
+  h.head(6) = hb;
+  randomUnitRows(H, h, 6, rng, [&](const VectorXd& u) { return 1.5 * lp.maximize(u, Hb, hb).value; });
+  const core::HPolytope Z(H, h);
+  const std::vector<MatrixXd> dl = {Phi, MatrixXd(0.9 * Phi), Phi};  // the third duplicates the first
+  std::vector<std::vector<IMatrix>> loops(1);
+  for (const MatrixXd& L : dl) loops[0].push_back(design::verified::toInterval(L));
+  const std::vector<core::Box> Ws = {W};
+  VectorXd wz(Z.rows());
+  for (Index r = 0; r < Z.rows(); ++r) wz[r] = W.support(Z.H.row(r).transpose());
+  design::GlpkLpSolver lp1, lp2;
+  design::detail::QueryMultipliers y;
+  const double viol = design::detail::rpiViolationWithMultipliers(Z, {dl}, {wz}, lp1, y);
+  EXPECT_EQ(viol, design::rpiViolation(Z, {dl}, {wz}, lp2));
+  ASSERT_EQ(y.size(), 20u * 3u);
+  for (std::size_t k = 0; k < y.size(); ++k) {
+    VectorXd hy = VectorXd::Zero(3);
+    for (const auto& [i, yi] : y[k]) {
+      EXPECT_GE(yi, 0.0);
+      hy += yi * Z.H.row(i).transpose();
+    }
+    const VectorXd obj = dl[k % 3].transpose() * Z.H.row(static_cast<Index>(k / 3)).transpose();
+    EXPECT_LT((hy - obj).lpNorm<Eigen::Infinity>(), 1e-9) << "query " << k;
+  }
+  const std::vector<double> inflations = {1e-7, 1e-5, 1e-3};
+  const auto ref = design::verified::rpiCheckInflated(Z, loops, Ws, 1e-6, inflations);
+  ASSERT_EQ(ref.inflation, 1e-5);
+  const auto got = design::detail::rpiCheckInflatedWith(Z, loops, Ws, 1e-6, inflations, y);
+  EXPECT_TRUE(got.check.holds);
+  EXPECT_EQ(got.inflation, ref.inflation);
+  EXPECT_EQ(got.check.checks, ref.check.checks);
+  EXPECT_NEAR(got.check.worst_slack, ref.check.worst_slack, 1e-9);
+  ASSERT_EQ(got.multipliers.y.size(), y.size());
+  auto bad = y;
+  for (auto& l : bad) {
+    l.emplace_back(0, std::numeric_limits<double>::quiet_NaN());
+    l.emplace_back(1, -1.0);
+    l.emplace_back(99, 1.0);
+  }
+  const auto dropped = design::detail::rpiCheckInflatedWith(Z, loops, Ws, 1e-6, inflations, bad);
+  EXPECT_EQ(dropped.check.worst_slack, got.check.worst_slack);
+  EXPECT_EQ(dropped.inflation, got.inflation);
+  auto twice = y;
+  for (auto& l : twice)
+    for (auto& e : l) e.second *= 2.0;
+  EXPECT_FALSE(design::detail::rpiCheckInflatedWith(Z, loops, Ws, 1e-6, inflations, twice).check.holds);
+  const auto own = design::detail::rpiCheckInflatedWith(Z, loops, Ws, 1e-6, inflations, {});
+  EXPECT_EQ(own.check.worst_slack, ref.check.worst_slack);
+  EXPECT_EQ(own.inflation, ref.inflation);
 }
 
 // invarianceCheck with the Z_x proof's multipliers (decision 161) on a family X(i) = α_i Z: the
