@@ -152,7 +152,9 @@ TEST(SetsLp, WarmBasisCacheMatchesColdSolvesForNewRightHandSides) {
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(0.6, 1.6);
   const int n = 6, r = 120, K = 60;
-  const auto [A, C] = randomBatchLp(rng, n, r, K);
+  const auto lp_data = randomBatchLp(rng, n, r, K);  // no structured binding: clang-14 lambdas cannot capture one
+  const Eigen::MatrixXd& A = lp_data.first;
+  const Eigen::MatrixXd& C = lp_data.second;
   design::GlpkLpSolver lp;
   (void)lp.maximizeBatch(C, A, Eigen::VectorXd::Ones(r));
   long cached_before = lp.cachedSolves();
@@ -195,7 +197,9 @@ TEST(SetsLp, SparseMultipliersAreTheDenseNonZeros) {
   std::mt19937 rng(17);
   std::uniform_real_distribution<double> u(0.6, 1.6);
   const int n = 6, r = 90, K = 1100;
-  const auto [A, C] = randomBatchLp(rng, n, r, K);
+  const auto lp_data = randomBatchLp(rng, n, r, K);  // no structured binding: clang-14 lambdas cannot capture one
+  const Eigen::MatrixXd& A = lp_data.first;
+  const Eigen::MatrixXd& C = lp_data.second;
   design::GlpkLpSolver dense_lp, sparse_lp;  // the same calls on both: the same caches
   auto same = [&](const Eigen::MatrixXd& Ab, const Eigen::VectorXd& b, const char* what, long& nonzero) {
     nonzero = 0;
