@@ -51,6 +51,37 @@ core::HPolytope boxPolytope(const VectorXd& c) {
   return core::HPolytope(H, h);
 }
 
+/// The rotated fixed-point set of the inflated-proof tests: Φ = Tᵀ diag(0.5, −0.25, 0.8) T with a
+/// random rotation T (seed 12), W = [−0.1, 0.1]³, Z = {±T e ≤ c} at the fixed point c plus 14
+/// implied random unit rows (20 rows: three blocks of the parallel check; the set is the same).
+struct RotatedCase {
+  MatrixXd Phi;
+  core::Box W;
+  core::HPolytope Z;
+};
+RotatedCase rotatedFixedPointCase() {
+  std::mt19937 rng(12);
+  const MatrixXd T = randomOrthogonal(3, rng);
+  const VectorXd d = (VectorXd(3) << 0.5, -0.25, 0.8).finished();
+  RotatedCase out;
+  out.Phi = T.transpose() * d.asDiagonal() * T;
+  out.W = core::Box(VectorXd::Constant(3, -0.1), VectorXd::Constant(3, 0.1));
+  VectorXd c(3);
+  for (int j = 0; j < 3; ++j) c[j] = 0.1 * T.row(j).cwiseAbs().sum() / (1.0 - std::abs(d[j]));
+  MatrixXd Hb(6, 3);
+  Hb << T, -T;
+  VectorXd hb(6);
+  hb << c, c;
+  design::GlpkLpSolver lp;
+  MatrixXd H(20, 3);
+  VectorXd h(20);
+  H.topRows(6) = Hb;
+  h.head(6) = hb;
+  randomUnitRows(H, h, 6, rng, [&](const VectorXd& u) { return 1.5 * lp.maximize(u, Hb, hb).value; });
+  out.Z = core::HPolytope(H, h);
+  return out;
+}
+
 }  // namespace
 
 TEST(VerifyEigen, LowerBoundIsBelowAndCloseToTheSmallestEigenvalue) {
@@ -218,25 +249,12 @@ TEST(VerifyRpi, RotatedFixedPointNeedsItsInflation) {
 // and two loops per node. The first inflation that holds, its worst slack and where it is, and
 // the check of Z itself when no inflation of the list is enough.
 TEST(VerifyRpi, InflatedCheckAgreesWithTheSeparateChecks) {
-  std::mt19937 rng(12);
-  const MatrixXd T = randomOrthogonal(3, rng);
-  const VectorXd d = (VectorXd(3) << 0.5, -0.25, 0.8).finished();
-  const MatrixXd Phi = T.transpose() * d.asDiagonal() * T;
-  const core::Box W(VectorXd::Constant(3, -0.1), VectorXd::Constant(3, 0.1));
-  VectorXd c(3);
-  for (int j = 0; j < 3; ++j) c[j] = 0.1 * T.row(j).cwiseAbs().sum() / (1.0 - std::abs(d[j]));
-  MatrixXd Hb(6, 3);
-  Hb << T, -T;
-  VectorXd hb(6);
-  hb << c, c;
-  design::GlpkLpSolver lp;
-  MatrixXd H(20, 3);
-  VectorXd h(20);
-  H.topRows(6) = Hb;
-  h.head(6) = hb;
-  // implied rows: the set is the same
-  randomUnitRows(H, h, 6, rng, [&](const VectorXd& u) { return 1.5 * lp.maximize(u, Hb, hb).value; });
-  const core::HPolytope Z(H, h);
+  const RotatedCase rc = rotatedFixedPointCase();
+  const MatrixXd& Phi = rc.Phi;
+  const core::Box& W = rc.W;
+  const core::HPolytope& Z = rc.Z;
+  const MatrixXd& H = Z.H;
+  const VectorXd& h = Z.h;
   const std::vector<std::vector<IMatrix>> loops = {
       {design::verified::toInterval(Phi), design::verified::toInterval(MatrixXd(0.9 * Phi))}};
   const std::vector<core::Box> Ws = {W};
@@ -273,24 +291,10 @@ TEST(VerifyRpi, InflatedCheckAgreesWithTheSeparateChecks) {
 // LPs; non-finite, negative and out-of-range entries are dropped; doubled multipliers (y ≥ 0 but
 // far from optimal) make the proof fail; a list of another size falls back to the proof's own LPs.
 TEST(VerifyRpi, CheckMultipliersGiveTheSameInflatedProof) {
-  std::mt19937 rng(12);
-  const MatrixXd T = randomOrthogonal(3, rng);
-  const VectorXd d = (VectorXd(3) << 0.5, -0.25, 0.8).finished();
-  const MatrixXd Phi = T.transpose() * d.asDiagonal() * T;
-  const core::Box W(VectorXd::Constant(3, -0.1), VectorXd::Constant(3, 0.1));
-  VectorXd c(3);
-  for (int j = 0; j < 3; ++j) c[j] = 0.1 * T.row(j).cwiseAbs().sum() / (1.0 - std::abs(d[j]));
-  MatrixXd Hb(6, 3);
-  Hb << T, -T;
-  VectorXd hb(6);
-  hb << c, c;
-  design::GlpkLpSolver lp;
-  MatrixXd H(20, 3);
-  VectorXd h(20);
-  H.topRows(6) = Hb;
-  h.head(6) = hb;
-  randomUnitRows(H, h, 6, rng, [&](const VectorXd& u) { return 1.5 * lp.maximize(u, Hb, hb).value; });
-  const core::HPolytope Z(H, h);
+  const RotatedCase rc = rotatedFixedPointCase();
+  const MatrixXd& Phi = rc.Phi;
+  const core::Box& W = rc.W;
+  const core::HPolytope& Z = rc.Z;
   const std::vector<MatrixXd> dl = {Phi, MatrixXd(0.9 * Phi), Phi};  // the third duplicates the first
   std::vector<std::vector<IMatrix>> loops(1);
   for (const MatrixXd& L : dl) loops[0].push_back(design::verified::toInterval(L));
