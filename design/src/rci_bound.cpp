@@ -14,6 +14,7 @@
 #include "tubewalk/core/interval.hpp"
 #include "tubewalk/design/lp_glpk.hpp"
 #include "tubewalk/design/tube_sets.hpp"
+#include "tubewalk/design/verify.hpp"
 
 namespace tubewalk::design {
 
@@ -43,33 +44,13 @@ std::string stateName(const std::vector<std::string>& names, Index j) {
   return j < static_cast<Index>(names.size()) ? names[static_cast<std::size_t>(j)] : "state " + std::to_string(j);
 }
 
-/// Upper bound of λᵀh + Σ_i |(c − Gᵀλ)_i| · zmax_i for λ ≥ 0 (negative entries clipped), in
-/// interval arithmetic: for every z with G z ≤ h and |z_i| ≤ zmax_i, cᵀz is at most this value
-/// (cᵀz = λᵀGz + (c − Gᵀλ)ᵀz ≤ λᵀh + Σ |c − Gᵀλ|_i |z_i|). With c = 0 it is a Farkas test:
-/// a negative result proves {G z ≤ h, |z| ≤ zmax} empty.
-double provedUpperBound(const VectorXd& c, const MatrixXd& G, const VectorXd& h, const VectorXd& lambda,
-                        const VectorXd& zmax) {
-  const Index r = G.rows(), nz = G.cols();
-  Interval value(0.0);
-  std::vector<Interval> residual(static_cast<std::size_t>(nz));
-  for (Index i = 0; i < nz; ++i) residual[static_cast<std::size_t>(i)] = Interval(c.size() ? c[i] : 0.0);
-  for (Index q = 0; q < r; ++q) {
-    const double l = lambda[q];
-    if (!(l > 0.0)) continue;  // clipped to 0 (NaN too)
-    if (!std::isfinite(l)) return std::numeric_limits<double>::infinity();
-    const Interval li(l);
-    value += li * Interval(h[q]);
-    for (Index i = 0; i < nz; ++i) {
-      const double g = G(q, i);
-      if (g != 0.0) residual[static_cast<std::size_t>(i)] -= li * Interval(g);
-    }
-  }
-  for (Index i = 0; i < nz; ++i) {
-    const Interval& ri = residual[static_cast<std::size_t>(i)];
-    const double mag = std::max(std::abs(ri.lo), std::abs(ri.hi));
-    value += Interval(mag) * Interval(zmax[i]);
-  }
-  return value.hi;
+/// The multipliers of one LP row of maximizeBatch as VerifiedPolytope::dualBound takes them:
+/// (row, value) for the entries > 0 and finite (any other entry counts as 0: still y ≥ 0).
+std::vector<std::pair<int, double>> positiveMultipliers(const VectorXd& lambda) {
+  std::vector<std::pair<int, double>> y;
+  for (Index q = 0; q < lambda.size(); ++q)
+    if (lambda[q] > 0.0 && std::isfinite(lambda[q])) y.emplace_back(static_cast<int>(q), lambda[q]);
+  return y;
 }
 
 struct NodeStep {
@@ -195,12 +176,19 @@ RciBoundResult robustControlInvariantBound(const std::vector<RciNodeInput>& node
     h.segment(2 * n * V + n, m) = input_error.upper;
     h.segment(2 * n * V + nz, n) = -box[k].lower;
     h.segment(2 * n * V + nz + n, m) = -input_error.lower;
-    VectorXd zmax(nz);
-    zmax.head(n) = box[k].lower.cwiseAbs().cwiseMax(box[k].upper.cwiseAbs());
-    zmax.tail(m) = input_error.lower.cwiseAbs().cwiseMax(input_error.upper.cwiseAbs());
+    // Every variable is boxed by its own rows, so this box contains the LP's feasible set and
+    // VerifiedPolytope::dualBound (weak duality in interval arithmetic) is sound for any y ≥ 0.
+    core::Box zbox;
+    zbox.lower.resize(nz);
+    zbox.upper.resize(nz);
+    zbox.lower.head(n) = box[k].lower;
+    zbox.lower.tail(m) = input_error.lower;
+    zbox.upper.head(n) = box[k].upper;
+    zbox.upper.tail(m) = input_error.upper;
     MatrixXd duals;
     const VectorXd vals = lps[k].maximizeBatch(C, G[k], h, &duals);
     res.lps += C.rows();
+    const core::HPolytope S(G[k], h);
     bool infeasible = false;
     for (Index q = 0; q < C.rows(); ++q) {
       if (vals[q] == -std::numeric_limits<double>::infinity()) {
@@ -208,7 +196,8 @@ RciBoundResult robustControlInvariantBound(const std::vector<RciNodeInput>& node
         continue;
       }
       if (!std::isfinite(vals[q])) continue;  // unbounded or error: keep the old bound
-      const double ub = provedUpperBound(C.row(q).transpose(), G[k], h, duals.row(q).transpose(), zmax);
+      const double ub = verified::VerifiedPolytope::dualBound(S, positiveMultipliers(duals.row(q).transpose()),
+                                                              verified::toInterval(VectorXd(C.row(q).transpose())), zbox);
       const Index j = q / 2;
       if (q % 2 == 0)
         res.next.upper[j] = std::min(res.next.upper[j], ub);
@@ -224,7 +213,8 @@ RciBoundResult robustControlInvariantBound(const std::vector<RciNodeInput>& node
       }
     if (infeasible) {
       // Farkas: max −s s.t. G z − s·1 ≤ h; the multipliers λ ≥ 0 of an optimum with −s* < 0
-      // have Gᵀλ ≈ 0, λᵀh ≈ −s*; provedUpperBound(0, ...) < 0 proves the set empty.
+      // have Gᵀλ ≈ 0, λᵀh ≈ −s*; a negative proved bound of max 0ᵀz from them proves the set empty
+      // (dualBound takes the smaller of that and the box's own bound 0, so only a proof is < 0).
       MatrixXd Gs(G[k].rows(), nz + 1);
       Gs << G[k], -VectorXd::Ones(G[k].rows());
       VectorXd cs = VectorXd::Zero(nz + 1);
@@ -234,7 +224,8 @@ RciBoundResult robustControlInvariantBound(const std::vector<RciNodeInput>& node
       const VectorXd v1 = phase1.maximizeBatch(cs.transpose(), Gs, h, &fd);
       res.lps += 1;
       if (std::isfinite(v1[0]) && v1[0] < 0.0) {
-        const double ub = provedUpperBound(VectorXd::Zero(nz), G[k], h, fd.row(0).transpose(), zmax);
+        const double ub = verified::VerifiedPolytope::dualBound(S, positiveMultipliers(fd.row(0).transpose()),
+                                                                verified::toInterval(VectorXd(VectorXd::Zero(nz))), zbox);
         if (ub < 0.0) {
           res.empty = true;
           res.reason = "LP infeasible, Farkas multiplier bound " + num(ub, 3) + " < 0";
