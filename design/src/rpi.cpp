@@ -567,7 +567,8 @@ double rpiViolation(const core::HPolytope& S, const std::vector<std::vector<Matr
 
 double detail::rpiViolationWithMultipliers(const core::HPolytope& S, const std::vector<std::vector<MatrixXd>>& closed_loops,
                                            const std::vector<VectorXd>& w_support, core::LpSolver& lp,
-                                           QueryMultipliers& y) {
+                                           QueryMultipliers& y, const VectorXd* row_scale) {
+  TUBEWALK_DEMAND(row_scale == nullptr || row_scale->size() == S.rows(), "rpiViolationWithMultipliers: row scales");
   y.clear();
   std::vector<int> source;
   const ObjectiveSet o = buildObjectives(S.H, closed_loops, &source);
@@ -586,12 +587,29 @@ double detail::rpiViolationWithMultipliers(const core::HPolytope& S, const std::
         for (std::size_t v = 0; v < closed_loops[i].size(); ++v) {
           const auto k = static_cast<std::size_t>(source[node_first[i] + static_cast<std::size_t>(j) * closed_loops[i].size() + v]);
           std::vector<std::pair<int, double>> yk;
-          for (int e = d.start[k]; e < d.start[k + 1]; ++e)
-            yk.emplace_back(d.index[static_cast<std::size_t>(e)], d.values[static_cast<std::size_t>(e)]);
+          for (int e = d.start[k]; e < d.start[k + 1]; ++e) {
+            const int q = d.index[static_cast<std::size_t>(e)];
+            const double yq = d.values[static_cast<std::size_t>(e)];
+            yk.emplace_back(q, row_scale != nullptr ? yq * (*row_scale)[q] / (*row_scale)[j] : yq);
+          }
           y.push_back(std::move(yk));
         }
   }
+  if (row_scale != nullptr) return ((F - S.h).array() / row_scale->array()).maxCoeff();
   return (F - S.h).maxCoeff();
+}
+
+bool detail::normalisedRowScales(const core::HPolytope& S, const core::HPolytope& Z, VectorXd& s) {
+  if (Z.rows() != S.rows() || Z.dim() != S.dim()) return false;
+  s.resize(S.rows());
+  for (Index r = 0; r < S.rows(); ++r) {
+    const double nrm = S.H.row(r).norm();  // removeRedundantRows' normalisation, the same expressions
+    if (!(nrm > 0.0) || !std::isfinite(nrm)) return false;
+    const VectorXd fr = S.H.row(r).transpose() / nrm;
+    if (fr != Z.H.row(r).transpose() || S.h[r] / nrm != Z.h[r]) return false;
+    s[r] = nrm;
+  }
+  return true;
 }
 
 RpiResult templateRpi(const MatrixXd& T, const std::vector<std::vector<MatrixXd>>& closed_loops,

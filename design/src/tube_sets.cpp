@@ -315,7 +315,11 @@ TubeSetResult computeTubeSets(const TubeSetInput& in, const graph::SetOptions& o
     // Prune redundant template rows, then certify the stored set itself.
     Z = removeRedundantRows(rpi.set, lp);
     detail::QueryMultipliers check_y;  // the LP check's multipliers, for the proof (decision 173)
-    {
+    if (VectorXd scale; detail::normalisedRowScales(rpi.set, Z, scale)) {
+      // Nothing pruned: the LPs on the template set itself, answered from the basis cache of the
+      // policy iteration's last check, rescaled to Z's normalised rows (decision 149).
+      res.rpi_worst_violation = detail::rpiViolationWithMultipliers(rpi.set, loops, wsup, lp, check_y, &scale);
+    } else {
       std::vector<VectorXd> wz(N, VectorXd(Z.rows()));
       for (std::size_t i = 0; i < N; ++i)
         for (Index j = 0; j < Z.rows(); ++j) wz[i][j] = W[i].support(Z.H.row(j).transpose());

@@ -342,6 +342,78 @@ TEST(VerifyRpi, CheckMultipliersGiveTheSameInflatedProof) {
   EXPECT_EQ(own.inflation, ref.inflation);
 }
 
+// The check on an unnormalised set with row scales (decision 149): S = {diag(s) H e ≤ diag(s) h}
+// with the rows of Z scaled by s (the template the policy iteration leaves in the basis cache),
+// asked for Z's rows, gives Z's own violation (to rounding) and multipliers that certify Z's
+// queries (Hᵀy = Φᵀh_r) and the same inflated proof as Z's own LPs; normalisedRowScales recovers
+// s from S and its normalisation and refuses a set with a row removed or changed.
+TEST(VerifyRpi, ScaledCheckOfTheUnnormalisedSetIsTheCheckOfTheNormalisedOne) {
+  const RotatedCase rc = rotatedFixedPointCase();
+  const core::HPolytope Z0(rc.Z.H, 1.1 * rc.Z.h);  // strictly inside: a negative violation
+  // Z with unit rows exactly as removeRedundantRows normalises them, S = Z with rows scaled.
+  VectorXd s(Z0.rows());
+  for (Index r = 0; r < s.size(); ++r) s[r] = 0.5 + 0.37 * static_cast<double>(r % 7);
+  MatrixXd HS = Z0.H;
+  VectorXd hS = Z0.h;
+  for (Index r = 0; r < s.size(); ++r) {
+    HS.row(r) *= s[r];
+    hS[r] *= s[r];
+  }
+  const core::HPolytope S(HS, hS);
+  MatrixXd HZ = HS;
+  VectorXd hZ = hS;
+  for (Index r = 0; r < s.size(); ++r) {
+    const double nrm = HS.row(r).norm();
+    HZ.row(r) = HS.row(r) / nrm;
+    hZ[r] = hS[r] / nrm;
+  }
+  const core::HPolytope Z(HZ, hZ);
+  VectorXd got_s;
+  ASSERT_TRUE(design::detail::normalisedRowScales(S, Z, got_s));
+  for (Index r = 0; r < s.size(); ++r) EXPECT_NEAR(got_s[r], s[r] * Z0.H.row(r).norm(), 1e-12);
+  const std::vector<MatrixXd> dl = {rc.Phi, MatrixXd(0.9 * rc.Phi)};
+  VectorXd wS(S.rows()), wZ(Z.rows());
+  for (Index r = 0; r < S.rows(); ++r) {
+    wS[r] = rc.W.support(S.H.row(r).transpose());
+    wZ[r] = rc.W.support(Z.H.row(r).transpose());
+  }
+  design::GlpkLpSolver lp1, lp2;
+  design::detail::QueryMultipliers yS, yZ;
+  const double vS = design::detail::rpiViolationWithMultipliers(S, {dl}, {wS}, lp1, yS, &got_s);
+  const double vZ = design::detail::rpiViolationWithMultipliers(Z, {dl}, {wZ}, lp2, yZ);
+  EXPECT_LT(vZ, 0.0);
+  EXPECT_NEAR(vS, vZ, 1e-12);
+  // Without the scales the value is S's own: a different number for the same set.
+  EXPECT_GT(std::abs(design::detail::rpiViolationWithMultipliers(S, {dl}, {wS}, lp1, yZ) - vZ), 1e-6);
+  yZ.clear();
+  (void)design::detail::rpiViolationWithMultipliers(Z, {dl}, {wZ}, lp2, yZ);
+  ASSERT_EQ(yS.size(), yZ.size());
+  for (std::size_t k = 0; k < yS.size(); ++k) {
+    VectorXd hy = VectorXd::Zero(3);
+    for (const auto& [i, yi] : yS[k]) {
+      EXPECT_GE(yi, 0.0);
+      hy += yi * Z.H.row(i).transpose();
+    }
+    const VectorXd obj = dl[k % 2].transpose() * Z.H.row(static_cast<Index>(k / 2)).transpose();
+    EXPECT_LT((hy - obj).lpNorm<Eigen::Infinity>(), 1e-9) << "query " << k;
+  }
+  std::vector<std::vector<IMatrix>> loops(1);
+  for (const MatrixXd& L : dl) loops[0].push_back(design::verified::toInterval(L));
+  const std::vector<core::Box> Ws = {rc.W};
+  const std::vector<double> inflations = {1e-7, 1e-5, 1e-3};
+  const auto own = design::verified::rpiCheckInflated(Z, loops, Ws, 1e-6, inflations);
+  const auto with = design::detail::rpiCheckInflatedWith(Z, loops, Ws, 1e-6, inflations, yS);
+  EXPECT_TRUE(with.check.holds);
+  EXPECT_EQ(with.inflation, own.inflation);
+  EXPECT_NEAR(with.check.worst_slack, own.check.worst_slack, 1e-9);
+  // A removed row, a changed offset: not a normalisation of S.
+  const core::HPolytope fewer(HZ.topRows(HZ.rows() - 1), hZ.head(hZ.size() - 1));
+  EXPECT_FALSE(design::detail::normalisedRowScales(S, fewer, got_s));
+  VectorXd h2 = hZ;
+  h2[3] *= 1.0 + 1e-15;
+  EXPECT_FALSE(design::detail::normalisedRowScales(S, core::HPolytope(HZ, h2), got_s));
+}
+
 // invarianceCheck with the Z_x proof's multipliers (decision 161) on a family X(i) = α_i Z: the
 // same verdicts, counts, places and (to the LP residual) slacks as with its own LPs, for a family
 // that holds and one that does not; a hint whose multipliers are useless (all zero: the box
