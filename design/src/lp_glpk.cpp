@@ -174,18 +174,36 @@ GlpkLpSolver& GlpkLpSolver::operator=(const GlpkLpSolver& other) {
 GlpkLpSolver::GlpkLpSolver(GlpkLpSolver&&) noexcept = default;
 GlpkLpSolver& GlpkLpSolver::operator=(GlpkLpSolver&&) noexcept = default;
 
+/// Primal steps tried from the previous objective's vertex before the dual steps from an
+/// objective's own stale basis (decision 150).
+constexpr int kPrimalFirstSteps = 3;
+
 /// Warm answer of one objective without GLPK (decisions 102, 152): dual simplex steps from `rows`
 /// (its own cached basis or the previous objective's; may be empty), then, failing that, primal
 /// steps from the previous objective's optimal vertex `last_rows` (a new objective over the same
 /// A x ≤ b: that vertex is primal feasible, so this answers most support queries of a fixed
-/// polytope). On success `rows`, x and λ (≥ 0) describe the optimum.
+/// polytope). When `rows` is the objective's own basis and it is not optimal at this b, a few
+/// primal steps from `last_rows` come first (decision 150): after a large change of b (the
+/// policy iteration's first rounds) the own basis is ~7 dual pivots away, the neighbouring
+/// objective's fresh vertex (a nearby direction, the same b) about 2 primal pivots. On success
+/// `rows`, x and λ (≥ 0) describe the optimum.
 static bool warmSolve(const MatrixXd& A, const VectorXd& b, const VectorXd& ck, std::vector<int>& rows,
                       const std::vector<int>& last_rows, double ptol, int max_steps, VectorXd& x, VectorXd& lambda) {
+  const double dtol = 1e-12 * (1.0 + ck.lpNorm<Eigen::Infinity>());
+  if (!rows.empty() && rows != last_rows && static_cast<Index>(last_rows.size()) == A.cols()) {
+    std::vector<int> own = rows;  // a zero-step dual run pivots once on failure: on a copy
+    if (detail::dualSimplex(A, b, ck, own, ptol, 0, x, lambda)) return true;
+    std::vector<int> near = last_rows;
+    if (detail::primalSimplex(A, b, ck, near, ptol, dtol, kPrimalFirstSteps, x, lambda)) {
+      lambda = lambda.cwiseMax(0.0);
+      rows = std::move(near);
+      return true;
+    }
+  }
   bool warm = !rows.empty() && detail::dualSimplex(A, b, ck, rows, ptol, max_steps, x, lambda);
   if (!warm && static_cast<Index>(last_rows.size()) == A.cols()) {
     rows = last_rows;
-    warm = detail::primalSimplex(A, b, ck, rows, ptol, 1e-12 * (1.0 + ck.lpNorm<Eigen::Infinity>()), max_steps, x,
-                                 lambda);
+    warm = detail::primalSimplex(A, b, ck, rows, ptol, dtol, max_steps, x, lambda);
     if (warm) lambda = lambda.cwiseMax(0.0);
   }
   return warm;
