@@ -175,7 +175,7 @@ GlpkLpSolver::GlpkLpSolver(GlpkLpSolver&&) noexcept = default;
 GlpkLpSolver& GlpkLpSolver::operator=(GlpkLpSolver&&) noexcept = default;
 
 /// Primal steps tried from the previous objective's vertex before the dual steps from an
-/// objective's own stale basis (decision 150).
+/// objective's own stale basis (decision 155).
 constexpr int kPrimalFirstSteps = 3;
 
 /// Warm answer of one objective without GLPK (decisions 102, 152): dual simplex steps from `rows`
@@ -183,7 +183,7 @@ constexpr int kPrimalFirstSteps = 3;
 /// steps from the previous objective's optimal vertex `last_rows` (a new objective over the same
 /// A x ≤ b: that vertex is primal feasible, so this answers most support queries of a fixed
 /// polytope). When `rows` is the objective's own basis and it is not optimal at this b, a few
-/// primal steps from `last_rows` come first (decision 150): after a large change of b (the
+/// primal steps from `last_rows` come first (decision 155): after a large change of b (the
 /// policy iteration's first rounds) the own basis is ~7 dual pivots away, the neighbouring
 /// objective's fresh vertex (a nearby direction, the same b) about 2 primal pivots. On success
 /// `rows`, x and λ (≥ 0) describe the optimum.

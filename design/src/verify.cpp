@@ -528,8 +528,27 @@ InflatedCheck inflatedCheck(const core::HPolytope& Z, const std::vector<std::vec
     return res;
   };
   out.check = check(Z, V.box());
+  // The slack of every query at the inflation s, predicted from its value at s = 0 (decision 156):
+  // Z_s = (1 + s) Z scales y·h (and the box term, ~1e-16 of it) by 1 + s while h_W stays, so
+  // value_s = (1 + s)(value_0 − h_W) + h_W against the bound (1 + s) h_r. An inflation whose
+  // predicted worst slack is below half the required one is not checked: its check could only fail
+  // (the prediction errs by the rounding, ~1e-13, against a margin of half the slack), and a failing
+  // check is never kept. Every inflation that is checked is checked in full, as before.
+  const bool predict = !out.check.holds && slack > 0.0 && std::all_of(values.begin(), values.end(), [](double v) {
+    return std::isfinite(v);
+  });
+  auto predictedSlack = [&](double s) {
+    double worst = kInf;
+    for (std::size_t k = 0; k < q.size(); ++k) {
+      const double bound = Z.h[q[k].row] * (1.0 + s);
+      const double value = (1.0 + s) * (values[k] - q[k].hw) + q[k].hw;
+      worst = std::min(worst, (bound - value) / rowFloor(bound));
+    }
+    return worst;
+  };
   for (double s : inflations) {
     if (out.check.holds) break;
+    if (predict && predictedSlack(s) < 0.5 * slack) continue;
     const core::HPolytope Zs(Z.H, Z.h * (1.0 + s));
     VerifiedPolytope Vs(Zs);
     if (!Vs.ok()) continue;  // rpiCheck of Zs would fail at its construction
