@@ -44,6 +44,7 @@ design:
   sample_check: 0
 sets:
   template_powers: 6
+  terminal: scaled_tube            # its maximal admissible sets fail (as on the forward problems, decision 165): alpha_i Z_x directly
   discretization_error: proved
 mpc:
   horizon: 6
