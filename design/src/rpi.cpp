@@ -195,6 +195,14 @@ int downwardSteps(VectorXd& best, VectorXd& F, const Step& step) {
   return down;
 }
 
+/// The method line of a policy-iteration set: `used` + 1 policies solved, `used` LP sweeps at
+/// their fixed points (the last policy's is not swept, decision 174), after k fixed-point
+/// iterations (decision 157).
+std::string policyMethod(const std::string& what, int used, int k) {
+  return what + " (" + std::to_string(used + 1) + " rounds, " + std::to_string(used) + " LP sweeps) after " +
+         std::to_string(k) + " fixed-point iterations";
+}
+
 /// The method line of an extrapolated outer bound (factor f after k fixed-point iterations).
 std::string extrapolationMethod(double f, int k, int down) {
   return "extrapolated outer bound x" + std::to_string(f).substr(0, 4) + " after " + std::to_string(k) +
@@ -677,8 +685,7 @@ RpiResult templateRpi(const MatrixXd& T, const std::vector<std::vector<MatrixXd>
       VectorXd cp;
       int used = 0;
       if (policyIteration(o, T, w_support, std::move(duals), 50, c, lp, cp, used)) {  // refilled at 19 if needed
-        r.method = "policy iteration (" + std::to_string(used + 1) + " LP rounds) after " + std::to_string(k) +
-                   " fixed-point iterations";
+        r.method = policyMethod("policy iteration", used, k);
         r.iterations = k + used + 1;
         r.tau = 0.0;
         r.mu = 1e-6;
@@ -953,8 +960,7 @@ PerNodeRpiResult templateRpiPerNode(const MatrixXd& T, const std::vector<std::ve
       VectorXd cp;
       int used = 0;
       if (policyIterationPerNode(map, preds, duals, 50, c, c_floor, cp, used)) {
-        res.method = "per-node policy iteration (" + std::to_string(used + 1) + " LP rounds) after " + std::to_string(k) +
-                     " fixed-point iterations";
+        res.method = policyMethod("per-node policy iteration", used, k);
         res.iterations = k + used + 1;
         res.tau = 0.0;
         res.mu = 1e-6;
