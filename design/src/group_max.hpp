@@ -21,6 +21,9 @@ class GroupMaxBatch {
   /// (unbounded, infeasible or a solver error), like a non-finite value of maximizeBatch.
   bool groupMax(const MatrixXd& C, const MatrixXd& A, const VectorXd& b, const std::vector<int>& group,
                 const VectorXd& offset, Index groups, VectorXd& out);
+  /// The last optimal basis of each objective k of C (empty where there is none, or where C_k is
+  /// not the objective it was kept for), e.g. to seed GlpkLpSolver::seedBases (decision 158).
+  [[nodiscard]] std::vector<std::vector<int>> bases(const MatrixXd& C) const;
   /// Objectives solved and skipped so far.
   [[nodiscard]] long solved() const { return solved_; }
   [[nodiscard]] long skipped() const { return skipped_; }

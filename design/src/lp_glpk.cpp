@@ -209,6 +209,26 @@ static bool warmSolve(const MatrixXd& A, const VectorXd& b, const VectorXd& ck, 
   return warm;
 }
 
+void GlpkLpSolver::seedBases(const MatrixXd& A, const MatrixXd& C, const std::vector<std::vector<int>>& rows) {
+  TUBEWALK_DEMAND(C.cols() == A.cols() && static_cast<Index>(rows.size()) == C.rows(), "GlpkLpSolver::seedBases: sizes");
+  const Index n = A.cols();
+  if (!cache_) cache_ = std::make_unique<BatchCache>();
+  BatchCache& cache = *cache_;
+  if (cache.A.rows() != A.rows() || cache.A.cols() != A.cols() || cache.A != A) cache.reset(A);
+  if (static_cast<Index>(cache.entries.size()) < C.rows()) cache.entries.resize(static_cast<std::size_t>(C.rows()));
+  for (Index k = 0; k < C.rows(); ++k) {
+    const std::vector<int>& r = rows[static_cast<std::size_t>(k)];
+    if (static_cast<Index>(r.size()) != n ||
+        !std::all_of(r.begin(), r.end(), [&](int i) { return i >= 0 && i < A.rows(); }))
+      continue;
+    BatchCache::Entry& e = cache.entries[static_cast<std::size_t>(k)];
+    const VectorXd ck = C.row(k).transpose();
+    if (static_cast<Index>(e.rows.size()) == n && e.c == ck) continue;  // its own basis stays
+    e.c = ck;
+    e.rows = r;
+  }
+}
+
 VectorXd GlpkLpSolver::maximizeBatch(const MatrixXd& C, const MatrixXd& A, const VectorXd& b, MatrixXd* duals) {
   return batch(C, A, b, duals, nullptr);
 }
@@ -460,6 +480,16 @@ bool detail::GroupMaxBatch::groupMax(const MatrixXd& C, const MatrixXd& A, const
     if (failed[static_cast<std::size_t>(bk)] != 0) return false;
   }
   return true;
+}
+
+std::vector<std::vector<int>> detail::GroupMaxBatch::bases(const MatrixXd& C) const {
+  std::vector<std::vector<int>> out(static_cast<std::size_t>(C.rows()));
+  const Index n = A_.cols();
+  for (Index k = 0; k < C.rows() && k < static_cast<Index>(entries_.size()); ++k) {
+    const Entry& e = entries_[static_cast<std::size_t>(k)];
+    if (static_cast<Index>(e.rows.size()) == n && C.cols() == n && e.c == C.row(k).transpose()) out[static_cast<std::size_t>(k)] = e.rows;
+  }
+  return out;
 }
 
 VectorXd maximizeRows(core::LpSolver& lp, const MatrixXd& C, const MatrixXd& A, const VectorXd& b) {

@@ -699,6 +699,9 @@ RpiResult templateRpi(const MatrixXd& T, const std::vector<std::vector<MatrixXd>
     // then are they asked for (decision 153; since decision 166 in compressed rows, no longer the
     // dense objectives × rows matrix of 100 MB on the three-node problem).
     const bool want_duals = have_duals && (k + 1 == kPolicyFirst || k + 1 == kPolicySwitch);
+    // The sweep with multipliers starts each objective from the basis the bounded iterations kept
+    // for it (decision 158), instead of from its block neighbour's.
+    if (want_duals) static_cast<GlpkLpSolver&>(lp).seedBases(T, o.C, gm.bases(o.C));
     if (!mapF(o, T, c, w_support, lp, F, want_duals ? &duals : nullptr, &gm)) {
       r.message = "LP failed or unbounded in the RPI iteration " + std::to_string(k);
       r.iterations = k;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <algorithm>
 #include <random>
 #include <thread>
 
@@ -187,6 +188,59 @@ TEST(SetsLp, WarmBasisCacheMatchesColdSolvesForNewRightHandSides) {
   b2[r + 1] = -1.0;
   const Eigen::VectorXd infeasible = lp.maximizeBatch(C, A2, b2);
   for (int k = 0; k < K; ++k) EXPECT_TRUE(std::isinf(infeasible[k]) && infeasible[k] < 0) << k;
+}
+
+// Decision 158: seeded bases are a start only. Seeding a fresh solver with the optimal bases of
+// another at an earlier b gives the cold values and valid multipliers at a new b, answers (almost)
+// every LP on the warm path where the unseeded solver goes through GLPK, and bad seeds (wrong
+// length, out-of-range rows, a singular basis) are ignored or refused by the warm path, not trusted.
+// (Wrong list sizes are an invariant violation, TUBEWALK_DEMAND.)
+TEST(SetsLp, SeededBasesAreOnlyAStart) {
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> u(0.6, 1.6);
+  const int n = 6, r = 120, K = 60;
+  const auto lp_data = randomBatchLp(rng, n, r, K);
+  const Eigen::MatrixXd& A = lp_data.first;
+  const Eigen::MatrixXd& C = lp_data.second;
+  Eigen::VectorXd b0(r), b1(r);
+  for (int i = 0; i < r; ++i) b0[i] = u(rng);
+  for (int i = 0; i < r; ++i) b1[i] = b0[i] * (1.0 + 0.05 * (u(rng) - 1.1));  // a small change of b
+  // The optimal bases at b0: the active rows of each objective's cold optimum.
+  std::vector<std::vector<int>> bases(K);
+  for (int k = 0; k < K; ++k) {
+    design::GlpkLpSolver cold;
+    const core::LpResult s = cold.maximize(C.row(k).transpose(), A, b0);
+    ASSERT_TRUE(s.optimal());
+    const Eigen::VectorXd slack = b0 - A * s.x;
+    std::vector<std::pair<double, int>> order;
+    for (int i = 0; i < r; ++i) order.emplace_back(slack[i], i);
+    std::sort(order.begin(), order.end());
+    for (int i = 0; i < n; ++i) bases[static_cast<std::size_t>(k)].push_back(order[static_cast<std::size_t>(i)].second);
+  }
+  auto bad = bases;
+  bad[0] = {0, 1};                     // wrong length
+  bad[1] = {0, 1, 2, 3, 4, r + 5};     // out of range
+  bad[2] = {7, 7, 7, 7, 7, 7};         // singular
+  for (const auto* seeds : {&bases, &bad}) {
+    design::GlpkLpSolver seeded, plain;
+    seeded.seedBases(A, C, *seeds);
+    Eigen::MatrixXd duals;
+    const Eigen::VectorXd got = seeded.maximizeBatch(C, A, b1, &duals);
+    (void)plain.maximizeBatch(C, A, b1);
+    for (int k = 0; k < K; ++k) {
+      design::GlpkLpSolver cold;
+      const core::LpResult s = cold.maximize(C.row(k).transpose(), A, b1);
+      ASSERT_TRUE(s.optimal());
+      EXPECT_NEAR(got[k], s.value, 1e-9 * (1 + std::abs(s.value))) << "objective " << k;
+      const Eigen::VectorXd lam = duals.row(k).transpose();
+      EXPECT_TRUE((lam.array() >= 0.0).all());
+      EXPECT_LE((A.transpose() * lam - C.row(k).transpose()).lpNorm<Eigen::Infinity>(), 1e-7);
+    }
+    if (seeds == &bases) {
+      EXPECT_GE(seeded.cachedSolves(), K - 2);               // the seeds answered nearly every LP warm
+      EXPECT_GT(seeded.cachedSolves(), plain.cachedSolves());  // more than the neighbours' vertices do
+    }
+  }
 }
 
 // Decision 166: the compressed-row multipliers of maximizeBatch are exactly the non-zero entries

@@ -69,6 +69,12 @@ class GlpkLpSolver final : public core::LpSolver {
     std::vector<double> values;
   };
   VectorXd maximizeBatch(const MatrixXd& C, const MatrixXd& A, const VectorXd& b, SparseDuals* duals);
+  /// Starts maximizeBatch's basis cache for the objectives C (rows) over A with the bases `rows`
+  /// (n row indices of A each, e.g. another solver's optimal bases of the same objectives at an
+  /// earlier b): objective k without a cached basis of its own for this A and C_k gets rows[k]
+  /// (skipped when rows[k] is not n valid indices). A start only: every answer is still checked
+  /// optimal at its b (decision 158).
+  void seedBases(const MatrixXd& A, const MatrixXd& C, const std::vector<std::vector<int>>& rows);
   [[nodiscard]] std::string name() const override { return "glpk"; }
   /// LPs solved so far by this object (by GLPK or from the basis cache).
   [[nodiscard]] long solves() const { return solves_; }
