@@ -467,21 +467,29 @@ InflatedCheck inflatedCheck(const core::HPolytope& Z, const std::vector<std::vec
     double hw;
     std::vector<std::pair<int, double>> y;
   };
-  std::vector<Query> q;
-  for (Index r = 0; r < Z.rows(); ++r) {
-    const IVector t = toInterval(VectorXd(Z.H.row(r).transpose()));
-    for (std::size_t i = 0; i < loops.size(); ++i) {
-      const double hw = boxSupportUpper(W[i], t);
-      for (std::size_t v = 0; v < loops[i].size(); ++v) q.push_back({r, i, v, mul(loops[i][v].transpose(), t), hw, {}});
-    }
-  }
   std::size_t per_row = 0;  // queries of one row
   for (const auto& l : loops) per_row += l.size();
-  if (given != nullptr && given->size() == q.size()) {
-    for (std::size_t k = 0; k < q.size(); ++k)
-      for (const auto& [i, yi] : (*given)[k])
-        if (i >= 0 && i < Z.rows() && std::isfinite(yi) && yi > 0.0) q[k].y.emplace_back(i, yi);
-  } else {
+  std::vector<Query> q(static_cast<std::size_t>(Z.rows()) * per_row);
+  const bool use_given = given != nullptr && given->size() == q.size();
+  std::vector<IMatrix> loopsT;  // Φᵀ once per loop, not per query
+  for (const auto& l : loops)
+    for (const IMatrix& L : l) loopsT.push_back(L.transpose());
+  // Each row's queries (and their given multipliers) are pure functions of the row: in parallel.
+  detail::parallelFor(static_cast<long>(Z.rows()), [&](long rr) {
+    const auto r = static_cast<Index>(rr);
+    const IVector t = toInterval(VectorXd(Z.H.row(r).transpose()));
+    std::size_t k = static_cast<std::size_t>(r) * per_row, lt = 0;
+    for (std::size_t i = 0; i < loops.size(); ++i) {
+      const double hw = boxSupportUpper(W[i], t);
+      for (std::size_t v = 0; v < loops[i].size(); ++v, ++k, ++lt) {
+        q[k] = {r, i, v, mul(loopsT[lt], t), hw, {}};
+        if (use_given)
+          for (const auto& [yi_row, yi] : (*given)[k])
+            if (yi_row >= 0 && yi_row < Z.rows() && std::isfinite(yi) && yi > 0.0) q[k].y.emplace_back(yi_row, yi);
+      }
+    }
+  });
+  if (!use_given) {
     const long blocks = static_cast<long>((Z.rows() + kRowBlock - 1) / kRowBlock);
     detail::parallelFor(blocks, [&](long b) {
       const GlpkThreadScope scope;
