@@ -17,7 +17,7 @@ target_compile_definitions(tubewalk_bench_design PRIVATE TUBEWALK_SOURCE_DIR="${
 # Tube sets: computeTubeSets time for the forward problems (issue 17 targets: <= 0.5 s one node,
 # <= 2 s three nodes; docs/performance.md).
 add_executable(tubewalk_bench_sets bench_sets.cpp)
-target_link_libraries(tubewalk_bench_sets PRIVATE tubewalk::design tubewalk::graph benchmark::benchmark
+target_link_libraries(tubewalk_bench_sets PRIVATE tubewalk::design tubewalk::graph benchmark::benchmark TBB::tbb
                       tubewalk_warnings)
 target_compile_definitions(tubewalk_bench_sets PRIVATE TUBEWALK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

@@ -8,6 +8,7 @@
 // BM_TubeSetsForward3Nodes run them as shipped; the …ScaledTube variants force it (the same sets
 // since then) and the …Maximal ones the maximal sets' attempt, which fails on both.
 #include <benchmark/benchmark.h>
+#include <tbb/global_control.h>
 
 #include <algorithm>
 #include <memory>
@@ -150,6 +151,34 @@ void BM_MoasForward3Nodes(benchmark::State& state) {
   state.counters["rows"] = rows;
 }
 BENCHMARK(BM_MoasForward3Nodes)->Arg(400)->Arg(2000)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+/// The effective-disturbance bound W alone (computeNodeDisturbance: second-order remainder with
+/// its first-order and curvature halves, mean-value pair, model mismatch) of every node of the
+/// three-node problem, as computeTubeSets runs it before the LP phases (Session 12).
+void BM_NodeDisturbance3Nodes(benchmark::State& state) {
+  static const Forward f = makeForward("crazyflie_forward_3nodes.yaml");
+  std::vector<design::NodeTubeReport> reps(f.in.nodes.size());
+  for (auto _ : state) {
+    for (std::size_t i = 0; i < f.in.nodes.size(); ++i) design::computeNodeDisturbance(f.in, i, f.problem.sets, reps[i]);
+    benchmark::DoNotOptimize(reps.data());
+  }
+  double width = 0.0;
+  for (const design::NodeTubeReport& r : reps)
+    for (const design::WPart& p : r.w_parts) width += (p.box.upper - p.box.lower).sum();
+  state.counters["w_width_sum"] = width;
+}
+BENCHMARK(BM_NodeDisturbance3Nodes)->Unit(benchmark::kMillisecond)->Iterations(3)->MeasureProcessCPUTime()->UseRealTime();
+/// One pass of the same on one thread, for instruction counts (valgrind --tool=callgrind
+/// --toggle-collect='*computeNodeDisturbance*' … --benchmark_filter=BM_NodeDisturbance3NodesOnce):
+/// with TBB's workers the sub-boxes they run would be outside the toggled function.
+void BM_NodeDisturbance3NodesOnce(benchmark::State& state) {
+  const tbb::global_control one_thread(tbb::global_control::max_allowed_parallelism, 1);
+  BM_NodeDisturbance3Nodes(state);
+}
+BENCHMARK(BM_NodeDisturbance3NodesOnce)->Unit(benchmark::kMillisecond)->Iterations(1)->MeasureProcessCPUTime()->UseRealTime();
+// Three passes on one thread: (instructions of this run − those of the one-pass run) / 2 is one pass
+// without the setup (perf stat -e instructions:u, docs/performance.md Session 12).
+BENCHMARK(BM_NodeDisturbance3NodesOnce)->Unit(benchmark::kMillisecond)->Iterations(3)->MeasureProcessCPUTime()->UseRealTime();
 
 }  // namespace
 
