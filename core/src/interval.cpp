@@ -7,6 +7,17 @@
 #include <ostream>
 #include <stdexcept>
 
+// FMA clones (decisions 175, 177): on x86-64 with GCC and glibc a function marked
+// TUBEWALK_FMA_CLONES is compiled twice, with and without the FMA instructions, and an ifunc picks
+// one at load time. TUBEWALK_ALWAYS_INLINE makes the rounding helpers part of each clone.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__gnu_linux__)
+#define TUBEWALK_FMA_CLONES __attribute__((target_clones("fma", "default")))
+#define TUBEWALK_ALWAYS_INLINE __attribute__((always_inline))
+#else
+#define TUBEWALK_FMA_CLONES
+#define TUBEWALK_ALWAYS_INLINE
+#endif
+
 namespace tubewalk::core {
 namespace {
 
@@ -15,23 +26,23 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 /// std::nextafter(v, −∞) and (v, +∞) by their bit patterns (the same results, inline: the libm
 /// call was 4 % of a three-node design's profile): for finite non-zero v the neighbour is the
 /// next integer of the IEEE bits away from or towards 0; ±0 steps to ∓/± the smallest subnormal.
-inline double nextDown(double v) {
+TUBEWALK_ALWAYS_INLINE inline double nextDown(double v) {
   if (!(v == v) || v == -kInf) return v;  // NaN, −∞
   if (v == 0.0) return -std::numeric_limits<double>::denorm_min();
   const auto b = std::bit_cast<std::uint64_t>(v);
   return std::bit_cast<double>(v > 0.0 ? b - 1 : b + 1);
 }
-inline double nextUp(double v) {
+TUBEWALK_ALWAYS_INLINE inline double nextUp(double v) {
   if (!(v == v) || v == kInf) return v;
   if (v == 0.0) return std::numeric_limits<double>::denorm_min();
   const auto b = std::bit_cast<std::uint64_t>(v);
   return std::bit_cast<double>(v > 0.0 ? b + 1 : b - 1);
 }
-inline double down(double v, int ulps = 1) {
+TUBEWALK_ALWAYS_INLINE inline double down(double v, int ulps = 1) {
   for (int i = 0; i < ulps; ++i) v = nextDown(v);
   return v;
 }
-inline double up(double v, int ulps = 1) {
+TUBEWALK_ALWAYS_INLINE inline double up(double v, int ulps = 1) {
   for (int i = 0; i < ulps; ++i) v = nextUp(v);
   return v;
 }
@@ -64,13 +75,13 @@ inline double sumHi(double a, double b) {
 // The error of a product is a double (so FMA returns it exactly) only when |a·b| ≥ 2^−969; below
 // that FMA may round it to 0 and leave the end unrounded: such ends are widened by one ulp always.
 constexpr double kExactProductMin = 0x1p-968;
-inline double prodLo(double a, double b) {
+TUBEWALK_ALWAYS_INLINE inline double prodLo(double a, double b) {
   const double p = a * b;
   if (!std::isfinite(p) || p == 0.0) return p == 0.0 && a != 0.0 && b != 0.0 ? down(0.0) : p;
   if (std::abs(p) < kExactProductMin) return down(p);
   return std::fma(a, b, -p) < 0.0 ? down(p) : p;
 }
-inline double prodHi(double a, double b) {
+TUBEWALK_ALWAYS_INLINE inline double prodHi(double a, double b) {
   const double p = a * b;
   if (!std::isfinite(p) || p == 0.0) return p == 0.0 && a != 0.0 && b != 0.0 ? up(0.0) : p;
   if (std::abs(p) < kExactProductMin) return up(p);
@@ -91,15 +102,9 @@ namespace {
 inline Interval addI(const Interval& a, const Interval& b) { return {sumLo(a.lo, b.lo), sumHi(a.hi, b.hi)}; }
 inline Interval subI(const Interval& a, const Interval& b) { return {sumLo(a.lo, -b.hi), sumHi(a.hi, -b.lo)}; }
 inline Interval negI(const Interval& a) { return {-a.hi, -a.lo}; }
-// On x86-64 with GCC and glibc the product also has an FMA clone, picked at load time on CPUs
-// with FMA (decision 175): without -mfma, std::fma in prodLo/prodHi is a libm call; the clone
-// computes it with the instruction. fma is correctly rounded either way: the same intervals.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__gnu_linux__)
-#define TUBEWALK_FMA_CLONES __attribute__((target_clones("fma", "default")))
-#else
-#define TUBEWALK_FMA_CLONES
-#endif
-TUBEWALK_FMA_CLONES inline Interval mulI(const Interval& a, const Interval& b) {
+/// The product proper, inlined into its callers: mulI below, and the hot loops of the forward
+/// modes, which carry FMA clones themselves (decision 177) so that the product is not a call there.
+TUBEWALK_ALWAYS_INLINE inline Interval mulBody(const Interval& a, const Interval& b) {
   if (a.degenerate() && a.lo == 0.0) return {0.0, 0.0};
   if (b.degenerate() && b.lo == 0.0) return {0.0, 0.0};
   if (std::isfinite(a.lo) && std::isfinite(a.hi) && std::isfinite(b.lo) && std::isfinite(b.hi)) {
@@ -130,6 +135,10 @@ TUBEWALK_FMA_CLONES inline Interval mulI(const Interval& a, const Interval& b) {
   }
   return {lo, hi};
 }
+// On x86-64 with GCC and glibc the product also has an FMA clone, picked at load time on CPUs
+// with FMA (decision 175): without -mfma, std::fma in prodLo/prodHi is a libm call; the clone
+// computes it with the instruction. fma is correctly rounded either way: the same intervals.
+TUBEWALK_FMA_CLONES inline Interval mulI(const Interval& a, const Interval& b) { return mulBody(a, b); }
 
 }  // namespace
 
@@ -253,6 +262,10 @@ inline bool isZero(const Interval& x) { return x.lo == 0.0 && x.hi == 0.0; }
 /// x·y and x + y, skipping what is exactly zero: the same intervals as operator* and operator+
 /// (which return [0, 0] for a zero factor and x exactly for x + [0, 0]), without the calls.
 inline Interval mulZ(const Interval& x, const Interval& y) { return isZero(x) || isZero(y) ? Interval(0.0) : mulI(x, y); }
+/// mulZ with the product inlined: only in functions with FMA clones (else std::fma is a call).
+TUBEWALK_ALWAYS_INLINE inline Interval mulZF(const Interval& x, const Interval& y) {
+  return isZero(x) || isZero(y) ? Interval(0.0) : mulBody(x, y);
+}
 inline Interval addZ(const Interval& x, const Interval& y) {
   if (isZero(y)) return x;
   if (isZero(x)) return y;
@@ -268,6 +281,7 @@ std::size_t commonSize(const IntervalDual& a, const IntervalDual& b) {
   return std::max(a.d.size(), b.d.size());
 }
 Interval grad(const IntervalDual& a, std::size_t i) { return a.d.empty() ? Interval(0.0) : a.d[i]; }
+const Interval kZeroD(0.0);
 }  // namespace
 
 IntervalDual::IntervalDual(Interval value, int size, int index) : v(value), d(static_cast<std::size_t>(size), Interval(0.0)) {
@@ -277,14 +291,14 @@ IntervalDual::IntervalDual(Interval value, int size, int index) : v(value), d(st
 IntervalDual operator+(const IntervalDual& a, const IntervalDual& b) {
   IntervalDual r(addI(a.v, b.v));
   const std::size_t n = commonSize(a, b);
-  r.d.resize(n);
+  r.d.resizeForOverwrite(n);
   for (std::size_t i = 0; i < n; ++i) r.d[i] = addZ(grad(a, i), grad(b, i));
   return r;
 }
 IntervalDual operator-(const IntervalDual& a, const IntervalDual& b) {
   IntervalDual r(subI(a.v, b.v));
   const std::size_t n = commonSize(a, b);
-  r.d.resize(n);
+  r.d.resizeForOverwrite(n);
   for (std::size_t i = 0; i < n; ++i) {
     const Interval x = grad(a, i), y = grad(b, i);
     r.d[i] = isZero(y) ? x : isZero(x) ? negI(y) : subI(x, y);
@@ -293,43 +307,51 @@ IntervalDual operator-(const IntervalDual& a, const IntervalDual& b) {
 }
 IntervalDual operator-(const IntervalDual& a) {
   IntervalDual r(-a.v);
-  r.d.resize(a.d.size());
+  r.d.resizeForOverwrite(a.d.size());
   for (std::size_t i = 0; i < a.d.size(); ++i) r.d[i] = -a.d[i];
   return r;
 }
-IntervalDual operator*(const IntervalDual& a, const IntervalDual& b) {
-  IntervalDual r(mulI(a.v, b.v));
+namespace {
+// The hot loops of the forward modes with FMA clones and the products inlined (decision 177):
+// the same operations in the same order as before, so the same intervals.
+TUBEWALK_FMA_CLONES IntervalDual dualProduct(const IntervalDual& a, const IntervalDual& b) {
+  IntervalDual r(mulBody(a.v, b.v));
   const std::size_t n = commonSize(a, b);
-  r.d.resize(n);
-  for (std::size_t i = 0; i < n; ++i) r.d[i] = addZ(mulZ(grad(a, i), b.v), mulZ(a.v, grad(b, i)));
+  r.d.resizeForOverwrite(n);
+  const Interval* ad = a.d.empty() ? nullptr : a.d.data();
+  const Interval* bd = b.d.empty() ? nullptr : b.d.data();
+  for (std::size_t i = 0; i < n; ++i) r.d[i] = addZ(mulZF(ad != nullptr ? ad[i] : kZeroD, b.v), mulZF(a.v, bd != nullptr ? bd[i] : kZeroD));
   return r;
 }
+/// r.d[i] = c·a.d[i] (the chain rule of a function with derivative enclosure c).
+TUBEWALK_FMA_CLONES IntervalDual dualChain(Interval value, const Interval& c, const IntervalDual& a) {
+  IntervalDual r(value);
+  r.d.resizeForOverwrite(a.d.size());
+  for (std::size_t i = 0; i < a.d.size(); ++i) r.d[i] = mulZF(c, a.d[i]);
+  return r;
+}
+}  // namespace
+IntervalDual operator*(const IntervalDual& a, const IntervalDual& b) { return dualProduct(a, b); }
 IntervalDual operator/(const IntervalDual& a, const IntervalDual& b) {
   IntervalDual r(a.v / b.v);
   const std::size_t n = commonSize(a, b);
-  r.d.resize(n);
+  r.d.resizeForOverwrite(n);
   const Interval b2 = sqr(b.v);
   // (a/b)' = (a' b − a b') / b², evaluated as an interval extension over the whole box.
   for (std::size_t i = 0; i < n; ++i) r.d[i] = (grad(a, i) * b.v - a.v * grad(b, i)) / b2;
   return r;
 }
 IntervalDual sin(const IntervalDual& a) {
-  IntervalDual r(sin(a.v));
-  const Interval c = cos(a.v);
-  r.d.resize(a.d.size());
-  for (std::size_t i = 0; i < a.d.size(); ++i) r.d[i] = mulZ(c, a.d[i]);
-  return r;
+  const Interval s = sin(a.v);
+  return dualChain(s, cos(a.v), a);
 }
 IntervalDual cos(const IntervalDual& a) {
-  IntervalDual r(cos(a.v));
-  const Interval ms = -sin(a.v);
-  r.d.resize(a.d.size());
-  for (std::size_t i = 0; i < a.d.size(); ++i) r.d[i] = mulZ(ms, a.d[i]);
-  return r;
+  const Interval c = cos(a.v);
+  return dualChain(c, -sin(a.v), a);
 }
 IntervalDual sqrt(const IntervalDual& a) {
   IntervalDual r(sqrt(a.v));
-  r.d.resize(a.d.size());
+  r.d.resizeForOverwrite(a.d.size());
   const Interval den = Interval(2.0) * r.v;
   for (std::size_t i = 0; i < a.d.size(); ++i) r.d[i] = a.d[i] / den;
   return r;
@@ -338,25 +360,25 @@ IntervalDual sqrt(const IntervalDual& a) {
 IntervalDual tan(const IntervalDual& a) {
   IntervalDual r(tan(a.v));
   const Interval dt = Interval(1.0) + sqr(r.v);
-  r.d.resize(a.d.size());
+  r.d.resizeForOverwrite(a.d.size());
   for (std::size_t i = 0; i < a.d.size(); ++i) r.d[i] = mulZ(dt, a.d[i]);
   return r;
 }
 IntervalDual exp(const IntervalDual& a) {
   IntervalDual r(exp(a.v));
-  r.d.resize(a.d.size());
+  r.d.resizeForOverwrite(a.d.size());
   for (std::size_t i = 0; i < a.d.size(); ++i) r.d[i] = mulZ(r.v, a.d[i]);
   return r;
 }
 IntervalDual log(const IntervalDual& a) {
   IntervalDual r(log(a.v));
-  r.d.resize(a.d.size());
+  r.d.resizeForOverwrite(a.d.size());
   for (std::size_t i = 0; i < a.d.size(); ++i) r.d[i] = a.d[i] / a.v;
   return r;
 }
 IntervalDual pow(const IntervalDual& a, int k) {
   IntervalDual r(pow(a.v, k));
-  r.d.resize(a.d.size());
+  r.d.resizeForOverwrite(a.d.size());
   if (k == 0) {
     for (auto& g : r.d) g = Interval(0.0);
     return r;
@@ -369,7 +391,7 @@ IntervalDual abs(const IntervalDual& a) {
   if (a.v.lo >= 0.0) return a;
   if (a.v.hi <= 0.0) return -a;
   IntervalDual r(abs(a.v));
-  r.d.resize(a.d.size());
+  r.d.resizeForOverwrite(a.d.size());
   for (std::size_t i = 0; i < a.d.size(); ++i) r.d[i] = Interval::hull(a.d[i], -a.d[i]);
   return r;
 }
@@ -379,7 +401,7 @@ IntervalDual pick(const IntervalDual& a, const IntervalDual& b, bool a_certain, 
   if (b_certain) return b;
   IntervalDual r(v);
   const std::size_t n = commonSize(a, b);
-  r.d.resize(n);
+  r.d.resizeForOverwrite(n);
   for (std::size_t i = 0; i < n; ++i) r.d[i] = Interval::hull(grad(a, i), grad(b, i));
   return r;
 }
@@ -418,20 +440,20 @@ const Interval kZero(0.0);
 Interval grad(const IntervalHessian& a, std::size_t i) { return a.d.empty() ? Interval(0.0) : a.d[i]; }
 
 /// f∘a from enclosures f0 = f(a.v), f1 = f'(a.v), f2 = f''(a.v) over a's value interval.
-IntervalHessian compose(const IntervalHessian& a, const Interval& f0, const Interval& f1, const Interval& f2) {
+TUBEWALK_FMA_CLONES IntervalHessian compose(const IntervalHessian& a, const Interval& f0, const Interval& f1, const Interval& f2) {
   IntervalHessian r(f0);
   const std::size_t q = a.d.size();
   if (q == 0) return r;
-  r.d.resize(q);
-  r.h.resize(q * q);
-  for (std::size_t i = 0; i < q; ++i) r.d[i] = mulZ(f1, a.d[i]);
+  r.d.resizeForOverwrite(q);
+  r.h.resizeForOverwrite(q * q);
+  for (std::size_t i = 0; i < q; ++i) r.d[i] = mulZF(f1, a.d[i]);
   const Interval* ah = a.h.empty() ? nullptr : a.h.data();
   for (std::size_t i = 0; i < q; ++i) {
     const Interval& di = a.d[i];
     for (std::size_t j = i; j < q; ++j) {
-      const Interval t1 = ah != nullptr ? mulZ(f1, ah[i * q + j]) : kZero;
+      const Interval t1 = ah != nullptr ? mulZF(f1, ah[i * q + j]) : kZero;
       const Interval& dj = a.d[j];
-      const Interval t2 = isZero(di) || isZero(dj) ? kZero : mulZ(f2, mulI(di, dj));
+      const Interval t2 = isZero(di) || isZero(dj) ? kZero : mulZF(f2, mulBody(di, dj));
       const Interval v = addZ(t1, t2);
       r.h[i * q + j] = v;
       r.h[j * q + i] = v;
@@ -440,7 +462,7 @@ IntervalHessian compose(const IntervalHessian& a, const Interval& f0, const Inte
   return r;
 }
 /// Value and gradient of `a`, every Hessian entry (−∞, ∞): no second derivative on the box.
-IntervalHessian withoutHessian(Interval v, std::vector<Interval> d) {
+IntervalHessian withoutHessian(Interval v, GradientBuffer d) {
   IntervalHessian r(v);
   const std::size_t q = d.size();
   r.d = std::move(d);
@@ -457,8 +479,8 @@ IntervalHessian addOrSubtract(const IntervalHessian& a, const IntervalHessian& b
     if (isZero(x)) return subtract ? negI(y) : y;
     return subtract ? subI(x, y) : addI(x, y);
   };
-  r.d.resize(q);
-  r.h.resize(q * q);
+  r.d.resizeForOverwrite(q);
+  r.h.resizeForOverwrite(q * q);
   const Interval* ad = a.d.empty() ? nullptr : a.d.data();
   const Interval* bd = b.d.empty() ? nullptr : b.d.data();
   for (std::size_t i = 0; i < q; ++i) r.d[i] = combine(ad != nullptr ? ad[i] : kZero, bd != nullptr ? bd[i] : kZero);
@@ -483,58 +505,85 @@ IntervalHessian::IntervalHessian(Interval value, int size, int index)
 IntervalHessian operator+(const IntervalHessian& a, const IntervalHessian& b) { return addOrSubtract(a, b, false); }
 IntervalHessian operator-(const IntervalHessian& a) {
   IntervalHessian r(-a.v);
-  r.d.resize(a.d.size());
-  r.h.resize(a.h.size());
+  r.d.resizeForOverwrite(a.d.size());
+  r.h.resizeForOverwrite(a.h.size());
   for (std::size_t i = 0; i < a.d.size(); ++i) r.d[i] = -a.d[i];
   for (std::size_t k = 0; k < a.h.size(); ++k) r.h[k] = -a.h[k];
   return r;
 }
 IntervalHessian operator-(const IntervalHessian& a, const IntervalHessian& b) { return addOrSubtract(a, b, true); }
 namespace {
+/// r.h = c·a.h (c_left) or a.h·c, r.h sized as a.h. The Hessians of every operation are symmetric
+/// with mirrored (bit-equal) entries, so the upper triangle is multiplied and mirrored: the same
+/// entries with half the products (decision 176). A Hessian of another size than q × q (none is
+/// built) is multiplied entry by entry.
+TUBEWALK_ALWAYS_INLINE inline void scaleHessian(const IntervalHessian& a, const Interval& c, bool c_left, IntervalHessian& r) {
+  const std::size_t q = a.d.size();
+  const Interval* ah = a.h.data();
+  Interval* rh = r.h.data();
+  if (a.h.size() != q * q) {
+    for (std::size_t k = 0; k < a.h.size(); ++k) rh[k] = c_left ? mulZF(c, ah[k]) : mulZF(ah[k], c);
+    return;
+  }
+  for (std::size_t i = 0; i < q; ++i)
+    for (std::size_t j = i; j < q; ++j) {
+      const Interval v = c_left ? mulZF(c, ah[i * q + j]) : mulZF(ah[i * q + j], c);
+      rh[i * q + j] = v;
+      rh[j * q + i] = v;
+    }
+}
 /// c·b for a constant c: the general product's terms with c's zero derivatives left out.
-IntervalHessian scaled(const Interval& c, const IntervalHessian& b) {
-  IntervalHessian r(mulI(c, b.v));
-  r.d.resize(b.d.size());
-  for (std::size_t i = 0; i < b.d.size(); ++i) r.d[i] = mulZ(c, b.d[i]);
-  r.h.resize(b.h.size());
-  for (std::size_t k = 0; k < b.h.size(); ++k) r.h[k] = mulZ(c, b.h[k]);
+TUBEWALK_FMA_CLONES IntervalHessian scaled(const Interval& c, const IntervalHessian& b) {
+  IntervalHessian r(mulBody(c, b.v));
+  r.d.resizeForOverwrite(b.d.size());
+  for (std::size_t i = 0; i < b.d.size(); ++i) r.d[i] = mulZF(c, b.d[i]);
+  r.h.resizeForOverwrite(b.h.size());
+  scaleHessian(b, c, true, r);
+  return r;
+}
+/// a·c: the general product's terms are a'·c and a''·c.
+TUBEWALK_FMA_CLONES IntervalHessian scaledRight(const IntervalHessian& a, const Interval& c) {
+  IntervalHessian r(mulBody(a.v, c));
+  r.d.resizeForOverwrite(a.d.size());
+  for (std::size_t i = 0; i < a.d.size(); ++i) r.d[i] = mulZF(a.d[i], c);
+  r.h.resizeForOverwrite(a.h.size());
+  scaleHessian(a, c, false, r);
+  return r;
+}
+TUBEWALK_FMA_CLONES IntervalHessian hessianProduct(const IntervalHessian& a, const IntervalHessian& b) {
+  IntervalHessian r(mulBody(a.v, b.v));
+  const std::size_t q = commonSize(a, b);
+  if (q == 0) return r;
+  r.d.resizeForOverwrite(q);
+  r.h.resizeForOverwrite(q * q);
+  const Interval* ad = a.d.empty() ? nullptr : a.d.data();
+  const Interval* bd = b.d.empty() ? nullptr : b.d.data();
+  const Interval* ah = a.h.empty() ? nullptr : a.h.data();
+  const Interval* bh = b.h.empty() ? nullptr : b.h.data();
+  for (std::size_t i = 0; i < q; ++i) r.d[i] = addZ(mulZF(ad != nullptr ? ad[i] : kZero, b.v), mulZF(a.v, bd != nullptr ? bd[i] : kZero));
+  // (ab)'' = a'' b + a b'' + a' b'ᵀ + b' a'ᵀ
+  for (std::size_t i = 0; i < q; ++i) {
+    const Interval& gai = ad != nullptr ? ad[i] : kZero;
+    const Interval& gbi = bd != nullptr ? bd[i] : kZero;
+    for (std::size_t j = i; j < q; ++j) {
+      const std::size_t k = i * q + j;
+      const Interval& gaj = ad != nullptr ? ad[j] : kZero;
+      const Interval& gbj = bd != nullptr ? bd[j] : kZero;
+      const Interval t1 = ah != nullptr ? mulZF(ah[k], b.v) : kZero;
+      const Interval t2 = bh != nullptr ? mulZF(a.v, bh[k]) : kZero;
+      const Interval v = addZ(addZ(t1, t2), addZ(mulZF(gai, gbj), mulZF(gaj, gbi)));
+      r.h[k] = v;
+      r.h[j * q + i] = v;
+    }
+  }
   return r;
 }
 }  // namespace
 
 IntervalHessian operator*(const IntervalHessian& a, const IntervalHessian& b) {
   if (a.d.empty() && a.h.empty()) return scaled(a.v, b);
-  if (b.d.empty() && b.h.empty()) {  // a·c: the general product's terms are a'·c and a''·c
-    IntervalHessian r(mulI(a.v, b.v));
-    r.d.resize(a.d.size());
-    for (std::size_t i = 0; i < a.d.size(); ++i) r.d[i] = mulZ(a.d[i], b.v);
-    r.h.resize(a.h.size());
-    for (std::size_t k = 0; k < a.h.size(); ++k) r.h[k] = mulZ(a.h[k], b.v);
-    return r;
-  }
-  IntervalHessian r(mulI(a.v, b.v));
-  const std::size_t q = commonSize(a, b);
-  if (q == 0) return r;
-  r.d.resize(q);
-  r.h.resize(q * q);
-  const Interval* ad = a.d.empty() ? nullptr : a.d.data();
-  const Interval* bd = b.d.empty() ? nullptr : b.d.data();
-  const Interval* ah = a.h.empty() ? nullptr : a.h.data();
-  const Interval* bh = b.h.empty() ? nullptr : b.h.data();
-  auto ga = [&](std::size_t i) -> const Interval& { return ad != nullptr ? ad[i] : kZero; };
-  auto gb = [&](std::size_t i) -> const Interval& { return bd != nullptr ? bd[i] : kZero; };
-  for (std::size_t i = 0; i < q; ++i) r.d[i] = addZ(mulZ(ga(i), b.v), mulZ(a.v, gb(i)));
-  // (ab)'' = a'' b + a b'' + a' b'ᵀ + b' a'ᵀ
-  for (std::size_t i = 0; i < q; ++i)
-    for (std::size_t j = i; j < q; ++j) {
-      const std::size_t k = i * q + j;
-      const Interval t1 = ah != nullptr ? mulZ(ah[k], b.v) : kZero;
-      const Interval t2 = bh != nullptr ? mulZ(a.v, bh[k]) : kZero;
-      const Interval v = addZ(addZ(t1, t2), addZ(mulZ(ga(i), gb(j)), mulZ(ga(j), gb(i))));
-      r.h[k] = v;
-      r.h[j * q + i] = v;
-    }
-  return r;
+  if (b.d.empty() && b.h.empty()) return scaledRight(a, b.v);
+  return hessianProduct(a, b);
 }
 IntervalHessian operator/(const IntervalHessian& a, const IntervalHessian& b) {
   // a · (1/b), with (1/x)' = −1/x², (1/x)'' = 2/x³.
@@ -579,7 +628,8 @@ IntervalHessian pow(const IntervalHessian& a, int k) {
 IntervalHessian abs(const IntervalHessian& a) {
   if (a.v.lo >= 0.0) return a;
   if (a.v.hi <= 0.0) return -a;
-  std::vector<Interval> d(a.d.size());
+  GradientBuffer d;
+  d.resizeForOverwrite(a.d.size());
   for (std::size_t i = 0; i < a.d.size(); ++i) d[i] = Interval::hull(a.d[i], -a.d[i]);
   return withoutHessian(abs(a.v), std::move(d));
 }
@@ -588,7 +638,8 @@ IntervalHessian pick(const IntervalHessian& a, const IntervalHessian& b, bool a_
   if (a_certain) return a;
   if (b_certain) return b;
   const std::size_t q = commonSize(a, b);
-  std::vector<Interval> d(q);
+  GradientBuffer d;
+  d.resizeForOverwrite(q);
   for (std::size_t i = 0; i < q; ++i) d[i] = Interval::hull(grad(a, i), grad(b, i));
   return withoutHessian(v, std::move(d));
 }

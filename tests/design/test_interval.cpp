@@ -4,6 +4,8 @@
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <stdexcept>
+#include <vector>
 
 #include "tubewalk/core/crazyflie.hpp"
 #include "tubewalk/core/discretization.hpp"
@@ -300,6 +302,92 @@ TEST(IntervalHessian, SkippingExactZerosMatchesTheDenseForwardMode) {
     EXPECT_EQ(g.d[i], rg.d[i]) << i;
     for (std::size_t j = 0; j < q; ++j) EXPECT_EQ(g.hess(i, j), rg.h[i * q + j]) << i << " " << j;
   }
+}
+
+TEST(IntervalBuffer, HeapFallbackKeepsEntriesThroughCopiesMovesAndResizes) {
+  // Decision 176: up to N entries inline, more on the heap. Every transition keeps the entries.
+  using Buf = IntervalBuffer<4>;
+  Buf a(3, Interval(1.0, 2.0));
+  a[1] = Interval(-3.0, 4.0);
+  a.resize(9);  // inline → heap: the three entries kept, the new ones [0, 0]
+  ASSERT_EQ(a.size(), 9U);
+  EXPECT_EQ(a[0], Interval(1.0, 2.0));
+  EXPECT_EQ(a[1], Interval(-3.0, 4.0));
+  EXPECT_EQ(a[2], Interval(1.0, 2.0));
+  for (std::size_t i = 3; i < 9; ++i) EXPECT_EQ(a[i], Interval(0.0)) << i;
+  a[8] = Interval(5.0, 6.0);
+  const Buf b = a;  // copy of a heap buffer
+  EXPECT_TRUE(b == a);
+  Buf c(2, Interval(7.0));
+  c = a;  // inline → heap by assignment
+  EXPECT_TRUE(c == a);
+  Buf d = std::move(c);  // move of a heap buffer
+  EXPECT_TRUE(d == a);
+  EXPECT_TRUE(c.empty());  // NOLINT(bugprone-use-after-move): moved-from is empty
+  Buf e(2, Interval(-1.0, 1.0));
+  d = e;  // a smaller one into a heap buffer
+  EXPECT_TRUE(d == e);
+  Buf f = std::move(e);  // move of an inline buffer
+  EXPECT_EQ(f.size(), 2U);
+  EXPECT_EQ(f[1], Interval(-1.0, 1.0));
+  f.assign(6, f[0]);  // the value is an entry of the buffer itself
+  for (const Interval& x : f) EXPECT_EQ(x, Interval(-1.0, 1.0));
+  const Buf& self = f;
+  f = self;  // self-assignment keeps the entries
+  EXPECT_EQ(f.size(), 6U);
+  EXPECT_FALSE(f == a);
+  EXPECT_THROW(static_cast<void>(f.at(6)), std::out_of_range);
+}
+
+TEST(IntervalHessian, MoreVariablesThanTheInlineCapacityGiveTheSameEntries) {
+  // The same function of four variables seeded as four of q = 5 (gradient and Hessian inline) and
+  // as four of q = 12 (both on the heap, past kInlineGradient = 8 and its square). Each entry of the
+  // forward modes is computed from the same entries of the operands alone, so every entry of the
+  // large case is the corresponding one of the small case, and each of the eight unused variables
+  // of the large case has the entries of the small case's one unused variable (slot 4; not always
+  // [0, 0]: IntervalDual's quotient rounds a zero numerator outward).
+  const Interval X(0.2, 0.9), Y(-0.5, 0.4), Z(1.0, 1.5), V(-2.0, -1.0);
+  const std::size_t small = 5, big = 12;
+  ASSERT_LE(small, kInlineGradient);
+  ASSERT_GT(big, kInlineGradient);
+  auto fh = [](const IntervalHessian& x, const IntervalHessian& y, const IntervalHessian& z, const IntervalHessian& v) {
+    VectorX<IntervalHessian> s(3);  // through Eigen temporaries, as DiscreteModel::step
+    s << x, y * z, v;
+    VectorX<IntervalHessian> t = s + IntervalHessian(0.5) * s;
+    t = t * IntervalHessian(Interval(1.0, 1.25));
+    return sin(t[0]) * t[1] + exp(t[2] * x) / z - cos(y * v) * IntervalHessian(2.0) + sqrt(z) * tan(y) + log(z) * pow(v, 3);
+  };
+  auto fd = [](const IntervalDual& x, const IntervalDual& y, const IntervalDual& z, const IntervalDual& v) {
+    VectorX<IntervalDual> s(3);
+    s << x, y * z, v;
+    VectorX<IntervalDual> t = s + IntervalDual(0.5) * s;
+    return sin(t[0]) * t[1] + exp(t[2] * x) / z - cos(y * v) * IntervalDual(2.0) + sqrt(z) * tan(y) + log(z) * pow(v, 3);
+  };
+  const int ns = static_cast<int>(small), nb = static_cast<int>(big);
+  const IntervalHessian hs = fh(IntervalHessian(X, ns, 0), IntervalHessian(Y, ns, 1), IntervalHessian(Z, ns, 2), IntervalHessian(V, ns, 3));
+  const IntervalHessian hb = fh(IntervalHessian(X, nb, 0), IntervalHessian(Y, nb, 5), IntervalHessian(Z, nb, 9), IntervalHessian(V, nb, 11));
+  const IntervalDual ds = fd(IntervalDual(X, ns, 0), IntervalDual(Y, ns, 1), IntervalDual(Z, ns, 2), IntervalDual(V, ns, 3));
+  const IntervalDual db = fd(IntervalDual(X, nb, 0), IntervalDual(Y, nb, 5), IntervalDual(Z, nb, 9), IntervalDual(V, nb, 11));
+  ASSERT_EQ(hb.size(), big);
+  ASSERT_EQ(hb.h.size(), big * big);
+  ASSERT_EQ(db.d.size(), big);
+  EXPECT_EQ(hs.v, hb.v);
+  EXPECT_EQ(ds.v, db.v);
+  std::vector<std::size_t> slot(big, 4);  // unused: the small case's slot 4
+  slot[0] = 0;
+  slot[5] = 1;
+  slot[9] = 2;
+  slot[11] = 3;
+  int non_zero = 0;
+  for (std::size_t i = 0; i < big; ++i) {
+    EXPECT_EQ(hb.d[i], hs.d[slot[i]]) << i;
+    EXPECT_EQ(db.d[i], ds.d[slot[i]]) << i;
+    for (std::size_t j = 0; j < big; ++j) {
+      EXPECT_EQ(hb.hess(i, j), hs.hess(slot[i], slot[j])) << i << " " << j;
+      non_zero += hs.hess(slot[i], slot[j]) == Interval(0.0) ? 0 : 1;
+    }
+  }
+  EXPECT_GE(non_zero, 10);  // the comparison is not between zeros only
 }
 
 TEST(Geometry, ArcPolygonContainsArcAndIsSmallerThanTheBox) {

@@ -14,8 +14,11 @@
 /// of SPEC §3.2 needs. Both types are Eigen scalars (NumTraits below), so the templated models
 /// and DiscreteModel::step run on them unchanged.
 #include <cmath>
+#include <cstddef>
 #include <iosfwd>
 #include <limits>
+#include <new>
+#include <stdexcept>
 #include <vector>
 
 #include <Eigen/Core>
@@ -66,10 +69,133 @@ struct Interval {
 [[nodiscard]] bool operator==(const Interval& a, const Interval& b);
 std::ostream& operator<<(std::ostream& os, const Interval& a);
 
+/// Interval storage for the derivatives of IntervalDual and IntervalHessian: up to N entries in
+/// the object itself, more on the heap (decision 176). The hot temporaries of a forward pass
+/// (every sub-expression of DiscreteModel::step) then never allocate. The interface is the part of
+/// std::vector<Interval> the forward modes and their callers use; a copy copies the used entries
+/// only. resize() value-initialises new entries ([0, 0], as std::vector); resizeForOverwrite()
+/// leaves them unspecified, for a caller that writes every entry before reading any.
+template <std::size_t N>
+class IntervalBuffer {
+ public:
+  IntervalBuffer() = default;
+  IntervalBuffer(std::size_t n, const Interval& value) { assign(n, value); }
+  IntervalBuffer(const IntervalBuffer& o) { copyFrom(o); }
+  IntervalBuffer(IntervalBuffer&& o) noexcept { moveFrom(o); }
+  IntervalBuffer& operator=(const IntervalBuffer& o) {
+    if (this != &o) copyFrom(o);
+    return *this;
+  }
+  IntervalBuffer& operator=(IntervalBuffer&& o) noexcept {
+    if (this != &o) {
+      release();
+      moveFrom(o);
+    }
+    return *this;
+  }
+  ~IntervalBuffer() { release(); }
+
+  [[nodiscard]] std::size_t size() const { return size_; }
+  [[nodiscard]] bool empty() const { return size_ == 0; }
+  [[nodiscard]] Interval* data() { return heap_ != nullptr ? heap_ : local(); }
+  [[nodiscard]] const Interval* data() const { return heap_ != nullptr ? heap_ : local(); }
+  [[nodiscard]] Interval& operator[](std::size_t i) { return data()[i]; }
+  [[nodiscard]] const Interval& operator[](std::size_t i) const { return data()[i]; }
+  [[nodiscard]] Interval& at(std::size_t i) {
+    if (i >= size_) throw std::out_of_range("IntervalBuffer::at");
+    return data()[i];
+  }
+  [[nodiscard]] const Interval& at(std::size_t i) const {
+    if (i >= size_) throw std::out_of_range("IntervalBuffer::at");
+    return data()[i];
+  }
+  [[nodiscard]] Interval* begin() { return data(); }
+  [[nodiscard]] Interval* end() { return data() + size_; }
+  [[nodiscard]] const Interval* begin() const { return data(); }
+  [[nodiscard]] const Interval* end() const { return data() + size_; }
+
+  /// n entries; the first min(size, n) kept, new ones unspecified.
+  void resizeForOverwrite(std::size_t n) {
+    if (n > capacity()) grow(n);
+    size_ = n;
+  }
+  /// n entries; the first min(size, n) kept, new ones [0, 0].
+  void resize(std::size_t n) {
+    const std::size_t old = size_;
+    resizeForOverwrite(n);
+    for (std::size_t i = old; i < n; ++i) data()[i] = Interval();
+  }
+  void assign(std::size_t n, const Interval& value) {
+    const Interval v = value;  // value may be an entry of this buffer
+    resizeForOverwrite(n);
+    for (std::size_t i = 0; i < n; ++i) data()[i] = v;
+  }
+  void clear() { size_ = 0; }
+
+  friend bool operator==(const IntervalBuffer& a, const IntervalBuffer& b) {
+    if (a.size_ != b.size_) return false;
+    for (std::size_t i = 0; i < a.size_; ++i)
+      if (!(a[i].lo == b[i].lo && a[i].hi == b[i].hi)) return false;
+    return true;
+  }
+
+ private:
+  [[nodiscard]] std::size_t capacity() const { return heap_ != nullptr ? heap_capacity_ : N; }
+  // The inline entries live in raw bytes (an array of std::byte creates the Interval objects
+  // implicitly, C++20): an Interval array member would zero its 2N doubles in every constructor.
+  [[nodiscard]] Interval* local() { return std::launder(reinterpret_cast<Interval*>(local_)); }
+  [[nodiscard]] const Interval* local() const { return std::launder(reinterpret_cast<const Interval*>(local_)); }
+  void grow(std::size_t n) {
+    auto* p = new Interval[n];
+    const Interval* src = data();
+    for (std::size_t i = 0; i < size_; ++i) p[i] = src[i];
+    delete[] heap_;
+    heap_ = p;
+    heap_capacity_ = n;
+  }
+  void copyFrom(const IntervalBuffer& o) {
+    resizeForOverwrite(o.size_);
+    Interval* dst = data();
+    const Interval* src = o.data();
+    for (std::size_t i = 0; i < o.size_; ++i) dst[i] = src[i];
+  }
+  /// Takes o's heap block, or copies its inline entries; o is left empty. *this holds no block.
+  void moveFrom(IntervalBuffer& o) noexcept {
+    if (o.heap_ != nullptr) {
+      heap_ = o.heap_;
+      heap_capacity_ = o.heap_capacity_;
+      o.heap_ = nullptr;
+      o.heap_capacity_ = 0;
+    } else {
+      Interval* dst = local();
+      const Interval* src = o.local();
+      for (std::size_t i = 0; i < o.size_; ++i) dst[i] = src[i];
+    }
+    size_ = o.size_;
+    o.size_ = 0;
+  }
+  void release() {
+    delete[] heap_;
+    heap_ = nullptr;
+    heap_capacity_ = 0;
+    size_ = 0;
+  }
+
+  std::size_t size_ = 0;
+  std::size_t heap_capacity_ = 0;
+  Interval* heap_ = nullptr;
+  alignas(Interval) std::byte local_[N * sizeof(Interval)];
+};
+
+/// Inline capacities: q ≤ 8 variables (the Crazyflie's six states and two inputs) never allocate.
+inline constexpr std::size_t kInlineGradient = 8;
+using GradientBuffer = IntervalBuffer<kInlineGradient>;
+using HessianBuffer = IntervalBuffer<kInlineGradient * kInlineGradient>;
+
 /// Interval value with an interval gradient (size fixed at seeding; empty = constant).
 struct IntervalDual {
   Interval v;
-  std::vector<Interval> d;
+  GradientBuffer d;
 
   IntervalDual() = default;
   IntervalDual(double c) : v(c) {}  // NOLINT(google-explicit-constructor)
@@ -112,8 +238,8 @@ struct IntervalDual {
 /// (−∞, ∞): the bound that uses it is then infinite, never wrong.
 struct IntervalHessian {
   Interval v;
-  std::vector<Interval> d;  ///< gradient, size q (empty: a constant)
-  std::vector<Interval> h;  ///< Hessian, q × q row-major, symmetric (empty: a constant)
+  GradientBuffer d;  ///< gradient, size q (empty: a constant)
+  HessianBuffer h;   ///< Hessian, q × q row-major, symmetric (empty: a constant)
 
   IntervalHessian() = default;
   IntervalHessian(double c) : v(c) {}  // NOLINT(google-explicit-constructor)
