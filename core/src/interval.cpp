@@ -291,8 +291,16 @@ IntervalDual::IntervalDual(Interval value, int size, int index) : v(value), d(st
 IntervalDual operator+(const IntervalDual& a, const IntervalDual& b) {
   IntervalDual r(addI(a.v, b.v));
   const std::size_t n = commonSize(a, b);
+  if (b.d.empty()) {  // a + c: a's gradient (addZ(x, [0, 0]) = x)
+    r.d = a.d;
+    return r;
+  }
   r.d.resizeForOverwrite(n);
-  for (std::size_t i = 0; i < n; ++i) r.d[i] = addZ(grad(a, i), grad(b, i));
+  if (a.d.empty()) {  // c + b (addZ([0, 0], y) is y, or +[0, 0] for a zero y of either sign)
+    for (std::size_t i = 0; i < n; ++i) r.d[i] = addZ(kZeroD, b.d[i]);
+    return r;
+  }
+  for (std::size_t i = 0; i < n; ++i) r.d[i] = addZ(a.d[i], b.d[i]);
   return r;
 }
 IntervalDual operator-(const IntervalDual& a, const IntervalDual& b) {
@@ -469,27 +477,46 @@ IntervalHessian withoutHessian(Interval v, GradientBuffer d) {
   r.h.assign(q * q, kWhole);
   return r;
 }
-/// a ± b (sign +1 or −1) with the zero terms skipped.
-IntervalHessian addOrSubtract(const IntervalHessian& a, const IntervalHessian& b, bool subtract) {
-  IntervalHessian r(subtract ? subI(a.v, b.v) : addI(a.v, b.v));
+/// x ± y with the zero terms skipped: x + [0, 0] is x and [0, 0] − y is −y exactly.
+template <bool Subtract>
+inline Interval combineZ(const Interval& x, const Interval& y) {
+  if (isZero(y)) return x;
+  if (isZero(x)) return Subtract ? negI(y) : y;
+  return Subtract ? subI(x, y) : addI(x, y);
+}
+/// a ± b with the zero terms skipped.
+template <bool Subtract>
+IntervalHessian addOrSubtract(const IntervalHessian& a, const IntervalHessian& b) {
+  IntervalHessian r(Subtract ? subI(a.v, b.v) : addI(a.v, b.v));
   const std::size_t q = commonSize(a, b);
   if (q == 0) return r;
-  auto combine = [subtract](const Interval& x, const Interval& y) {
-    if (isZero(y)) return x;
-    if (isZero(x)) return subtract ? negI(y) : y;
-    return subtract ? subI(x, y) : addI(x, y);
-  };
+  // a ± c for a constant c: every entry is a's own (combineZ(x, [0, 0]) = x).
+  if (b.d.empty() && b.h.empty() && a.d.size() == q && a.h.size() == q * q) {
+    r.d = a.d;
+    r.h = a.h;
+    return r;
+  }
   r.d.resizeForOverwrite(q);
   r.h.resizeForOverwrite(q * q);
   const Interval* ad = a.d.empty() ? nullptr : a.d.data();
   const Interval* bd = b.d.empty() ? nullptr : b.d.data();
-  for (std::size_t i = 0; i < q; ++i) r.d[i] = combine(ad != nullptr ? ad[i] : kZero, bd != nullptr ? bd[i] : kZero);
   const Interval* ah = a.h.empty() ? nullptr : a.h.data();
   const Interval* bh = b.h.empty() ? nullptr : b.h.data();
+  if (ad != nullptr && bd != nullptr && ah != nullptr && bh != nullptr) {  // the usual case, no constant
+    for (std::size_t i = 0; i < q; ++i) r.d[i] = combineZ<Subtract>(ad[i], bd[i]);
+    for (std::size_t i = 0; i < q; ++i)
+      for (std::size_t j = i; j < q; ++j) {
+        const Interval v = combineZ<Subtract>(ah[i * q + j], bh[i * q + j]);
+        r.h[i * q + j] = v;
+        r.h[j * q + i] = v;
+      }
+    return r;
+  }
+  for (std::size_t i = 0; i < q; ++i) r.d[i] = combineZ<Subtract>(ad != nullptr ? ad[i] : kZero, bd != nullptr ? bd[i] : kZero);
   for (std::size_t i = 0; i < q; ++i)
     for (std::size_t j = i; j < q; ++j) {
       const std::size_t k = i * q + j;
-      const Interval v = combine(ah != nullptr ? ah[k] : kZero, bh != nullptr ? bh[k] : kZero);
+      const Interval v = combineZ<Subtract>(ah != nullptr ? ah[k] : kZero, bh != nullptr ? bh[k] : kZero);
       r.h[k] = v;
       r.h[j * q + i] = v;
     }
@@ -502,7 +529,7 @@ IntervalHessian::IntervalHessian(Interval value, int size, int index)
   d.at(static_cast<std::size_t>(index)) = Interval(1.0);
 }
 
-IntervalHessian operator+(const IntervalHessian& a, const IntervalHessian& b) { return addOrSubtract(a, b, false); }
+IntervalHessian operator+(const IntervalHessian& a, const IntervalHessian& b) { return addOrSubtract<false>(a, b); }
 IntervalHessian operator-(const IntervalHessian& a) {
   IntervalHessian r(-a.v);
   r.d.resizeForOverwrite(a.d.size());
@@ -511,7 +538,7 @@ IntervalHessian operator-(const IntervalHessian& a) {
   for (std::size_t k = 0; k < a.h.size(); ++k) r.h[k] = -a.h[k];
   return r;
 }
-IntervalHessian operator-(const IntervalHessian& a, const IntervalHessian& b) { return addOrSubtract(a, b, true); }
+IntervalHessian operator-(const IntervalHessian& a, const IntervalHessian& b) { return addOrSubtract<true>(a, b); }
 namespace {
 /// r.h = c·a.h (c_left) or a.h·c, r.h sized as a.h. The Hessians of every operation are symmetric
 /// with mirrored (bit-equal) entries, so the upper triangle is multiplied and mirrored: the same
