@@ -9,6 +9,7 @@
 // since then) and the …Maximal ones the maximal sets' attempt, which fails on both.
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>
+#include <valgrind/callgrind.h>
 
 #include <algorithm>
 #include <memory>
@@ -154,12 +155,15 @@ BENCHMARK(BM_MoasForward3Nodes)->Arg(400)->Arg(2000)->Unit(benchmark::kMilliseco
 
 /// The effective-disturbance bound W alone (computeNodeDisturbance: second-order remainder with
 /// its first-order and curvature halves, mean-value pair, model mismatch) of every node of the
-/// three-node problem, as computeTubeSets runs it before the LP phases (Session 12).
-void BM_NodeDisturbance3Nodes(benchmark::State& state) {
+/// three-node problem, as computeTubeSets runs it before the LP phases (Session 12). Under
+/// valgrind --tool=callgrind --instr-atstart=no only the passes are instrumented (not the setup).
+void runNodeDisturbance(benchmark::State& state) {
   static const Forward f = makeForward("crazyflie_forward_3nodes.yaml");
   std::vector<design::NodeTubeReport> reps(f.in.nodes.size());
   for (auto _ : state) {
+    CALLGRIND_START_INSTRUMENTATION;
     for (std::size_t i = 0; i < f.in.nodes.size(); ++i) design::computeNodeDisturbance(f.in, i, f.problem.sets, reps[i]);
+    CALLGRIND_STOP_INSTRUMENTATION;
     benchmark::DoNotOptimize(reps.data());
   }
   double width = 0.0;
@@ -167,18 +171,18 @@ void BM_NodeDisturbance3Nodes(benchmark::State& state) {
     for (const design::WPart& p : r.w_parts) width += (p.box.upper - p.box.lower).sum();
   state.counters["w_width_sum"] = width;
 }
+void BM_NodeDisturbance3Nodes(benchmark::State& state) { runNodeDisturbance(state); }
 BENCHMARK(BM_NodeDisturbance3Nodes)->Unit(benchmark::kMillisecond)->Iterations(3)->MeasureProcessCPUTime()->UseRealTime();
-/// One pass of the same on one thread, for instruction counts (valgrind --tool=callgrind
-/// --toggle-collect='*computeNodeDisturbance*' … --benchmark_filter=BM_NodeDisturbance3NodesOnce):
-/// with TBB's workers the sub-boxes they run would be outside the toggled function.
-void BM_NodeDisturbance3NodesOnce(benchmark::State& state) {
+/// The same on one thread, for instruction counts (docs/performance.md Session 12):
+///   valgrind --tool=callgrind --instr-atstart=no build/bin/tubewalk_bench_sets
+///            --benchmark_filter='BM_NodeDisturbance3NodesOneThread/'
+/// (with TBB's workers the instrumentation would count their spinning too) and for the CPU of one
+/// thread without the other core's noise.
+void BM_NodeDisturbance3NodesOneThread(benchmark::State& state) {
   const tbb::global_control one_thread(tbb::global_control::max_allowed_parallelism, 1);
-  BM_NodeDisturbance3Nodes(state);
+  runNodeDisturbance(state);
 }
-BENCHMARK(BM_NodeDisturbance3NodesOnce)->Unit(benchmark::kMillisecond)->Iterations(1)->MeasureProcessCPUTime()->UseRealTime();
-// Three passes on one thread: (instructions of this run − those of the one-pass run) / 2 is one pass
-// without the setup (perf stat -e instructions:u, docs/performance.md Session 12).
-BENCHMARK(BM_NodeDisturbance3NodesOnce)->Unit(benchmark::kMillisecond)->Iterations(3)->MeasureProcessCPUTime()->UseRealTime();
+BENCHMARK(BM_NodeDisturbance3NodesOneThread)->Unit(benchmark::kMillisecond)->Iterations(1)->MeasureProcessCPUTime()->UseRealTime();
 
 }  // namespace
 
