@@ -7,7 +7,7 @@
 #include <ostream>
 #include <stdexcept>
 
-// FMA clones (decisions 175, 177): on x86-64 with GCC and glibc a function marked
+// FMA clones (decisions 175, 178): on x86-64 with GCC and glibc a function marked
 // TUBEWALK_FMA_CLONES is compiled twice, with and without the FMA instructions, and an ifunc picks
 // one at load time. TUBEWALK_ALWAYS_INLINE makes the rounding helpers part of each clone.
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__gnu_linux__)
@@ -103,7 +103,7 @@ inline Interval addI(const Interval& a, const Interval& b) { return {sumLo(a.lo,
 inline Interval subI(const Interval& a, const Interval& b) { return {sumLo(a.lo, -b.hi), sumHi(a.hi, -b.lo)}; }
 inline Interval negI(const Interval& a) { return {-a.hi, -a.lo}; }
 /// The product proper, inlined into its callers: mulI below, and the hot loops of the forward
-/// modes, which carry FMA clones themselves (decision 177) so that the product is not a call there.
+/// modes, which carry FMA clones themselves (decision 178) so that the product is not a call there.
 TUBEWALK_ALWAYS_INLINE inline Interval mulBody(const Interval& a, const Interval& b) {
   if (a.degenerate() && a.lo == 0.0) return {0.0, 0.0};
   if (b.degenerate() && b.lo == 0.0) return {0.0, 0.0};
@@ -320,7 +320,7 @@ IntervalDual operator-(const IntervalDual& a) {
   return r;
 }
 namespace {
-// The hot loops of the forward modes with FMA clones and the products inlined (decision 177):
+// The hot loops of the forward modes with FMA clones and the products inlined (decision 178):
 // the same operations in the same order as before, so the same intervals.
 TUBEWALK_FMA_CLONES IntervalDual dualProduct(const IntervalDual& a, const IntervalDual& b) {
   IntervalDual r(mulBody(a.v, b.v));
@@ -542,7 +542,7 @@ IntervalHessian operator-(const IntervalHessian& a, const IntervalHessian& b) { 
 namespace {
 /// r.h = c·a.h (c_left) or a.h·c, r.h sized as a.h. The Hessians of every operation are symmetric
 /// with mirrored (bit-equal) entries, so the upper triangle is multiplied and mirrored: the same
-/// entries with half the products (decision 176). A Hessian of another size than q × q (none is
+/// entries with half the products (decision 177). A Hessian of another size than q × q (none is
 /// built) is multiplied entry by entry.
 TUBEWALK_ALWAYS_INLINE inline void scaleHessian(const IntervalHessian& a, const Interval& c, bool c_left, IntervalHessian& r) {
   const std::size_t q = a.d.size();
