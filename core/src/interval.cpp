@@ -266,6 +266,19 @@ inline Interval mulZ(const Interval& x, const Interval& y) { return isZero(x) ||
 TUBEWALK_ALWAYS_INLINE inline Interval mulZF(const Interval& x, const Interval& y) {
   return isZero(x) || isZero(y) ? Interval(0.0) : mulBody(x, y);
 }
+/// c·x (c_left) or x·c for a point c = [k, k] (finite, k ≠ 0): mulZF's result without its tests
+/// on c (decision 179). For a finite x that is not [0, 0], every one of mulBody's nine sign cases
+/// takes these two end products (k > 0: lo from x.lo, hi from x.hi; k < 0: crossed), operands in
+/// the same order; a non-finite x goes through mulBody.
+TUBEWALK_ALWAYS_INLINE inline Interval mulByPoint(const Interval& c, const Interval& x, bool c_left) {
+  if (isZero(x)) return Interval(0.0);
+  if (!std::isfinite(x.lo) || !std::isfinite(x.hi)) return c_left ? mulBody(c, x) : mulBody(x, c);
+  const double k = c.lo;
+  if (k > 0.0) return c_left ? Interval(prodLo(k, x.lo), prodHi(k, x.hi)) : Interval(prodLo(x.lo, k), prodHi(x.hi, k));
+  return c_left ? Interval(prodLo(k, x.hi), prodHi(k, x.lo)) : Interval(prodLo(x.hi, k), prodHi(x.lo, k));
+}
+/// Is c a point that mulByPoint takes (degenerate, finite, non-zero)?
+inline bool isPoint(const Interval& c) { return c.lo == c.hi && std::isfinite(c.lo) && c.lo != 0.0; }
 inline Interval addZ(const Interval& x, const Interval& y) {
   if (isZero(y)) return x;
   if (isZero(x)) return y;
@@ -328,6 +341,12 @@ TUBEWALK_FMA_CLONES IntervalDual dualProduct(const IntervalDual& a, const Interv
   r.d.resizeForOverwrite(n);
   const Interval* ad = a.d.empty() ? nullptr : a.d.data();
   const Interval* bd = b.d.empty() ? nullptr : b.d.data();
+  if (ad == nullptr && bd != nullptr && isPoint(a.v)) {
+    // c·b for a point c: addZ(+[0, 0], c·b'_i) is c·b'_i, or +[0, 0] where b'_i is a zero (mulZF
+    // gives +[0, 0] there; a product of a non-zero end never rounds to 0: prodLo/prodHi step off it).
+    for (std::size_t i = 0; i < n; ++i) r.d[i] = mulByPoint(a.v, bd[i], true);
+    return r;
+  }
   for (std::size_t i = 0; i < n; ++i) r.d[i] = addZ(mulZF(ad != nullptr ? ad[i] : kZeroD, b.v), mulZF(a.v, bd != nullptr ? bd[i] : kZeroD));
   return r;
 }
@@ -548,6 +567,19 @@ TUBEWALK_ALWAYS_INLINE inline void scaleHessian(const IntervalHessian& a, const 
   const std::size_t q = a.d.size();
   const Interval* ah = a.h.data();
   Interval* rh = r.h.data();
+  if (isPoint(c)) {
+    if (a.h.size() != q * q) {
+      for (std::size_t k = 0; k < a.h.size(); ++k) rh[k] = mulByPoint(c, ah[k], c_left);
+      return;
+    }
+    for (std::size_t i = 0; i < q; ++i)
+      for (std::size_t j = i; j < q; ++j) {
+        const Interval v = mulByPoint(c, ah[i * q + j], c_left);
+        rh[i * q + j] = v;
+        rh[j * q + i] = v;
+      }
+    return;
+  }
   if (a.h.size() != q * q) {
     for (std::size_t k = 0; k < a.h.size(); ++k) rh[k] = c_left ? mulZF(c, ah[k]) : mulZF(ah[k], c);
     return;
@@ -563,7 +595,10 @@ TUBEWALK_ALWAYS_INLINE inline void scaleHessian(const IntervalHessian& a, const 
 TUBEWALK_FMA_CLONES IntervalHessian scaled(const Interval& c, const IntervalHessian& b) {
   IntervalHessian r(mulBody(c, b.v));
   r.d.resizeForOverwrite(b.d.size());
-  for (std::size_t i = 0; i < b.d.size(); ++i) r.d[i] = mulZF(c, b.d[i]);
+  if (isPoint(c))
+    for (std::size_t i = 0; i < b.d.size(); ++i) r.d[i] = mulByPoint(c, b.d[i], true);
+  else
+    for (std::size_t i = 0; i < b.d.size(); ++i) r.d[i] = mulZF(c, b.d[i]);
   r.h.resizeForOverwrite(b.h.size());
   scaleHessian(b, c, true, r);
   return r;
@@ -572,7 +607,10 @@ TUBEWALK_FMA_CLONES IntervalHessian scaled(const Interval& c, const IntervalHess
 TUBEWALK_FMA_CLONES IntervalHessian scaledRight(const IntervalHessian& a, const Interval& c) {
   IntervalHessian r(mulBody(a.v, c));
   r.d.resizeForOverwrite(a.d.size());
-  for (std::size_t i = 0; i < a.d.size(); ++i) r.d[i] = mulZF(a.d[i], c);
+  if (isPoint(c))
+    for (std::size_t i = 0; i < a.d.size(); ++i) r.d[i] = mulByPoint(c, a.d[i], false);
+  else
+    for (std::size_t i = 0; i < a.d.size(); ++i) r.d[i] = mulZF(a.d[i], c);
   r.h.resizeForOverwrite(a.h.size());
   scaleHessian(a, c, false, r);
   return r;

@@ -1,10 +1,14 @@
 // Interval arithmetic: enclosures of random point evaluations, outward rounding, derivatives.
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <numbers>
 #include <random>
 #include <stdexcept>
+#include <utility>
 #include <vector>
 
 #include "tubewalk/core/crazyflie.hpp"
@@ -388,6 +392,44 @@ TEST(IntervalHessian, MoreVariablesThanTheInlineCapacityGiveTheSameEntries) {
     }
   }
   EXPECT_GE(non_zero, 10);  // the comparison is not between zeros only
+}
+
+TEST(IntervalHessian, PointFactorsGiveTheGeneralProductBitForBit) {
+  // Decision 179: c·H, H·c and c·b' for a point c take the two end products directly. Every entry
+  // must have the bits of the general interval product (signed zeros, infinities, underflow).
+  auto bits = [](const Interval& x) { return std::make_pair(std::bit_cast<std::uint64_t>(x.lo), std::bit_cast<std::uint64_t>(x.hi)); };
+  const double inf = std::numeric_limits<double>::infinity();
+  const double tiny = std::numeric_limits<double>::denorm_min();
+  const std::vector<double> points = {0.25, -0.25, 2.0, -3.0, 1e-300, -1e300, 0.1, -0.1};
+  const std::vector<Interval> xs = {Interval(1.0, 2.0),   Interval(-2.0, -1.0), Interval(-1.0, 3.0), Interval(0.0, 5.0),
+                                    Interval(-0.0, 5.0),  Interval(-5.0, 0.0),  Interval(-5.0, -0.0), Interval(0.0, 0.0),
+                                    Interval(-0.0, -0.0), Interval(-tiny, tiny), Interval(3.0, 3.0), Interval(-inf, 1.0),
+                                    Interval(-1.0, inf),  Interval(-inf, inf),  Interval(1e-200, 1e-100), Interval(-1e300, 1e300)};
+  const std::size_t q = xs.size();
+  IntervalHessian H(Interval(1.0, 2.0));
+  IntervalDual D(Interval(1.0, 2.0));
+  H.d.assign(q, Interval(0.0));
+  H.h.assign(q * q, Interval(0.0));
+  D.d.assign(q, Interval(0.0));
+  for (std::size_t i = 0; i < q; ++i) {
+    H.d[i] = xs[i];
+    D.d[i] = xs[i];
+    for (std::size_t j = i; j < q; ++j) H.h[i * q + j] = H.h[j * q + i] = xs[(i + j) % q];
+  }
+  for (const double k : points) {
+    const Interval c(k);
+    const IntervalHessian left = IntervalHessian(c) * H, right = H * IntervalHessian(c);
+    const IntervalDual dl = IntervalDual(c) * D;
+    for (std::size_t i = 0; i < q; ++i) {
+      EXPECT_EQ(bits(left.d[i]), bits(c * xs[i])) << k << " " << i;
+      EXPECT_EQ(bits(right.d[i]), bits(xs[i] * c)) << k << " " << i;
+      EXPECT_EQ(bits(dl.d[i]), bits(c * xs[i])) << k << " " << i;
+      for (std::size_t j = 0; j < q; ++j) {
+        EXPECT_EQ(bits(left.hess(i, j)), bits(c * H.h[i * q + j])) << k << " " << i << " " << j;
+        EXPECT_EQ(bits(right.hess(i, j)), bits(H.h[i * q + j] * c)) << k << " " << i << " " << j;
+      }
+    }
+  }
 }
 
 TEST(Geometry, ArcPolygonContainsArcAndIsSmallerThanTheBox) {
