@@ -8,6 +8,8 @@
 // BM_TubeSetsForward3Nodes run them as shipped; the …ScaledTube variants force it (the same sets
 // since then) and the …Maximal ones the maximal sets' attempt, which fails on both.
 #include <benchmark/benchmark.h>
+#include <tbb/global_control.h>
+#include <valgrind/callgrind.h>
 
 #include <algorithm>
 #include <memory>
@@ -150,6 +152,37 @@ void BM_MoasForward3Nodes(benchmark::State& state) {
   state.counters["rows"] = rows;
 }
 BENCHMARK(BM_MoasForward3Nodes)->Arg(400)->Arg(2000)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+/// The effective-disturbance bound W alone (computeNodeDisturbance: second-order remainder with
+/// its first-order and curvature halves, mean-value pair, model mismatch) of every node of the
+/// three-node problem, as computeTubeSets runs it before the LP phases (Session 12). Under
+/// valgrind --tool=callgrind --instr-atstart=no only the passes are instrumented (not the setup).
+void runNodeDisturbance(benchmark::State& state) {
+  static const Forward f = makeForward("crazyflie_forward_3nodes.yaml");
+  std::vector<design::NodeTubeReport> reps(f.in.nodes.size());
+  for (auto _ : state) {
+    CALLGRIND_START_INSTRUMENTATION;
+    for (std::size_t i = 0; i < f.in.nodes.size(); ++i) design::computeNodeDisturbance(f.in, i, f.problem.sets, reps[i]);
+    CALLGRIND_STOP_INSTRUMENTATION;
+    benchmark::DoNotOptimize(reps.data());
+  }
+  double width = 0.0;
+  for (const design::NodeTubeReport& r : reps)
+    for (const design::WPart& p : r.w_parts) width += (p.box.upper - p.box.lower).sum();
+  state.counters["w_width_sum"] = width;
+}
+void BM_NodeDisturbance3Nodes(benchmark::State& state) { runNodeDisturbance(state); }
+BENCHMARK(BM_NodeDisturbance3Nodes)->Unit(benchmark::kMillisecond)->Iterations(3)->MeasureProcessCPUTime()->UseRealTime();
+/// The same on one thread, for instruction counts (docs/performance.md Session 12):
+///   valgrind --tool=callgrind --instr-atstart=no build/bin/tubewalk_bench_sets
+///            --benchmark_filter='BM_NodeDisturbance3NodesOneThread/'
+/// (with TBB's workers the instrumentation would count their spinning too) and for the CPU of one
+/// thread without the other core's noise.
+void BM_NodeDisturbance3NodesOneThread(benchmark::State& state) {
+  const tbb::global_control one_thread(tbb::global_control::max_allowed_parallelism, 1);
+  runNodeDisturbance(state);
+}
+BENCHMARK(BM_NodeDisturbance3NodesOneThread)->Unit(benchmark::kMillisecond)->Iterations(1)->MeasureProcessCPUTime()->UseRealTime();
 
 }  // namespace
 
