@@ -149,6 +149,10 @@ Interval operator*(const Interval& a, const Interval& b) { return mulI(a, b); }
 
 Interval operator/(const Interval& a, const Interval& b) {
   if (b.lo <= 0.0 && b.hi >= 0.0) return {-kInf, kInf};
+  // 0 / b is exactly 0 for every b without 0 (decision 159): no outward step, so an exact zero
+  // (a derivative that is identically 0, e.g. of T/m with respect to every other variable) stays
+  // the [0, 0] that the forward modes skip (decision 150).
+  if (a.lo == 0.0 && a.hi == 0.0) return {0.0, 0.0};
   const double q[4] = {a.lo / b.lo, a.lo / b.hi, a.hi / b.lo, a.hi / b.hi};
   double lo = q[0], hi = q[0];
   for (double v : q) {

@@ -5,10 +5,12 @@
 // added (decision 48); the final sets are pruned and checked with the caller's LP solver from
 // scratch.
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <numeric>
 
+#include "parallel.hpp"
 #include "set_lp.hpp"
 #include "tubewalk/design/redundancy.hpp"
 #include "tubewalk/core/assert.hpp"
@@ -147,7 +149,29 @@ core::HPolytope removeRedundantRows(const core::HPolytope& S, core::LpSolver& lp
   // LP bounded) stays ≤ g_k + tol. With GLPK one warm-started problem answers every probe.
   std::vector<bool> keep(f.size(), true);
   if (dynamic_cast<GlpkLpSolver*>(&lp) != nullptr) {
-    GrowingPolytope P(n, rhsScaleOf(Eigen::Map<const VectorXd>(g.data(), static_cast<Index>(g.size()))));
+    const double scale = rhsScaleOf(Eigen::Map<const VectorXd>(g.data(), static_cast<Index>(g.size())));
+    // First, every row probed against all the others, in parallel blocks (decision 170). The
+    // sequential pass below probes row k against the rows not dropped before it; when no probe
+    // here comes within a margin of its bound, that pass would drop nothing (its probes would be
+    // these same LPs, to GLPK's accuracy, far inside the margin) and its result is every row.
+    {
+      constexpr std::size_t kBlock = 32;
+      const long blocks = static_cast<long>((f.size() + kBlock - 1) / kBlock);
+      std::atomic<bool> unclear{false};  // a probe near its bound: the sequential pass decides (the rest stop)
+      detail::parallelFor(blocks, [&](long b) {
+        if (unclear.load(std::memory_order_relaxed)) return;
+        const GlpkThreadScope scope;
+        GrowingPolytope Pb(n, scale);
+        for (std::size_t q = 0; q < f.size(); ++q) Pb.addRow(f[q], g[q]);
+        const std::size_t k1 = std::min(f.size(), static_cast<std::size_t>(b + 1) * kBlock);
+        for (std::size_t k = static_cast<std::size_t>(b) * kBlock; k < k1 && !unclear.load(std::memory_order_relaxed); ++k) {
+          const double v = Pb.maximizeRelaxed(static_cast<int>(k), kProbeRelax);
+          if (!(std::isfinite(v) && v > g[k] + tol + 1e-7 * (1.0 + std::abs(g[k])))) unclear.store(true, std::memory_order_relaxed);
+        }
+      });
+      if (!unclear.load()) return keptRows(n, f, g, keep);
+    }
+    GrowingPolytope P(n, scale);
     for (std::size_t q = 0; q < f.size(); ++q) P.addRow(f[q], g[q]);
     for (std::size_t k = 0; k < f.size(); ++k) {
       const double v = P.maximizeRelaxed(static_cast<int>(k), kProbeRelax);

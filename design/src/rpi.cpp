@@ -213,7 +213,7 @@ std::string extrapolationMethod(double f, int k, int down) {
 /// is the least fixed point of the current multipliers from `start` (false: none), `evaluate(x)`
 /// maps x and keeps the multipliers at x pending (false: an LP failed), `adopt()` makes them
 /// current. Keeps the best x by Σ_j x_j / floor_j (x floored there first); stops when a round
-/// improves it by less than a relative 1e-6.
+/// improves it by less than a relative 1e-5 (decision 171; 1e-6 before).
 template <class Solve, class Evaluate, class Adopt>
 bool policyRounds(int rounds, const VectorXd& c_start, const VectorXd& floor, const Solve& solve,
                   const Evaluate& evaluate, const Adopt& adopt, VectorXd& c_out, int& used) {
@@ -226,7 +226,7 @@ bool policyRounds(int rounds, const VectorXd& c_start, const VectorXd& floor, co
     x = x.cwiseMax(floor);
     double val = 0.0;
     for (Index j = 0; j < x.size(); ++j) val += x[j] / floor[j];
-    const bool improved = val < best * (1.0 - 1e-6);
+    const bool improved = val < best * (1.0 - 1e-5);
     // The last round (no improvement by 1e-6) needs no multipliers at x: its x is kept when
     // smaller without its LP sweep; the caller's LP check and proof of the set follow (decision 174).
     if (!improved) {

@@ -213,6 +213,29 @@ Dense sin(const Dense& a) {
 }
 }  // namespace reference
 
+// Decision 159: a zero numerator gives the exact [0, 0] (0 / b = 0 for every b without 0), so the
+// gradient of T/m has exact zeros in every other variable's column (which the forward modes skip)
+// instead of ±4.9e-324; a numerator that only touches 0 still rounds outward, and a denominator
+// with 0 still gives the whole line.
+TEST(Interval, ZeroOverAnIntervalIsExactlyZero) {
+  const Interval z = Interval(0.0) / Interval(0.034);
+  EXPECT_EQ(z.lo, 0.0);
+  EXPECT_EQ(z.hi, 0.0);
+  EXPECT_EQ((Interval(-0.0, 0.0) / Interval(-2.0, -1.0)).hi, 0.0);
+  const Interval touch = Interval(0.0, 1.0) / Interval(3.0);
+  EXPECT_LT(touch.lo, 0.0);  // [0, 1]/3: the lower end 0/3 = 0 is still stepped outward with the upper one
+  EXPECT_GT(touch.hi, 1.0 / 3.0);
+  EXPECT_EQ((Interval(0.0) / Interval(-1.0, 1.0)).hi, std::numeric_limits<double>::infinity());
+  const tubewalk::core::IntervalDual T(Interval(0.1, 0.6), 3, 2);
+  const tubewalk::core::IntervalDual q = T / tubewalk::core::IntervalDual(Interval(0.034));
+  ASSERT_EQ(q.d.size(), 3u);
+  for (std::size_t i = 0; i < 2; ++i) {
+    EXPECT_EQ(q.d[i].lo, 0.0) << i;
+    EXPECT_EQ(q.d[i].hi, 0.0) << i;
+  }
+  EXPECT_TRUE(q.d[2].contains(1.0 / 0.034));
+}
+
 TEST(Interval, FastProductAndRoundingMatchTheReference) {
   // Every sign case of both operands, zero and degenerate ends, tiny and large magnitudes.
   std::mt19937 rng(21);
@@ -256,8 +279,13 @@ TEST(Interval, FastProductAndRoundingMatchTheReference) {
     ASSERT_EQ(sum.hi, err > 0.0 ? reference::up(s) : s) << a0 << " + " << b0;
     if (b0 > 0.0) {
       const Interval q = Interval(a0) / Interval(b0);
-      ASSERT_EQ(q.lo, reference::down(a0 / b0));
-      ASSERT_EQ(q.hi, reference::up(a0 / b0));
+      if (a0 == 0.0) {  // 0 / b is exact: [0, 0], no outward step (decision 159)
+        ASSERT_EQ(q.lo, 0.0);
+        ASSERT_EQ(q.hi, 0.0);
+      } else {
+        ASSERT_EQ(q.lo, reference::down(a0 / b0));
+        ASSERT_EQ(q.hi, reference::up(a0 / b0));
+      }
     }
   }
   for (int c : cases) EXPECT_GT(c, 1000);  // every one of the nine sign cases was exercised
