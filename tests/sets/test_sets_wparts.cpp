@@ -23,10 +23,11 @@ using namespace tubewalk;
 namespace {
 
 constexpr int kSamples = 20000;
-// Under ASan+UBSan the interval proofs of W (allocation-heavy IntervalHessian) run ~15x slower,
-// and the three-node cases are the slowest tests of the stage (173 s and 252 s): there the
-// three-node problem is checked on its centre node only (the side nodes 63 and 1 are mirror
-// images through the same code paths); the Release run checks every node (decision 145).
+// Under ASan+UBSan the interval proofs of W ran ~15x slower (measured before decision 176 made
+// the IntervalHessian heap-free for q <= 8; not measured since), and the three-node cases were
+// the slowest tests of the stage (173 s and 252 s): there the three-node problem is checked on
+// its centre node only (the side nodes 63 and 1 are mirror images through the same code paths);
+// the Release run checks every node (decision 145).
 constexpr std::size_t kThreeNodeCases = TUBEWALK_TEST_ASAN ? 1 : 3;
 constexpr double kTol = 1e-12;  ///< rounding of the double evaluation of the residual
 
