@@ -82,6 +82,21 @@ RotatedCase rotatedFixedPointCase() {
   return out;
 }
 
+/// Every list y[k] is a dual certificate of its query (row k / |loops|, loop k % |loops|):
+/// y ≥ 0 and Hᵀy = Φᵀh_r to 1e-9.
+void expectDualCertificates(const design::detail::QueryMultipliers& y, const core::HPolytope& Z,
+                            const std::vector<MatrixXd>& loops) {
+  for (std::size_t k = 0; k < y.size(); ++k) {
+    VectorXd hy = VectorXd::Zero(Z.dim());
+    for (const auto& [i, yi] : y[k]) {
+      EXPECT_GE(yi, 0.0);
+      hy += yi * Z.H.row(i).transpose();
+    }
+    const VectorXd obj = loops[k % loops.size()].transpose() * Z.H.row(static_cast<Index>(k / loops.size())).transpose();
+    EXPECT_LT((hy - obj).lpNorm<Eigen::Infinity>(), 1e-9) << "query " << k;
+  }
+}
+
 }  // namespace
 
 TEST(VerifyEigen, LowerBoundIsBelowAndCloseToTheSmallestEigenvalue) {
@@ -306,15 +321,7 @@ TEST(VerifyRpi, CheckMultipliersGiveTheSameInflatedProof) {
   const double viol = design::detail::rpiViolationWithMultipliers(Z, {dl}, {wz}, lp1, y);
   EXPECT_EQ(viol, design::rpiViolation(Z, {dl}, {wz}, lp2));
   ASSERT_EQ(y.size(), 20u * 3u);
-  for (std::size_t k = 0; k < y.size(); ++k) {
-    VectorXd hy = VectorXd::Zero(3);
-    for (const auto& [i, yi] : y[k]) {
-      EXPECT_GE(yi, 0.0);
-      hy += yi * Z.H.row(i).transpose();
-    }
-    const VectorXd obj = dl[k % 3].transpose() * Z.H.row(static_cast<Index>(k / 3)).transpose();
-    EXPECT_LT((hy - obj).lpNorm<Eigen::Infinity>(), 1e-9) << "query " << k;
-  }
+  expectDualCertificates(y, Z, dl);
   const std::vector<double> inflations = {1e-7, 1e-5, 1e-3};
   const auto ref = design::verified::rpiCheckInflated(Z, loops, Ws, 1e-6, inflations);
   ASSERT_EQ(ref.inflation, 1e-5);
@@ -388,15 +395,7 @@ TEST(VerifyRpi, ScaledCheckOfTheUnnormalisedSetIsTheCheckOfTheNormalisedOne) {
   yZ.clear();
   (void)design::detail::rpiViolationWithMultipliers(Z, {dl}, {wZ}, lp2, yZ);
   ASSERT_EQ(yS.size(), yZ.size());
-  for (std::size_t k = 0; k < yS.size(); ++k) {
-    VectorXd hy = VectorXd::Zero(3);
-    for (const auto& [i, yi] : yS[k]) {
-      EXPECT_GE(yi, 0.0);
-      hy += yi * Z.H.row(i).transpose();
-    }
-    const VectorXd obj = dl[k % 2].transpose() * Z.H.row(static_cast<Index>(k / 2)).transpose();
-    EXPECT_LT((hy - obj).lpNorm<Eigen::Infinity>(), 1e-9) << "query " << k;
-  }
+  expectDualCertificates(yS, Z, dl);
   std::vector<std::vector<IMatrix>> loops(1);
   for (const MatrixXd& L : dl) loops[0].push_back(design::verified::toInterval(L));
   const std::vector<core::Box> Ws = {rc.W};
