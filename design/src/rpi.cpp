@@ -227,7 +227,7 @@ bool policyRounds(int rounds, const VectorXd& c_start, const VectorXd& floor, co
     double val = 0.0;
     for (Index j = 0; j < x.size(); ++j) val += x[j] / floor[j];
     const bool improved = val < best * (1.0 - 1e-5);
-    // The last round (no improvement by 1e-6) needs no multipliers at x: its x is kept when
+    // The last round (no improvement by 1e-5) needs no multipliers at x: its x is kept when
     // smaller without its LP sweep; the caller's LP check and proof of the set follow (decision 174).
     if (!improved) {
       if (val < best) {
