@@ -5,8 +5,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <numeric>
 #include <memory>
+#include <numeric>
+#include <optional>
 #include <vector>
 
 #include "tubewalk/core/assert.hpp"
@@ -191,12 +192,15 @@ static bool warmSolve(const MatrixXd& A, const VectorXd& b, const VectorXd& ck, 
                       const std::vector<int>& last_rows, double ptol, int max_steps, VectorXd& x, VectorXd& lambda) {
   const double dtol = 1e-12 * (1.0 + ck.lpNorm<Eigen::Infinity>());
   if (!rows.empty() && rows != last_rows && static_cast<Index>(last_rows.size()) == A.cols()) {
-    std::vector<int> own = rows;  // a zero-step dual run pivots once on failure: on a copy
+    // A zero-step dual run pivots once on failure: on a copy. The copies live in per-thread
+    // buffers (decision 180: the same steps without a heap call per objective).
+    thread_local std::vector<int> own, near;
+    own = rows;
     if (detail::dualSimplex(A, b, ck, own, ptol, 0, x, lambda)) return true;
-    std::vector<int> near = last_rows;
+    near = last_rows;
     if (detail::primalSimplex(A, b, ck, near, ptol, dtol, kPrimalFirstSteps, x, lambda)) {
       lambda = lambda.cwiseMax(0.0);
-      rows = std::move(near);
+      rows = near;
       return true;
     }
   }
@@ -277,10 +281,13 @@ VectorXd GlpkLpSolver::batch(const MatrixXd& C, const MatrixXd& A, const VectorX
   // concatenated in block order afterwards.
   std::vector<std::vector<std::pair<int, double>>> block_pairs(sparse != nullptr ? static_cast<std::size_t>(blocks) : 0);
   auto block = [&](long bk) {
-    const GlpkThreadScope scope;  // a worker thread's GLPK environment, freed after the problem below
+    // A worker thread's GLPK environment, made when the block first needs GLPK (decision 180: a
+    // block the warm path answers alone never makes one) and freed after the problem below.
+    std::optional<GlpkThreadScope> scope;
     ProbPtr p;
     std::vector<int> last_rows;  // the previous objective's optimal basis (a start for new entries)
-    VectorXd x, lambda;
+    std::vector<int> rows;       // the current objective's basis (one buffer for the block)
+    VectorXd x, lambda, ck(n);
     const Index k0 = bk * kBatchBlock, k1 = std::min<Index>(k0 + kBatchBlock, C.rows());
     long& nsolves = block_solves[static_cast<std::size_t>(bk)];
     long& ncached = block_cached[static_cast<std::size_t>(bk)];
@@ -294,9 +301,9 @@ VectorXd GlpkLpSolver::batch(const MatrixXd& C, const MatrixXd& A, const VectorX
     for (Index k = k0; k < k1; ++k) {
       ++nsolves;
       BatchCache::Entry& e = cache.entries[static_cast<std::size_t>(k)];
-      const VectorXd ck = C.row(k).transpose();
+      ck = C.row(k).transpose();
       if (b_finite) {
-        std::vector<int> rows;
+        rows.clear();
         if (static_cast<Index>(e.rows.size()) == n && e.c == ck) rows = e.rows;
         else if (static_cast<Index>(last_rows.size()) == n) rows = last_rows;
         const bool warm = warmSolve(A, b, ck, rows, last_rows, ptol, kMaxSteps, x, lambda);
@@ -313,10 +320,11 @@ VectorXd GlpkLpSolver::batch(const MatrixXd& C, const MatrixXd& A, const VectorX
           }
           e.c = ck;
           e.rows = rows;
-          last_rows = std::move(rows);
+          last_rows.swap(rows);
           continue;
         }
       }
+      if (!scope) scope.emplace();
       if (!p) p = load(A, b / sc);
       const core::LpResult res = solve(p.get(), ck, false);
       out[k] = valueOf(res) * sc;
@@ -339,13 +347,13 @@ VectorXd GlpkLpSolver::batch(const MatrixXd& C, const MatrixXd& A, const VectorX
       bool vertex = true;
       for (int j = 1; j <= static_cast<int>(n) && vertex; ++j) vertex = glp_get_col_stat(p.get(), j) == GLP_BS;
       if (!vertex) continue;
-      std::vector<int> rows;
+      rows.clear();
       for (int i = 1; i <= r; ++i)
         if (glp_get_row_stat(p.get(), i) != GLP_BS) rows.push_back(i - 1);
       if (static_cast<Index>(rows.size()) != n) continue;
       e.c = ck;
       e.rows = rows;
-      last_rows = std::move(rows);
+      last_rows.swap(rows);
     }
   };
   if (blocks == 1) block(0);
@@ -397,15 +405,15 @@ bool detail::GroupMaxBatch::groupMax(const MatrixXd& C, const MatrixXd& A, const
   std::vector<long> nsolved(static_cast<std::size_t>(blocks), 0), nskipped(static_cast<std::size_t>(blocks), 0);
   std::vector<char> failed(static_cast<std::size_t>(blocks), 0);
   detail::parallelFor(blocks, [&](long bk) {
-    const GlpkThreadScope scope;
+    std::optional<GlpkThreadScope> scope;  // made on the block's first GLPK call (decision 180)
     ProbPtr p;
-    std::vector<int> last_rows;
-    VectorXd x, lambda;
+    std::vector<int> last_rows, rows;
+    VectorXd x, lambda, ck(n);
     // One objective: its value (NaN when not optimal), keeping its basis and multipliers.
     auto solveOne = [&](Index k) -> double {
       Entry& e = entries_[static_cast<std::size_t>(k)];
-      const VectorXd ck = C.row(k).transpose();
-      std::vector<int> rows;
+      ck = C.row(k).transpose();
+      rows.clear();
       const bool own = static_cast<Index>(e.rows.size()) == n && e.c == ck;
       if (own) rows = e.rows;
       else if (static_cast<Index>(last_rows.size()) == n) rows = last_rows;
@@ -414,9 +422,10 @@ bool detail::GroupMaxBatch::groupMax(const MatrixXd& C, const MatrixXd& A, const
         e.c = ck;
         e.rows = rows;
         e.lambda = lambda;
-        last_rows = std::move(rows);
+        last_rows.swap(rows);
         return ck.dot(x);
       }
+      if (!scope) scope.emplace();
       if (!p) p = load(A, b / sc);
       const core::LpResult res = solve(p.get(), ck, false);
       e.rows.clear();

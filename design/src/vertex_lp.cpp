@@ -100,16 +100,25 @@ bool primalSimplex(const MatrixXd& A, const VectorXd& b, const VectorXd& c, std:
   const Index n = A.cols();
   if (static_cast<Index>(rows.size()) != n) return false;
   thread_local Eigen::PartialPivLU<MatrixXd> lu;  // decision 169: reused, no allocation per call
-  std::vector<char> in_basis(static_cast<std::size_t>(A.rows()), 0);
+  // Per-thread buffers (decision 180): the same products as the temporaries they replace.
+  thread_local std::vector<char> in_basis;
+  thread_local VectorXd ax, d, unit;
+  in_basis.assign(static_cast<std::size_t>(A.rows()), 0);
   for (int step = 0; step <= max_steps; ++step) {
     if (!factor(A, b, c, rows, lu, x, lambda)) return false;
-    if ((A * x - b).maxCoeff() > ptol) return false;
+    ax.resize(A.rows());
+    ax.noalias() = A * x;
+    ax -= b;
+    if (ax.maxCoeff() > ptol) return false;
     Index leave = 0;
     lambda.minCoeff(&leave);
     if (lambda[leave] >= -dtol) return true;
     // Step direction d with A_B d = −e_leave: the leaving row becomes slack, the others stay tight;
     // cᵀd = −λ_leave > 0.
-    const VectorXd d = lu.solve(-VectorXd::Unit(n, leave));
+    unit.setZero(n);
+    unit[leave] = -1.0;
+    d.resize(n);
+    d = lu.solve(unit);
     std::fill(in_basis.begin(), in_basis.end(), 0);
     for (int r : rows) in_basis[static_cast<std::size_t>(r)] = 1;
     Index enter = -1;
