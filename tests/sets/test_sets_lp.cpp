@@ -5,6 +5,7 @@
 #include <cmath>
 #include <algorithm>
 #include <random>
+#include <string>
 #include <thread>
 
 #include "matrix_compare.hpp"
@@ -149,45 +150,50 @@ TEST(SetsLp, ThreadScopeFreesOnlyTheEnvironmentItCreated) {
 // other right-hand sides answer from the cached bases by a small dual simplex; every value must
 // equal an independent cold GLPK solve, every multiplier vector must certify its value
 // (Aᵀλ = c, λ ≥ 0, λᵀb = value), and an infeasible right-hand side must still be reported.
+// The warm path's steps run on fixed-size Eigen types for 2 ≤ n ≤ 8 and on dynamic ones otherwise
+// (decision 181): both kinds are checked, n = 1 and 9 dynamic, 3 and 6 fixed.
 TEST(SetsLp, WarmBasisCacheMatchesColdSolvesForNewRightHandSides) {
-  std::mt19937 rng(11);
-  std::uniform_real_distribution<double> u(0.6, 1.6);
-  const int n = 6, r = 120, K = 60;
-  const auto lp_data = randomBatchLp(rng, n, r, K);  // no structured binding: clang-14 lambdas cannot capture one
-  const Eigen::MatrixXd& A = lp_data.first;
-  const Eigen::MatrixXd& C = lp_data.second;
-  design::GlpkLpSolver lp;
-  (void)lp.maximizeBatch(C, A, Eigen::VectorXd::Ones(r));
-  long cached_before = lp.cachedSolves();
-  for (int t = 0; t < 8; ++t) {
-    Eigen::VectorXd b(r);
-    for (int i = 0; i < r; ++i) b[i] = (t < 4 ? 1.0 : 3.0 * t) * u(rng);  // small and large changes of b
-    Eigen::MatrixXd duals;
-    const Eigen::VectorXd warm = lp.maximizeBatch(C, A, b, &duals);
-    for (int k = 0; k < K; ++k) {
-      design::GlpkLpSolver cold;
-      const core::LpResult s = cold.maximize(C.row(k).transpose(), A, b);
-      ASSERT_TRUE(s.optimal());
-      EXPECT_NEAR(warm[k], s.value, 1e-9 * (1 + std::abs(s.value))) << "t " << t << " objective " << k;
-      const Eigen::VectorXd lam = duals.row(k).transpose();
-      EXPECT_TRUE((lam.array() >= 0.0).all());
-      EXPECT_LE((A.transpose() * lam - C.row(k).transpose()).lpNorm<Eigen::Infinity>(), 1e-7);
-      EXPECT_NEAR(lam.dot(b), s.value, 1e-7 * (1 + std::abs(s.value)));
+  for (const int n : {1, 3, 6, 9}) {
+    SCOPED_TRACE("n = " + std::to_string(n));
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> u(0.6, 1.6);
+    const int r = 120, K = 60;
+    const auto lp_data = randomBatchLp(rng, n, r, K);  // no structured binding: clang-14 lambdas cannot capture one
+    const Eigen::MatrixXd& A = lp_data.first;
+    const Eigen::MatrixXd& C = lp_data.second;
+    design::GlpkLpSolver lp;
+    (void)lp.maximizeBatch(C, A, Eigen::VectorXd::Ones(r));
+    long cached_before = lp.cachedSolves();
+    for (int t = 0; t < 8; ++t) {
+      Eigen::VectorXd b(r);
+      for (int i = 0; i < r; ++i) b[i] = (t < 4 ? 1.0 : 3.0 * t) * u(rng);  // small and large changes of b
+      Eigen::MatrixXd duals;
+      const Eigen::VectorXd warm = lp.maximizeBatch(C, A, b, &duals);
+      for (int k = 0; k < K; ++k) {
+        design::GlpkLpSolver cold;
+        const core::LpResult s = cold.maximize(C.row(k).transpose(), A, b);
+        ASSERT_TRUE(s.optimal());
+        EXPECT_NEAR(warm[k], s.value, 1e-9 * (1 + std::abs(s.value))) << "t " << t << " objective " << k;
+        const Eigen::VectorXd lam = duals.row(k).transpose();
+        EXPECT_TRUE((lam.array() >= 0.0).all());
+        EXPECT_LE((A.transpose() * lam - C.row(k).transpose()).lpNorm<Eigen::Infinity>(), 1e-7);
+        EXPECT_NEAR(lam.dot(b), s.value, 1e-7 * (1 + std::abs(s.value)));
+      }
     }
+    // The warm path answered most of those LPs (otherwise this test would not exercise it).
+    EXPECT_GT(lp.cachedSolves() - cached_before, 8 * K / 2);
+    // An empty polytope after the cache is warm: x_0 ≤ −1 and −x_0 ≤ −1 cannot both hold.
+    Eigen::MatrixXd A2(r + 2, n);
+    A2.topRows(r) = A;
+    A2.row(r) = Eigen::VectorXd::Unit(n, 0).transpose();
+    A2.row(r + 1) = -Eigen::VectorXd::Unit(n, 0).transpose();
+    Eigen::VectorXd b2 = Eigen::VectorXd::Ones(r + 2);
+    (void)lp.maximizeBatch(C, A2, b2);
+    b2[r] = -1.0;
+    b2[r + 1] = -1.0;
+    const Eigen::VectorXd infeasible = lp.maximizeBatch(C, A2, b2);
+    for (int k = 0; k < K; ++k) EXPECT_TRUE(std::isinf(infeasible[k]) && infeasible[k] < 0) << k;
   }
-  // The warm path answered most of those LPs (otherwise this test would not exercise it).
-  EXPECT_GT(lp.cachedSolves() - cached_before, 8 * K / 2);
-  // An empty polytope after the cache is warm: x_0 ≤ −1 and −x_0 ≤ −1 cannot both hold.
-  Eigen::MatrixXd A2(r + 2, n);
-  A2.topRows(r) = A;
-  A2.row(r) = Eigen::VectorXd::Unit(n, 0).transpose();
-  A2.row(r + 1) = -Eigen::VectorXd::Unit(n, 0).transpose();
-  Eigen::VectorXd b2 = Eigen::VectorXd::Ones(r + 2);
-  (void)lp.maximizeBatch(C, A2, b2);
-  b2[r] = -1.0;
-  b2[r + 1] = -1.0;
-  const Eigen::VectorXd infeasible = lp.maximizeBatch(C, A2, b2);
-  for (int k = 0; k < K; ++k) EXPECT_TRUE(std::isinf(infeasible[k]) && infeasible[k] < 0) << k;
 }
 
 // Decision 158: seeded bases are a start only. Seeding a fresh solver with the optimal bases of
