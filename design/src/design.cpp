@@ -424,8 +424,7 @@ DesignResult designProblem(const graph::Problem& problem, const DesignRunOptions
   log("design: certificate " + std::string(d.certified() ? "holds" : "FAILS") + ", worst margin " +
       fmt(d.certificate.worst.worst_margin));
   res.size = d.lmi.size;
-  log("LMI: " + std::to_string(d.lmi.size.lmi_blocks) + " blocks of " +
-      std::to_string(3 * problem.model->stateDim() + problem.model->inputDim()) + ", " +
+  log("LMI: " + std::to_string(d.lmi.size.lmi_blocks) + " blocks of " + std::to_string(d.lmi.size.lmi_block_size) + ", " +
       std::to_string(d.lmi.size.variables) + " variables: " + d.lmi.solver_status);
   art.feasible = d.certified();
   art.objective = d.lmi.objective;

@@ -250,6 +250,7 @@ SdpProblem buildLmiSdp(const std::vector<LmiNode>& nodes, const LmiOptions& o, L
   if (size_out) {
     size_out->nodes = static_cast<int>(nodes.size());
     size_out->lmi_blocks = lmi_blocks;
+    size_out->lmi_block_size = 3 * n + m;
     size_out->blocks = p.blockCount();
     size_out->variables = p.variableCount();
     size_out->dimension = p.matrixDimension();
@@ -341,6 +342,7 @@ StructuredSdp buildLmiStructured(const std::vector<LmiNode>& nodes, const LmiOpt
   if (size_out) {
     size_out->nodes = static_cast<int>(nodes.size());
     size_out->lmi_blocks = lmi_blocks;
+    size_out->lmi_block_size = 3 * n + m;
     size_out->blocks = static_cast<int>(p.blocks.size());
     size_out->variables = nv;
     size_out->dimension = 0;
@@ -485,6 +487,7 @@ LmiSolution solveLmi(const std::vector<LmiNode>& nodes, const LmiOptions& o, Sdp
         out.min_block_eigenvalue = c == 0 ? s.min_block_eigenvalue : std::min(out.min_block_eigenvalue, s.min_block_eigenvalue);
         out.solved_point = out.solved_point && s.solved_point;
         out.size.lmi_blocks += s.size.lmi_blocks;
+        out.size.lmi_block_size = s.size.lmi_block_size;
         out.size.blocks += s.size.blocks;
         out.size.variables += s.size.variables;
         out.size.dimension += s.size.dimension;

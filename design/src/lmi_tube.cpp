@@ -1,6 +1,7 @@
 // Tube-aware gains (issue 13), TubeLmiOptions / solveTubeGains in lmi.hpp: an invariant-ellipsoid
 // synthesis under each node's W, then the decrease condition of (9) for the gains it gives.
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <sstream>
@@ -142,6 +143,12 @@ LmiSolution solveTubeGains(const std::vector<LmiNode>& nodes, const LmiOptions& 
       }
     }
   }
+  // The size of both stages' SDPs (the report's "SDP:" line); stage 2 adds its own below.
+  out.size.nodes = static_cast<int>(N);
+  out.size.blocks = p.blockCount();
+  out.size.variables = p.variableCount();
+  out.size.dimension = p.matrixDimension();
+  out.size.largest_component_variables = p.variableCount();
   const SdpSolution s1 = backend.solve(p, o.sdp);
   out.solver = backend.name();
   out.iterations = s1.iterations;
@@ -207,6 +214,14 @@ LmiSolution solveTubeGains(const std::vector<LmiNode>& nodes, const LmiOptions& 
       q.addConstant(bp, a, a, -o.epsilon);
     }
   }
+  // Stage 2's decrease blocks are the (k, j, vertex) blocks of (9) for these gains (n × n each).
+  out.size.lmi_blocks = 0;
+  for (const LmiNode& nd : nodes) out.size.lmi_blocks += static_cast<int>(nd.successors.size() * nd.vertices.size());
+  out.size.lmi_block_size = n;
+  out.size.blocks += q.blockCount();
+  out.size.variables += q.variableCount();
+  out.size.dimension += q.matrixDimension();
+  out.size.largest_component_variables = std::max(out.size.largest_component_variables, q.variableCount());
   const SdpSolution s2 = backend.solve(q, o.sdp);
   out.iterations += s2.iterations;
   out.seconds += s2.seconds;

@@ -58,6 +58,15 @@ TEST(LmiTube, EllipsoidIsInvariantCertificateHoldsAndTubeShrinks) {
   EXPECT_TRUE(checkCertificate(nodes, s1.K, s1.P).worst.holds) << checkCertificate(nodes, s1.K, s1.P).worst.worst_margin << " " << s1.solver_status;
   EXPECT_GT(s1.tube_scale, 0.0);
   EXPECT_LT(s1.tube_scale, 1.0);
+  // The size the report's "SDP:" line prints: LMI (9)'s (k, j, vertex) blocks of 3n + m, and the
+  // tube-aware gains' decrease blocks of n with both stages' blocks and variables (it said 0).
+  EXPECT_EQ(s0.size.lmi_blocks, 2);
+  EXPECT_EQ(s0.size.lmi_block_size, 7);
+  EXPECT_EQ(s1.size.lmi_blocks, 2);
+  EXPECT_EQ(s1.size.lmi_block_size, 2);
+  EXPECT_GT(s1.size.blocks, s1.size.lmi_blocks);
+  EXPECT_GT(s1.size.variables, 3);  // at least the two stages' symmetric 2 x 2 matrices
+  EXPECT_GT(s1.size.dimension, 2 * 2);
   // Invariance: boundary points of ℰ under every vertex loop plus the corners of W stay in ℰ.
   const MatrixXd& E = s1.tube_E[0];
   EXPECT_LE(E(0, 0), s1.tube_scale * 1.0 * (1 + 1e-6));

@@ -83,6 +83,7 @@ struct LmiOptions {
 struct LmiSize {
   int nodes = 0;
   int lmi_blocks = 0;       ///< (k, j, vertex) blocks
+  int lmi_block_size = 0;   ///< their size: 3n + m in LMI (9), n in the tube-aware gains' decrease stage
   int blocks = 0;           ///< all blocks (with the Q and Schur blocks)
   int variables = 0;
   long long dimension = 0;  ///< Σ block sizes
