@@ -476,18 +476,17 @@ TUBEWALK_FMA_CLONES IntervalHessian compose(const IntervalHessian& a, const Inte
   const std::size_t q = a.d.size();
   if (q == 0) return r;
   r.d.resizeForOverwrite(q);
-  r.h.resizeForOverwrite(q * q);
+  r.h.resizeForOverwrite(IntervalHessian::triSize(q));
   for (std::size_t i = 0; i < q; ++i) r.d[i] = mulZF(f1, a.d[i]);
   const Interval* ah = a.h.empty() ? nullptr : a.h.data();
+  std::size_t k = 0;  // (i, j), i ≤ j, row by row: the stored triangle's order
   for (std::size_t i = 0; i < q; ++i) {
     const Interval& di = a.d[i];
-    for (std::size_t j = i; j < q; ++j) {
-      const Interval t1 = ah != nullptr ? mulZF(f1, ah[i * q + j]) : kZero;
+    for (std::size_t j = i; j < q; ++j, ++k) {
+      const Interval t1 = ah != nullptr ? mulZF(f1, ah[k]) : kZero;
       const Interval& dj = a.d[j];
       const Interval t2 = isZero(di) || isZero(dj) ? kZero : mulZF(f2, mulBody(di, dj));
-      const Interval v = addZ(t1, t2);
-      r.h[i * q + j] = v;
-      r.h[j * q + i] = v;
+      r.h[k] = addZ(t1, t2);
     }
   }
   return r;
@@ -497,7 +496,7 @@ IntervalHessian withoutHessian(Interval v, GradientBuffer d) {
   IntervalHessian r(v);
   const std::size_t q = d.size();
   r.d = std::move(d);
-  r.h.assign(q * q, kWhole);
+  r.h.assign(IntervalHessian::triSize(q), kWhole);
   return r;
 }
 /// x ± y with the zero terms skipped: x + [0, 0] is x and [0, 0] − y is −y exactly.
@@ -514,41 +513,32 @@ IntervalHessian addOrSubtract(const IntervalHessian& a, const IntervalHessian& b
   const std::size_t q = commonSize(a, b);
   if (q == 0) return r;
   // a ± c for a constant c: every entry is a's own (combineZ(x, [0, 0]) = x).
-  if (b.d.empty() && b.h.empty() && a.d.size() == q && a.h.size() == q * q) {
+  const std::size_t nt = IntervalHessian::triSize(q);
+  if (b.d.empty() && b.h.empty() && a.d.size() == q && a.h.size() == nt) {
     r.d = a.d;
     r.h = a.h;
     return r;
   }
   r.d.resizeForOverwrite(q);
-  r.h.resizeForOverwrite(q * q);
+  r.h.resizeForOverwrite(nt);
   const Interval* ad = a.d.empty() ? nullptr : a.d.data();
   const Interval* bd = b.d.empty() ? nullptr : b.d.data();
   const Interval* ah = a.h.empty() ? nullptr : a.h.data();
   const Interval* bh = b.h.empty() ? nullptr : b.h.data();
   if (ad != nullptr && bd != nullptr && ah != nullptr && bh != nullptr) {  // the usual case, no constant
     for (std::size_t i = 0; i < q; ++i) r.d[i] = combineZ<Subtract>(ad[i], bd[i]);
-    for (std::size_t i = 0; i < q; ++i)
-      for (std::size_t j = i; j < q; ++j) {
-        const Interval v = combineZ<Subtract>(ah[i * q + j], bh[i * q + j]);
-        r.h[i * q + j] = v;
-        r.h[j * q + i] = v;
-      }
+    for (std::size_t k = 0; k < nt; ++k) r.h[k] = combineZ<Subtract>(ah[k], bh[k]);
     return r;
   }
   for (std::size_t i = 0; i < q; ++i) r.d[i] = combineZ<Subtract>(ad != nullptr ? ad[i] : kZero, bd != nullptr ? bd[i] : kZero);
-  for (std::size_t i = 0; i < q; ++i)
-    for (std::size_t j = i; j < q; ++j) {
-      const std::size_t k = i * q + j;
-      const Interval v = combineZ<Subtract>(ah != nullptr ? ah[k] : kZero, bh != nullptr ? bh[k] : kZero);
-      r.h[k] = v;
-      r.h[j * q + i] = v;
-    }
+  for (std::size_t k = 0; k < nt; ++k)
+    r.h[k] = combineZ<Subtract>(ah != nullptr ? ah[k] : kZero, bh != nullptr ? bh[k] : kZero);
   return r;
 }
 }  // namespace
 
 IntervalHessian::IntervalHessian(Interval value, int size, int index)
-    : v(value), d(static_cast<std::size_t>(size), Interval(0.0)), h(static_cast<std::size_t>(size) * static_cast<std::size_t>(size), Interval(0.0)) {
+    : v(value), d(static_cast<std::size_t>(size), Interval(0.0)), h(triSize(static_cast<std::size_t>(size)), Interval(0.0)) {
   d.at(static_cast<std::size_t>(index)) = Interval(1.0);
 }
 
@@ -563,37 +553,18 @@ IntervalHessian operator-(const IntervalHessian& a) {
 }
 IntervalHessian operator-(const IntervalHessian& a, const IntervalHessian& b) { return addOrSubtract<true>(a, b); }
 namespace {
-/// r.h = c·a.h (c_left) or a.h·c, r.h sized as a.h. The Hessians of every operation are symmetric
-/// with mirrored (bit-equal) entries, so the upper triangle is multiplied and mirrored: the same
-/// entries with half the products (decision 177). A Hessian of another size than q × q (none is
-/// built) is multiplied entry by entry.
+/// r.h = c·a.h (c_left) or a.h·c, entry by entry, r.h sized as a.h (the stored triangle,
+/// decision 183: every entry once; decision 177 multiplied the upper triangle of the full matrix
+/// and mirrored it).
 TUBEWALK_ALWAYS_INLINE inline void scaleHessian(const IntervalHessian& a, const Interval& c, bool c_left, IntervalHessian& r) {
-  const std::size_t q = a.d.size();
   const Interval* ah = a.h.data();
   Interval* rh = r.h.data();
+  const std::size_t nt = a.h.size();
   if (isPoint(c)) {
-    if (a.h.size() != q * q) {
-      for (std::size_t k = 0; k < a.h.size(); ++k) rh[k] = mulByPoint(c, ah[k], c_left);
-      return;
-    }
-    for (std::size_t i = 0; i < q; ++i)
-      for (std::size_t j = i; j < q; ++j) {
-        const Interval v = mulByPoint(c, ah[i * q + j], c_left);
-        rh[i * q + j] = v;
-        rh[j * q + i] = v;
-      }
+    for (std::size_t k = 0; k < nt; ++k) rh[k] = mulByPoint(c, ah[k], c_left);
     return;
   }
-  if (a.h.size() != q * q) {
-    for (std::size_t k = 0; k < a.h.size(); ++k) rh[k] = c_left ? mulZF(c, ah[k]) : mulZF(ah[k], c);
-    return;
-  }
-  for (std::size_t i = 0; i < q; ++i)
-    for (std::size_t j = i; j < q; ++j) {
-      const Interval v = c_left ? mulZF(c, ah[i * q + j]) : mulZF(ah[i * q + j], c);
-      rh[i * q + j] = v;
-      rh[j * q + i] = v;
-    }
+  for (std::size_t k = 0; k < nt; ++k) rh[k] = c_left ? mulZF(c, ah[k]) : mulZF(ah[k], c);
 }
 /// c·b for a constant c: the general product's terms with c's zero derivatives left out.
 TUBEWALK_FMA_CLONES IntervalHessian scaled(const Interval& c, const IntervalHessian& b) {
@@ -624,25 +595,23 @@ TUBEWALK_FMA_CLONES IntervalHessian hessianProduct(const IntervalHessian& a, con
   const std::size_t q = commonSize(a, b);
   if (q == 0) return r;
   r.d.resizeForOverwrite(q);
-  r.h.resizeForOverwrite(q * q);
+  r.h.resizeForOverwrite(IntervalHessian::triSize(q));
   const Interval* ad = a.d.empty() ? nullptr : a.d.data();
   const Interval* bd = b.d.empty() ? nullptr : b.d.data();
   const Interval* ah = a.h.empty() ? nullptr : a.h.data();
   const Interval* bh = b.h.empty() ? nullptr : b.h.data();
   for (std::size_t i = 0; i < q; ++i) r.d[i] = addZ(mulZF(ad != nullptr ? ad[i] : kZero, b.v), mulZF(a.v, bd != nullptr ? bd[i] : kZero));
   // (ab)'' = a'' b + a b'' + a' b'ᵀ + b' a'ᵀ
+  std::size_t k = 0;  // (i, j), i ≤ j, row by row: the stored triangle's order
   for (std::size_t i = 0; i < q; ++i) {
     const Interval& gai = ad != nullptr ? ad[i] : kZero;
     const Interval& gbi = bd != nullptr ? bd[i] : kZero;
-    for (std::size_t j = i; j < q; ++j) {
-      const std::size_t k = i * q + j;
+    for (std::size_t j = i; j < q; ++j, ++k) {
       const Interval& gaj = ad != nullptr ? ad[j] : kZero;
       const Interval& gbj = bd != nullptr ? bd[j] : kZero;
       const Interval t1 = ah != nullptr ? mulZF(ah[k], b.v) : kZero;
       const Interval t2 = bh != nullptr ? mulZF(a.v, bh[k]) : kZero;
-      const Interval v = addZ(addZ(t1, t2), addZ(mulZF(gai, gbj), mulZF(gaj, gbi)));
-      r.h[k] = v;
-      r.h[j * q + i] = v;
+      r.h[k] = addZ(addZ(t1, t2), addZ(mulZF(gai, gbj), mulZF(gaj, gbi)));
     }
   }
   return r;

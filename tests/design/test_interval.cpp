@@ -401,7 +401,7 @@ TEST(IntervalHessian, MoreVariablesThanTheInlineCapacityGiveTheSameEntries) {
   const IntervalDual ds = fd(IntervalDual(X, ns, 0), IntervalDual(Y, ns, 1), IntervalDual(Z, ns, 2), IntervalDual(V, ns, 3));
   const IntervalDual db = fd(IntervalDual(X, nb, 0), IntervalDual(Y, nb, 5), IntervalDual(Z, nb, 9), IntervalDual(V, nb, 11));
   ASSERT_EQ(hb.size(), big);
-  ASSERT_EQ(hb.h.size(), big * big);
+  ASSERT_EQ(hb.h.size(), big * (big + 1) / 2);  // the stored upper triangle (decision 183)
   ASSERT_EQ(db.d.size(), big);
   EXPECT_EQ(hs.v, hb.v);
   EXPECT_EQ(ds.v, db.v);
@@ -437,12 +437,12 @@ TEST(IntervalHessian, PointFactorsGiveTheGeneralProductBitForBit) {
   IntervalHessian H(Interval(1.0, 2.0));
   IntervalDual D(Interval(1.0, 2.0));
   H.d.assign(q, Interval(0.0));
-  H.h.assign(q * q, Interval(0.0));
+  H.h.assign(IntervalHessian::triSize(q), Interval(0.0));
   D.d.assign(q, Interval(0.0));
   for (std::size_t i = 0; i < q; ++i) {
     H.d[i] = xs[i];
     D.d[i] = xs[i];
-    for (std::size_t j = i; j < q; ++j) H.h[i * q + j] = H.h[j * q + i] = xs[(i + j) % q];
+    for (std::size_t j = i; j < q; ++j) H.h[IntervalHessian::triIndex(q, i, j)] = xs[(i + j) % q];
   }
   for (const double k : points) {
     const Interval c(k);
@@ -453,8 +453,9 @@ TEST(IntervalHessian, PointFactorsGiveTheGeneralProductBitForBit) {
       EXPECT_EQ(bits(right.d[i]), bits(xs[i] * c)) << k << " " << i;
       EXPECT_EQ(bits(dl.d[i]), bits(c * xs[i])) << k << " " << i;
       for (std::size_t j = 0; j < q; ++j) {
-        EXPECT_EQ(bits(left.hess(i, j)), bits(c * H.h[i * q + j])) << k << " " << i << " " << j;
-        EXPECT_EQ(bits(right.hess(i, j)), bits(H.h[i * q + j] * c)) << k << " " << i << " " << j;
+        EXPECT_EQ(bits(left.hess(i, j)), bits(c * H.hess(i, j))) << k << " " << i << " " << j;
+        EXPECT_EQ(bits(right.hess(i, j)), bits(H.hess(i, j) * c)) << k << " " << i << " " << j;
+        EXPECT_EQ(bits(H.hess(i, j)), bits(xs[(i + j) % q])) << i << " " << j;  // both orders of the triangle
       }
     }
   }

@@ -190,7 +190,7 @@ class IntervalBuffer {
 /// Inline capacities: q ≤ 8 variables (the Crazyflie's six states and two inputs) never allocate.
 inline constexpr std::size_t kInlineGradient = 8;
 using GradientBuffer = IntervalBuffer<kInlineGradient>;
-using HessianBuffer = IntervalBuffer<kInlineGradient * kInlineGradient>;
+using HessianBuffer = IntervalBuffer<kInlineGradient * (kInlineGradient + 1) / 2>;  ///< the upper triangle
 
 /// Interval value with an interval gradient (size fixed at seeding; empty = constant).
 struct IntervalDual {
@@ -239,7 +239,9 @@ struct IntervalDual {
 struct IntervalHessian {
   Interval v;
   GradientBuffer d;  ///< gradient, size q (empty: a constant)
-  HessianBuffer h;   ///< Hessian, q × q row-major, symmetric (empty: a constant)
+  /// Hessian, symmetric: its upper triangle row by row, q(q + 1)/2 entries (0,0), (0,1), …,
+  /// (0,q−1), (1,1), … (decision 183; empty: a constant). Entry (i, j), i ≤ j: triIndex(q, i, j).
+  HessianBuffer h;
 
   IntervalHessian() = default;
   IntervalHessian(double c) : v(c) {}  // NOLINT(google-explicit-constructor)
@@ -247,8 +249,17 @@ struct IntervalHessian {
   /// Independent variable number `index` of `size`, ranging over `value`.
   IntervalHessian(Interval value, int size, int index);
   [[nodiscard]] std::size_t size() const { return d.size(); }
+  /// Position of entry (i, j), i ≤ j, of a q × q upper triangle stored row by row.
+  [[nodiscard]] static constexpr std::size_t triIndex(std::size_t q, std::size_t i, std::size_t j) {
+    return i * (2 * q - i - 1) / 2 + j;
+  }
+  /// Entries of the stored triangle for q variables.
+  [[nodiscard]] static constexpr std::size_t triSize(std::size_t q) { return q * (q + 1) / 2; }
   /// ∂²/∂ξ_i∂ξ_j (0 for a constant).
-  [[nodiscard]] Interval hess(std::size_t i, std::size_t j) const { return h.empty() ? Interval(0.0) : h[i * d.size() + j]; }
+  [[nodiscard]] Interval hess(std::size_t i, std::size_t j) const {
+    if (h.empty()) return Interval(0.0);
+    return i <= j ? h[triIndex(d.size(), i, j)] : h[triIndex(d.size(), j, i)];
+  }
 
   IntervalHessian& operator+=(const IntervalHessian& o);
   IntervalHessian& operator-=(const IntervalHessian& o);
