@@ -54,7 +54,8 @@ void intervalRow(const MatrixXd& dlo, const MatrixXd& dhi, Index row, const Vect
   hi = 0.0;
   double mag = 0.0;
   for (Index c = 0; c < l.size(); ++c) {
-    const double p[4] = {dlo(row, c) * l[c], dlo(row, c) * h[c], dhi(row, c) * l[c], dhi(row, c) * h[c]};
+    const double p[4] = {detail::boundProduct(dlo(row, c), l[c]), detail::boundProduct(dlo(row, c), h[c]),
+                         detail::boundProduct(dhi(row, c), l[c]), detail::boundProduct(dhi(row, c), h[c])};
     lo += std::min(std::min(p[0], p[1]), std::min(p[2], p[3]));
     hi += std::max(std::max(p[0], p[1]), std::max(p[2], p[3]));
     mag += std::max(std::max(std::abs(p[0]), std::abs(p[1])), std::max(std::abs(p[2]), std::abs(p[3])));
@@ -189,8 +190,8 @@ core::Box provedDiscretizationErrorChange(const core::DiscreteModel& design_map,
   });
   for (long s = 0; s < count; ++s)
     for (Index row = 0; row < n; ++row) {
-      out.lower[row] = std::min(out.lower[row], part_lo(row, s));
-      out.upper[row] = std::max(out.upper[row], part_hi(row, s));
+      detail::hullLower(out.lower[row], part_lo(row, s));
+      detail::hullUpper(out.upper[row], part_hi(row, s));
     }
   if (info != nullptr) {
     info->same_map = false;
@@ -396,12 +397,12 @@ core::Box provedLinearisationRemainder(const core::DiscreteModel& design_map, co
       // Both halves hold at the same (ξ_ref, Δξ): their sum bounds w; widen it for its rounding.
       const double l = first_lo(row, s) + second_lo(row, s), h = first_hi(row, s) + second_hi(row, s);
       const double pad = kSumPad * (std::abs(l) + std::abs(h)) + 1e-300;
-      out.lower[row] = std::min(out.lower[row], l - pad);
-      out.upper[row] = std::max(out.upper[row], h + pad);
-      f1lo[row] = std::min(f1lo[row], first_lo(row, s));
-      f1hi[row] = std::max(f1hi[row], first_hi(row, s));
-      s2lo[row] = std::min(s2lo[row], second_lo(row, s));
-      s2hi[row] = std::max(s2hi[row], second_hi(row, s));
+      detail::hullLower(out.lower[row], l - pad);
+      detail::hullUpper(out.upper[row], h + pad);
+      detail::hullLower(f1lo[row], first_lo(row, s));
+      detail::hullUpper(f1hi[row], first_hi(row, s));
+      detail::hullLower(s2lo[row], second_lo(row, s));
+      detail::hullUpper(s2hi[row], second_hi(row, s));
     }
   if (info != nullptr) {
     info->boxes = count;

@@ -429,8 +429,8 @@ core::Box localModelMismatchBox(const core::DiscreteModel& map, const core::Box&
     for (Index row = 0; row < n; ++row) {
       double wl = 0.0, wh = 0.0;  // interval Σ_c [dlo, dhi]_c · [ξ̄_lo, ξ̄_hi]_c
       for (Index c = 0; c < q; ++c) {
-        const double p1 = dlo(row, c) * xi_lo[c], p2 = dlo(row, c) * xi_hi[c];
-        const double p3 = dhi(row, c) * xi_lo[c], p4 = dhi(row, c) * xi_hi[c];
+        const double p1 = detail::boundProduct(dlo(row, c), xi_lo[c]), p2 = detail::boundProduct(dlo(row, c), xi_hi[c]);
+        const double p3 = detail::boundProduct(dhi(row, c), xi_lo[c]), p4 = detail::boundProduct(dhi(row, c), xi_hi[c]);
         wl += std::min(std::min(p1, p2), std::min(p3, p4));
         wh += std::max(std::max(p1, p2), std::max(p3, p4));
       }
@@ -441,8 +441,8 @@ core::Box localModelMismatchBox(const core::DiscreteModel& map, const core::Box&
   for (long s = 0; s < count; ++s) {
     worst_entry = std::max(worst_entry, part_worst[s]);
     for (Index row = 0; row < n; ++row) {
-      out.lower[row] = std::min(out.lower[row], part_lo(row, s));
-      out.upper[row] = std::max(out.upper[row], part_hi(row, s));
+      detail::hullLower(out.lower[row], part_lo(row, s));
+      detail::hullUpper(out.upper[row], part_hi(row, s));
     }
   }
   // Outward rounding of the accumulated sums (a few ulps of the magnitudes involved).

@@ -5,6 +5,7 @@
 /// s-th sub-box of the grid. Internal to the design library.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "tubewalk/core/types.hpp"
@@ -35,6 +36,19 @@ std::vector<int> splitPieces(const VectorXd& lo, const VectorXd& hi, int max_box
   }
   return pieces;
 }
+
+/// a·b for the interval-times-box sums of the W bounds, with 0·(±∞) = 0: an unbounded enclosure
+/// entry times an exactly-zero deviation end contributes nothing (the deviation is 0 there), where
+/// IEEE gives NaN (decision 184). Finite products are the plain ones, bit for bit.
+inline double boundProduct(double a, double b) {
+  if (std::isfinite(a) && std::isfinite(b)) return a * b;
+  return a == 0.0 || b == 0.0 ? 0.0 : a * b;
+}
+
+/// acc = min(acc, v) / max(acc, v) over the sub-boxes of a W bound, a NaN end making the hull
+/// unbounded (−∞ / +∞: it bounds nothing) where std::min/max would drop it (decision 184).
+inline void hullLower(double& acc, double v) { acc = v == v ? std::min(acc, v) : -std::numeric_limits<double>::infinity(); }
+inline void hullUpper(double& acc, double v) { acc = v == v ? std::max(acc, v) : std::numeric_limits<double>::infinity(); }
 
 /// Number of sub-boxes of the grid.
 inline long boxCount(const std::vector<int>& pieces) {

@@ -288,3 +288,58 @@ TEST(SetsWParts, SecondOrderRemainderIsProvedBoundsTheRk4PlantOneStepErrorAndBea
     expectSound(c, 31 + static_cast<unsigned>(it.node), 0.45, 2);
   }
 }
+
+namespace {
+/// ẋ0 = x1 + √u, ẋ1 = x0² / (0.01 + u): ∂F/∂u has no bound where u reaches 0.
+class RootModel final : public core::ModelBase<RootModel> {
+ public:
+  [[nodiscard]] std::string name() const override { return "test_root_input"; }
+  [[nodiscard]] const std::vector<core::VariableInfo>& states() const override { return states_; }
+  [[nodiscard]] const std::vector<core::VariableInfo>& inputs() const override { return inputs_; }
+  [[nodiscard]] std::map<std::string, double> parameters() const override { return {}; }
+  template <class S>
+  void dynamics(const VectorX<S>& x, const VectorX<S>& u, VectorX<S>& xdot) const {
+    using std::sqrt;
+    xdot.resize(2);
+    xdot[0] = x[1] + sqrt(u[0]);
+    xdot[1] = x[0] * x[0] / (S(0.01) + u[0]);
+  }
+
+ private:
+  std::vector<core::VariableInfo> states_{{"p", "m", false}, {"v", "m/s", false}};
+  std::vector<core::VariableInfo> inputs_{{"a", "", false}};
+};
+}  // namespace
+
+// Decision 184: an enclosure entry without a bound (∂√u/∂u where u reaches 0) times a deviation
+// end that is exactly 0 (no input_error: ū = 0) gave NaN in the double sums of the W bound, and
+// std::min/max dropped the NaN ends from the hull: here every sub-box, so the "proved" remainder
+// was the zero box. A NaN end now makes the hull unbounded: the bound is not finite (sound; the
+// tube then reports it), and a finite bound must contain the true one-step errors.
+TEST(SetsWParts, AnUnboundedEnclosureEntryNeverGivesAFiniteBoundThatMissesErrors) {
+  const auto model = std::make_shared<RootModel>();
+  const core::DiscreteModel euler(model, core::Discretization{core::DiscretizationMethod::kEuler, 1, 0.1});
+  const core::DiscreteModel rk4(model, core::Discretization{core::DiscretizationMethod::kRk4, 4, 0.1});
+  const core::Box X(Eigen::Vector2d(0.5, -0.2), Eigen::Vector2d(1.0, 0.2));
+  const core::Box Ur(Eigen::Matrix<double, 1, 1>(0.0), Eigen::Matrix<double, 1, 1>(0.5));
+  const core::Box dX = core::Box::symmetric(Eigen::Vector2d(0.1, 0.1));
+  const core::Box dU(Eigen::Matrix<double, 1, 1>(0.0), Eigen::Matrix<double, 1, 1>(0.0));
+  const core::Box U(Eigen::Matrix<double, 1, 1>(0.0), Eigen::Matrix<double, 1, 1>(1.0));
+  design::LinearisationRemainderInfo info;
+  const core::Box W = design::provedLinearisationRemainder(euler, rk4, X, Ur, dX, dU, U, 400, &info);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> ux(0.0, 1.0);
+  long outside = 0;
+  for (int s = 0; s < 2000; ++s) {
+    VectorXd x(2), e(2), u(1);
+    x << 0.5 + 0.5 * ux(rng), -0.2 + 0.4 * ux(rng);
+    u << 0.5 * ux(rng) + 1e-9;
+    e << 0.1 * (2 * ux(rng) - 1), 0.1 * (2 * ux(rng) - 1);
+    MatrixXd A, B;
+    euler.jacobians(x, u, A, B);
+    const VectorXd w = rk4.step(x + e, u) - rk4.step(x, u) - A * e;  // Δu = 0
+    for (Index j = 0; j < 2; ++j) outside += w[j] < W.lower[j] - kTol || w[j] > W.upper[j] + kTol ? 1 : 0;
+  }
+  EXPECT_EQ(outside, 0) << "W " << W.lower.transpose() << " / " << W.upper.transpose() << " finite " << info.finite;
+  EXPECT_EQ(info.finite, W.lower.allFinite() && W.upper.allFinite());
+}
