@@ -23,7 +23,12 @@ std::vector<int> splitPieces(const VectorXd& lo, const VectorXd& hi, int max_box
   std::vector<int> pieces(static_cast<std::size_t>(q), 1);
   for (Index c = 0; c < q; ++c) {
     if (!(hi[c] > lo[c]) || !depends(c)) continue;
-    pieces[static_cast<std::size_t>(c)] = std::max(1, static_cast<int>(std::ceil((hi[c] - lo[c]) / width(c))));
+    // The count in double, capped at INT_MAX before the cast (decision 184: a zero deviation gives
+    // the width 1e-12 / 4 and counts beyond int, whose cast was undefined); the halving below
+    // brings it under max_boxes as before.
+    const double count = std::ceil((hi[c] - lo[c]) / width(c));
+    const double cap = static_cast<double>(std::numeric_limits<int>::max());
+    pieces[static_cast<std::size_t>(c)] = std::max(1, count < cap ? static_cast<int>(count) : std::numeric_limits<int>::max());
   }
   auto total = [&]() {
     double t = 1.0;
