@@ -161,6 +161,36 @@ double physicalValue(const YAML::Node& doc, EnvelopeSearchKind kind, double valu
   return value;
 }
 
+/// The largest |v| a reference may fly on the speed search's keys (v_f, v_u): a reference is kept in
+/// jacobian_ranges ⊖ state_error (docs/problem-format.md), so the searched Jacobian range is not the
+/// flight speed. "" when the problem gives no such range (the reference is not bounded there),
+/// "none" when a range leaves no room for a reference (narrower than 2 state_error: no mission).
+std::string referenceSpeed(const YAML::Node& doc) {
+  const YAML::Node ranges = doc["bounds"]["jacobian_ranges"];
+  const YAML::Node errors = doc["bounds"]["state_error"];
+  bool any = false;
+  double speed = 0.0;
+  for (const char* k : {"v_f", "v_u"}) {
+    const YAML::Node r = ranges ? ranges[k] : YAML::Node();
+    if (!r) continue;
+    double lo = 0.0, hi = 0.0;
+    if (r.IsScalar()) {
+      hi = std::abs(r.as<double>());
+      lo = -hi;
+    } else if (r.IsSequence() && r.size() == 2) {
+      lo = r[0].as<double>();
+      hi = r[1].as<double>();
+    } else {
+      continue;
+    }
+    const double e = errors && errors[k] && errors[k].IsScalar() ? errors[k].as<double>() : 0.0;
+    if (hi - e < lo + e) return "none";
+    any = true;
+    speed = std::max({speed, std::abs(lo + e), std::abs(hi - e)});
+  }
+  return any ? num(speed) : std::string();
+}
+
 /// The first sentence-like part of a reason (the table cell); the CSV keeps it whole.
 std::string shortReason(const std::string& r) {
   std::string s = r;
@@ -638,18 +668,21 @@ std::vector<std::string> writeEnvelopeOutputs(const EnvelopeResult& res, const s
     std::ofstream f(fs::path(dir) / "envelope.csv");
     if (!f) throw InputError("--out", dir, "cannot write envelope.csv");
     for (const auto& a : s.grid) f << a.parameter << ",";
-    f << "search,value,physical,certified,lmi_feasible,sets_computed,sets_feasible,lmi_margin,gains,rpi_lower_ratio";
+    f << "search,value,physical,reference_speed,certified,lmi_feasible,sets_computed,sets_feasible,lmi_margin,gains,rpi_lower_ratio";
     for (const auto& nm : names) f << ",tube_" << nm;
     f << ",any_gains,any_gains_node,any_gains_iterations,weakest_link,reason\n";
     const YAML::Node base = loadYaml(s.problem_file, "problem file");
     for (const auto& e : res.evaluations) {
       for (const auto& v : gridValues(e.point)) f << v << ",";
       double phys = e.value;
+      std::string vref;
       try {
-        phys = physicalValue(envelopeDoc(s, base, e.point, e.search, e.value), e.search, e.value);
+        const YAML::Node doc = envelopeDoc(s, base, e.point, e.search, e.value);
+        phys = physicalValue(doc, e.search, e.value);
+        vref = referenceSpeed(doc);
       } catch (const std::exception&) {
       }
-      f << toString(e.search) << "," << num(e.value) << "," << num(phys) << "," << (e.certified ? 1 : 0) << ","
+      f << toString(e.search) << "," << num(e.value) << "," << num(phys) << "," << vref << "," << (e.certified ? 1 : 0) << ","
         << (e.lmi_feasible ? 1 : 0) << "," << (e.sets_computed ? 1 : 0) << "," << (e.sets_feasible ? 1 : 0) << ","
         << num(e.lmi_margin) << "," << csvQuote(e.gains) << "," << numOrEmpty(e.rpi_ratio);
       for (std::size_t j = 0; j < names.size(); ++j)
@@ -737,26 +770,30 @@ std::vector<std::string> writeEnvelopeOutputs(const EnvelopeResult& res, const s
          "half-widths: the proved outer box of the tube (";
     for (std::size_t j = 0; j < names.size(); ++j) f << (j ? ", " : "") << names[j];
     f << "). *physical*: the largest |D| entry (disturbance), the largest |v| of the Jacobian ranges (speed), the cell "
-         "count (cells). *any gains*: when the sets fail, the gain-independent bound (decision 148): *ruled out at node "
+         "count (cells). *reference |v|*: the largest speed a reference may fly, the Jacobian ranges of v_f, v_u less "
+         "their state_error (*none*: no reference fits, no mission; - no range given). *any gains*: when the sets fail, the gain-independent bound (decision 148): *ruled out at node "
          "i* is a proof that no gains and no tube certify the point, *open* that the bound could not decide.\n\n|";
     for (const auto& a : s.grid) f << " `" << a.parameter << "` |";
-    f << " search | value | physical | certified | LMI | gains | sets | RPI/ΔX | Z_x half-widths | any gains | weakest link: reason |\n|";
-    for (std::size_t k = 0; k < s.grid.size() + 11; ++k) f << "---|";
+    f << " search | value | physical | reference \\|v\\| | certified | LMI | gains | sets | RPI/ΔX | Z_x half-widths | any gains | weakest link: reason |\n|";
+    for (std::size_t k = 0; k < s.grid.size() + 12; ++k) f << "---|";
     f << "\n";
     const YAML::Node base = loadYaml(s.problem_file, "problem file");
     for (const auto& e : res.evaluations) {
       f << "|";
       for (const auto& v : gridValues(e.point)) f << " " << v << " |";
       double phys = e.value;
+      std::string vref;
       try {
-        phys = physicalValue(envelopeDoc(s, base, e.point, e.search, e.value), e.search, e.value);
+        const YAML::Node doc = envelopeDoc(s, base, e.point, e.search, e.value);
+        phys = physicalValue(doc, e.search, e.value);
+        vref = referenceSpeed(doc);
       } catch (const std::exception&) {
       }
       std::string hw;
       for (double w : e.tube_half_width) hw += (hw.empty() ? "" : " ") + num(w);
       std::string why = e.certified ? "" : (e.weakest.empty() ? "" : e.weakest + ": ") + shortReason(e.reason);
       f << " " << toString(e.search) << " | " << num(e.value) << " | " << num(phys) << " | "
-        << (e.certified ? "**yes**" : "no") << " | " << (e.lmi_feasible ? "yes" : "no") << " | " << e.gains << " | "
+        << (vref.empty() ? std::string("-") : vref) << " | " << (e.certified ? "**yes**" : "no") << " | " << (e.lmi_feasible ? "yes" : "no") << " | " << e.gains << " | "
         << (e.sets_computed ? (e.sets_feasible ? "yes" : "no") : "-") << " | " << numOrDash(e.rpi_ratio) << " | "
         << (hw.empty() ? "-" : hw) << " | "
         << (e.any_gains.empty() ? std::string("-")

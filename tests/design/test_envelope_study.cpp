@@ -223,7 +223,7 @@ TEST(EnvelopeStudy, BisectionAgreesWithDirectDesignsAtTheBracketEnds) {
   EXPECT_EQ(slurp(out / "envelope.csv"), slurp(out2 / "envelope.csv"));
   EXPECT_EQ(slurp(out / "envelope.md"), slurp(out2 / "envelope.md"));
   const std::string csv = slurp(out / "envelope.csv");
-  EXPECT_EQ(csv.rfind("search,value,physical,certified,lmi_feasible,sets_computed,sets_feasible,lmi_margin,"
+  EXPECT_EQ(csv.rfind("search,value,physical,reference_speed,certified,lmi_feasible,sets_computed,sets_feasible,lmi_margin,"
                       "gains,rpi_lower_ratio,tube_phi,tube_phi_dot,any_gains,any_gains_node,any_gains_iterations,weakest_link,reason\n", 0),
             0u)
       << csv;
@@ -234,6 +234,43 @@ TEST(EnvelopeStudy, BisectionAgreesWithDirectDesignsAtTheBracketEnds) {
   if (warnings.empty()) {
     EXPECT_TRUE(fs::exists(out / "envelope.png"));
   }
+}
+
+TEST(EnvelopeStudy, ReferenceSpeedIsTheJacobianRangeLessTheStateError) {
+  // Decision 185: the speed search scales the Jacobian ranges of v_f, v_u, but a reference is kept
+  // in jacobian_ranges ⊖ state_error, so the table says which speed a reference may fly. The
+  // drone's 8-cell tube problem: ranges ±0.5 m/s, Δv 0.2 m/s on both. Scale 1: 0.3 m/s; scale
+  // 0.4 (±0.2): the point 0; scale 0.2 (±0.1): no reference fits.
+  const std::string study = writeFile("speed_ref.yaml", "type: envelope\nproblem: " + std::string(TUBEWALK_SOURCE_DIR) +
+                                                            "/examples/problems/crazyflie_8cells_tube.yaml\n"
+                                                            "speed: {lower: 0.2, upper: 1, tolerance: 0.1}\n");
+  EnvelopeResult r;
+  r.spec = loadEnvelopeStudy(study);
+  for (double v : {1.0, 0.4, 0.2}) {
+    EnvelopeEvaluation e;
+    e.search = EnvelopeSearchKind::kSpeed;
+    e.value = v;
+    e.reason = "not designed (output test)";
+    r.evaluations.push_back(e);
+  }
+  const fs::path out = testDir() / "out_speed_ref";
+  (void)writeEnvelopeOutputs(r, out.string());
+  std::ifstream f(out / "envelope.csv");
+  std::string header, line;
+  std::getline(f, header);
+  ASSERT_EQ(header.rfind("search,value,physical,reference_speed,", 0), 0u) << header;
+  std::vector<std::string> got;
+  while (std::getline(f, line)) {
+    std::stringstream ss(line);
+    std::string cell;
+    for (int k = 0; k < 4; ++k) std::getline(ss, cell, ',');
+    got.push_back(cell);
+  }
+  EXPECT_EQ(got, (std::vector<std::string>{"0.3", "0", "none"}));
+  std::ifstream md(out / "envelope.md");
+  std::stringstream mds;
+  mds << md.rdbuf();
+  EXPECT_NE(mds.str().find("| speed | 0.2 | 0.1 | none | no |"), std::string::npos) << mds.str();
 }
 
 }  // namespace
