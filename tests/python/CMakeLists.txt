@@ -12,3 +12,25 @@ foreach(f ${_files})
   set_tests_properties(python.${name} PROPERTIES LABELS "python;quick" TIMEOUT 600
     ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1;MPLBACKEND=Agg;TUBEWALK_CLI=$<TARGET_FILE:tubewalk_cli>;TUBEWALK_SOURCE_DIR=${PROJECT_SOURCE_DIR};TUBEWALK_BUILD_DIR=${PROJECT_BINARY_DIR};TUBEWALK_PYTHON=${Python3_EXECUTABLE};TUBEWALK_PYTHON_INSTALL_DIR=${TUBEWALK_PYTHON_INSTALL_DIR};TUBEWALK_CMAKE=${CMAKE_COMMAND}")
 endforeach()
+
+# The independent re-check (scripts/recheck.py, decision 186): numpy for the model, its RK4 plant
+# and Jacobians, HiGHS (SciPy) for every LP, on the shipped 8-cell envelope design (sampled LPs:
+# about 6 s), and its self-test: with W scaled by 0.8 the W check must fail (exit 1). The full
+# re-checks of every shipped certified design are in docs/results.md (minutes each).
+set(_recheck_env "PYTHONPATH=${PROJECT_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1")
+add_test(NAME recheck.crazyflie_8cells_envelope
+         COMMAND bash ${PROJECT_SOURCE_DIR}/tests/integration/expect_exit.sh 0 --grep "RE-CHECK HOLDS"
+                 --grep "holds  node 0: W bounds the RK4 plant's one-step error: 100000 samples, 0 outside"
+                 --grep "holds  node 0: prediction Jacobians in the polytope: 300 reference points, 0 outside"
+                 --grep "holds  Z_x: " --grep "holds  X_f: Phi X_f"
+                 -- ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/recheck.py
+                 ${PROJECT_SOURCE_DIR}/examples/problems/crazyflie_8cells_envelope.yaml --lp-sample 2000
+                 --samples 100000 --hull-samples 300)
+add_test(NAME recheck.self_test_fails_with_a_smaller_w
+         COMMAND bash ${PROJECT_SOURCE_DIR}/tests/integration/expect_exit.sh 1 --grep "RE-CHECK FAILS"
+                 --grep "FAILS  node 0: W bounds the RK4 plant's one-step error"
+                 -- ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/recheck.py
+                 ${PROJECT_SOURCE_DIR}/examples/problems/crazyflie_8cells_envelope.yaml --lp-sample 200
+                 --samples 20000 --hull-samples 20 --scale-w 0.8)
+set_tests_properties(recheck.crazyflie_8cells_envelope recheck.self_test_fails_with_a_smaller_w PROPERTIES
+                     LABELS "python;recheck;quick" TIMEOUT 300 ENVIRONMENT "${_recheck_env}")
