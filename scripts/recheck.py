@@ -122,7 +122,7 @@ def main():
 
     def report(name, holds, detail):
         nonlocal ok
-        ok = ok and holds
+        ok = ok and bool(holds)
         results["checks"].append({"check": name, "holds": bool(holds), "detail": detail})
         print(("holds  " if holds else "FAILS  ") + name + ": " + detail, flush=True)
 
@@ -265,7 +265,7 @@ def main():
         cnt += 1
     report("X_f: Phi X_f(i) in X_f(j) on every edge", worst <= TOL, f"{cnt} LPs, worst relative slack {worst:.3g}")
 
-    results["holds"] = ok
+    results["holds"] = bool(ok)
     print(("RE-CHECK HOLDS" if ok else "RE-CHECK FAILS") + f" ({a.problem}; tubewalk says certified: "
           f"{str(results['certified_by_tubewalk']).lower()})")
     if a.json:
