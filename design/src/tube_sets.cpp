@@ -643,7 +643,7 @@ void computeNodeDisturbance(const TubeSetInput& in, std::size_t i, const graph::
   const bool try_second = have_plant && !sampled && opt.w_bound != "mean_value";
   if (try_second) {
     rep.linearisation_remainder = provedLinearisationRemainder(*in.design_map, *in.plant, R, Uref, in.state_error, Unom,
-                                                               in.input_limits, 4000, &so_info,
+                                                               in.input_limits, opt.w_sub_boxes, &so_info,
                                                                corrected ? &nd.ldi.correction : nullptr);
     rep.linearisation_score = score(rep.linearisation_remainder);
   }
@@ -669,7 +669,7 @@ void computeNodeDisturbance(const TubeSetInput& in, std::size_t i, const graph::
   if (have_plant && !second_only) {
     DiscretizationErrorInfo info;
     rep.discretization_change = provedDiscretizationErrorChange(*in.design_map, *in.plant, R, Uref, in.state_error,
-                                                                Unom, in.input_limits, 4000, &info,
+                                                                Unom, in.input_limits, opt.w_sub_boxes, &info,
                                                                 corrected ? &nd.ldi.correction : nullptr);
     rep.discretization_detail =
         info.same_map ? "0: the design map is the plant map"

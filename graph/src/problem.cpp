@@ -699,7 +699,7 @@ Problem parseProblem(const std::string& text, const std::string& source) {
     if (fsets.present()) {
       fsets.requireMap();
       fsets.checkKeys({"compute", "max_iterations", "terminal_row_cap", "terminal_all_vertices", "terminal_per_node",
-                       "disturbance_samples", "discretization_error", "w_bound", "extra_directions", "template_powers", "time_limit",
+                       "disturbance_samples", "discretization_error", "w_bound", "w_sub_boxes", "extra_directions", "template_powers", "time_limit",
                        "tube", "terminal", "rci_iterations"});
       SetOptions& so = pr.sets;
       so.compute = fsets["compute"].boolean(so.compute);
@@ -718,6 +718,7 @@ Problem parseProblem(const std::string& text, const std::string& source) {
         if (so.w_bound != "auto" && so.w_bound != "mean_value" && so.w_bound != "second_order")
           fsets["w_bound"].fail(so.w_bound, "must be auto, mean_value or second_order");
       }
+      so.w_sub_boxes = fsets["w_sub_boxes"].integer(so.w_sub_boxes, 1, 10000000);
       so.template_powers = fsets["template_powers"].integer(so.template_powers, 0, 20);
       so.rci_iterations = fsets["rci_iterations"].integer(so.rci_iterations, 0, 1000000);
       if (fsets["terminal"].present()) {

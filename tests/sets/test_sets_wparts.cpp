@@ -41,7 +41,7 @@ struct Case {
 /// Node `node` (index) of examples/problems/<file>: its Jacobian polytope and its W parts (no LMI
 /// needed).
 Case wParts(const std::string& file, bool corrected = false, std::size_t node = 0,
-            const std::string& w_bound = "mean_value") {
+            const std::string& w_bound = "mean_value", int sub_boxes = 0) {
   Case c;
   c.prob = graph::loadProblem(std::string(TUBEWALK_SOURCE_DIR) + "/examples/problems/" + file);
   c.map = std::make_shared<core::DiscreteModel>(c.prob.model, c.prob.discretization);
@@ -68,6 +68,7 @@ Case wParts(const std::string& file, bool corrected = false, std::size_t node = 
   graph::SetOptions so = c.prob.sets;
   so.discretization_error = "proved";  // the shipped problem keeps the sampled one for its tube
   so.w_bound = w_bound;                // which decomposition of the linearisation error (decision 140)
+  if (sub_boxes > 0) so.w_sub_boxes = sub_boxes;
   design::computeNodeDisturbance(c.in, 0, so, c.rep);
   return c;
 }
@@ -230,6 +231,33 @@ TEST(SetsWParts, EveryPartIsProvedAndBoundsTheRk4PlantOneStepErrorOnEveryNodeOfT
     ASSERT_GT(c.in.nodes.front().ldi.correction.size(), 0);
     expectSound(c, 21 + static_cast<unsigned>(k), 0.01);
   }
+}
+
+TEST(SetsWParts, ALargerSubBoxBudgetTightensTheRemainderOfACoarseCellAndStaysSound) {
+  // Decision 187: on the paper's 8-cell graph (crazyflie_8cells_tube.yaml, node 1: pitch 0.39 to
+  // 1.18 rad) the second-order remainder is dominated by the interval over-approximation of its
+  // sub-boxes: sets.w_sub_boxes 40 000 instead of 4000 splits finer (18 432 sub-boxes instead of
+  // 2 304) and cuts the remainder's v_f width from 0.0098 to 0.0025 (W with D: 0.0118 -> 0.0045),
+  // and the tighter bound still holds for 20 000 true one-step errors of the RK4 plant. Below
+  // 4000 nothing changes here (1000: the same v_f width), and the fine split takes about 30 s under
+  // the sanitizers: not run there (the budget is one argument of code the other W tests run).
+  if (TUBEWALK_TEST_ASAN) GTEST_SKIP() << "about 30 s under ASan+UBSan; Release runs it";
+  const int low = 4000, high = 40000;
+  const graph::Problem p = graph::loadProblem(std::string(TUBEWALK_SOURCE_DIR) + "/examples/problems/crazyflie_8cells_tube.yaml");
+  EXPECT_EQ(p.sets.w_sub_boxes, 4000);  // the default
+  std::size_t node1 = 0;
+  while (p.graph.nodes().at(node1).id != 1) ++node1;
+  const Case a = wParts("crazyflie_8cells_tube.yaml", true, node1, "second_order", low);
+  const Case b = wParts("crazyflie_8cells_tube.yaml", true, node1, "second_order", high);
+  ASSERT_EQ(a.rep.w_parts.size(), 2u);
+  ASSERT_EQ(b.rep.w_parts.size(), 2u);
+  const core::Box& wa = a.rep.w_parts[1].box;
+  const core::Box& wb = b.rep.w_parts[1].box;
+  const Index vf = 3;
+  std::cout << "  node 1 remainder v_f: " << wa.upper[vf] << " (" << low << ") vs " << wb.upper[vf] << " (" << high << ")\n";
+  EXPECT_LT(wb.upper[vf] - wb.lower[vf], 0.7 * (wa.upper[vf] - wa.lower[vf]));
+  EXPECT_NE(a.rep.w_parts[1].detail, b.rep.w_parts[1].detail);  // the sub-box count is in the detail
+  expectSound(b, 41, 0.2, 2);
 }
 
 TEST(SetsWParts, SameMapHasExactlyZeroDiscretisationPart) {

@@ -77,6 +77,10 @@ struct SetOptions {
   /// mean-value pair when it is not finite), "mean_value" (discretisation-error change ⊕ W_mm of
   /// the mean-Jacobian decomposition), or "auto": both, per node the smaller in ΔX units.
   std::string w_bound = "second_order";
+  /// Sub-box budget of the proved W bounds (second-order remainder, discretisation-error change):
+  /// the reference box is split into at most this many sub-boxes (decision 187). Larger: tighter
+  /// W on coarse cells, at the cost of time.
+  int w_sub_boxes = 4000;
   std::vector<VectorXd> extra_directions;  ///< user template directions (n each)
   /// Also the images (Φ_iᵀ)ᵏ (±e_j), k = 1..template_powers, of the nominal closed loops.
   int template_powers = 0;
