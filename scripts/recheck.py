@@ -12,10 +12,11 @@ Nothing of tubewalk's checking code (its GLPK LPs, interval arithmetic, dual bou
 Each link of the certification chain, on the DESIGN.json and the polytope vertices:
   1. polytope: the QP's prediction Jacobian at N random reference points of each node (Euler
      Jacobian of the model plus the node's plant correction) lies in the convex hull of the node's
-     vertices (an LP feasibility problem per point; CrazyFlie longitudinal model only);
+     vertices (an LP feasibility problem per point; the CrazyFlie longitudinal model and the slip
+     unicycle, each written here again in numpy);
   2. W: N random true one-step errors of the RK4 plant (10 sub-steps) against that prediction,
      rho = f_p(x_ref + dx, u) + d - f_p(x_ref, u_ref) - J_ref [dx; u - u_ref], lie in W_i
-     (the same model only);
+     (the same models);
   3. Z_x: (A_v - B_v K_i) Z_i + W_i in Z_j for every vertex v of node i, every successor j and
      every row (common or per-node tube), one LP per (row, vertex); --lp-sample K checks K random
      (row, vertex, successor) triples instead, every row at least once when K allows;
@@ -89,6 +90,35 @@ class Drone:
         return AB
 
 
+class SlipUnicycle:
+    """The slip unicycle of examples/models/unicycle.yaml, states [x y psi], inputs [v w omega]."""
+
+    def __init__(self, params, sample_time):
+        self.h = sample_time
+
+    def f(self, X, U):
+        c, s = np.cos(X[:, 2]), np.sin(X[:, 2])
+        return np.stack([U[:, 0] * c - U[:, 1] * s, U[:, 0] * s + U[:, 1] * c, U[:, 2]], axis=1)
+
+    plant = Drone.plant
+
+    def prediction(self, X, U, C):
+        if C is not None:
+            raise ValueError("the re-check has no plant correction for the slip unicycle")
+        n = X.shape[0]
+        c, s = np.cos(X[:, 2]), np.sin(X[:, 2])
+        v, w = U[:, 0], U[:, 1]
+        J = np.zeros((n, 3, 6))
+        J[:, 0, 2], J[:, 1, 2] = -v * s - w * c, v * c - w * s
+        J[:, 0, 3], J[:, 0, 4], J[:, 1, 3], J[:, 1, 4], J[:, 2, 5] = c, -s, s, c, 1.0
+        AB = self.h * J
+        AB[:, np.arange(3), np.arange(3)] += 1.0
+        return AB
+
+
+MODELS = {"crazyflie_longitudinal": Drone, "slip_unicycle": SlipUnicycle}
+
+
 def draw(rng, lo, hi, n, corner):
     """Uniform in the box, each coordinate at a face with probability `corner`."""
     t = rng.random((n, len(lo)))
@@ -147,8 +177,8 @@ def main():
     loops = {i: [np.asarray(A) - np.asarray(B) @ np.array(nodes[i]["K"]) for A, B in zip(*verts[i])] for i in nodes}
 
     # 1 and 2: the polytope and W, by sampling the model (the drone only).
-    if d["model"] == "crazyflie_longitudinal" and d["discretization"] == "euler" and d["substeps"] == 1:
-        model = Drone(d["model_parameters"], d["sample_time"])
+    if d["model"] in MODELS and d["discretization"] == "euler" and d["substeps"] == 1:
+        model = MODELS[d["model"]](d["model_parameters"], d["sample_time"])
         if not np.allclose(HX[:n], np.eye(n)):
             raise RuntimeError("the state constraints are not a box whose first rows are +e_i")
         dX = hX[:n]
