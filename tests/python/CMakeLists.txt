@@ -32,5 +32,14 @@ add_test(NAME recheck.self_test_fails_with_a_smaller_w
                  -- ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/recheck.py
                  ${PROJECT_SOURCE_DIR}/examples/problems/crazyflie_8cells_envelope.yaml --lp-sample 200
                  --samples 20000 --hull-samples 20 --scale-w 0.8)
-set_tests_properties(recheck.crazyflie_8cells_envelope recheck.self_test_fails_with_a_smaller_w PROPERTIES
+# The main job's design (the 32-cell ring, nodes {31, 0, 1}): about 13 s.
+add_test(NAME recheck.crazyflie_forward_32cells
+         COMMAND bash ${PROJECT_SOURCE_DIR}/tests/integration/expect_exit.sh 0 --grep "RE-CHECK HOLDS"
+                 --grep "holds  node 31: W bounds the RK4 plant's one-step error: 100000 samples, 0 outside"
+                 --grep "holds  node 1: prediction Jacobians in the polytope: 200 reference points, 0 outside"
+                 --grep "holds  Z_x: " --grep "holds  X_f: Phi X_f"
+                 -- ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/recheck.py
+                 ${PROJECT_SOURCE_DIR}/examples/problems/crazyflie_forward_32cells.yaml --lp-sample 2000
+                 --samples 100000 --hull-samples 200)
+set_tests_properties(recheck.crazyflie_8cells_envelope recheck.self_test_fails_with_a_smaller_w recheck.crazyflie_forward_32cells PROPERTIES
                      LABELS "python;recheck;quick" TIMEOUT 300 ENVIRONMENT "${_recheck_env}")
