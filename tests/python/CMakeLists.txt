@@ -18,28 +18,28 @@ endforeach()
 # about 6 s), and its self-test: with W scaled by 0.8 the W check must fail (exit 1). The full
 # re-checks of every shipped certified design are in docs/results.md (minutes each).
 set(_recheck_env "PYTHONPATH=${PROJECT_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1")
-add_test(NAME recheck.crazyflie_8cells_envelope
-         COMMAND bash ${PROJECT_SOURCE_DIR}/tests/integration/expect_exit.sh 0 --grep "RE-CHECK HOLDS"
-                 --grep "holds  node 0: W bounds the RK4 plant's one-step error: 100000 samples, 0 outside"
-                 --grep "holds  node 0: prediction Jacobians in the polytope: 300 reference points, 0 outside"
-                 --grep "holds  Z_x: " --grep "holds  X_f: Phi X_f"
-                 -- ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/recheck.py
-                 ${PROJECT_SOURCE_DIR}/examples/problems/crazyflie_8cells_envelope.yaml --lp-sample 2000
-                 --samples 100000 --hull-samples 300)
+# recheck.NAME: scripts/recheck.py on examples/problems/PROBLEM.yaml with 2 000 sampled LPs per
+# set check, 10^5 W samples and HULL polytope points per node; NODE is a node whose W and hull
+# lines must say 0 outside.
+function(tubewalk_recheck_test name problem node hull)
+  add_test(NAME recheck.${name}
+           COMMAND bash ${PROJECT_SOURCE_DIR}/tests/integration/expect_exit.sh 0 --grep "RE-CHECK HOLDS"
+                   --grep "holds  node ${node}: W bounds the RK4 plant's one-step error: 100000 samples, 0 outside"
+                   --grep "holds  node ${node}: prediction Jacobians in the polytope: ${hull} reference points, 0 outside"
+                   --grep "holds  Z_x: " --grep "holds  X_f: Phi X_f"
+                   -- ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/recheck.py
+                   ${PROJECT_SOURCE_DIR}/examples/problems/${problem}.yaml --lp-sample 2000
+                   --samples 100000 --hull-samples ${hull})
+  set_tests_properties(recheck.${name} PROPERTIES LABELS "python;recheck;quick" TIMEOUT 300 ENVIRONMENT "${_recheck_env}")
+endfunction()
+tubewalk_recheck_test(crazyflie_8cells_envelope crazyflie_8cells_envelope 0 300)
+# The main job's design (the 32-cell ring, nodes {31, 0, 1}): about 13 s.
+tubewalk_recheck_test(crazyflie_forward_32cells crazyflie_forward_32cells 1 200)
 add_test(NAME recheck.self_test_fails_with_a_smaller_w
          COMMAND bash ${PROJECT_SOURCE_DIR}/tests/integration/expect_exit.sh 1 --grep "RE-CHECK FAILS"
                  --grep "FAILS  node 0: W bounds the RK4 plant's one-step error"
                  -- ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/recheck.py
                  ${PROJECT_SOURCE_DIR}/examples/problems/crazyflie_8cells_envelope.yaml --lp-sample 200
                  --samples 20000 --hull-samples 20 --scale-w 0.8)
-# The main job's design (the 32-cell ring, nodes {31, 0, 1}): about 13 s.
-add_test(NAME recheck.crazyflie_forward_32cells
-         COMMAND bash ${PROJECT_SOURCE_DIR}/tests/integration/expect_exit.sh 0 --grep "RE-CHECK HOLDS"
-                 --grep "holds  node 31: W bounds the RK4 plant's one-step error: 100000 samples, 0 outside"
-                 --grep "holds  node 1: prediction Jacobians in the polytope: 200 reference points, 0 outside"
-                 --grep "holds  Z_x: " --grep "holds  X_f: Phi X_f"
-                 -- ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/recheck.py
-                 ${PROJECT_SOURCE_DIR}/examples/problems/crazyflie_forward_32cells.yaml --lp-sample 2000
-                 --samples 100000 --hull-samples 200)
-set_tests_properties(recheck.crazyflie_8cells_envelope recheck.self_test_fails_with_a_smaller_w recheck.crazyflie_forward_32cells PROPERTIES
+set_tests_properties(recheck.self_test_fails_with_a_smaller_w PROPERTIES
                      LABELS "python;recheck;quick" TIMEOUT 300 ENVIRONMENT "${_recheck_env}")
