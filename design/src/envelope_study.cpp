@@ -663,6 +663,23 @@ std::vector<std::string> writeEnvelopeOutputs(const EnvelopeResult& res, const s
   const auto& s = res.spec;
   const auto& names = s.state_names;
   auto gridValues = [&](std::size_t point) { return pointValues(s, point); };
+  // Per design, the physical value of the searched quantity and the reference speed, from its
+  // problem document (made once for both tables; a document that cannot be made keeps the value).
+  std::vector<double> phys(res.evaluations.size());
+  std::vector<std::string> vref(res.evaluations.size());
+  {
+    const YAML::Node base = loadYaml(s.problem_file, "problem file");
+    for (std::size_t k = 0; k < res.evaluations.size(); ++k) {
+      const auto& e = res.evaluations[k];
+      phys[k] = e.value;
+      try {
+        const YAML::Node doc = envelopeDoc(s, base, e.point, e.search, e.value);
+        phys[k] = physicalValue(doc, e.search, e.value);
+        vref[k] = referenceSpeed(doc);
+      } catch (const std::exception&) {
+      }
+    }
+  }
   // envelope.csv: one row per design, in the order run.
   {
     std::ofstream f(fs::path(dir) / "envelope.csv");
@@ -671,18 +688,10 @@ std::vector<std::string> writeEnvelopeOutputs(const EnvelopeResult& res, const s
     f << "search,value,physical,reference_speed,certified,lmi_feasible,sets_computed,sets_feasible,lmi_margin,gains,rpi_lower_ratio";
     for (const auto& nm : names) f << ",tube_" << nm;
     f << ",any_gains,any_gains_node,any_gains_iterations,weakest_link,reason\n";
-    const YAML::Node base = loadYaml(s.problem_file, "problem file");
-    for (const auto& e : res.evaluations) {
+    for (std::size_t k = 0; k < res.evaluations.size(); ++k) {
+      const auto& e = res.evaluations[k];
       for (const auto& v : gridValues(e.point)) f << v << ",";
-      double phys = e.value;
-      std::string vref;
-      try {
-        const YAML::Node doc = envelopeDoc(s, base, e.point, e.search, e.value);
-        phys = physicalValue(doc, e.search, e.value);
-        vref = referenceSpeed(doc);
-      } catch (const std::exception&) {
-      }
-      f << toString(e.search) << "," << num(e.value) << "," << num(phys) << "," << vref << "," << (e.certified ? 1 : 0) << ","
+      f << toString(e.search) << "," << num(e.value) << "," << num(phys[k]) << "," << vref[k] << "," << (e.certified ? 1 : 0) << ","
         << (e.lmi_feasible ? 1 : 0) << "," << (e.sets_computed ? 1 : 0) << "," << (e.sets_feasible ? 1 : 0) << ","
         << num(e.lmi_margin) << "," << csvQuote(e.gains) << "," << numOrEmpty(e.rpi_ratio);
       for (std::size_t j = 0; j < names.size(); ++j)
@@ -777,23 +786,15 @@ std::vector<std::string> writeEnvelopeOutputs(const EnvelopeResult& res, const s
     f << " search | value | physical | reference \\|v\\| | certified | LMI | gains | sets | RPI/ΔX | Z_x half-widths | any gains | weakest link: reason |\n|";
     for (std::size_t k = 0; k < s.grid.size() + 12; ++k) f << "---|";
     f << "\n";
-    const YAML::Node base = loadYaml(s.problem_file, "problem file");
-    for (const auto& e : res.evaluations) {
+    for (std::size_t k = 0; k < res.evaluations.size(); ++k) {
+      const auto& e = res.evaluations[k];
       f << "|";
       for (const auto& v : gridValues(e.point)) f << " " << v << " |";
-      double phys = e.value;
-      std::string vref;
-      try {
-        const YAML::Node doc = envelopeDoc(s, base, e.point, e.search, e.value);
-        phys = physicalValue(doc, e.search, e.value);
-        vref = referenceSpeed(doc);
-      } catch (const std::exception&) {
-      }
       std::string hw;
       for (double w : e.tube_half_width) hw += (hw.empty() ? "" : " ") + num(w);
       std::string why = e.certified ? "" : (e.weakest.empty() ? "" : e.weakest + ": ") + shortReason(e.reason);
-      f << " " << toString(e.search) << " | " << num(e.value) << " | " << num(phys) << " | "
-        << (vref.empty() ? std::string("-") : vref) << " | " << (e.certified ? "**yes**" : "no") << " | " << (e.lmi_feasible ? "yes" : "no") << " | " << e.gains << " | "
+      f << " " << toString(e.search) << " | " << num(e.value) << " | " << num(phys[k]) << " | "
+        << (vref[k].empty() ? std::string("-") : vref[k]) << " | " << (e.certified ? "**yes**" : "no") << " | " << (e.lmi_feasible ? "yes" : "no") << " | " << e.gains << " | "
         << (e.sets_computed ? (e.sets_feasible ? "yes" : "no") : "-") << " | " << numOrDash(e.rpi_ratio) << " | "
         << (hw.empty() ? "-" : hw) << " | "
         << (e.any_gains.empty() ? std::string("-")
